@@ -1,0 +1,2 @@
+//! Placeholder until this concern's benchmark lands.
+fn main() {}

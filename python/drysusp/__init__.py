@@ -1,0 +1,16 @@
+"""drysusp: discrete-element simulation of drying suspensions.
+
+Plastic cement paste or fly-ash slurry losing water at its open surface: menisci between the
+surface particles build up a capillary pressure, the particles are pulled together, air enters
+where a meniscus can no longer bridge a gap, and a crack can start.
+
+All numbers are SI (m, kg, s, N, Pa, J); ``um``, ``mm`` and ``kPa`` help writing them.
+"""
+
+from . import _core
+from ._core import SimulationError
+from .units import kPa, mm, nm, um
+
+__version__: str = _core.__version__
+
+__all__ = ["SimulationError", "__version__", "kPa", "mm", "nm", "um"]

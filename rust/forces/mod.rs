@@ -1,0 +1,5 @@
+//! One file per physical effect acting on the particles (paper 2.2).
+
+pub mod interparticle;
+
+pub use interparticle::InterparticleLaw;

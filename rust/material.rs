@@ -1,0 +1,169 @@
+//! Material parameter sets (SI units) and the quantities derived from them (paper 2.2, Eq. 3).
+
+use crate::error::{require_positive, Error, Result};
+
+pub const VACUUM_PERMITTIVITY: f64 = 8.8541878128e-12; // F/m
+pub const BOLTZMANN: f64 = 1.380649e-23; // J/K
+pub const ELEMENTARY_CHARGE: f64 = 1.602176634e-19; // C
+pub const AVOGADRO: f64 = 6.02214076e23; // 1/mol
+
+/// How the 3D force law is carried over to the 2D section (the paper gives only the 2D
+/// equilibrium distance, not the mapping).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mapping {
+    /// F_2D(a) = F_3D(a * a0_3D / a0_2D)
+    Scale,
+    /// F_2D(a) = F_3D(a - (a0_2D - a0_3D))
+    Shift,
+}
+
+impl Mapping {
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "scale" => Ok(Mapping::Scale),
+            "shift" => Ok(Mapping::Shift),
+            other => Err(Error::invalid("mapping", format!("must be \"scale\" or \"shift\", got {other:?}"))),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Mapping::Scale => "scale",
+            Mapping::Shift => "shift",
+        }
+    }
+}
+
+/// Every physical parameter of a suspension, in SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Material {
+    /// Hamaker constant of the solid in water, J.
+    pub hamaker: f64,
+    /// Zeta potential, V.
+    pub zeta: f64,
+    /// Concentration of the equivalent symmetric electrolyte, mol/m^3 (1 mol/L = 1000 mol/m^3).
+    pub electrolyte_concentration: f64,
+    /// Valence z of the electrolyte ions, dimensionless.
+    pub valence: f64,
+    /// Relative permittivity of the water, dimensionless.
+    pub permittivity: f64,
+    /// Absolute temperature, K.
+    pub temperature: f64,
+    /// Density of the solid particles, kg/m^3.
+    pub density_solid: f64,
+    /// Density of the water, kg/m^3.
+    pub density_water: f64,
+    /// Surface tension of the water, N/m.
+    pub surface_tension: f64,
+    /// Gravitational acceleration, m/s^2.
+    pub gravity: f64,
+    /// Shape factor of the short-range parabola (Eq. 5), N/m^2.
+    pub f_p: f64,
+    /// 3D-to-2D mapping of the force law.
+    pub mapping: Mapping,
+    /// 2D equilibrium distance a0_2D, m (paper: 1.5 um standard, 3.0 um in Fig. 13).
+    pub equilibrium_distance: f64,
+    /// Gap below which the parabola replaces the law, m; `None` means the 2D equilibrium distance.
+    pub transition_distance: Option<f64>,
+    /// Gap beyond which the inter-particle force is zero, m; `None` means the default
+    /// (`DEFAULT_CUTOFF_FACTOR` x the 2D equilibrium distance).
+    pub cutoff: Option<f64>,
+}
+
+/// Default interaction cutoff in units of the 2D equilibrium distance.
+pub const DEFAULT_CUTOFF_FACTOR: f64 = 4.0;
+
+impl Material {
+    /// Fly-ash suspension (model.md section 3, the paper's standard material).
+    pub fn fly_ash() -> Self {
+        Material {
+            hamaker: 1.0e-20,
+            zeta: 0.025,
+            electrolyte_concentration: 10.0,
+            valence: 1.0,
+            permittivity: 80.2,
+            temperature: 293.15,
+            density_solid: 2300.0,
+            density_water: 1000.0,
+            surface_tension: 0.07275,
+            gravity: 9.81,
+            f_p: 1.0e7,
+            mapping: Mapping::Scale,
+            equilibrium_distance: 1.5e-6,
+            transition_distance: None,
+            cutoff: None,
+        }
+    }
+
+    /// Plastic cement paste (model.md section 3).
+    pub fn cement_paste() -> Self {
+        Material {
+            hamaker: 1.6e-20,
+            zeta: 0.030,
+            electrolyte_concentration: 100.0,
+            density_solid: 3150.0,
+            ..Material::fly_ash()
+        }
+    }
+
+    /// Rejects values that make no physical sense, naming the parameter.
+    pub fn validate(&self) -> Result<()> {
+        require_positive("hamaker", self.hamaker, "J")?;
+        if !self.zeta.is_finite() || self.zeta == 0.0 {
+            return Err(Error::invalid("zeta", format!("must be a finite, non-zero potential in V, got {}", self.zeta)));
+        }
+        require_positive("electrolyte_concentration", self.electrolyte_concentration, "mol/m^3")?;
+        require_positive("valence", self.valence, "")?;
+        require_positive("permittivity", self.permittivity, "")?;
+        require_positive("temperature", self.temperature, "K")?;
+        require_positive("density_solid", self.density_solid, "kg/m^3")?;
+        require_positive("density_water", self.density_water, "kg/m^3")?;
+        if !self.gravity.is_finite() || self.gravity < 0.0 {
+            return Err(Error::invalid("gravity", format!("must be a finite value >= 0 m/s^2, got {}", self.gravity)));
+        }
+        require_positive("surface_tension", self.surface_tension, "N/m")?;
+        require_positive("f_p", self.f_p, "N/m^2")?;
+        require_positive("equilibrium_distance", self.equilibrium_distance, "m")?;
+        if let Some(t) = self.transition_distance {
+            require_positive("transition_distance", t, "m")?;
+        }
+        if let Some(c) = self.cutoff {
+            require_positive("cutoff", c, "m")?;
+            if c <= self.transition_point() {
+                return Err(Error::invalid(
+                    "cutoff",
+                    format!("must exceed the transition distance {} m, got {c} m", self.transition_point()),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Debye length delta of Eq. 3, m.
+    pub fn debye_length(&self) -> f64 {
+        let number_density = self.electrolyte_concentration * AVOGADRO;
+        (VACUUM_PERMITTIVITY * self.permittivity * BOLTZMANN * self.temperature
+            / (2.0 * ELEMENTARY_CHARGE.powi(2) * self.valence.powi(2) * number_density))
+            .sqrt()
+    }
+
+    /// The gap where the parabola takes over, m.
+    pub fn transition_point(&self) -> f64 {
+        self.transition_distance.unwrap_or(self.equilibrium_distance)
+    }
+
+    /// The gap beyond which the inter-particle force is zero, m.
+    pub fn cutoff_distance(&self) -> f64 {
+        self.cutoff.unwrap_or(DEFAULT_CUTOFF_FACTOR * self.equilibrium_distance)
+    }
+
+    /// Buoyant weight per unit volume, (rho_s - rho_w) g, N/m^3.
+    pub fn buoyant_weight_density(&self) -> f64 {
+        (self.density_solid - self.density_water) * self.gravity
+    }
+
+    /// Mass of a particle of radius `r`, taken as a sphere (paper 2.2), kg.
+    pub fn particle_mass(&self, r: f64) -> f64 {
+        self.density_solid * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
+    }
+}

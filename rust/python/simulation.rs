@@ -1,0 +1,7 @@
+//! Bindings for the `simulation` concern.
+
+use pyo3::prelude::*;
+
+pub fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+    Ok(())
+}

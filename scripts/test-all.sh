@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Every test, the way a new user runs them: build the release wheel with maturin, install it into
+# a fresh virtual environment with the test extra, run the Rust tests, compile the benches, check
+# the typed stubs against the compiled module, and run pytest against the installed wheel.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+venv="${DRYSUSP_TEST_VENV:-.venv-test}"
+python3 -m venv --clear "$venv"
+"$venv/bin/python" -m pip install --quiet "maturin>=1.9,<2.0"
+
+rm -rf dist
+"$venv/bin/maturin" build --release --out dist --interpreter "$venv/bin/python"
+wheel="$(ls dist/drysusp-*.whl | head -n 1)"
+"$venv/bin/python" -m pip install --quiet "${wheel}[test]"
+
+cargo test --release
+cargo bench --no-run
+
+"$venv/bin/python" -m mypy.stubtest drysusp._core
+
+# pytest from the repository root imports the installed package: the source lives in python/.
+rc=0
+"$venv/bin/python" -m pytest tests "$@" || rc=$?
+if [ "$rc" -eq 5 ]; then
+    echo "pytest collected no tests: that is a failure of the test set-up" >&2
+    exit 1
+fi
+exit "$rc"
