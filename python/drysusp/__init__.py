@@ -9,8 +9,10 @@ All numbers are SI (m, kg, s, N, Pa, J); ``um``, ``mm`` and ``kPa`` help writing
 
 from . import _core
 from ._core import SimulationError
+from . import materials
+from .materials import Material
 from .units import kPa, mm, nm, um
 
 __version__: str = _core.__version__
 
-__all__ = ["SimulationError", "__version__", "kPa", "mm", "nm", "um"]
+__all__ = ["Material", "SimulationError", "materials", "__version__", "kPa", "mm", "nm", "um"]

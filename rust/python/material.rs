@@ -1,7 +1,210 @@
-//! Bindings for the `material` concern.
+//! Bindings for materials and the force law. Conversion and validation only; the physics is in
+//! `crate::material` and `crate::forces`.
 
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
-pub fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+use super::to_py_err;
+use crate::forces::InterparticleLaw;
+use crate::material::{Mapping, Material};
+
+/// A validated parameter set (SI units) with its force law built once.
+#[pyclass(name = "Material", module = "drysusp._core", frozen)]
+#[derive(Clone)]
+pub struct PyMaterial {
+    pub inner: Material,
+    pub law: InterparticleLaw,
+}
+
+const FLOAT_FIELDS: [&str; 12] = [
+    "hamaker",
+    "zeta",
+    "electrolyte_concentration",
+    "valence",
+    "permittivity",
+    "temperature",
+    "density_solid",
+    "density_water",
+    "surface_tension",
+    "gravity",
+    "f_p",
+    "equilibrium_distance",
+];
+
+fn float_field<'a>(m: &'a mut Material, name: &str) -> Option<&'a mut f64> {
+    Some(match name {
+        "hamaker" => &mut m.hamaker,
+        "zeta" => &mut m.zeta,
+        "electrolyte_concentration" => &mut m.electrolyte_concentration,
+        "valence" => &mut m.valence,
+        "permittivity" => &mut m.permittivity,
+        "temperature" => &mut m.temperature,
+        "density_solid" => &mut m.density_solid,
+        "density_water" => &mut m.density_water,
+        "surface_tension" => &mut m.surface_tension,
+        "gravity" => &mut m.gravity,
+        "f_p" => &mut m.f_p,
+        "equilibrium_distance" => &mut m.equilibrium_distance,
+        _ => return None,
+    })
+}
+
+fn extract_float(name: &str, value: &Bound<'_, PyAny>) -> PyResult<f64> {
+    if value.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(PyTypeError::new_err(format!("{name}: expected a number, got a bool")));
+    }
+    value
+        .extract::<f64>()
+        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a number, got {}", value.get_type().name().map(|n| n.to_string()).unwrap_or_default())))
+}
+
+impl PyMaterial {
+    pub fn from_material(inner: Material) -> PyResult<Self> {
+        let law = InterparticleLaw::new(&inner).map_err(to_py_err)?;
+        Ok(PyMaterial { inner, law })
+    }
+
+    fn with_overrides(mut base: Material, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        if let Some(d) = overrides {
+            for (key, value) in d.iter() {
+                let name: String = key.extract()?;
+                match name.as_str() {
+                    "mapping" => {
+                        let text: String = value
+                            .extract()
+                            .map_err(|_| PyTypeError::new_err("mapping: expected \"scale\" or \"shift\""))?;
+                        base.mapping = Mapping::parse(&text).map_err(to_py_err)?;
+                    }
+                    "transition_distance" | "cutoff" => {
+                        let v = if value.is_none() { None } else { Some(extract_float(&name, &value)?) };
+                        if name == "cutoff" {
+                            base.cutoff = v;
+                        } else {
+                            base.transition_distance = v;
+                        }
+                    }
+                    _ => match float_field(&mut base, &name) {
+                        Some(slot) => *slot = extract_float(&name, &value)?,
+                        None => {
+                            return Err(PyValueError::new_err(format!(
+                                "{name}: unknown material parameter; known: {}, mapping, transition_distance, cutoff",
+                                FLOAT_FIELDS.join(", ")
+                            )))
+                        }
+                    },
+                }
+            }
+        }
+        Self::from_material(base)
+    }
+}
+
+#[pymethods]
+impl PyMaterial {
+    /// Fly-ash parameters with free overrides, e.g. ``Material(zeta=0.03)``.
+    #[new]
+    #[pyo3(signature = (**overrides))]
+    fn new(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        Self::with_overrides(Material::fly_ash(), overrides)
+    }
+
+    /// A preset ("fly_ash" or "cement_paste") with overrides.
+    #[staticmethod]
+    #[pyo3(signature = (name, **overrides))]
+    fn preset(name: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let base = match name {
+            "fly_ash" => Material::fly_ash(),
+            "cement_paste" => Material::cement_paste(),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "name: unknown material preset {other:?}; known: \"fly_ash\", \"cement_paste\""
+                )))
+            }
+        };
+        Self::with_overrides(base, overrides)
+    }
+
+    /// A copy with some parameters replaced.
+    #[pyo3(signature = (**overrides))]
+    fn replace(&self, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        Self::with_overrides(self.inner.clone(), overrides)
+    }
+
+    /// Every parameter under its name (SI), derived values included.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let mut m = self.inner.clone();
+        for name in FLOAT_FIELDS {
+            let v = *float_field(&mut m, name).expect("every listed field exists");
+            d.set_item(name, v)?;
+        }
+        d.set_item("mapping", self.inner.mapping.name())?;
+        d.set_item("transition_distance", self.law.transition())?;
+        d.set_item("cutoff", self.law.cutoff())?;
+        d.set_item("debye_length", self.debye_length())?;
+        d.set_item("equilibrium_distance_3d", self.equilibrium_distance_3d())?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Material(hamaker={:e} J, zeta={} V, electrolyte_concentration={} mol/m^3, density_solid={} kg/m^3, \
+             f_p={:e} N/m^2, mapping={:?}, equilibrium_distance={:e} m)",
+            self.inner.hamaker,
+            self.inner.zeta,
+            self.inner.electrolyte_concentration,
+            self.inner.density_solid,
+            self.inner.f_p,
+            self.inner.mapping.name(),
+            self.inner.equilibrium_distance
+        )
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        match other.cast::<PyMaterial>() {
+            Ok(o) => o.get().inner == self.inner,
+            Err(_) => false,
+        }
+    }
+
+    #[getter]
+    fn hamaker(&self) -> f64 { self.inner.hamaker }
+    #[getter]
+    fn zeta(&self) -> f64 { self.inner.zeta }
+    #[getter]
+    fn electrolyte_concentration(&self) -> f64 { self.inner.electrolyte_concentration }
+    #[getter]
+    fn valence(&self) -> f64 { self.inner.valence }
+    #[getter]
+    fn permittivity(&self) -> f64 { self.inner.permittivity }
+    #[getter]
+    fn temperature(&self) -> f64 { self.inner.temperature }
+    #[getter]
+    fn density_solid(&self) -> f64 { self.inner.density_solid }
+    #[getter]
+    fn density_water(&self) -> f64 { self.inner.density_water }
+    #[getter]
+    fn surface_tension(&self) -> f64 { self.inner.surface_tension }
+    #[getter]
+    fn gravity(&self) -> f64 { self.inner.gravity }
+    #[getter]
+    fn f_p(&self) -> f64 { self.inner.f_p }
+    #[getter]
+    fn mapping(&self) -> &'static str { self.inner.mapping.name() }
+    #[getter]
+    fn equilibrium_distance(&self) -> f64 { self.inner.equilibrium_distance }
+    #[getter]
+    fn transition_distance(&self) -> f64 { self.law.transition() }
+    #[getter]
+    fn cutoff(&self) -> f64 { self.law.cutoff() }
+    #[getter]
+    fn debye_length(&self) -> f64 { self.inner.debye_length() }
+    #[getter]
+    fn equilibrium_distance_3d(&self) -> f64 { self.law.equilibrium_distance_3d() }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyMaterial>()?;
     Ok(())
 }
