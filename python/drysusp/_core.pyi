@@ -1,6 +1,9 @@
 # Typed stubs for the compiled extension drysusp._core (checked with mypy.stubtest in CI).
 # One section per concern; keep each section's names in the order of its binding file.
 
+from typing import final
+
+__all__ = ["SimulationError", "__version__", "_raise_error", "build_profile"]
 __version__: str
 build_profile: str
 
@@ -10,13 +13,16 @@ def _raise_error(kind: str) -> None: ...
 
 # --- material and forces (rust/python/material.rs) ---
 
+__all__ += ["Material"]
+
+@final
 class Material:
     def __new__(cls, **overrides: object) -> Material: ...
     @staticmethod
     def preset(name: str, **overrides: object) -> Material: ...
     def replace(self, **overrides: object) -> Material: ...
     def to_dict(self) -> dict[str, float | str]: ...
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, value: object, /) -> bool: ...
     @property
     def hamaker(self) -> float: ...
     @property
