@@ -1,0 +1,213 @@
+"""Results on disk: a run directory written as the run goes, and read back by ``load``.
+
+Layout of a results directory (all SI units, named in the headers):
+
+- ``metadata.json``: every parameter, seed, versions, status (``running``, ``finished``,
+  ``interrupted``, ``failed``), wall time;
+- ``curve.csv``: one row per recorded state, appended and flushed as the run goes;
+- ``events.json``: air entry, crack initiation and end events;
+- ``snapshots/snapshot_NNNN.npz``: particle positions, radii and front geometry at requested
+  pressures;
+- ``vtk/particles_NNNN.vtp``, ``vtk/front_NNNN.vtp`` and ``run.pvd``: VTK PolyData for ParaView.
+
+Every file except the append-only CSV is written to a temporary name and renamed, so a killed run
+never leaves a half-written file that ``load`` would accept.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import pathlib
+import tempfile
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+
+CURVE_COLUMNS: tuple[tuple[str, str], ...] = (
+    ("pressure", "Pa"),
+    ("water_loss", "kg/m^2"),
+    ("water_loss_without_film", "kg/m^2"),
+    ("pseudo_time", "s"),
+    ("steps", "1"),
+    ("max_unbalanced_force", "N"),
+    ("front_evaluations", "1"),
+)
+CURVE_HEADER = [f"{name} [{unit}]" for name, unit in CURVE_COLUMNS]
+FORMAT_VERSION = 1
+
+
+class ResultsError(ValueError):
+    """A results directory is missing, incomplete or corrupt."""
+
+
+def _atomic_write_bytes(path: pathlib.Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def write_json(path: pathlib.Path, obj: Any) -> None:
+    """Writes JSON atomically (temporary file, then rename)."""
+    _atomic_write_bytes(path, json.dumps(obj, indent=2, sort_keys=True, default=_json_default).encode())
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(f"cannot store {type(obj).__name__} in JSON")
+
+
+def write_npz(path: pathlib.Path, arrays: Mapping[str, Any]) -> None:
+    """Writes an ``.npz`` atomically."""
+    import io as _io
+
+    buffer = _io.BytesIO()
+    np.savez(buffer, **{k: np.asarray(v) for k, v in arrays.items()})
+    _atomic_write_bytes(path, buffer.getvalue())
+
+
+def check_writable_directory(directory: str | os.PathLike[str]) -> pathlib.Path:
+    """Creates ``directory`` if needed and proves it can be written; raises ``OSError`` otherwise."""
+    path = pathlib.Path(directory)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = tempfile.NamedTemporaryFile(dir=path, prefix=".write-test-", delete=True)
+        probe.close()
+    except OSError as exc:
+        raise OSError(f"out: cannot write the results directory {str(path)!r}: {exc.strerror or exc}") from exc
+    return path
+
+
+class CurveWriter:
+    """Appends curve rows to ``curve.csv`` and flushes them, so a killed run keeps what it had."""
+
+    def __init__(self, path: pathlib.Path) -> None:
+        self.path = path
+        self._file = open(path, "w", newline="", encoding="utf-8")
+        self._writer = csv.writer(self._file)
+        self._writer.writerow(CURVE_HEADER)
+        self._file.flush()
+
+    def append(self, rows: np.ndarray) -> None:
+        rows = np.atleast_2d(np.asarray(rows, dtype=np.float64))
+        if rows.size == 0:
+            return
+        if rows.shape[1] != len(CURVE_COLUMNS):
+            raise ValueError(f"curve rows must have {len(CURVE_COLUMNS)} columns, got {rows.shape[1]}")
+        for row in rows:
+            self._writer.writerow([repr(float(v)) for v in row])
+        self._file.flush()
+        os.fsync(self._file.fileno())
+
+    def close(self) -> None:
+        if not self._file.closed:
+            self._file.close()
+
+
+def read_curve(path: pathlib.Path) -> dict[str, np.ndarray]:
+    """Reads ``curve.csv``; a trailing partial line (a run killed while writing) is dropped."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ResultsError(f"{path}: cannot read the curve: {exc}") from exc
+    lines = text.splitlines()
+    if not lines or lines[0].split(",") != CURVE_HEADER:
+        raise ResultsError(f"{path}: not a drysusp curve (header {lines[0] if lines else 'missing'!r})")
+    rows = []
+    for number, line in enumerate(lines[1:], start=2):
+        cells = line.split(",")
+        complete = len(cells) == len(CURVE_COLUMNS)
+        try:
+            values = [float(c) for c in cells] if complete else None
+        except ValueError:
+            values = None
+        if values is None:
+            if number == len(lines) and not text.endswith("\n"):
+                break  # cut off mid-write
+            raise ResultsError(f"{path}: line {number} is corrupt: {line!r}")
+        rows.append(values)
+    data = np.array(rows, dtype=np.float64).reshape(-1, len(CURVE_COLUMNS))
+    return {name: data[:, i].copy() for i, (name, _) in enumerate(CURVE_COLUMNS)}
+
+
+# --- VTK PolyData (XML, ASCII) for ParaView -------------------------------------------------
+
+
+def _data_array(name: str, values: np.ndarray, components: int = 1, kind: str = "Float64") -> str:
+    flat = " ".join(repr(float(v)) if kind.startswith("Float") else str(int(v)) for v in np.ravel(values))
+    return (
+        f'<DataArray type="{kind}" Name="{name}" NumberOfComponents="{components}" format="ascii">'
+        f"{flat}</DataArray>"
+    )
+
+
+def vtp_particles(positions: np.ndarray, radii: np.ndarray, forces: np.ndarray | None = None) -> str:
+    """VTK PolyData with one vertex per particle and point arrays ``radius`` (m), ``force`` (N)."""
+    n = len(radii)
+    points = np.zeros((n, 3))
+    points[:, :2] = positions
+    if forces is None:
+        forces = np.zeros((n, 2))
+    force3 = np.zeros((n, 3))
+    force3[:, :2] = forces
+    ids = np.arange(n)
+    return (
+        '<?xml version="1.0"?>\n<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian">\n'
+        f'<PolyData><Piece NumberOfPoints="{n}" NumberOfVerts="{n}" NumberOfLines="0" '
+        'NumberOfStrips="0" NumberOfPolys="0">\n'
+        f"<Points>{_data_array('Points', points, 3)}</Points>\n"
+        f'<PointData Scalars="radius" Vectors="force">{_data_array("radius", radii)}'
+        f"{_data_array('force', force3, 3)}{_data_array('id', ids, 1, 'Int64')}</PointData>\n"
+        f"<Verts>{_data_array('connectivity', ids, 1, 'Int64')}"
+        f"{_data_array('offsets', ids + 1, 1, 'Int64')}</Verts>\n"
+        "</Piece></PolyData>\n</VTKFile>\n"
+    )
+
+
+def vtp_polylines(lines: Sequence[np.ndarray]) -> str:
+    """VTK PolyData with one polyline per (K x 2) array of points (the water front)."""
+    lines = [np.asarray(line, dtype=np.float64).reshape(-1, 2) for line in lines]
+    n_points = sum(len(line) for line in lines)
+    points = np.zeros((n_points, 3))
+    if n_points:
+        points[:, :2] = np.concatenate(lines)
+    offsets = np.cumsum([len(line) for line in lines]).astype(np.int64)
+    return (
+        '<?xml version="1.0"?>\n<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian">\n'
+        f'<PolyData><Piece NumberOfPoints="{n_points}" NumberOfVerts="0" NumberOfLines="{len(lines)}" '
+        'NumberOfStrips="0" NumberOfPolys="0">\n'
+        f"<Points>{_data_array('Points', points, 3)}</Points>\n"
+        f"<Lines>{_data_array('connectivity', np.arange(n_points), 1, 'Int64')}"
+        f"{_data_array('offsets', offsets, 1, 'Int64')}</Lines>\n"
+        "</Piece></PolyData>\n</VTKFile>\n"
+    )
+
+
+def pvd_collection(entries: Iterable[tuple[float, str]]) -> str:
+    """A ParaView ``.pvd`` index: (time value, relative file) pairs; time is the pressure in Pa."""
+    body = "".join(
+        f'<DataSet timestep="{t!r}" group="" part="0" file="{f}"/>\n' for t, f in entries
+    )
+    return (
+        '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">\n'
+        f"<Collection>\n{body}</Collection>\n</VTKFile>\n"
+    )
+
+
+def write_text(path: pathlib.Path, text: str) -> None:
+    _atomic_write_bytes(path, text.encode("utf-8"))

@@ -1,0 +1,203 @@
+"""Scene files (TOML): every parameter of a drying run, with its unit in the key name.
+
+A scene file has the tables ``[specimen]``, ``[material]``, ``[solver]``, ``[relaxation]`` and
+``[drying]``. Unknown tables or keys, wrong types and out-of-range values are rejected with a
+message that names the key. Missing keys take the defaults of :data:`DEFAULT_SCENE` (the paper's
+Fig. 4 case). ``[material]`` takes ``preset`` plus any :class:`drysusp.Material` parameter by
+name, in SI units (see ``drysusp.materials``).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from typing import Any
+
+# Each key: (type, default, unit, check). check is "positive", "non_negative", "fraction",
+# "beta", "count", or a tuple of allowed strings.
+SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
+    "specimen": {
+        "width_m": (float, 2e-3, "m", "positive"),
+        "height_m": (float, 0.2e-3, "m", "positive"),
+        "psd": (str, "4-32", "", ("2-64", "2-32", "4-32")),
+        "content": (float, 0.5, "area fraction", "fraction"),
+        "film_m": (float, 50e-6, "m", "non_negative"),
+        "seed": (int, 1, "", "non_negative"),
+    },
+    "material": {
+        "preset": (str, "fly_ash", "", ("fly_ash", "cement_paste")),
+    },
+    "solver": {
+        "beta": (float, 0.1, "", "beta"),
+        "damping_per_s": (float, 1e5, "1/s", "non_negative"),
+        "threads": (int, 0, "0 = all cores", "non_negative"),
+        "gravity": (bool, False, "", None),
+    },
+    "relaxation": {
+        "max_steps": (int, 200_000, "steps", "count"),
+        "displacement_tolerance_m": (float, 1e-12, "m per step", "positive"),
+        "force_tolerance": (float, 1e-3, "fraction of the largest pair force", "positive"),
+    },
+    "drying": {
+        "rate_Pa_per_s": (float, 1e8, "Pa/s", "positive"),
+        "p_max_Pa": (float, 100e3, "Pa", "positive"),
+        "record_at_Pa": (list, [0.0, 4e3, 10e3, 15e3, 20e3, 25e3, 30e3, 35e3, 40e3, 45e3, 50e3, 54e3, 55e3, 56e3], "Pa", None),
+        "front_update": (str, "every_step", "", ("every_step", "every_k_steps", "displacement")),
+        "front_every_k_steps": (int, 10, "steps", "count"),
+        "front_displacement_m": (float, 0.1e-6, "m", "positive"),
+        "capillary_forces": (str, "full", "", ("full", "pressure_only")),
+        "curve_every_Pa": (float, 250.0, "Pa", "positive"),
+    },
+}
+
+MATERIAL_FLOAT_KEYS = (
+    "hamaker", "zeta", "electrolyte_concentration", "valence", "permittivity", "temperature",
+    "density_solid", "density_water", "surface_tension", "gravity", "f_p", "equilibrium_distance",
+    "transition_distance", "cutoff",
+)
+MATERIAL_STRING_KEYS = {"mapping": ("scale", "shift")}
+
+DEFAULT_SCENE_TOML = """\
+# The paper's Fig. 4 case: 2 mm x 0.2 mm, 4-32 um, 50 % particle area, 50 um bleeding film,
+# fly-ash material, pressure ramp 1e5 kPa/s.
+[specimen]
+width_m = 2.0e-3
+height_m = 0.2e-3
+psd = "4-32"
+content = 0.5
+film_m = 50.0e-6
+seed = 1
+
+[material]
+preset = "fly_ash"
+
+[solver]
+beta = 0.1
+damping_per_s = 1.0e5
+threads = 0
+gravity = false
+
+[relaxation]
+max_steps = 200000
+displacement_tolerance_m = 1.0e-12
+force_tolerance = 1.0e-3
+
+[drying]
+rate_Pa_per_s = 1.0e8
+p_max_Pa = 100.0e3
+record_at_Pa = [0.0, 4.0e3, 10.0e3, 15.0e3, 20.0e3, 25.0e3, 30.0e3, 35.0e3, 40.0e3, 45.0e3, 50.0e3, 54.0e3, 55.0e3, 56.0e3]
+front_update = "every_step"
+capillary_forces = "full"
+curve_every_Pa = 250.0
+"""
+
+# --quick: a small specimen that runs in seconds, otherwise the same physics.
+QUICK_OVERRIDES: dict[str, dict[str, Any]] = {
+    "specimen": {"width_m": 0.3e-3, "height_m": 0.12e-3, "film_m": 30e-6},
+    "relaxation": {"max_steps": 50_000},
+}
+
+
+class SceneError(ValueError):
+    """A scene file or scene table is invalid; the message names the key."""
+
+
+def _check_value(where: str, value: Any, kind: Any, check: Any, unit: str) -> Any:
+    if kind is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise SceneError(f"{where}: expected a number ({unit}), got {type(value).__name__} {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise SceneError(f"{where}: must be finite, got {value}")
+    elif kind is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise SceneError(f"{where}: expected an integer, got {type(value).__name__} {value!r}")
+    elif kind is bool:
+        if not isinstance(value, bool):
+            raise SceneError(f"{where}: expected true or false, got {value!r}")
+    elif kind is str:
+        if not isinstance(value, str):
+            raise SceneError(f"{where}: expected a string, got {type(value).__name__} {value!r}")
+    elif kind is list:
+        if not isinstance(value, list) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0 for v in value
+        ):
+            raise SceneError(f"{where}: expected a list of finite numbers >= 0 ({unit}), got {value!r}")
+        value = sorted(float(v) for v in value)
+    if check == "positive" and not value > 0:
+        raise SceneError(f"{where}: must be > 0 {unit}, got {value}")
+    if check == "non_negative" and not value >= 0:
+        raise SceneError(f"{where}: must be >= 0 {unit}, got {value}")
+    if check == "fraction" and not 0 < value < 1:
+        raise SceneError(f"{where}: must lie in (0, 1), got {value}")
+    if check == "beta" and not 0 < value <= 1:
+        raise SceneError(f"{where}: must lie in (0, 1], got {value}")
+    if check == "count" and not value >= 1:
+        raise SceneError(f"{where}: must be an integer >= 1, got {value}")
+    if isinstance(check, tuple) and value not in check:
+        raise SceneError(f"{where}: must be one of {', '.join(repr(c) for c in check)}, got {value!r}")
+    return value
+
+
+def validate(raw: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """Checks a scene table against the schema and fills in defaults."""
+    if not isinstance(raw, dict):
+        raise SceneError(f"scene: expected a table, got {type(raw).__name__}")
+    unknown = set(raw) - set(SCHEMA)
+    if unknown:
+        raise SceneError(f"scene: unknown table(s) {sorted(unknown)}; known: {sorted(SCHEMA)}")
+    scene: dict[str, dict[str, Any]] = {}
+    for table, keys in SCHEMA.items():
+        given = raw.get(table, {})
+        if not isinstance(given, dict):
+            raise SceneError(f"{table}: expected a table, got {type(given).__name__}")
+        out: dict[str, Any] = {}
+        for key, value in given.items():
+            where = f"{table}.{key}"
+            if key in keys:
+                kind, _, unit, check = keys[key]
+                out[key] = _check_value(where, value, kind, check, unit)
+            elif table == "material" and key in MATERIAL_FLOAT_KEYS:
+                out[key] = _check_value(where, value, float, None, "SI")
+            elif table == "material" and key in MATERIAL_STRING_KEYS:
+                out[key] = _check_value(where, value, str, MATERIAL_STRING_KEYS[key], "")
+            else:
+                known = sorted(keys) + (sorted(MATERIAL_FLOAT_KEYS) + sorted(MATERIAL_STRING_KEYS) if table == "material" else [])
+                raise SceneError(f"{where}: unknown key; known keys of [{table}]: {', '.join(known)}")
+        for key, (_, default, _, _) in keys.items():
+            out.setdefault(key, copy.deepcopy(default))
+        scene[table] = out
+    spec = scene["specimen"]
+    if spec["film_m"] >= spec["height_m"]:
+        raise SceneError(f"specimen.film_m: must be below specimen.height_m = {spec['height_m']} m, got {spec['film_m']} m")
+    return scene
+
+
+def parse(text: str, source: str = "scene") -> dict[str, dict[str, Any]]:
+    """Parses and validates TOML scene text."""
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{source}: not valid TOML: {exc}") from exc
+    return validate(raw)
+
+
+def load(path: str) -> dict[str, dict[str, Any]]:
+    """Reads and validates a scene file."""
+    with open(path, "rb") as f:
+        data = f.read()
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SceneError(f"{path}: not UTF-8 text") from exc
+    return parse(text, source=str(path))
+
+
+def default(quick: bool = False) -> dict[str, dict[str, Any]]:
+    """The embedded default scene (the paper's Fig. 4 case), or its small ``--quick`` version."""
+    scene = parse(DEFAULT_SCENE_TOML, "default scene")
+    if quick:
+        for table, values in QUICK_OVERRIDES.items():
+            scene[table].update(values)
+    return scene
