@@ -1,0 +1,258 @@
+"""A drying run's results in memory and on disk: curve, snapshots, events, metadata.
+
+``RunWriter`` writes a results directory as the run goes (see :mod:`drysusp.io` for the layout);
+``load(directory)`` reads one back into a :class:`Run`, also a partial one left by a killed run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import pathlib
+from typing import Any, Iterator
+
+import numpy as np
+
+from . import io
+
+SNAPSHOT_REQUIRED = ("pressure", "positions", "radii")
+
+
+@dataclasses.dataclass
+class Curve:
+    """The pressure - water-loss curve; arrays in SI units (Pa, kg/m^2, s, N)."""
+
+    pressure: np.ndarray
+    water_loss: np.ndarray
+    water_loss_without_film: np.ndarray
+    pseudo_time: np.ndarray
+    steps: np.ndarray
+    max_unbalanced_force: np.ndarray
+    front_evaluations: np.ndarray
+
+    @classmethod
+    def from_columns(cls, columns: dict[str, np.ndarray]) -> "Curve":
+        return cls(**{name: np.asarray(columns[name], dtype=np.float64) for name, _ in io.CURVE_COLUMNS})
+
+    @classmethod
+    def empty(cls) -> "Curve":
+        return cls.from_columns({name: np.zeros(0) for name, _ in io.CURVE_COLUMNS})
+
+    def __len__(self) -> int:
+        return len(self.pressure)
+
+    def water_loss_at(self, pressure: float) -> float:
+        """Water loss (kg/m^2) at ``pressure`` (Pa), interpolated linearly along the curve."""
+        if len(self) == 0 or pressure > self.pressure[-1] or pressure < self.pressure[0]:
+            raise ValueError(
+                f"pressure: {pressure} Pa lies outside the recorded range "
+                f"[{self.pressure[0] if len(self) else 'nan'}, {self.pressure[-1] if len(self) else 'nan'}] Pa"
+            )
+        return float(np.interp(pressure, self.pressure, self.water_loss))
+
+
+@dataclasses.dataclass
+class Events:
+    """Air entry, crack initiation and end of a run (each a dict, or None if it did not happen)."""
+
+    air_entry: dict[str, Any] | None = None
+    crack: dict[str, Any] | None = None
+    end: dict[str, Any] | None = None
+    entries: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> "Events":
+        if not isinstance(data, dict):
+            raise io.ResultsError("events.json: expected an object")
+        known = {f.name for f in dataclasses.fields(cls)}
+        return cls(**{k: v for k, v in data.items() if k in known})
+
+
+class Snapshots:
+    """Snapshots by pressure; each is a dict of arrays (positions m, radii m, front geometry)."""
+
+    def __init__(self, items: list[dict[str, np.ndarray]] | None = None) -> None:
+        self._items = sorted(items or [], key=lambda s: float(s["pressure"]))
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __iter__(self) -> Iterator[dict[str, np.ndarray]]:
+        return iter(self._items)
+
+    def __getitem__(self, index: int) -> dict[str, np.ndarray]:
+        return self._items[index]
+
+    @property
+    def pressures(self) -> np.ndarray:
+        return np.array([float(s["pressure"]) for s in self._items])
+
+    def nearest(self, pressure: float) -> dict[str, np.ndarray]:
+        """The snapshot recorded closest to ``pressure`` (Pa)."""
+        if not self._items:
+            raise ValueError("pressure: this run recorded no snapshots")
+        return self._items[int(np.argmin(np.abs(self.pressures - pressure)))]
+
+    def append(self, snapshot: dict[str, np.ndarray]) -> None:
+        self._items.append(snapshot)
+        self._items.sort(key=lambda s: float(s["pressure"]))
+
+
+class Run:
+    """Results of a drying run: ``curve``, ``snapshots``, ``events``, ``metadata``, ``plot``."""
+
+    def __init__(self, curve: Curve, snapshots: Snapshots, events: Events, metadata: dict[str, Any]) -> None:
+        self.curve = curve
+        self.snapshots = snapshots
+        self.events = events
+        self.metadata = metadata
+
+    @property
+    def plot(self) -> "RunPlots":
+        return RunPlots(self)
+
+    def save(self, directory: str | pathlib.Path) -> pathlib.Path:
+        """Writes the whole run to ``directory`` (same layout as a run written as it goes)."""
+        writer = RunWriter(directory, self.metadata)
+        columns = np.column_stack([getattr(self.curve, name) for name, _ in io.CURVE_COLUMNS]) if len(self.curve) else np.zeros((0, len(io.CURVE_COLUMNS)))
+        writer.append_curve(columns)
+        for snapshot in self.snapshots:
+            writer.add_snapshot(snapshot)
+        writer.set_events(self.events)
+        writer.finish(self.metadata.get("status", "finished"))
+        return writer.directory
+
+    def __repr__(self) -> str:
+        p = self.curve.pressure
+        span = f"{p[0] / 1e3:.3g}-{p[-1] / 1e3:.3g} kPa" if len(p) else "empty"
+        return f"Run(curve: {len(p)} rows, {span}; {len(self.snapshots)} snapshots; status {self.metadata.get('status')!r})"
+
+
+class RunWriter:
+    """Writes a results directory as a run goes; every file is complete after each call."""
+
+    def __init__(self, directory: str | pathlib.Path, metadata: dict[str, Any]) -> None:
+        self.directory = io.check_writable_directory(directory)
+        self.metadata = dict(metadata)
+        self.metadata.setdefault("status", "running")
+        self.metadata["format_version"] = io.FORMAT_VERSION
+        self._pvd: list[tuple[float, str]] = []
+        (self.directory / "snapshots").mkdir(exist_ok=True)
+        (self.directory / "vtk").mkdir(exist_ok=True)
+        io.write_json(self.directory / "metadata.json", self.metadata)
+        io.write_json(self.directory / "events.json", Events().to_dict())
+        self._curve = io.CurveWriter(self.directory / "curve.csv")
+
+    def append_curve(self, rows: np.ndarray) -> None:
+        self._curve.append(rows)
+
+    def add_snapshot(self, snapshot: dict[str, Any]) -> None:
+        index = len(self._pvd)
+        arrays = {k: np.asarray(v) for k, v in snapshot.items()}
+        io.write_npz(self.directory / "snapshots" / f"snapshot_{index:04d}.npz", arrays)
+        particles = f"vtk/particles_{index:04d}.vtp"
+        io.write_text(
+            self.directory / particles,
+            io.vtp_particles(arrays["positions"], arrays["radii"], arrays.get("forces")),
+        )
+        front_lines = [v for k, v in sorted(arrays.items()) if k.startswith("front_line_")]
+        front = f"vtk/front_{index:04d}.vtp"
+        io.write_text(self.directory / front, io.vtp_polylines(front_lines))
+        pressure = float(arrays["pressure"])
+        self._pvd += [(pressure, particles), (pressure, front)]
+        io.write_text(self.directory / "run.pvd", io.pvd_collection(self._pvd))
+
+    def set_events(self, events: Events) -> None:
+        io.write_json(self.directory / "events.json", events.to_dict())
+
+    def update_metadata(self, **values: Any) -> None:
+        self.metadata.update(values)
+        io.write_json(self.directory / "metadata.json", self.metadata)
+
+    def finish(self, status: str, **values: Any) -> None:
+        self._curve.close()
+        self.update_metadata(status=status, **values)
+
+
+def load(directory: str | pathlib.Path) -> Run:
+    """Reads a results directory back, also the partial record of a killed run.
+
+    Raises ``OSError`` if the directory cannot be read and ``drysusp.io.ResultsError`` (a
+    ``ValueError``) if it is not a drysusp results directory or a file in it is corrupt.
+    """
+    path = pathlib.Path(directory)
+    if not path.is_dir():
+        raise FileNotFoundError(f"directory: {str(path)!r} is not a directory")
+    try:
+        metadata = json.loads((path / "metadata.json").read_text(encoding="utf-8"))
+    except FileNotFoundError as exc:
+        raise io.ResultsError(f"{path}: no metadata.json, not a drysusp results directory") from exc
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise io.ResultsError(f"{path / 'metadata.json'}: corrupt: {exc}") from exc
+    if not isinstance(metadata, dict) or metadata.get("format_version") != io.FORMAT_VERSION:
+        raise io.ResultsError(f"{path / 'metadata.json'}: not a drysusp results file of format {io.FORMAT_VERSION}")
+    curve = Curve.from_columns(io.read_curve(path / "curve.csv")) if (path / "curve.csv").exists() else Curve.empty()
+    try:
+        events = Events.from_dict(json.loads((path / "events.json").read_text(encoding="utf-8")))
+    except FileNotFoundError:
+        events = Events()
+    except (json.JSONDecodeError, TypeError) as exc:
+        raise io.ResultsError(f"{path / 'events.json'}: corrupt: {exc}") from exc
+    snapshots = []
+    for file in sorted((path / "snapshots").glob("snapshot_*.npz")):
+        try:
+            with np.load(file, allow_pickle=False) as data:
+                snapshot = {k: data[k] for k in data.files}
+        except Exception as exc:  # numpy raises several types for a damaged archive
+            raise io.ResultsError(f"{file}: corrupt snapshot: {exc}") from exc
+        missing = [k for k in SNAPSHOT_REQUIRED if k not in snapshot]
+        if missing:
+            raise io.ResultsError(f"{file}: snapshot lacks {missing}")
+        snapshots.append(snapshot)
+    return Run(curve, Snapshots(snapshots), events, metadata)
+
+
+class RunPlots:
+    """Figures of one run, styled after the paper (Fig. 7 curve, Fig. 4 arrangement)."""
+
+    def __init__(self, run: Run) -> None:
+        self.run = run
+
+    def curve(self, ax: Any = None, label: str | None = None, without_film: bool = False) -> Any:
+        """Capillary pressure (kPa) against water loss (kg/m^2), like the paper's Fig. 7."""
+        return plot_curves([self.run], ax=ax, labels=[label] if label else None, without_film=without_film)
+
+    def arrangement(self, pressure: float, ax: Any = None) -> Any:
+        """Particles, water and front of the snapshot nearest ``pressure`` (Pa), like Fig. 4."""
+        from . import plotting
+
+        return plotting.arrangement(self.run.snapshots.nearest(pressure), self.run.metadata, ax=ax)
+
+    def panels(self, pressures: list[float] | None = None) -> Any:
+        """A column of arrangement panels, one per recorded pressure (the paper's Fig. 4)."""
+        from . import plotting
+
+        snaps = list(self.run.snapshots) if pressures is None else [self.run.snapshots.nearest(p) for p in pressures]
+        return plotting.arrangement_panels(snaps, self.run.metadata)
+
+
+def plot_curves(runs: list[Run], ax: Any = None, labels: list[str] | None = None, without_film: bool = False) -> Any:
+    """Several runs' pressure - water-loss curves on one axes (Fig. 7 style)."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.0, 4.0))
+    for i, run in enumerate(runs):
+        loss = run.curve.water_loss_without_film if without_film else run.curve.water_loss
+        label = labels[i] if labels and i < len(labels) else run.metadata.get("label")
+        ax.plot(loss, run.curve.pressure / 1e3, color="black", lw=1.0, label=label)
+    ax.set_xlabel("water loss without film [kg/m$^2$]" if without_film else "water loss [kg/m$^2$]")
+    ax.set_ylabel("capillary pressure [kPa]")
+    ax.set_xlim(left=0.0)
+    ax.set_ylim(bottom=0.0)
+    if labels:
+        ax.legend(frameon=False)
+    return ax
