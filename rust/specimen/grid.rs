@@ -1,0 +1,76 @@
+//! A uniform cell grid over the mold for overlap queries during generation.
+//!
+//! Each placed disk is listed in every cell its bounding box touches, so a query only looks at the
+//! cells under the candidate's box: the cost per query does not grow with the particle count.
+//! Cells are sized to the small particles; the few large ones are listed in many cells.
+
+use nalgebra::Vector2;
+
+pub struct CellGrid {
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    cells: Vec<Vec<u32>>,
+    /// Query stamp per disk, so a disk listed in several cells is looked at once per query.
+    stamp: Vec<u32>,
+    query: u32,
+}
+
+/// Upper bound on the number of cells; the cell grows when a fine grid would exceed it.
+const MAX_CELLS: f64 = 4.0e6;
+
+impl CellGrid {
+    /// A grid over [0, width] x [0, height] with cells of about `cell` (m).
+    pub fn new(width: f64, height: f64, cell: f64) -> Self {
+        let mut cell = cell;
+        if (width / cell).ceil() * (height / cell).ceil() > MAX_CELLS {
+            cell = (width * height / MAX_CELLS).sqrt() * 1.01;
+        }
+        let nx = ((width / cell).ceil() as usize).max(1);
+        let ny = ((height / cell).ceil() as usize).max(1);
+        CellGrid { cell, nx, ny, cells: vec![Vec::new(); nx * ny], stamp: Vec::new(), query: 0 }
+    }
+
+    fn range(&self, lo: f64, hi: f64, n: usize) -> (usize, usize) {
+        let a = (lo / self.cell).floor().max(0.0) as usize;
+        let b = (hi / self.cell).floor().max(0.0) as usize;
+        (a.min(n - 1), b.min(n - 1))
+    }
+
+    /// Lists disk `id` (centre `c`, radius `r`) in the cells its bounding box touches.
+    pub fn insert(&mut self, id: u32, c: Vector2<f64>, r: f64) {
+        let (x0, x1) = self.range(c.x - r, c.x + r, self.nx);
+        let (y0, y1) = self.range(c.y - r, c.y + r, self.ny);
+        for iy in y0..=y1 {
+            for ix in x0..=x1 {
+                self.cells[iy * self.nx + ix].push(id);
+            }
+        }
+        if self.stamp.len() <= id as usize {
+            self.stamp.resize(id as usize + 1, 0);
+        }
+    }
+
+    /// Calls `visit(id)` once for every disk listed in a cell that the box of half-size `reach`
+    /// around `c` touches.
+    pub fn for_each_near(&mut self, c: Vector2<f64>, reach: f64, mut visit: impl FnMut(u32)) {
+        self.query = self.query.wrapping_add(1);
+        if self.query == 0 {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.query = 1;
+        }
+        let (x0, x1) = self.range(c.x - reach, c.x + reach, self.nx);
+        let (y0, y1) = self.range(c.y - reach, c.y + reach, self.ny);
+        for iy in y0..=y1 {
+            for ix in x0..=x1 {
+                for &id in &self.cells[iy * self.nx + ix] {
+                    let s = &mut self.stamp[id as usize];
+                    if *s != self.query {
+                        *s = self.query;
+                        visit(id);
+                    }
+                }
+            }
+        }
+    }
+}
