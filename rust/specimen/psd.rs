@@ -212,7 +212,7 @@ mod tests {
         for (c, share) in p.classes().iter().zip([0.2693, 0.3024, 0.4283]) {
             assert!((c.area_fraction - share).abs() < 1e-12);
         }
-        assert_eq!(Psd::preset("2-32").unwrap().classes()[0].area_fraction, 0.1824);
+        assert!((Psd::preset("2-32").unwrap().classes()[0].area_fraction - 0.1824).abs() < 1e-12);
         assert_eq!(p.name(), Some("4-32"));
     }
 
