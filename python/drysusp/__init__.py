@@ -12,7 +12,9 @@ from ._core import SimulationError
 from . import materials
 from .materials import Material
 from .units import kPa, mm, nm, um
+from .specimen import PSD, Specimen
 
 __version__: str = _core.__version__
 
 __all__ = ["Material", "SimulationError", "materials", "__version__", "kPa", "mm", "nm", "um"]
+__all__ += ["PSD", "Specimen"]

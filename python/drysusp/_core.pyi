@@ -60,6 +60,72 @@ class Material:
 
 # --- specimen (rust/python/specimen.rs) ---
 
+from collections.abc import Sequence as _Sequence
+
+import numpy as _np
+from numpy.typing import NDArray as _NDArray
+
+__all__ += ["PSD", "Specimen"]
+
+@final
+class PSD:
+    def __new__(cls, classes: _Sequence[tuple[float, float, float]]) -> PSD: ...
+    @staticmethod
+    def preset(name: str) -> PSD: ...
+    @staticmethod
+    def preset_names() -> list[str]: ...
+    @property
+    def classes(self) -> list[tuple[float, float, float]]: ...
+    @property
+    def name(self) -> str | None: ...
+    @property
+    def d_min(self) -> float: ...
+    @property
+    def d_max(self) -> float: ...
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
+class Specimen:
+    @staticmethod
+    def generate(
+        width: float,
+        height: float,
+        psd: str | PSD,
+        content: float,
+        film: float,
+        seed: int,
+        *,
+        min_gap: float = 0.0,
+        max_shifts: int = 16,
+        max_attempts: int = 20000,
+    ) -> Specimen: ...
+    @staticmethod
+    def from_arrays(
+        positions: _NDArray[_np.float64],
+        radii: _NDArray[_np.float64],
+        width: float,
+        height: float,
+        film: float = 0.0,
+        seed: int | None = None,
+    ) -> Specimen: ...
+    @property
+    def positions(self) -> _NDArray[_np.float64]: ...
+    @property
+    def radii(self) -> _NDArray[_np.float64]: ...
+    @property
+    def width(self) -> float: ...
+    @property
+    def height(self) -> float: ...
+    @property
+    def film(self) -> float: ...
+    @property
+    def seed(self) -> int | None: ...
+    @property
+    def content(self) -> float: ...
+    def pairs_closer_than(self, threshold: float) -> list[tuple[int, int, float]]: ...
+    def __len__(self) -> int: ...
+    def __eq__(self, value: object, /) -> bool: ...
+
 # --- front (rust/python/front.rs) ---
 
 # --- simulation (rust/python/simulation.rs) ---
