@@ -29,6 +29,8 @@ def disk_area(d: np.ndarray | float) -> np.ndarray | float:
 def independent_overlap_gaps(spec: Specimen) -> np.ndarray:
     """Surface gaps of every pair closer than the largest diameter, found with a k-d tree."""
     p, r = spec.positions, spec.radii
+    if len(r) < 2:
+        return np.zeros(0)
     pairs = cKDTree(p).query_pairs(2.0 * r.max(), output_type="ndarray")
     if len(pairs) == 0:
         return np.zeros(0)
@@ -170,6 +172,12 @@ def test_unreachable_content_names_the_particle_and_both_contents():
     assert "content reached 0." in message and "content asked 0.9000" in message
 
 
+def test_a_content_too_small_for_whole_particles_is_rejected():
+    coarse = PSD([(8 * um, 8 * um, 1.0)])
+    with pytest.raises(ValueError, match=r"content: content asked 0\.01 cannot be made of these size classes: whole particles reach only 0\.0000"):
+        Specimen.generate(60 * um, 40 * um, coarse, 0.01, 0.0, seed=1)
+
+
 def test_content_beyond_the_zone_below_the_film_is_rejected_at_once():
     with pytest.raises(ValueError, match=r"content: content asked 0\.8 .* more than the zone below the film"):
         Specimen.generate(1 * mm, 0.2 * mm, "4-32", 0.8, 50 * um, seed=1)
@@ -228,7 +236,7 @@ def test_from_arrays_accepts_overlaps_and_reports_them():
 
 def test_from_arrays_accepts_an_empty_specimen():
     spec = Specimen.from_arrays(np.zeros((0, 2)), np.zeros(0), 1e-3, 2e-4)
-    assert len(spec) == 0 and spec.content == 0.0
+    assert len(spec) == 0 and spec.content == 0.0 and math.copysign(1.0, spec.content) == 1.0
 
 
 @pytest.mark.parametrize(
@@ -374,6 +382,7 @@ def test_random_small_inputs_give_a_valid_specimen_or_a_value_error(
     target = content * width * height
     achieved = disk_area(2 * spec.radii).sum()
     assert -1e-12 * target <= target - achieved < disk_area(d_min) * (1 + 1e-9)
+    assert target - achieved <= 0.005 * target
     assert np.all(np.isfinite(spec.positions))
     check_geometry(spec, min_gap)
 

@@ -33,6 +33,9 @@ impl Default for GeneratorOptions {
     }
 }
 
+/// Largest relative shortfall of the particle area against content x width x height.
+pub const CONTENT_TOLERANCE: f64 = 0.005;
+
 /// No specimen is generated that would need more particles than this (memory guard).
 const MAX_PARTICLES: f64 = 5.0e7;
 
@@ -96,6 +99,19 @@ pub fn generate(
     }
     let mut rng = Rng::new(seed);
     let diameters = psd.draw_diameters(total_area, &mut rng);
+    let drawn: f64 = diameters.iter().map(|&d| disk_area(d)).fold(0.0, |acc, a| acc + a);
+    if total_area - drawn > CONTENT_TOLERANCE * total_area {
+        return Err(Error::invalid(
+            "content",
+            format!(
+                "content asked {content} cannot be made of these size classes: whole particles reach only {:.4} \
+                 (more than {:.1} % short) because the particles are large for so small a specimen; use a larger mold \
+                 or smaller sizes",
+                drawn / (width * height),
+                CONTENT_TOLERANCE * 100.0
+            ),
+        ));
+    }
     if let Some(&d) = diameters.first() {
         if d + 2.0 * gap > width || d + gap > zone_top {
             return Err(Error::invalid(

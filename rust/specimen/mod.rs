@@ -112,7 +112,7 @@ impl Specimen {
     /// Particle area over the whole specimen area width x height (film included), the paper's
     /// "particle area content".
     pub fn area_content(&self) -> f64 {
-        self.radii.iter().map(|&r| disk_area(2.0 * r)).sum::<f64>() / (self.width * self.height)
+        self.radii.iter().map(|&r| disk_area(2.0 * r)).fold(0.0, |acc, a| acc + a) / (self.width * self.height)
     }
 
     /// Every pair (i < j) whose surface gap is below `threshold` (m), with that gap, in order of i
