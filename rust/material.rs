@@ -1,6 +1,6 @@
 //! Material parameter sets (SI units) and the quantities derived from them (paper 2.2, Eq. 3).
 
-use crate::error::{require_positive, Error, Result};
+use crate::error::{require_non_negative, require_positive, Error, Result};
 
 pub const VACUUM_PERMITTIVITY: f64 = 8.8541878128e-12; // F/m
 pub const BOLTZMANN: f64 = 1.380649e-23; // J/K
@@ -68,6 +68,10 @@ pub struct Material {
     /// Gap beyond which the inter-particle force is zero, m; `None` means the default
     /// (`DEFAULT_CUTOFF_FACTOR` x the 2D equilibrium distance).
     pub cutoff: Option<f64>,
+    /// Width of the smooth taper that brings the force to zero at the cutoff, m; 0 (the default)
+    /// means a hard cutoff. The force is multiplied by the cubic smoothstep
+    /// S(u) = 1 - 3u^2 + 2u^3, u = (a - (cutoff - taper)) / taper, on the last `taper` of the range.
+    pub cutoff_taper: f64,
 }
 
 /// Default interaction cutoff in units of the 2D equilibrium distance.
@@ -92,6 +96,7 @@ impl Material {
             equilibrium_distance: 1.5e-6,
             transition_distance: None,
             cutoff: None,
+            cutoff_taper: 0.0,
         }
     }
 
@@ -106,21 +111,24 @@ impl Material {
         }
     }
 
-    /// Rejects values that make no physical sense, naming the parameter.
+    /// Rejects values that make no physical sense, naming the parameter and the allowed range.
+    /// (A zeta potential too small for any equilibrium distance is detected by
+    /// [`crate::forces::interparticle::equilibrium_distance_3d`], which needs the whole law.)
     pub fn validate(&self) -> Result<()> {
         require_positive("hamaker", self.hamaker, "J")?;
         if !self.zeta.is_finite() || self.zeta == 0.0 {
-            return Err(Error::invalid("zeta", format!("must be a finite, non-zero potential in V, got {}", self.zeta)));
+            return Err(Error::invalid(
+                "zeta",
+                format!("must be a finite, non-zero potential in V (either sign), got {}", self.zeta),
+            ));
         }
         require_positive("electrolyte_concentration", self.electrolyte_concentration, "mol/m^3")?;
-        require_positive("valence", self.valence, "")?;
-        require_positive("permittivity", self.permittivity, "")?;
+        require_positive("valence", self.valence, "(dimensionless)")?;
+        require_positive("permittivity", self.permittivity, "(relative, dimensionless)")?;
         require_positive("temperature", self.temperature, "K")?;
         require_positive("density_solid", self.density_solid, "kg/m^3")?;
         require_positive("density_water", self.density_water, "kg/m^3")?;
-        if !self.gravity.is_finite() || self.gravity < 0.0 {
-            return Err(Error::invalid("gravity", format!("must be a finite value >= 0 m/s^2, got {}", self.gravity)));
-        }
+        require_non_negative("gravity", self.gravity, "m/s^2")?;
         require_positive("surface_tension", self.surface_tension, "N/m")?;
         require_positive("f_p", self.f_p, "N/m^2")?;
         require_positive("equilibrium_distance", self.equilibrium_distance, "m")?;
@@ -129,12 +137,35 @@ impl Material {
         }
         if let Some(c) = self.cutoff {
             require_positive("cutoff", c, "m")?;
-            if c <= self.transition_point() {
-                return Err(Error::invalid(
+        }
+        require_non_negative("cutoff_taper", self.cutoff_taper, "m")?;
+        let transition = self.transition_point();
+        let cutoff = self.cutoff_distance();
+        if cutoff <= transition {
+            return Err(match self.cutoff {
+                Some(_) => Error::invalid(
                     "cutoff",
-                    format!("must exceed the transition distance {} m, got {c} m", self.transition_point()),
-                ));
-            }
+                    format!("must exceed the transition distance {transition} m, got {cutoff} m"),
+                ),
+                None => Error::invalid(
+                    "transition_distance",
+                    format!(
+                        "must be below the default cutoff {cutoff} m ({DEFAULT_CUTOFF_FACTOR} x \
+                         equilibrium_distance), got {transition} m; raise cutoff too"
+                    ),
+                ),
+            });
+        }
+        if cutoff - self.cutoff_taper < transition {
+            return Err(Error::invalid(
+                "cutoff_taper",
+                format!(
+                    "must be at most cutoff - transition distance = {} m so that the taper leaves \
+                     the equilibrium distance and the parabola untouched, got {} m",
+                    cutoff - transition,
+                    self.cutoff_taper
+                ),
+            ));
         }
         Ok(())
     }
