@@ -3,6 +3,9 @@
 
 from typing import final
 
+import numpy as np
+from numpy.typing import NDArray
+
 __all__ = ["SimulationError", "__version__", "_raise_error", "build_profile"]
 __version__: str
 build_profile: str
@@ -13,7 +16,14 @@ def _raise_error(kind: str) -> None: ...
 
 # --- material and forces (rust/python/material.rs) ---
 
-__all__ += ["Material"]
+__all__ += [
+    "Material",
+    "electrostatic_force",
+    "face_force",
+    "interparticle_force",
+    "interparticle_potential",
+    "vdw_force",
+]
 
 @final
 class Material:
@@ -50,6 +60,8 @@ class Material:
     @property
     def equilibrium_distance(self) -> float: ...
     @property
+    def cutoff_taper(self) -> float: ...
+    @property
     def transition_distance(self) -> float: ...
     @property
     def cutoff(self) -> float: ...
@@ -57,6 +69,22 @@ class Material:
     def debye_length(self) -> float: ...
     @property
     def equilibrium_distance_3d(self) -> float: ...
+
+def vdw_force(
+    a: NDArray[np.float64], r1: NDArray[np.float64], r2: NDArray[np.float64], material: Material
+) -> NDArray[np.float64]: ...
+def electrostatic_force(
+    a: NDArray[np.float64], r1: NDArray[np.float64], r2: NDArray[np.float64], material: Material
+) -> NDArray[np.float64]: ...
+def interparticle_force(
+    a: NDArray[np.float64], r1: NDArray[np.float64], r2: NDArray[np.float64], material: Material
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
+def face_force(
+    a: NDArray[np.float64], r: NDArray[np.float64], material: Material
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
+def interparticle_potential(
+    a: NDArray[np.float64], r1: NDArray[np.float64], r2: NDArray[np.float64], material: Material
+) -> NDArray[np.float64]: ...
 
 # --- specimen (rust/python/specimen.rs) ---
 

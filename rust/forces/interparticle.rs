@@ -402,7 +402,8 @@ fn check_values(name: &str, values: &[f64], positive: bool, unit: &str) -> Resul
 }
 
 /// Evaluates `term` for every entry of equally long arrays of gaps `a` (m) and radii `r1`, `r2`
-/// (m; `r2` ignored for [`Term::Face`], pass an empty slice): (force N, dF/da N/m). Inputs are
+/// (m; for [`Term::Face`] `r1` is the particle radius, named `r` in messages, and `r2` is
+/// ignored: pass an empty slice): (force N, dF/da N/m). Inputs are
 /// validated first; the physical 3D terms need a > 0.
 pub fn evaluate(law: &InterparticleLaw, term: Term, a: &[f64], r1: &[f64], r2: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
     let n = a.len();
@@ -414,7 +415,7 @@ pub fn evaluate(law: &InterparticleLaw, term: Term, a: &[f64], r1: &[f64], r2: &
     }
     let physical = matches!(term, Term::VanDerWaals | Term::Electrostatic);
     check_values("a", a, physical, if physical { "m (the physical 3D terms need a gap)" } else { "m" })?;
-    check_values("r1", r1, true, "m")?;
+    check_values(if term == Term::Face { "r" } else { "r1" }, r1, true, "m")?;
     if term != Term::Face {
         check_values("r2", r2, true, "m")?;
     }

@@ -1,11 +1,13 @@
 //! Bindings for materials and the force law. Conversion and validation only; the physics is in
 //! `crate::material` and `crate::forces`.
 
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use super::to_py_err;
+use crate::forces::interparticle::{evaluate, evaluate_potential, Term};
 use crate::forces::InterparticleLaw;
 use crate::material::{Mapping, Material};
 
@@ -17,7 +19,7 @@ pub struct PyMaterial {
     pub law: InterparticleLaw,
 }
 
-const FLOAT_FIELDS: [&str; 12] = [
+const FLOAT_FIELDS: [&str; 13] = [
     "hamaker",
     "zeta",
     "electrolyte_concentration",
@@ -30,6 +32,7 @@ const FLOAT_FIELDS: [&str; 12] = [
     "gravity",
     "f_p",
     "equilibrium_distance",
+    "cutoff_taper",
 ];
 
 fn float_field<'a>(m: &'a mut Material, name: &str) -> Option<&'a mut f64> {
@@ -46,6 +49,7 @@ fn float_field<'a>(m: &'a mut Material, name: &str) -> Option<&'a mut f64> {
         "gravity" => &mut m.gravity,
         "f_p" => &mut m.f_p,
         "equilibrium_distance" => &mut m.equilibrium_distance,
+        "cutoff_taper" => &mut m.cutoff_taper,
         _ => return None,
     })
 }
@@ -195,6 +199,8 @@ impl PyMaterial {
     #[getter]
     fn equilibrium_distance(&self) -> f64 { self.inner.equilibrium_distance }
     #[getter]
+    fn cutoff_taper(&self) -> f64 { self.inner.cutoff_taper }
+    #[getter]
     fn transition_distance(&self) -> f64 { self.law.transition() }
     #[getter]
     fn cutoff(&self) -> f64 { self.law.cutoff() }
@@ -204,7 +210,106 @@ impl PyMaterial {
     fn equilibrium_distance_3d(&self) -> f64 { self.law.equilibrium_distance_3d() }
 }
 
+type Array<'py> = Bound<'py, PyArray1<f64>>;
+
+fn contiguous<'a>(name: &str, array: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
+    array.as_slice().map_err(|_| PyTypeError::new_err(format!("{name}: expected a contiguous float64 array")))
+}
+
+/// One batch evaluation of `term` with the interpreter lock released.
+fn evaluate_batch<'py>(
+    py: Python<'py>,
+    term: Term,
+    material: &PyMaterial,
+    a: &PyReadonlyArray1<'py, f64>,
+    r1: &PyReadonlyArray1<'py, f64>,
+    r2: Option<&PyReadonlyArray1<'py, f64>>,
+) -> PyResult<(Array<'py>, Array<'py>)> {
+    let a = contiguous("a", a)?;
+    let r1 = contiguous("r1", r1)?;
+    let r2 = match r2 {
+        Some(r2) => contiguous("r2", r2)?,
+        None => &[],
+    };
+    let law = &material.law;
+    let (force, slope) = py.detach(|| evaluate(law, term, a, r1, r2)).map_err(to_py_err)?;
+    Ok((force.into_pyarray(py), slope.into_pyarray(py)))
+}
+
+/// Eq. 2, van der Waals force (N, positive = attraction) at physical 3D gaps `a` (m) between
+/// particles of radii `r1`, `r2` (m); 1-D float64 arrays of equal length.
+#[pyfunction]
+#[pyo3(signature = (a, r1, r2, material))]
+fn vdw_force<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray1<'py, f64>,
+    r1: PyReadonlyArray1<'py, f64>,
+    r2: PyReadonlyArray1<'py, f64>,
+    material: PyRef<'py, PyMaterial>,
+) -> PyResult<Array<'py>> {
+    Ok(evaluate_batch(py, Term::VanDerWaals, &material, &a, &r1, Some(&r2))?.0)
+}
+
+/// Eq. 3, electrostatic double-layer force (N, negative = repulsion) at physical 3D gaps `a` (m).
+#[pyfunction]
+#[pyo3(signature = (a, r1, r2, material))]
+fn electrostatic_force<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray1<'py, f64>,
+    r1: PyReadonlyArray1<'py, f64>,
+    r2: PyReadonlyArray1<'py, f64>,
+    material: PyRef<'py, PyMaterial>,
+) -> PyResult<Array<'py>> {
+    Ok(evaluate_batch(py, Term::Electrostatic, &material, &a, &r1, Some(&r2))?.0)
+}
+
+/// The 2D model law between particles: (force N, dforce/da N/m) at 2D gaps `a` (m).
+#[pyfunction]
+#[pyo3(signature = (a, r1, r2, material))]
+fn interparticle_force<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray1<'py, f64>,
+    r1: PyReadonlyArray1<'py, f64>,
+    r2: PyReadonlyArray1<'py, f64>,
+    material: PyRef<'py, PyMaterial>,
+) -> PyResult<(Array<'py>, Array<'py>)> {
+    evaluate_batch(py, Term::Pair, &material, &a, &r1, Some(&r2))
+}
+
+/// The 2D model law between a particle of radius `r` (m) and a mold face (R = 2 r).
+#[pyfunction]
+#[pyo3(signature = (a, r, material))]
+fn face_force<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray1<'py, f64>,
+    r: PyReadonlyArray1<'py, f64>,
+    material: PyRef<'py, PyMaterial>,
+) -> PyResult<(Array<'py>, Array<'py>)> {
+    evaluate_batch(py, Term::Face, &material, &a, &r, None)
+}
+
+/// Potential energy (J) of the 2D pair law, dU/da = force, U = 0 beyond the cutoff.
+#[pyfunction]
+#[pyo3(signature = (a, r1, r2, material))]
+fn interparticle_potential<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray1<'py, f64>,
+    r1: PyReadonlyArray1<'py, f64>,
+    r2: PyReadonlyArray1<'py, f64>,
+    material: PyRef<'py, PyMaterial>,
+) -> PyResult<Array<'py>> {
+    let (a, r1, r2) = (contiguous("a", &a)?, contiguous("r1", &r1)?, contiguous("r2", &r2)?);
+    let law = &material.law;
+    let energy = py.detach(|| evaluate_potential(law, a, r1, r2)).map_err(to_py_err)?;
+    Ok(energy.into_pyarray(py))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyMaterial>()?;
+    m.add_function(wrap_pyfunction!(vdw_force, m)?)?;
+    m.add_function(wrap_pyfunction!(electrostatic_force, m)?)?;
+    m.add_function(wrap_pyfunction!(interparticle_force, m)?)?;
+    m.add_function(wrap_pyfunction!(face_force, m)?)?;
+    m.add_function(wrap_pyfunction!(interparticle_potential, m)?)?;
     Ok(())
 }
