@@ -2,7 +2,8 @@
 
 use crate::error::{require_non_negative, require_positive, Error, Result};
 
-pub const VACUUM_PERMITTIVITY: f64 = 8.8541878128e-12; // F/m
+/// CODATA 2022 (the other three constants are exact in the 2019 SI).
+pub const VACUUM_PERMITTIVITY: f64 = 8.8541878188e-12; // F/m
 pub const BOLTZMANN: f64 = 1.380649e-23; // J/K
 pub const ELEMENTARY_CHARGE: f64 = 1.602176634e-19; // C
 pub const AVOGADRO: f64 = 6.02214076e23; // 1/mol

@@ -46,7 +46,7 @@ def test_presets_have_the_model_values():
     assert (fa.permittivity, fa.temperature, fa.valence, fa.gravity) == (80.2, 293.15, 1.0, 9.81)
     assert (fa.f_p, fa.mapping, fa.equilibrium_distance) == (1e7, "scale", 1.5 * um)
     assert fa.transition_distance == fa.equilibrium_distance
-    assert fa.cutoff == pytest.approx(4 * 1.5 * um, rel=1e-15)
+    assert fa.cutoff == pytest.approx(4 * 1.5 * um, rel=1e-15, abs=0)
     assert fa.cutoff_taper == 0.0
     cp = materials.cement_paste()
     assert (cp.hamaker, cp.zeta, cp.electrolyte_concentration, cp.density_solid) == (
@@ -65,11 +65,11 @@ def test_every_documented_name_is_readable_and_in_to_dict():
     [(materials.fly_ash, 3.05 * nm, 17.8 * nm, 0.1 * nm), (materials.cement_paste, 0.96 * nm, 3.47 * nm, 0.01 * nm)],
 )
 def test_derived_values_match_the_model_table_and_an_independent_solution(preset, debye, a0, a0_digit):
-    # the model table quotes 3 (Debye: 2 decimals in nm) digits: agree to half a unit of the last
+    # model.md rounds to the last quoted digit: agree to half a unit of it
     m = preset()
-    assert m.debye_length == pytest.approx(debye_reference(m), rel=1e-12)
+    assert m.debye_length == pytest.approx(debye_reference(m), rel=1e-12, abs=0)
     assert m.debye_length == pytest.approx(debye, abs=0.005 * nm)
-    assert m.equilibrium_distance_3d == pytest.approx(a0_3d_reference(m), rel=1e-12)
+    assert m.equilibrium_distance_3d == pytest.approx(a0_3d_reference(m), rel=1e-12, abs=0)
     assert m.equilibrium_distance_3d == pytest.approx(a0, abs=0.5 * a0_digit)
 
 
@@ -79,7 +79,7 @@ def test_overrides_change_what_they_name_and_nothing_else():
     assert (m.equilibrium_distance, m.mapping, m.zeta) == (3.0 * um, "shift", -0.03)
     assert m.hamaker == base.hamaker and m.density_solid == base.density_solid
     # the 3D equilibrium distance depends on zeta^2 only, not on the 2D distance or mapping
-    assert m.equilibrium_distance_3d == pytest.approx(materials.fly_ash(zeta=0.03).equilibrium_distance_3d, rel=1e-14)
+    assert m.equilibrium_distance_3d == pytest.approx(materials.fly_ash(zeta=0.03).equilibrium_distance_3d, rel=1e-14, abs=0)
     assert m.replace(mapping="scale").mapping == "scale"
     assert m == materials.fly_ash(equilibrium_distance=3.0 * um, mapping="shift", zeta=-0.03)
     assert m != base
@@ -89,8 +89,8 @@ def test_overrides_change_what_they_name_and_nothing_else():
 
 def test_debye_length_follows_concentration_and_valence():
     m = materials.fly_ash()
-    assert materials.fly_ash(electrolyte_concentration=40.0).debye_length == pytest.approx(m.debye_length / 2, rel=1e-14)
-    assert materials.fly_ash(valence=2.0).debye_length == pytest.approx(m.debye_length / 2, rel=1e-14)
+    assert materials.fly_ash(electrolyte_concentration=40.0).debye_length == pytest.approx(m.debye_length / 2, rel=1e-14, abs=0)
+    assert materials.fly_ash(valence=2.0).debye_length == pytest.approx(m.debye_length / 2, rel=1e-14, abs=0)
 
 
 @pytest.mark.parametrize(

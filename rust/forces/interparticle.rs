@@ -471,11 +471,11 @@ mod tests {
     }
 
     // Reference values below were computed independently with mpmath (30 digits) from the
-    // formulas of Eqs. 2 and 3 as printed in the paper, with CODATA 2018 constants.
+    // formulas of Eqs. 2 and 3 as printed in the paper, with CODATA 2022 constants.
     #[test]
     fn debye_length_of_the_presets_matches_eq3() {
-        assert!(rel(fly().debye_length(), 3.048_928_900_303_019_5e-9) < 1e-12);
-        assert!(rel(cement().debye_length(), 9.641_559_748_869_982e-10) < 1e-12);
+        assert!(rel(fly().debye_length(), 3.048_928_901_336_066e-9) < 1e-12);
+        assert!(rel(cement().debye_length(), 9.641_559_752_136_762e-10) < 1e-12);
     }
 
     #[test]
@@ -493,12 +493,12 @@ mod tests {
         let (fv, dv) = vdw(a, r, 1e-20);
         assert!(rel(fv, 8.333_333_333_333_333e-12) < 1e-14);
         assert!(rel(dv, -2.0 * 8.333_333_333_333_333e-12 / a) < 1e-14);
-        assert!(rel(electrostatic_prefactor(&fly()), 9.146_094_555_334_106_5e-4) < 1e-12);
+        assert!(rel(electrostatic_prefactor(&fly()), 9.146_094_558_433_011e-4) < 1e-12);
         let law = InterparticleLaw::new(&fly()).unwrap();
-        assert!(rel(law.electrostatic_3d(a, r).0, -3.317_224_170_944_200_3e-11) < 1e-12);
+        assert!(rel(law.electrostatic_3d(a, r).0, -3.317_224_175_620_828_4e-11) < 1e-12);
         let law = InterparticleLaw::new(&cement()).unwrap();
         assert!(rel(law.vdw_3d(a, r).0, 1.333_333_333_333_333_3e-11) < 1e-14);
-        assert!(rel(law.electrostatic_3d(a, r).0, -1.303_718_758_379_467_8e-13) < 1e-11);
+        assert!(rel(law.electrostatic_3d(a, r).0, -1.303_718_763_402_569_3e-13) < 1e-11);
     }
 
     #[test]
@@ -512,8 +512,8 @@ mod tests {
 
     #[test]
     fn equilibrium_distance_3d_of_the_presets() {
-        assert!(rel(equilibrium_distance_3d(&fly()).unwrap(), 1.784_857_027_536_212_1e-8) < 1e-11);
-        assert!(rel(equilibrium_distance_3d(&cement()).unwrap(), 3.473_041_066_338_370_8e-9) < 1e-11);
+        assert!(rel(equilibrium_distance_3d(&fly()).unwrap(), 1.784_857_028_613_755_3e-8) < 1e-11);
+        assert!(rel(equilibrium_distance_3d(&cement()).unwrap(), 3.473_041_069_858_372_3e-9) < 1e-11);
     }
 
     #[test]
