@@ -314,21 +314,19 @@ impl InterparticleLaw {
             resultant_3d_antiderivative(self.to_3d_gap(x), r_eff, self.hamaker, self.prefactor, self.debye)
                 / self.gap_scale
         };
-        // U(x) for x in the untapered range, relative to U(taper_start).
-        let taper_energy = self.taper_integral(self.taper_start.max(a), r_eff);
         if a >= self.taper_start {
-            return -taper_energy;
+            return -self.taper_integral(a, r_eff);
         }
         let at_taper = -self.taper_integral(self.taper_start, r_eff);
         let upper = antiderivative(self.taper_start);
         if a >= self.transition {
             return at_taper - (upper - antiderivative(a));
         }
-        let (a_ps, f_ps) = self.parabola_vertex(r_eff);
-        let parabola_antiderivative = |x: f64| -self.f_p * (x - a_ps).powi(3) / 3.0 + f_ps * x;
-        at_taper
-            - (upper - antiderivative(self.transition))
-            - (parabola_antiderivative(self.transition) - parabola_antiderivative(a))
+        // integral of the parabola (Taylor form, see `parabola`) from a to the transition
+        let u = a - self.transition;
+        let (f_t, slope_t) = (self.transition_force_per_r * r_eff, self.transition_slope_per_r * r_eff);
+        let parabola_work = -u * (f_t + u * (0.5 * slope_t - self.f_p * u / 3.0));
+        at_taper - (upper - antiderivative(self.transition)) - parabola_work
     }
 
     /// Integral of the tapered force from `from` (>= taper_start) to the cutoff, J.
