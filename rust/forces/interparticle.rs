@@ -276,17 +276,18 @@ impl InterparticleLaw {
     }
 
     /// The full 2D law at gap `a` (m, negative = overlap) for effective radius `r_eff` (m):
-    /// (force N, dF/da N/m). Finite for every finite `a`, overlap and coincident centres included.
+    /// (force N, dF/da N/m). Finite for every finite `a`, overlap and coincident centres included;
+    /// a NaN gap gives a NaN force (never a silent zero), so the caller's finiteness check sees it.
     #[inline]
     pub fn force(&self, a: f64, r_eff: f64) -> (f64, f64) {
-        if a < self.transition {
-            self.parabola(a, r_eff)
-        } else if a < self.taper_start {
-            self.mapped(a, r_eff)
-        } else if a < self.cutoff {
-            self.tapered(a, r_eff)
-        } else {
+        if a >= self.cutoff {
             (0.0, 0.0)
+        } else if a >= self.taper_start {
+            self.tapered(a, r_eff)
+        } else if a >= self.transition {
+            self.mapped(a, r_eff)
+        } else {
+            self.parabola(a, r_eff)
         }
     }
 
@@ -709,6 +710,8 @@ mod tests {
         // coincident centres: a = -(r1 + r2); the same answer every time
         assert_eq!(law.pair(-(r1 + r2), r1, r2), law.pair(-(r1 + r2), r1, r2));
         assert!(law.face(-2e-6, 2e-6).0 < 0.0);
+        let (f, df) = law.pair(f64::NAN, r1, r2);
+        assert!(f.is_nan() && df.is_nan(), "a NaN gap must not pass as a zero force");
     }
 
     #[test]
