@@ -80,7 +80,7 @@ pub fn equilibrium_distance_3d(m: &Material) -> Result<f64> {
         }
     }
     let peak = 0.5 * (lo + hi);
-    if !(repulsion(peak) > 0.0) {
+    if repulsion(peak).is_nan() || repulsion(peak) <= 0.0 {
         return Err(Error::invalid(
             "zeta",
             format!(
@@ -202,7 +202,7 @@ impl InterparticleLaw {
             ));
         }
         let (ft, dft) = law.mapped(transition, 1.0);
-        if !(dft > 0.0) {
+        if dft.is_nan() || dft <= 0.0 {
             return Err(Error::invalid(
                 "transition_distance",
                 format!(
@@ -511,7 +511,7 @@ mod tests {
 
     #[test]
     fn equilibrium_distance_3d_of_the_presets() {
-        assert!(rel(equilibrium_distance_3d(&fly()).unwrap(), 1.784_857_028_613_755_3e-8) < 1e-11);
+        assert!(rel(equilibrium_distance_3d(&fly()).unwrap(), 1.784_857_028_613_755e-8) < 1e-11);
         assert!(rel(equilibrium_distance_3d(&cement()).unwrap(), 3.473_041_069_858_372_3e-9) < 1e-11);
     }
 
