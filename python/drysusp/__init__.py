@@ -7,14 +7,15 @@ where a meniscus can no longer bridge a gap, and a crack can start.
 All numbers are SI (m, kg, s, N, Pa, J); ``um``, ``mm`` and ``kPa`` help writing them.
 """
 
-from . import _core
+from . import _core, forces, materials, plot
 from ._core import SimulationError
-from . import materials
 from .materials import Material
-from .units import kPa, mm, nm, um
 from .specimen import PSD, Specimen
+from .units import kPa, mm, nm, um
 
 __version__: str = _core.__version__
 
-__all__ = ["Material", "SimulationError", "materials", "__version__", "kPa", "mm", "nm", "um"]
-__all__ += ["PSD", "Specimen"]
+__all__ = [
+    "Material", "PSD", "SimulationError", "Specimen", "__version__",
+    "forces", "kPa", "materials", "mm", "nm", "plot", "um",
+]

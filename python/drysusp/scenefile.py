@@ -54,7 +54,7 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
 MATERIAL_FLOAT_KEYS = (
     "hamaker", "zeta", "electrolyte_concentration", "valence", "permittivity", "temperature",
     "density_solid", "density_water", "surface_tension", "gravity", "f_p", "equilibrium_distance",
-    "transition_distance", "cutoff",
+    "transition_distance", "cutoff", "cutoff_taper",
 )
 MATERIAL_STRING_KEYS = {"mapping": ("scale", "shift")}
 
