@@ -1,0 +1,254 @@
+"""Scenes: a specimen, a material and a loading programme, run end to end.
+
+``Scene.drying(...)`` describes the paper's drying simulation (sections 2.1, 2.3): relaxation at
+zero capillary pressure, then a pressure ramp on a pseudo-time scale during which the water front
+and its capillary forces follow the particles, until air reaches the mold bottom or ``p_max``.
+``scene.run()`` returns a :class:`drysusp.results.Run`; with ``out=`` it writes the results
+directory as it goes. All values SI: Pa, Pa/s, m, s.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import _core, __version__, scenefile
+from .materials import Material
+from .results import Curve, Events, Run, RunWriter, Snapshots
+from .specimen import Specimen
+
+DEFAULT_RECORD_AT = (0.0, 4e3, 10e3, 15e3, 20e3, 25e3, 30e3, 35e3, 40e3, 45e3, 50e3, 54e3, 55e3, 56e3)
+FRONT_UPDATES = ("every_step", "every_k_steps", "displacement")
+
+
+class Scene:
+    """A drying scene. Build it with :meth:`drying`, :meth:`from_file` or :meth:`default`."""
+
+    def __init__(self, specimen: Specimen, material: Material, options: dict[str, Any], config: dict[str, Any] | None = None) -> None:
+        self.specimen = specimen
+        self.material = material
+        self.options = options
+        self.config = config
+
+    @classmethod
+    def drying(
+        cls,
+        specimen: Specimen,
+        material: Material,
+        p_max: float = 100e3,
+        rate: float = 1e8,
+        record_at: Sequence[float] = DEFAULT_RECORD_AT,
+        front_update: str = "every_step",
+        *,
+        front_every_k_steps: int = 10,
+        front_displacement: float = 0.1e-6,
+        capillary_forces: str = "full",
+        curve_every: float = 250.0,
+        beta: float = 0.1,
+        damping: float = 1e5,
+        threads: int | None = None,
+        gravity: bool = False,
+        skin: float | None = None,
+        time_step_rule: str = "eq8",
+        relax_max_steps: int = 200_000,
+        relax_displacement_tolerance: float = 1e-12,
+        relax_force_tolerance: float = 1e-3,
+    ) -> "Scene":
+        """The drying simulation of the paper.
+
+        ``p_max`` Pa; ``rate`` Pa/s of pseudo time (paper: 1e5 kPa/s = 1e8 Pa/s); ``record_at``
+        pressures (Pa) for snapshots; ``front_update`` "every_step" (reference),
+        "every_k_steps" (``front_every_k_steps``) or "displacement" (rebuild when a particle
+        moved ``front_displacement`` m or the pressure rose 1 % since the last front);
+        ``capillary_forces`` "full" or "pressure_only"; ``curve_every`` Pa between curve rows;
+        ``beta`` (Eq. 8), ``damping`` alpha 1/s (Eq. 9), ``threads`` (None = all cores);
+        relaxation tolerances: displacement per step (m) and unbalanced / largest pair force.
+        """
+        if not isinstance(specimen, Specimen):
+            raise TypeError(f"specimen: expected a drysusp.Specimen, got {type(specimen).__name__}")
+        if not isinstance(material, Material):
+            raise TypeError(f"material: expected a drysusp.Material, got {type(material).__name__}")
+        if front_update not in FRONT_UPDATES:
+            raise ValueError(f"front_update: must be one of {FRONT_UPDATES}, got {front_update!r}")
+        record = np.asarray(record_at, dtype=np.float64).ravel()
+        if not np.all(np.isfinite(record)) or np.any(record < 0):
+            raise ValueError("record_at: pressures must be finite and >= 0 Pa")
+        for name, value in (("p_max", p_max), ("rate", rate), ("curve_every", curve_every)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
+        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
+            raise ValueError(f"threads: must be None or an integer >= 1, got {threads!r}")
+        options = dict(
+            p_max=float(p_max), rate=float(rate), record_at=[float(p) for p in sorted(record)],
+            front_update=front_update, front_every_k_steps=int(front_every_k_steps),
+            front_displacement=float(front_displacement), capillary_forces=capillary_forces,
+            curve_every=float(curve_every), beta=float(beta), damping=float(damping), threads=threads,
+            gravity=bool(gravity), skin=None if skin is None else float(skin), time_step_rule=time_step_rule,
+            relax_max_steps=int(relax_max_steps), relax_displacement_tolerance=float(relax_displacement_tolerance),
+            relax_force_tolerance=float(relax_force_tolerance),
+        )
+        scene = cls(specimen, material, options)
+        scene._core_run()  # validates every option in the core before any work starts
+        return scene
+
+    @classmethod
+    def from_config(cls, config: dict[str, Any]) -> "Scene":
+        """A scene from a validated scene table (see :mod:`drysusp.scenefile`)."""
+        spec_cfg, mat_cfg = config["specimen"], dict(config["material"])
+        solver, relax, dry = config["solver"], config["relaxation"], config["drying"]
+        preset = mat_cfg.pop("preset")
+        material = Material.preset(preset, **mat_cfg)
+        specimen = Specimen.generate(
+            spec_cfg["width_m"], spec_cfg["height_m"], spec_cfg["psd"], spec_cfg["content"],
+            spec_cfg["film_m"], spec_cfg["seed"],
+        )
+        scene = cls.drying(
+            specimen, material, p_max=dry["p_max_Pa"], rate=dry["rate_Pa_per_s"], record_at=dry["record_at_Pa"],
+            front_update=dry["front_update"], front_every_k_steps=dry["front_every_k_steps"],
+            front_displacement=dry["front_displacement_m"], capillary_forces=dry["capillary_forces"],
+            curve_every=dry["curve_every_Pa"], beta=solver["beta"], damping=solver["damping_per_s"],
+            threads=solver["threads"] or None, gravity=solver["gravity"], relax_max_steps=relax["max_steps"],
+            relax_displacement_tolerance=relax["displacement_tolerance_m"],
+            relax_force_tolerance=relax["force_tolerance"],
+        )
+        scene.config = config
+        return scene
+
+    @classmethod
+    def from_file(cls, path: str) -> "Scene":
+        """A scene from a TOML scene file (see :mod:`drysusp.scenefile`)."""
+        return cls.from_config(scenefile.load(path))
+
+    @classmethod
+    def default(cls, quick: bool = False) -> "Scene":
+        """The paper's Fig. 4 case (or its small ``quick`` version)."""
+        return cls.from_config(scenefile.default(quick=quick))
+
+    def _core_run(self) -> Any:
+        o = self.options
+        effects = ["interparticle", "faces", "damping", "capillary"] + (["gravity"] if o["gravity"] else [])
+        return _core.DryingRun(
+            self.specimen.positions, self.specimen.radii, self.specimen.width, self.specimen.height,
+            self.specimen.film, self.material, effects=effects, beta=o["beta"], damping=o["damping"],
+            threads=o["threads"], skin=o["skin"], time_step_rule=o["time_step_rule"], rate=o["rate"],
+            p_max=o["p_max"], front_update=o["front_update"], front_every_k_steps=o["front_every_k_steps"],
+            front_displacement=o["front_displacement"], capillary_forces=o["capillary_forces"],
+            curve_every=o["curve_every"], record_at=o["record_at"],
+        )
+
+    def metadata(self) -> dict[str, Any]:
+        """Every parameter needed to rerun, under its Material / Specimen / scene name."""
+        spec = self.specimen
+        return {
+            "drysusp_version": __version__,
+            "python": sys.version.split()[0],
+            "numpy": np.__version__,
+            "material": self.material.to_dict(),
+            "specimen": {
+                "width": spec.width, "height": spec.height, "film": spec.film, "seed": spec.seed,
+                "particles": len(spec.radii), "content": float(spec.content),
+                "psd": getattr(spec.psd, "name", None) if spec.psd is not None else None,
+            },
+            "scene": dict(self.options),
+            "scene_file": self.config,
+            "units": {"length": "m", "pressure": "Pa", "rate": "Pa/s", "time": "s", "water_loss": "kg/m^2"},
+        }
+
+    def run(self, progress: bool = True, out: str | None = None, chunk_steps: int = 500) -> Run:
+        """Relaxes, then dries until the end event; returns the :class:`Run`.
+
+        With ``out`` the results directory is written as the run goes. Ctrl-C stops cleanly
+        after the current chunk of steps: the partial run is returned (and saved) with
+        ``metadata["status"] == "interrupted"``. A numerical failure raises
+        ``drysusp.SimulationError`` after the partial record has been saved.
+        """
+        core = self._core_run()
+        metadata = self.metadata()
+        writer = RunWriter(out, metadata) if out is not None else None
+        rows: list[np.ndarray] = []
+        snapshots = Snapshots()
+        bar = _Progress(enabled=progress)
+        started = time.perf_counter()
+        status = "running"
+        relax_report: dict[str, Any] | None = None
+        try:
+            relax_report = core.relax(
+                self.options["relax_max_steps"], self.options["relax_displacement_tolerance"],
+                self.options["relax_force_tolerance"],
+            )
+            bar.note(f"relaxation: {relax_report['outcome']} after {relax_report['steps']} steps")
+            core.start_drying()
+            finished = False
+            while not finished:
+                finished = core.advance(chunk_steps)
+                self._collect(core, rows, snapshots, writer)
+                bar.update(core.pressure, rows[-1][-1, 1] if rows else 0.0, core.steps, time.perf_counter() - started)
+            status = "finished"
+        except KeyboardInterrupt:
+            status = "interrupted"
+        except Exception:
+            status = "failed"
+            raise
+        finally:
+            self._collect(core, rows, snapshots, writer)
+            bar.close()
+            events = Events(**core.events())
+            metadata.update(status=status, wall_time_s=time.perf_counter() - started, relaxation=relax_report, stats=core.stats)
+            if writer is not None:
+                writer.set_events(events)
+                writer.finish(status, wall_time_s=metadata["wall_time_s"], relaxation=relax_report, stats=core.stats)
+        curve_rows = np.concatenate(rows) if rows else np.zeros((0, 7))
+        curve = Curve.from_columns({name: curve_rows[:, i] for i, (name, _) in enumerate(_curve_columns())})
+        return Run(curve, snapshots, events, metadata)
+
+    @staticmethod
+    def _collect(core: Any, rows: list[np.ndarray], snapshots: Snapshots, writer: RunWriter | None) -> None:
+        new_rows = core.take_rows()
+        if len(new_rows):
+            rows.append(new_rows)
+            if writer is not None:
+                writer.append_curve(new_rows)
+        for snapshot in core.take_snapshots():
+            snapshots.append(snapshot)
+            if writer is not None:
+                writer.add_snapshot(snapshot)
+        if writer is not None:
+            writer.set_events(Events(**core.events()))
+
+
+def _curve_columns() -> tuple[tuple[str, str], ...]:
+    from .io import CURVE_COLUMNS
+
+    return CURVE_COLUMNS
+
+
+class _Progress:
+    """A one-line progress display on stderr, updated once per chunk of Rust work."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled and sys.stderr is not None
+        self._last = 0.0
+
+    def note(self, text: str) -> None:
+        if self.enabled:
+            print(text, file=sys.stderr, flush=True)
+
+    def update(self, pressure: float, water_loss: float, steps: int, elapsed: float) -> None:
+        if not self.enabled or elapsed - self._last < 0.2:
+            return
+        self._last = elapsed
+        rate = steps / elapsed if elapsed > 0 else 0.0
+        sys.stderr.write(
+            f"\rp = {pressure / 1e3:7.2f} kPa   water loss = {water_loss:.4f} kg/m^2   "
+            f"steps = {steps:9d}   {rate:9.0f} steps/s"
+        )
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")
+            sys.stderr.flush()

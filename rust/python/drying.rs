@@ -1,0 +1,314 @@
+//! Bindings for drying runs: relaxation, then the pressure ramp, advanced in chunks with the
+//! interpreter lock released; results are drained into numpy arrays between chunks.
+
+use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use super::material::PyMaterial;
+use super::to_py_err;
+use crate::drying::{DryingOptions, DryingRun, Entry, FrontUpdate, Snapshot};
+use crate::forces::capillary::CapillaryModel;
+use crate::solver::explicit::{Effects, Engine, EngineOptions, TimeStepRule};
+use crate::solver::relax::{RelaxOptions, Relaxation};
+
+enum Stage {
+    Relaxing(Engine),
+    Drying(Box<DryingRun>),
+    /// Only while a stage is being replaced.
+    Empty,
+}
+
+/// A drying run in the core; driven by ``drysusp.Scene.run``.
+#[pyclass(name = "DryingRun", module = "drysusp._core")]
+pub struct PyDryingRun {
+    stage: Stage,
+    material: crate::material::Material,
+    options: DryingOptions,
+    radii: Vec<f64>,
+}
+
+/// Steps between two checks for Ctrl-C during relaxation.
+const RELAX_CHUNK: u64 = 2000;
+
+fn vectors(a: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Vec<nalgebra::Vector2<f64>>> {
+    let view = a.as_array();
+    if view.ncols() != 2 {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!("{name}: expected shape (N, 2), got {:?}", view.shape())));
+    }
+    Ok(view.rows().into_iter().map(|r| nalgebra::Vector2::new(r[0], r[1])).collect())
+}
+
+fn entry_dict<'py>(py: Python<'py>, e: &Entry) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("pressure", e.event.pressure)?;
+    d.set_item("step_pressure", e.step_pressure)?;
+    d.set_item("step", e.step)?;
+    d.set_item("position", (e.event.position.x, e.event.position.y))?;
+    d.set_item("throat", (e.event.throat[0].code(), e.event.throat[1].code()))?;
+    d.set_item("initial_gap", e.initial_gap)?;
+    Ok(d)
+}
+
+#[pymethods]
+impl PyDryingRun {
+    #[new]
+    #[pyo3(signature = (positions, radii, width, height, film, material, *, effects, beta, damping, threads,
+        skin, time_step_rule, rate, p_max, front_update, front_every_k_steps, front_displacement,
+        capillary_forces, curve_every, record_at))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        positions: PyReadonlyArray2<'_, f64>,
+        radii: PyReadonlyArray1<'_, f64>,
+        width: f64,
+        height: f64,
+        film: f64,
+        material: &PyMaterial,
+        effects: Vec<String>,
+        beta: f64,
+        damping: f64,
+        threads: Option<usize>,
+        skin: Option<f64>,
+        time_step_rule: &str,
+        rate: f64,
+        p_max: f64,
+        front_update: &str,
+        front_every_k_steps: u64,
+        front_displacement: f64,
+        capillary_forces: &str,
+        curve_every: f64,
+        record_at: Vec<f64>,
+    ) -> PyResult<Self> {
+        let positions = vectors(&positions, "positions")?;
+        let radii: Vec<f64> = radii.as_array().to_vec();
+        let front_update = match front_update {
+            "every_step" => FrontUpdate::EveryStep,
+            "every_k_steps" => FrontUpdate::EveryKSteps(front_every_k_steps),
+            "displacement" => FrontUpdate::Displacement(front_displacement),
+            other => {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "front_update: must be \"every_step\", \"every_k_steps\" or \"displacement\", got {other:?}"
+                )))
+            }
+        };
+        let options = DryingOptions {
+            rate,
+            p_max,
+            front_update,
+            capillary: CapillaryModel::parse(capillary_forces).map_err(to_py_err)?,
+            curve_every,
+            record_at,
+            height,
+            film,
+        };
+        options.validate().map_err(to_py_err)?;
+        let engine_options = EngineOptions {
+            effects: Effects::from_names(&effects).map_err(to_py_err)?,
+            beta,
+            damping,
+            threads,
+            skin,
+            time_step_rule: TimeStepRule::parse(time_step_rule).map_err(to_py_err)?,
+            ..EngineOptions::default()
+        };
+        let engine = Engine::with_law(
+            &positions,
+            &radii,
+            width,
+            &material.inner,
+            material.law.clone(),
+            engine_options,
+        )
+        .map_err(to_py_err)?;
+        if positions.is_empty() {
+            return Err(to_py_err(crate::Error::invalid("specimen", "has no particles: there is nothing to dry")));
+        }
+        Ok(PyDryingRun { stage: Stage::Relaxing(engine), material: material.inner.clone(), options, radii })
+    }
+
+    /// Relaxes at zero capillary pressure (paper 3.2); returns a report dict.
+    fn relax<'py>(
+        &mut self,
+        py: Python<'py>,
+        max_steps: u64,
+        displacement_tolerance: f64,
+        force_tolerance: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let Stage::Relaxing(engine) = &mut self.stage else {
+            return Err(PyRuntimeError::new_err("relax: drying has already started"));
+        };
+        let mut relaxation = Relaxation::new(RelaxOptions { displacement_tolerance, force_tolerance, max_steps })
+            .map_err(to_py_err)?;
+        let report = loop {
+            let done = py.detach(|| relaxation.advance(engine, RELAX_CHUNK)).map_err(to_py_err)?;
+            if let Some(report) = done {
+                break report;
+            }
+            py.check_signals()?;
+        };
+        let d = PyDict::new(py);
+        d.set_item("outcome", report.outcome.name())?;
+        d.set_item("steps", report.steps)?;
+        d.set_item("displacement", report.displacement)?;
+        d.set_item("force_ratio", report.force_ratio)?;
+        Ok(d)
+    }
+
+    /// Ends the relaxation and starts the pressure ramp at p = 0.
+    fn start_drying(&mut self) -> PyResult<()> {
+        match std::mem::replace(&mut self.stage, Stage::Empty) {
+            Stage::Relaxing(engine) => {
+                let run = DryingRun::new(engine, &self.material, self.options.clone()).map_err(to_py_err)?;
+                self.stage = Stage::Drying(Box::new(run));
+                Ok(())
+            }
+            other => {
+                self.stage = other;
+                Err(PyRuntimeError::new_err("start_drying: drying has already started"))
+            }
+        }
+    }
+
+    /// Advances at most `max_steps` steps with the interpreter lock released; True when ended.
+    fn advance(&mut self, py: Python<'_>, max_steps: u64) -> PyResult<bool> {
+        let run = self.drying()?;
+        py.detach(|| run.advance(max_steps)).map_err(to_py_err)
+    }
+
+    /// Curve rows recorded since the last call, (K, 7) float64 in the column order of
+    /// ``drysusp.io.CURVE_COLUMNS``.
+    fn take_rows<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let rows = match &mut self.stage {
+            Stage::Drying(run) => run.take_rows(),
+            _ => Vec::new(),
+        };
+        let flat: Vec<f64> = rows
+            .iter()
+            .flat_map(|r| {
+                [r.pressure, r.water_loss, r.water_loss_without_film, r.pseudo_time, r.steps as f64, r.max_unbalanced_force, r.front_evaluations as f64]
+            })
+            .collect();
+        Ok(numpy::PyArray1::from_vec(py, flat).reshape([rows.len(), 7])?)
+    }
+
+    /// Snapshots taken since the last call, each a dict of arrays (SI units).
+    fn take_snapshots<'py>(&mut self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let snapshots = match &mut self.stage {
+            Stage::Drying(run) => run.take_snapshots(),
+            _ => Vec::new(),
+        };
+        snapshots.iter().map(|s| self.snapshot_dict(py, s)).collect()
+    }
+
+    /// Events so far: air_entry, crack, end (dicts or None) and all entries.
+    fn events<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        match &self.stage {
+            Stage::Drying(run) => {
+                d.set_item("air_entry", run.air_entry().map(|e| entry_dict(py, e)).transpose()?)?;
+                d.set_item("crack", run.crack().map(|e| entry_dict(py, e)).transpose()?)?;
+                let end = match run.end() {
+                    Some(end) => {
+                        let e = PyDict::new(py);
+                        e.set_item("reason", end.reason.name())?;
+                        e.set_item("pressure", end.pressure)?;
+                        e.set_item("step", end.step)?;
+                        Some(e)
+                    }
+                    None => None,
+                };
+                d.set_item("end", end)?;
+                let entries: PyResult<Vec<_>> = run.entries().iter().map(|e| entry_dict(py, e)).collect();
+                d.set_item("entries", entries?)?;
+            }
+            _ => {
+                d.set_item("air_entry", py.None())?;
+                d.set_item("crack", py.None())?;
+                d.set_item("end", py.None())?;
+                d.set_item("entries", Vec::<i64>::new())?;
+            }
+        }
+        Ok(d)
+    }
+
+    /// Capillary pressure of the current state, Pa.
+    #[getter]
+    fn pressure(&self) -> f64 {
+        match &self.stage {
+            Stage::Drying(run) => run.pressure(),
+            _ => 0.0,
+        }
+    }
+
+    /// Steps since drying began.
+    #[getter]
+    fn steps(&self) -> u64 {
+        match &self.stage {
+            Stage::Drying(run) => run.steps(),
+            _ => 0,
+        }
+    }
+
+    /// The engine's work counters.
+    #[getter]
+    fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let engine = match &self.stage {
+            Stage::Relaxing(e) => e,
+            Stage::Drying(run) => run.engine(),
+            Stage::Empty => return Err(PyRuntimeError::new_err("stats: run is in an invalid state")),
+        };
+        let s = engine.stats();
+        let d = PyDict::new(py);
+        d.set_item("steps", s.steps)?;
+        d.set_item("force_computations", s.force_computations)?;
+        d.set_item("pair_evaluations", s.pair_evaluations)?;
+        d.set_item("face_evaluations", s.face_evaluations)?;
+        d.set_item("gravity_evaluations", s.gravity_evaluations)?;
+        d.set_item("external_force_applications", s.external_force_applications)?;
+        d.set_item("neighbor_rebuilds", s.neighbor_rebuilds)?;
+        d.set_item("front_evaluations", s.front_evaluations)?;
+        Ok(d)
+    }
+}
+
+impl PyDryingRun {
+    fn drying(&mut self) -> PyResult<&mut DryingRun> {
+        match &mut self.stage {
+            Stage::Drying(run) => Ok(run),
+            _ => Err(PyRuntimeError::new_err("advance: call start_drying() first")),
+        }
+    }
+
+    fn snapshot_dict<'py>(&self, py: Python<'py>, s: &Snapshot) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let n = s.positions.len();
+        d.set_item("pressure", s.pressure)?;
+        d.set_item("requested_pressure", s.requested)?;
+        let pos: Vec<f64> = s.positions.iter().flat_map(|p| [p.x, p.y]).collect();
+        d.set_item("positions", numpy::PyArray1::from_vec(py, pos).reshape([n, 2])?)?;
+        d.set_item("radii", numpy::PyArray1::from_slice(py, &self.radii))?;
+        let forces: Vec<f64> = s.forces.iter().flat_map(|p| [p.x, p.y]).collect();
+        d.set_item("forces", numpy::PyArray1::from_vec(py, forces).reshape([n, 2])?)?;
+        d.set_item("width", self.width())?;
+        d.set_item("height", self.options.height)?;
+        d.set_item("film", self.options.film)?;
+        if let Some(front) = &s.front {
+            super::front::front_arrays(py, front, &d)?;
+        }
+        Ok(d)
+    }
+
+    fn width(&self) -> f64 {
+        match &self.stage {
+            Stage::Relaxing(e) => e.width(),
+            Stage::Drying(run) => run.engine().width(),
+            Stage::Empty => f64::NAN,
+        }
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyDryingRun>()?;
+    Ok(())
+}
