@@ -3,3 +3,4 @@
 pub mod interparticle;
 
 pub use interparticle::InterparticleLaw;
+pub mod capillary;

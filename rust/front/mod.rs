@@ -1,2 +1,874 @@
 //! The water front: exact meniscus geometry, water loss, air entry and capillary forces
 //! (paper 2.1; model.md sections 4 and 5).
+//!
+//! Construction (probe-centre space, see `docs/front.md`): every obstacle is grown by the meniscus
+//! radius r = 2 gamma / p (Eq. 1); the exposed pieces of the grown boundaries are chained into
+//! loops by combinatorial vertex keys; the free face that contains the sky (above the rim) is air,
+//! and so is every face that held air before (drainage only). Exposed grown arcs become dry arcs,
+//! vertices become menisci (probe arcs between the two tangent points). Areas follow in closed
+//! form by Green's theorem with the form -(y - H) dx, which vanishes on the rim line and so clips
+//! the air region to the mold below the rim for free.
+
+mod arrangement;
+mod geometry;
+
+use std::collections::{HashMap, HashSet};
+use std::f64::consts::{PI, TAU};
+
+use nalgebra::Vector2;
+
+use crate::error::{require_positive, Error, Result};
+use crate::forces::capillary::{dry_arc_force, CapillaryModel};
+use arrangement::{angle_in, Piece};
+use geometry::{Cover, Key, PairRelation, Prim, Region, V2};
+
+/// Particles and mold for one front evaluation (SI: m).
+#[derive(Debug, Clone, Copy)]
+pub struct FrontInput<'a> {
+    /// Particle centres, m; each inside the mold (0 <= x <= width, y >= 0).
+    pub positions: &'a [Vector2<f64>],
+    /// Particle radii, m (> 0).
+    pub radii: &'a [f64],
+    /// Mold width W, m.
+    pub width: f64,
+    /// Rim height H (initial water level), m.
+    pub height: f64,
+}
+
+/// A solid a meniscus or throat touches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Solid {
+    Particle(usize),
+    LeftFace,
+    RightFace,
+    Bottom,
+    LeftRim,
+    RightRim,
+}
+
+impl Solid {
+    /// Integer code used by the bindings: particle index >= 0; faces and rims negative
+    /// (-1 left face, -2 right face, -3 bottom, -4 left rim corner, -5 right rim corner).
+    pub fn code(self) -> i64 {
+        match self {
+            Solid::Particle(i) => i as i64,
+            Solid::LeftFace => -1,
+            Solid::RightFace => -2,
+            Solid::Bottom => -3,
+            Solid::LeftRim => -4,
+            Solid::RightRim => -5,
+        }
+    }
+}
+
+/// A meniscus: the arc of radius r about `centre` from `start_angle` counter-clockwise to
+/// `end_angle` (rad, end > start), air inside the circle; it touches `solids`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Meniscus {
+    pub centre: Vector2<f64>,
+    pub radius: f64,
+    pub start_angle: f64,
+    pub end_angle: f64,
+    pub solids: [Solid; 2],
+}
+
+/// A dry arc of a particle: angles (rad, counter-clockwise, end > start) of its surface in air.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DryArc {
+    pub particle: usize,
+    pub start_angle: f64,
+    pub end_angle: f64,
+}
+
+/// A dry piece of a mold face (x = 0, x = W or y = 0) from `start` to `end`, m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DrySegment {
+    pub face: Solid,
+    pub start: Vector2<f64>,
+    pub end: Vector2<f64>,
+}
+
+/// Air passed a throat: the pair of solids, the middle of their gap (m) and the entry pressure
+/// p = 4 gamma / gap (Pa), clamped to the pressure interval of this evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EntryEvent {
+    pub throat: [Solid; 2],
+    pub position: Vector2<f64>,
+    pub pressure: f64,
+}
+
+/// Water held by an island, cut off from the bulk: its particles and water area (m^2 per m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pocket {
+    pub particles: Vec<usize>,
+    pub water_area: f64,
+}
+
+/// The water front at one pressure.
+#[derive(Debug, Clone)]
+pub struct Front {
+    pub pressure: f64,
+    pub gamma: f64,
+    /// r = 2 gamma / p, m (Eq. 1).
+    pub meniscus_radius: f64,
+    pub width: f64,
+    pub height: f64,
+    /// Air inside the mold below the rim, m^2 per m depth.
+    pub air_area: f64,
+    /// W H - air_area - solid_area, m^2 per m depth.
+    pub water_area: f64,
+    /// Particle area below the rim (each disk clipped at y = H), m^2 per m depth.
+    pub solid_area: f64,
+    pub menisci: Vec<Meniscus>,
+    pub dry_arcs: Vec<DryArc>,
+    pub dry_segments: Vec<DrySegment>,
+    /// Air touches the mold bottom (end of a drying run).
+    pub reached_bottom: bool,
+    pub pockets: Vec<Pocket>,
+    /// Particle clusters surrounded by air (no contact with the mold through water).
+    pub islands: Vec<Vec<usize>>,
+    /// Capillary force on each particle, N per particle (spherical assumption).
+    pub forces: Vec<Vector2<f64>>,
+    pub entry_events: Vec<EntryEvent>,
+    next_entry: Option<f64>,
+    /// Drainage markers: (particle, angle) samples along each dry arc.
+    dry_marks: Vec<(usize, f64)>,
+    /// Ordered vertex keys (solid pairs) of the air menisci.
+    air_keys: HashSet<(Solid, Solid)>,
+}
+
+impl Front {
+    /// Water loss per unit top area, kg/m^2: rho_w x air_area / W (the initial state is water up
+    /// to the rim; the solids below the rim are unchanged). `density_water` kg/m^3.
+    pub fn water_loss(&self, density_water: f64) -> f64 {
+        density_water * self.air_area / self.width
+    }
+
+    /// Water loss without the bleeding film: water_loss - rho_w x film (kg/m^2, `film` m).
+    pub fn water_loss_without_film(&self, density_water: f64, film: f64) -> f64 {
+        self.water_loss(density_water) - density_water * film
+    }
+
+    /// For this frozen configuration, the smallest pressure above `pressure` at which air passes
+    /// a closed throat on the front into water (p = 4 gamma / gap of the widest such throat),
+    /// or None if no throat on the front can open.
+    pub fn next_entry_pressure(&self) -> Option<f64> {
+        self.next_entry
+    }
+}
+
+/// Computes the front at capillary pressure `pressure` (Pa, > 0) with surface tension `gamma`
+/// (N/m, > 0). `previous` carries the drainage markers (air stays where it was) and is the
+/// reference for the entry events.
+pub fn compute(
+    input: &FrontInput,
+    pressure: f64,
+    gamma: f64,
+    model: CapillaryModel,
+    previous: Option<&Front>,
+) -> Result<Front> {
+    validate(input, pressure, gamma)?;
+    let n = input.positions.len();
+    let (w, h) = (input.width, input.height);
+    let r = 2.0 * gamma / pressure;
+    if !r.is_finite() {
+        return Err(Error::invalid("pressure", format!("gives an infinite meniscus radius 2 gamma / p (p = {pressure} Pa)")));
+    }
+    let r_max = input.radii.iter().cloned().fold(0.0, f64::max);
+    let y_high = input.positions.iter().zip(input.radii).map(|(c, &rad)| c.y + rad).fold(h, f64::max);
+    let y_top = y_high + 2.0 * r + w + h;
+    let n32 = n as u32;
+    let container = geometry::container(n32, w, h, r, y_top);
+    let prim_of = |id: u32| -> Prim {
+        if id < n32 {
+            Prim::Circle { c: input.positions[id as usize], rho: input.radii[id as usize] + r }
+        } else {
+            container[(id - n32) as usize].0
+        }
+    };
+
+    // Covered intervals of every boundary; each particle pair is decided once.
+    let mut covers: Vec<Vec<Cover>> = vec![Vec::new(); n + container.len()];
+    let grid = Grid::new(input.positions, 2.0 * (r_max + r));
+    let mut uf = UnionFind::new(n);
+    grid.for_each_pair(input.positions, |i, j| {
+        let (ci, cj) = (input.positions[i], input.positions[j]);
+        let (ri, rj) = (input.radii[i] + r, input.radii[j] + r);
+        let (ii, jj) = (i as u32, j as u32);
+        match geometry::pair_relation(ci, ri, ii, cj, rj, jj) {
+            PairRelation::Disjoint => return,
+            PairRelation::IInsideJ => covers[i].push(Cover { start: 0.0, end: TAU, entry: (ii, jj), exit: (jj, ii) }),
+            PairRelation::JInsideI => covers[j].push(Cover { start: 0.0, end: TAU, entry: (jj, ii), exit: (ii, jj) }),
+            PairRelation::Crossing { theta_ij, alpha_i, alpha_j } => {
+                covers[i].push(Cover { start: theta_ij - alpha_i, end: theta_ij + alpha_i, entry: (ii, jj), exit: (jj, ii) });
+                let theta_ji = theta_ij + PI;
+                covers[j].push(Cover { start: theta_ji - alpha_j, end: theta_ji + alpha_j, entry: (jj, ii), exit: (ii, jj) });
+            }
+        }
+        uf.union(i, j);
+    });
+    let mut touches_mold = vec![false; n];
+    for i in 0..n {
+        let (c, rho) = (input.positions[i], input.radii[i] + r);
+        for (k, (prim_k, region_k)) in container.iter().enumerate() {
+            let id_k = n32 + k as u32;
+            let before = covers[i].len();
+            geometry::cover_circle(c, rho, i as u32, region_k, id_k, &mut covers[i]);
+            if covers[i].len() > before {
+                touches_mold[i] = true;
+            }
+            let region_i = Region::Disk { c, rho };
+            match *prim_k {
+                Prim::Circle { c: ck, rho: rk } => {
+                    geometry::cover_circle(ck, rk, id_k, &region_i, i as u32, &mut covers[n + k])
+                }
+                Prim::Line { p, d, .. } => geometry::cover_line(p, d, id_k, &region_i, i as u32, &mut covers[n + k]),
+            }
+        }
+    }
+    for (k, (prim_k, _)) in container.iter().enumerate() {
+        let id_k = n32 + k as u32;
+        for (m, (_, region_m)) in container.iter().enumerate() {
+            if m == k {
+                continue;
+            }
+            let id_m = n32 + m as u32;
+            match *prim_k {
+                Prim::Circle { c, rho } => geometry::cover_circle(c, rho, id_k, region_m, id_m, &mut covers[n + k]),
+                Prim::Line { p, d, .. } => geometry::cover_line(p, d, id_k, region_m, id_m, &mut covers[n + k]),
+            }
+        }
+    }
+
+    // Exposed pieces, loops, faces.
+    let mut pieces: Vec<Piece> = Vec::with_capacity(4 * n + 16);
+    for (id, cov) in covers.iter_mut().enumerate() {
+        let id32 = id as u32;
+        match prim_of(id32) {
+            Prim::Circle { .. } => arrangement::exposed_circle(id32, cov, &mut pieces),
+            Prim::Line { t0, t1, .. } => {
+                let end_keys = (
+                    (n32 + geometry::RIGHT_RIM, id32),
+                    (id32, n32 + geometry::LEFT_RIM),
+                );
+                arrangement::exposed_line(id32, t0, t1, end_keys, cov, &mut pieces)?
+            }
+        }
+    }
+    let loops = arrangement::link(&pieces, &prim_of);
+    let sky_piece = pieces
+        .iter()
+        .position(|p| p.obstacle == n32 + geometry::SKY_TOP)
+        .ok_or_else(|| Error::simulation("front", None, None, "the sky boundary is not exposed (internal)"))?;
+    let sky = loops.loop_of[sky_piece];
+    let face = arrangement::faces(&pieces, &loops, &prim_of, sky);
+
+    // Air faces: the sky face and every face that held air before (drainage only).
+    let n_loops = loops.members.len();
+    let mut air_face = vec![false; n_loops];
+    air_face[sky] = true;
+    if let Some(prev) = previous {
+        let mut marks: HashMap<usize, Vec<f64>> = HashMap::new();
+        for &(i, a) in &prev.dry_marks {
+            if i < n {
+                marks.entry(i).or_default().push(a);
+            }
+        }
+        if !marks.is_empty() {
+            for (k, p) in pieces.iter().enumerate() {
+                if p.obstacle < n32 {
+                    if let Some(list) = marks.get(&(p.obstacle as usize)) {
+                        if list.iter().any(|&a| angle_in(a, p.s0, p.s1)) {
+                            air_face[face[loops.loop_of[k]]] = true;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let in_air = |k: usize| air_face[face[loops.loop_of[k]]];
+
+    let solid_of = |id: u32| -> Option<Solid> {
+        if id < n32 {
+            return Some(Solid::Particle(id as usize));
+        }
+        match id - n32 {
+            geometry::LEFT_RIM => Some(Solid::LeftRim),
+            geometry::RIGHT_RIM => Some(Solid::RightRim),
+            geometry::LEFT_FACE => Some(Solid::LeftFace),
+            geometry::RIGHT_FACE => Some(Solid::RightFace),
+            geometry::BOTTOM => Some(Solid::Bottom),
+            _ => None,
+        }
+    };
+
+    // Dry arcs, dry face segments, air vertices.
+    let mut dry_arcs = Vec::new();
+    let mut dry_segments = Vec::new();
+    let mut vertices: Vec<Vertex> = Vec::new();
+    let mut air_area = 0.0;
+    let mut reached_bottom = false;
+    let mut loop_area_part = vec![0.0; n_loops];
+    for (k, p) in pieces.iter().enumerate() {
+        if !in_air(k) {
+            continue;
+        }
+        let l = loops.loop_of[k];
+        if p.obstacle < n32 {
+            let i = p.obstacle as usize;
+            dry_arcs.push(DryArc { particle: i, start_angle: p.s0, end_angle: p.s1 });
+            let part = -clipped_omega(input.positions[i], input.radii[i], p.s0, p.s1, h);
+            air_area += part;
+            loop_area_part[l] += part;
+        } else {
+            match p.obstacle - n32 {
+                geometry::LEFT_FACE => dry_segments.push(DrySegment {
+                    face: Solid::LeftFace,
+                    start: V2::new(0.0, p.s0),
+                    end: V2::new(0.0, p.s1),
+                }),
+                geometry::RIGHT_FACE => dry_segments.push(DrySegment {
+                    face: Solid::RightFace,
+                    start: V2::new(w, -p.s0),
+                    end: V2::new(w, -p.s1),
+                }),
+                geometry::BOTTOM => {
+                    reached_bottom = true;
+                    let (x0, x1) = (-p.s1, -p.s0);
+                    dry_segments.push(DrySegment { face: Solid::Bottom, start: V2::new(x0, 0.0), end: V2::new(x1, 0.0) });
+                    air_area += h * (x1 - x0);
+                    loop_area_part[l] += h * (x1 - x0);
+                }
+                _ => {}
+            }
+        }
+        let (a, b) = p.end;
+        if p.whole {
+            continue;
+        }
+        if let (Some(sa), Some(sb)) = (solid_of(a), solid_of(b)) {
+            let join = (sa == Solid::LeftFace && sb == Solid::LeftRim) || (sa == Solid::RightRim && sb == Solid::RightFace);
+            if !join {
+                let pos = prim_of(p.obstacle).point(p.s1);
+                vertices.push(Vertex { pos, from: a, to: b, solids: (sa, sb), loop_id: l });
+            }
+        }
+    }
+
+    // Menisci: probe arcs at the air vertices, trimmed where other probe disks overlap them
+    // (crossing menisci of a ruptured bridge count once).
+    let dir_to = |id: u32, v: V2| -> V2 {
+        if id < n32 {
+            let d = input.positions[id as usize] - v;
+            let len = d.norm();
+            if len > 0.0 { d / len } else { V2::new(0.0, -1.0) }
+        } else {
+            match id - n32 {
+                geometry::LEFT_RIM => corner_dir(V2::new(0.0, h) - v),
+                geometry::RIGHT_RIM => corner_dir(V2::new(w, h) - v),
+                geometry::LEFT_FACE => V2::new(-1.0, 0.0),
+                geometry::RIGHT_FACE => V2::new(1.0, 0.0),
+                _ => V2::new(0.0, -1.0),
+            }
+        }
+    };
+    let mut menisci = Vec::new();
+    let vgrid = PointGrid::new(vertices.iter().map(|v| v.pos), 2.0 * r);
+    let key_index: HashMap<Key, usize> = vertices.iter().enumerate().map(|(k, v)| ((v.from, v.to), k)).collect();
+    let mut air_keys = HashSet::new();
+    for (k, v) in vertices.iter().enumerate() {
+        air_keys.insert(v.solids);
+        let dt = dir_to(v.to, v.pos);
+        let df = dir_to(v.from, v.pos);
+        let a0 = dt.y.atan2(dt.x);
+        let sweep = (df.y.atan2(df.x) - a0).rem_euclid(TAU);
+        let twin = key_index.get(&(v.to, v.from)).copied();
+        let mut cut: Vec<(f64, f64)> = Vec::new();
+        let mut gone = false;
+        vgrid.for_each_near(v.pos, |m| {
+            if m == k || gone {
+                return;
+            }
+            let dv = vertices[m].pos - v.pos;
+            let d = dv.norm();
+            if d >= 2.0 * r {
+                return;
+            }
+            if d == 0.0 {
+                if Some(m) == twin {
+                    gone = true;
+                }
+                return;
+            }
+            let half = (d / (2.0 * r)).acos();
+            let c = dv.y.atan2(dv.x);
+            cut.push((c - half, c + half));
+        });
+        if gone || sweep == 0.0 {
+            continue;
+        }
+        for (s, e) in subtract_arcs(a0, a0 + sweep, &mut cut) {
+            let part = clipped_omega(v.pos, r, s, e, h);
+            air_area += part;
+            loop_area_part[v.loop_id] += part;
+            menisci.push(Meniscus { centre: v.pos, radius: r, start_angle: s, end_angle: e, solids: [v.solids.0, v.solids.1] });
+        }
+    }
+
+    // Solids below the rim, water.
+    let solid_parts: Vec<f64> = (0..n).map(|i| clipped_omega(input.positions[i], input.radii[i], 0.0, TAU, h)).collect();
+    let solid_area: f64 = solid_parts.iter().sum();
+    let air_area = air_area.max(0.0);
+    let water_area = (w * h - air_area - solid_area).max(0.0);
+
+    // Capillary forces from the dry arcs (model.md section 5).
+    let mut forces = vec![V2::zeros(); n];
+    let mut dry_marks = Vec::with_capacity(dry_arcs.len());
+    for a in &dry_arcs {
+        forces[a.particle] += dry_arc_force(model, pressure, gamma, input.radii[a.particle], a.start_angle, a.end_angle);
+        // Several samples per arc: a throat that closes later covers the arc's middle.
+        for k in [1.0, 3.0, 5.0, 7.0] {
+            dry_marks.push((a.particle, a.start_angle + k / 8.0 * (a.end_angle - a.start_angle)));
+        }
+    }
+
+    // Islands (clusters in air with no contact to the mold) and the water they hold (pockets).
+    let mut cluster_touches = vec![false; n];
+    for i in 0..n {
+        if touches_mold[i] {
+            let root = uf.find(i);
+            cluster_touches[root] = true;
+        }
+    }
+    let mut members: HashMap<usize, Vec<usize>> = HashMap::new();
+    for i in 0..n {
+        let root = uf.find(i);
+        members.entry(root).or_default().push(i);
+    }
+    let mut islands = Vec::new();
+    let mut pockets = Vec::new();
+    let mut seen = HashSet::new();
+    for l in 0..n_loops {
+        if l == sky || loops.turning[l] < 0.0 || !air_face[face[l]] {
+            continue;
+        }
+        let Some(first) = loops.members[l].iter().map(|&k| pieces[k].obstacle).find(|&o| o < n32) else { continue };
+        let root = uf.find(first as usize);
+        if cluster_touches[root] || !seen.insert(root) {
+            continue;
+        }
+        let list = members.get(&root).cloned().unwrap_or_default();
+        let water = -loop_area_part[l] - list.iter().map(|&i| solid_parts[i]).sum::<f64>();
+        if list.len() > 1 && water > 1e-9 * r_max * r_max {
+            pockets.push(Pocket { particles: list.clone(), water_area: water });
+        }
+        islands.push(list);
+    }
+    islands.sort();
+    pockets.sort_by(|a, b| a.particles.cmp(&b.particles));
+
+    let geom = Geom { input, r };
+    let entry_events = match previous {
+        Some(prev) => entry_events(&geom, prev, pressure, gamma, &air_keys),
+        None => Vec::new(),
+    };
+    let next_entry = next_entry(&geom, &grid, &air_keys, pressure, gamma);
+
+    Ok(Front {
+        pressure,
+        gamma,
+        meniscus_radius: r,
+        width: w,
+        height: h,
+        air_area,
+        water_area,
+        solid_area,
+        menisci,
+        dry_arcs,
+        dry_segments,
+        reached_bottom,
+        pockets,
+        islands,
+        forces,
+        entry_events,
+        next_entry,
+        dry_marks,
+        air_keys,
+    })
+}
+
+fn corner_dir(d: V2) -> V2 {
+    let len = d.norm();
+    if len > 0.0 { d / len } else { V2::new(0.0, -1.0) }
+}
+
+struct Vertex {
+    pos: V2,
+    from: u32,
+    to: u32,
+    solids: (Solid, Solid),
+    loop_id: usize,
+}
+
+fn validate(input: &FrontInput, pressure: f64, gamma: f64) -> Result<()> {
+    require_positive("pressure", pressure, "Pa")?;
+    require_positive("gamma", gamma, "N/m")?;
+    require_positive("width", input.width, "m")?;
+    require_positive("height", input.height, "m")?;
+    if input.positions.len() != input.radii.len() {
+        return Err(Error::invalid(
+            "radii",
+            format!("must have one radius per position ({} positions, {} radii)", input.positions.len(), input.radii.len()),
+        ));
+    }
+    for (i, (c, &rad)) in input.positions.iter().zip(input.radii).enumerate() {
+        if !rad.is_finite() || rad <= 0.0 {
+            return Err(Error::invalid("radii", format!("must be finite and > 0 m; particle {i} has {rad}")));
+        }
+        if !c.x.is_finite() || !c.y.is_finite() || c.x < 0.0 || c.x > input.width || c.y < 0.0 {
+            return Err(Error::invalid(
+                "positions",
+                format!(
+                    "particle centres must be finite and inside the mold (0 <= x <= {} m, y >= 0 m); particle {i} is at ({}, {})",
+                    input.width, c.x, c.y
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Integral of -(y - H) dx along the circle (c, rho) from angle a to b (counter-clockwise),
+/// restricted to the part below the rim y <= H.
+fn clipped_omega(c: V2, rho: f64, a: f64, b: f64, h: f64) -> f64 {
+    let k = (h - c.y) / rho;
+    if k >= 1.0 {
+        return omega(c, rho, a, b, h);
+    }
+    if k <= -1.0 {
+        return 0.0;
+    }
+    // Below the rim: sin(theta) <= k, i.e. theta in [pi - asin k, 2 pi + asin k].
+    let s = PI - k.asin();
+    let len = PI + 2.0 * k.asin();
+    let mut total = 0.0;
+    let a0 = a.rem_euclid(TAU);
+    let a1 = a0 + (b - a);
+    let b0 = s.rem_euclid(TAU);
+    for shift in [-TAU, 0.0, TAU] {
+        let lo = a0.max(b0 + shift);
+        let hi = a1.min(b0 + shift + len);
+        if hi > lo {
+            total += omega(c, rho, lo, hi, h);
+        }
+    }
+    total
+}
+
+/// Integral of -(y - H) dx along the circle (c, rho) from angle a to b (counter-clockwise).
+fn omega(c: V2, rho: f64, a: f64, b: f64, h: f64) -> f64 {
+    rho * (c.y - h) * (a.cos() - b.cos()) + rho * rho * (0.5 * (b - a) - 0.25 * ((2.0 * b).sin() - (2.0 * a).sin()))
+}
+
+/// The parts of [a, b] outside the (open) angular intervals `cut`.
+fn subtract_arcs(a: f64, b: f64, cut: &mut [(f64, f64)]) -> Vec<(f64, f64)> {
+    // Express every cut relative to a, in [0, 2 pi), and split wrapping cuts.
+    let mut rel: Vec<(f64, f64)> = Vec::with_capacity(cut.len() * 2);
+    for &(s, e) in cut.iter() {
+        let s0 = (s - a).rem_euclid(TAU);
+        let len = e - s;
+        rel.push((s0, s0 + len));
+        if s0 + len > TAU {
+            rel.push((s0 - TAU, s0 + len - TAU));
+        }
+    }
+    rel.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let span = b - a;
+    let mut out = Vec::new();
+    let mut pos = 0.0;
+    for (s, e) in rel {
+        if s > pos {
+            out.push((a + pos, a + s.min(span)));
+        }
+        pos = pos.max(e);
+        if pos >= span {
+            break;
+        }
+    }
+    if pos < span {
+        out.push((a + pos, b));
+    }
+    out.retain(|&(s, e)| e > s);
+    out
+}
+
+struct Geom<'a, 'b> {
+    input: &'a FrontInput<'b>,
+    r: f64,
+}
+
+enum Shape {
+    Disk(V2, f64),
+    VLine(f64),
+    HLine(f64),
+}
+
+impl Geom<'_, '_> {
+    fn shape(&self, s: Solid) -> Shape {
+        match s {
+            Solid::Particle(i) => Shape::Disk(self.input.positions[i], self.input.radii[i]),
+            Solid::LeftRim => Shape::Disk(V2::new(0.0, self.input.height), 0.0),
+            Solid::RightRim => Shape::Disk(V2::new(self.input.width, self.input.height), 0.0),
+            Solid::LeftFace => Shape::VLine(0.0),
+            Solid::RightFace => Shape::VLine(self.input.width),
+            Solid::Bottom => Shape::HLine(0.0),
+        }
+    }
+
+    /// Surface gap between two solids (m) and the middle of it.
+    fn gap(&self, a: Solid, b: Solid) -> (f64, V2) {
+        let h = self.input.height;
+        match (self.shape(a), self.shape(b)) {
+            (Shape::Disk(c1, r1), Shape::Disk(c2, r2)) => {
+                let d = c2 - c1;
+                let len = d.norm();
+                let u = if len > 0.0 { d / len } else { V2::new(1.0, 0.0) };
+                let g = len - r1 - r2;
+                (g, c1 + u * (r1 + 0.5 * g))
+            }
+            (Shape::Disk(c, rad), Shape::VLine(x)) | (Shape::VLine(x), Shape::Disk(c, rad)) => {
+                let g = (c.x - x).abs() - rad;
+                let s = if c.x >= x { 1.0 } else { -1.0 };
+                (g, V2::new(x + s * 0.5 * g, c.y))
+            }
+            (Shape::Disk(c, rad), Shape::HLine(y)) | (Shape::HLine(y), Shape::Disk(c, rad)) => {
+                let g = (c.y - y).abs() - rad;
+                (g, V2::new(c.x, y + 0.5 * g))
+            }
+            (Shape::VLine(x1), Shape::VLine(x2)) => ((x2 - x1).abs(), V2::new(0.5 * (x1 + x2), h)),
+            _ => (0.0, V2::new(0.0, 0.0)),
+        }
+    }
+}
+
+fn pair_key(a: Solid, b: Solid) -> (Solid, Solid) {
+    if a <= b { (a, b) } else { (b, a) }
+}
+
+/// Throats with a one-sided meniscus in `prev` (air on one side only) that are open now.
+fn entry_events(geom: &Geom, prev: &Front, pressure: f64, gamma: f64, now: &HashSet<(Solid, Solid)>) -> Vec<EntryEvent> {
+    let mut seen = HashSet::new();
+    let mut keys: Vec<&(Solid, Solid)> = prev.air_keys.iter().collect();
+    keys.sort();
+    let n = geom.input.positions.len();
+    let (lo, hi) = (prev.pressure.min(pressure), prev.pressure.max(pressure));
+    let mut out = Vec::new();
+    for &&(a, b) in &keys {
+        if prev.air_keys.contains(&(b, a)) || now.contains(&(a, b)) || now.contains(&(b, a)) {
+            continue;
+        }
+        if matches!(a, Solid::Particle(i) if i >= n) || matches!(b, Solid::Particle(i) if i >= n) {
+            continue;
+        }
+        if !seen.insert(pair_key(a, b)) {
+            continue;
+        }
+        let (g, position) = geom.gap(a, b);
+        if g <= 2.0 * geom.r {
+            continue;
+        }
+        let p_entry = (4.0 * gamma / g).clamp(lo, hi);
+        let (a, b) = pair_key(a, b);
+        out.push(EntryEvent { throat: [a, b], position, pressure: p_entry });
+    }
+    out
+}
+
+/// The smallest p > pressure at which a closed throat on the front (air on one side) opens,
+/// p = 4 gamma / gap, provided the middle of the throat is not blocked by a third solid then.
+fn next_entry(geom: &Geom, grid: &Grid, now: &HashSet<(Solid, Solid)>, pressure: f64, gamma: f64) -> Option<f64> {
+    let (w, h) = (geom.input.width, geom.input.height);
+    let mut best: Option<f64> = None;
+    for &(a, b) in now {
+        if now.contains(&(b, a)) {
+            continue;
+        }
+        let (g, m) = geom.gap(a, b);
+        if g <= 0.0 || g >= 2.0 * geom.r {
+            continue;
+        }
+        let p_open = 4.0 * gamma / g;
+        if p_open <= pressure || best.is_some_and(|bp| p_open >= bp) {
+            continue;
+        }
+        let half = 0.5 * g;
+        let involved = |s: Solid| a == s || b == s;
+        let mut blocked = (!involved(Solid::LeftFace) && m.x < half)
+            || (!involved(Solid::RightFace) && w - m.x < half)
+            || (!involved(Solid::Bottom) && m.y < half)
+            || (!involved(Solid::LeftRim) && (m - V2::new(0.0, h)).norm() < half)
+            || (!involved(Solid::RightRim) && (m - V2::new(w, h)).norm() < half);
+        if !blocked {
+            grid.for_each_near(geom.input.positions, m, |k| {
+                if !involved(Solid::Particle(k)) && (m - geom.input.positions[k]).norm() < geom.input.radii[k] + half {
+                    blocked = true;
+                }
+            });
+        }
+        if !blocked {
+            best = Some(p_open);
+        }
+    }
+    best
+}
+
+/// Uniform cell grid over the particle centres (cell >= the largest interaction distance).
+struct Grid {
+    origin: V2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<usize>,
+    items: Vec<usize>,
+}
+
+impl Grid {
+    fn new(points: &[V2], min_cell: f64) -> Grid {
+        let mut lo = V2::new(f64::INFINITY, f64::INFINITY);
+        let mut hi = V2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for p in points {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        if points.is_empty() {
+            lo = V2::zeros();
+            hi = V2::zeros();
+        }
+        let mut cell = min_cell.max(f64::MIN_POSITIVE);
+        let limit = 4 * points.len() + 16;
+        let dims = |cell: f64| (((hi.x - lo.x) / cell) as usize + 1, ((hi.y - lo.y) / cell) as usize + 1);
+        while {
+            let (a, b) = dims(cell);
+            a.saturating_mul(b) > limit
+        } {
+            cell *= 2.0;
+        }
+        let (nx, ny) = dims(cell);
+        let index = |p: &V2| {
+            let ix = (((p.x - lo.x) / cell) as usize).min(nx - 1);
+            let iy = (((p.y - lo.y) / cell) as usize).min(ny - 1);
+            iy * nx + ix
+        };
+        let mut count = vec![0usize; nx * ny + 1];
+        for p in points {
+            count[index(p) + 1] += 1;
+        }
+        for k in 0..nx * ny {
+            count[k + 1] += count[k];
+        }
+        let start = count.clone();
+        let mut fill = count;
+        let mut items = vec![0usize; points.len()];
+        for (i, p) in points.iter().enumerate() {
+            let c = index(p);
+            items[fill[c]] = i;
+            fill[c] += 1;
+        }
+        Grid { origin: lo, cell, nx, ny, start, items }
+    }
+
+    fn cell_of(&self, p: V2) -> (i64, i64) {
+        (((p.x - self.origin.x) / self.cell).floor() as i64, ((p.y - self.origin.y) / self.cell).floor() as i64)
+    }
+
+    fn cell_items(&self, ix: i64, iy: i64) -> &[usize] {
+        if ix < 0 || iy < 0 || ix >= self.nx as i64 || iy >= self.ny as i64 {
+            return &[];
+        }
+        let c = iy as usize * self.nx + ix as usize;
+        &self.items[self.start[c]..self.start[c + 1]]
+    }
+
+    /// Every pair (i < j) in the same or neighbouring cells, in a fixed order.
+    fn for_each_pair(&self, points: &[V2], mut f: impl FnMut(usize, usize)) {
+        for (i, p) in points.iter().enumerate() {
+            let (cx, cy) = self.cell_of(*p);
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    for &j in self.cell_items(cx + dx, cy + dy) {
+                        if j > i {
+                            f(i, j);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn for_each_near(&self, _points: &[V2], p: V2, mut f: impl FnMut(usize)) {
+        let (cx, cy) = self.cell_of(p);
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                for &j in self.cell_items(cx + dx, cy + dy) {
+                    f(j);
+                }
+            }
+        }
+    }
+}
+
+/// Hash grid over arbitrary points with cell size `cell`.
+struct PointGrid {
+    cell: f64,
+    map: HashMap<(i64, i64), Vec<usize>>,
+}
+
+impl PointGrid {
+    fn new(points: impl Iterator<Item = V2>, cell: f64) -> PointGrid {
+        let mut map: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+        for (k, p) in points.enumerate() {
+            map.entry(((p.x / cell).floor() as i64, (p.y / cell).floor() as i64)).or_default().push(k);
+        }
+        PointGrid { cell, map }
+    }
+
+    fn for_each_near(&self, p: V2, mut f: impl FnMut(usize)) {
+        let (cx, cy) = ((p.x / self.cell).floor() as i64, (p.y / self.cell).floor() as i64);
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                if let Some(list) = self.map.get(&(cx + dx, cy + dy)) {
+                    for &k in list {
+                        f(k);
+                    }
+                }
+            }
+        }
+    }
+}
+
+struct UnionFind {
+    parent: Vec<usize>,
+}
+
+impl UnionFind {
+    fn new(n: usize) -> Self {
+        UnionFind { parent: (0..n).collect() }
+    }
+    fn find(&mut self, mut i: usize) -> usize {
+        while self.parent[i] != i {
+            self.parent[i] = self.parent[self.parent[i]];
+            i = self.parent[i];
+        }
+        i
+    }
+    fn union(&mut self, a: usize, b: usize) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra != rb {
+            let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+            self.parent[hi] = lo;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,360 @@
+//! The boundary of the free space for probe centres: exposed pieces of the obstacle boundaries,
+//! chained into loops by their vertex keys, and the free faces the loops bound.
+
+use std::collections::HashMap;
+use std::f64::consts::{FRAC_PI_2, TAU};
+
+use super::geometry::{wrap, Cover, Key, Prim, V2};
+use crate::error::{Error, Result};
+
+/// One exposed piece of an obstacle boundary, from parameter `s0` to `s1` (s1 >= s0).
+#[derive(Debug, Clone, Copy)]
+pub struct Piece {
+    pub obstacle: u32,
+    pub s0: f64,
+    pub s1: f64,
+    pub start: Key,
+    pub end: Key,
+    /// A whole circle with nothing touching it (no vertices).
+    pub whole: bool,
+}
+
+/// Exposed pieces of circle `id` given its covered intervals (sorted and merged here).
+pub fn exposed_circle(id: u32, covers: &mut [Cover], out: &mut Vec<Piece>) {
+    if covers.is_empty() {
+        out.push(Piece { obstacle: id, s0: 0.0, s1: TAU, start: (id, id), end: (id, id), whole: true });
+        return;
+    }
+    if covers.iter().any(|c| c.end - c.start >= TAU) {
+        return;
+    }
+    for c in covers.iter_mut() {
+        let len = c.end - c.start;
+        c.start = wrap(c.start);
+        c.end = c.start + len;
+    }
+    covers.sort_by(|a, b| a.start.total_cmp(&b.start).then(a.entry.cmp(&b.entry)));
+    // Merge linearly, then fold the last block's wrap-around into the first blocks.
+    let mut blocks: Vec<Cover> = Vec::with_capacity(covers.len());
+    for c in covers.iter() {
+        match blocks.last_mut() {
+            Some(b) if c.start <= b.end => {
+                if c.end > b.end {
+                    b.end = c.end;
+                    b.exit = c.exit;
+                }
+            }
+            _ => blocks.push(*c),
+        }
+    }
+    let mut first = 0;
+    loop {
+        let last = blocks.len() - 1;
+        if first >= last {
+            break;
+        }
+        if blocks[last].end - TAU >= blocks[first].start {
+            if blocks[first].end + TAU > blocks[last].end {
+                blocks[last].end = blocks[first].end + TAU;
+                blocks[last].exit = blocks[first].exit;
+            }
+            first += 1;
+        } else {
+            break;
+        }
+    }
+    let blocks = &blocks[first..];
+    let last = blocks[blocks.len() - 1];
+    if last.end - blocks[0].start >= TAU && blocks.len() == 1 {
+        return;
+    }
+    if blocks.len() == 1 && last.end - last.start >= TAU {
+        return;
+    }
+    for k in 0..blocks.len() {
+        let a = blocks[k];
+        let (next_start, next_entry) = if k + 1 < blocks.len() {
+            (blocks[k + 1].start, blocks[k + 1].entry)
+        } else {
+            (blocks[0].start + TAU, blocks[0].entry)
+        };
+        if next_start > a.end || (next_start == a.end && a.exit != next_entry) {
+            out.push(Piece { obstacle: id, s0: a.end, s1: next_start, start: a.exit, end: next_entry, whole: false });
+        }
+    }
+}
+
+/// Exposed pieces of line `id` (parameter range [t0, t1]) given its covered intervals.
+pub fn exposed_line(id: u32, t0: f64, t1: f64, end_keys: (Key, Key), covers: &mut Vec<Cover>, out: &mut Vec<Piece>) -> Result<()> {
+    let inf = f64::INFINITY;
+    if t0 > -inf {
+        covers.push(Cover { start: -inf, end: t0, entry: (id, id), exit: end_keys.0 });
+    }
+    if t1 < inf {
+        covers.push(Cover { start: t1, end: inf, entry: end_keys.1, exit: (id, id) });
+    }
+    covers.sort_by(|a, b| a.start.total_cmp(&b.start).then(a.entry.cmp(&b.entry)));
+    let mut reach = -inf;
+    let mut reach_exit: Option<Key> = None;
+    for c in covers.iter() {
+        if c.start > reach {
+            match reach_exit {
+                Some(k) => out.push(Piece { obstacle: id, s0: reach, s1: c.start, start: k, end: c.entry, whole: false }),
+                None => {
+                    return Err(Error::simulation("front", None, None, "an unbounded free boundary line (internal)"));
+                }
+            }
+        }
+        if c.end > reach || reach_exit.is_none() {
+            reach = c.end;
+            reach_exit = Some(c.exit);
+        }
+    }
+    if reach < inf {
+        return Err(Error::simulation("front", None, None, "an unbounded free boundary line (internal)"));
+    }
+    Ok(())
+}
+
+/// Loops of pieces: `next[p]` follows piece p; each loop with its total turning angle (rad:
+/// +2 pi counter-clockwise around obstacles, -2 pi around a free face; robust for tiny loops
+/// where a signed area would drown in rounding) and topmost point.
+pub struct Loops {
+    pub loop_of: Vec<usize>,
+    pub members: Vec<Vec<usize>>,
+    pub turning: Vec<f64>,
+    pub top: Vec<V2>,
+}
+
+pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
+    let mut by_start: HashMap<Key, usize> = HashMap::with_capacity(pieces.len());
+    for (k, p) in pieces.iter().enumerate() {
+        if !p.whole {
+            by_start.insert(p.start, k);
+        }
+    }
+    let n = pieces.len();
+    let mut next = vec![usize::MAX; n];
+    let mut unmatched_ends = Vec::new();
+    let mut has_pred = vec![false; n];
+    for (k, p) in pieces.iter().enumerate() {
+        if p.whole {
+            next[k] = k;
+            has_pred[k] = true;
+            continue;
+        }
+        if let Some(&q) = by_start.get(&p.end) {
+            if !has_pred[q] {
+                next[k] = q;
+                has_pred[q] = true;
+                continue;
+            }
+        }
+        unmatched_ends.push(k);
+    }
+    // Exact degeneracies (triple points decided inconsistently by rounding) can leave ends
+    // unmatched: join each to the nearest unclaimed start. Float matching only as a fallback.
+    if !unmatched_ends.is_empty() {
+        let mut free_starts: Vec<usize> = (0..n).filter(|&q| !has_pred[q]).collect();
+        for &k in &unmatched_ends {
+            let e = prims(pieces[k].obstacle).point(pieces[k].s1);
+            let mut best: Option<(f64, usize)> = None;
+            for (slot, &q) in free_starts.iter().enumerate() {
+                let s = prims(pieces[q].obstacle).point(pieces[q].s0);
+                let d = (s - e).norm_squared();
+                if best.is_none_or(|(bd, _)| d < bd) {
+                    best = Some((d, slot));
+                }
+            }
+            if let Some((_, slot)) = best {
+                next[k] = free_starts.swap_remove(slot);
+            } else {
+                next[k] = k;
+            }
+        }
+    }
+    let mut loop_of = vec![usize::MAX; n];
+    let mut members = Vec::new();
+    let mut turning_total = Vec::new();
+    let mut top = Vec::new();
+    for s in 0..n {
+        if loop_of[s] != usize::MAX {
+            continue;
+        }
+        let id = members.len();
+        let mut list = Vec::new();
+        let mut a = 0.0;
+        let mut best = V2::new(0.0, f64::NEG_INFINITY);
+        let mut k = s;
+        while loop_of[k] == usize::MAX {
+            loop_of[k] = id;
+            list.push(k);
+            let prim = prims(pieces[k].obstacle);
+            a += turning(&prim, pieces[k].s0, pieces[k].s1, &prims(pieces[next[k]].obstacle), pieces[next[k]].s0);
+            let t = topmost(&prim, pieces[k].s0, pieces[k].s1);
+            if t.y > best.y {
+                best = t;
+            }
+            k = next[k];
+        }
+        members.push(list);
+        turning_total.push(a);
+        top.push(best);
+    }
+    Loops { loop_of, members, turning: turning_total, top }
+}
+
+/// Turning of the tangent along a piece plus the turn at its end onto the next piece.
+fn turning(prim: &Prim, s0: f64, s1: f64, next: &Prim, next_s0: f64) -> f64 {
+    let along = match prim {
+        Prim::Circle { .. } => s1 - s0,
+        Prim::Line { .. } => 0.0,
+    };
+    let t_end = tangent(prim, s1);
+    let t_next = tangent(next, next_s0);
+    let cross = t_end.x * t_next.y - t_end.y * t_next.x;
+    along + cross.atan2(t_end.dot(&t_next))
+}
+
+fn tangent(prim: &Prim, s: f64) -> V2 {
+    match *prim {
+        Prim::Circle { .. } => V2::new(-s.sin(), s.cos()),
+        Prim::Line { d, .. } => d,
+    }
+}
+
+fn topmost(prim: &Prim, s0: f64, s1: f64) -> V2 {
+    let a = prim.point(s0);
+    let b = prim.point(s1);
+    let mut best = if a.y >= b.y { a } else { b };
+    if let Prim::Circle { c, rho } = *prim {
+        // The top of the circle (angle pi/2 + 2 pi k) inside [s0, s1]?
+        let k = ((s0 - FRAC_PI_2) / TAU).ceil();
+        if FRAC_PI_2 + k * TAU <= s1 {
+            best = c + V2::new(0.0, rho);
+        }
+    }
+    best
+}
+
+/// Whether angle `a` lies in the counter-clockwise span [s0, s1] (s1 - s0 <= 2 pi).
+pub fn angle_in(a: f64, s0: f64, s1: f64) -> bool {
+    let rel = (a - s0).rem_euclid(TAU);
+    rel <= s1 - s0
+}
+
+/// The face (index of its enclosing loop, turning -2 pi) of every loop: a positive loop (outer
+/// boundary of an obstacle cluster) lies in the face met first by a ray cast upward from its top.
+pub fn faces(pieces: &[Piece], loops: &Loops, prims: &dyn Fn(u32) -> Prim, sky: usize) -> Vec<usize> {
+    let n_loops = loops.members.len();
+    let mut face = vec![usize::MAX; n_loops];
+    let mut positive = Vec::new();
+    for l in 0..n_loops {
+        if loops.turning[l] < 0.0 || l == sky {
+            face[l] = l;
+        } else {
+            positive.push(l);
+        }
+    }
+    if positive.is_empty() {
+        return face;
+    }
+    // Column bins over the pieces' x extents for the vertical ray casts.
+    let mut x_min = f64::INFINITY;
+    let mut x_max = f64::NEG_INFINITY;
+    let extents: Vec<(f64, f64)> = pieces
+        .iter()
+        .map(|p| {
+            let (a, b) = x_extent(&prims(p.obstacle), p.s0, p.s1);
+            x_min = x_min.min(a);
+            x_max = x_max.max(b);
+            (a, b)
+        })
+        .collect();
+    let n_cols = ((pieces.len() as f64).sqrt().ceil() as usize).clamp(1, 4096);
+    let span = (x_max - x_min).max(f64::MIN_POSITIVE);
+    let col = |x: f64| ((((x - x_min) / span) * n_cols as f64) as usize).min(n_cols - 1);
+    let mut bins: Vec<Vec<usize>> = vec![Vec::new(); n_cols];
+    for (k, &(a, b)) in extents.iter().enumerate() {
+        if !a.is_finite() || !b.is_finite() {
+            continue;
+        }
+        for bin in bins.iter_mut().take(col(b) + 1).skip(col(a)) {
+            bin.push(k);
+        }
+    }
+    positive.sort_by(|&a, &b| loops.top[b].y.total_cmp(&loops.top[a].y).then(a.cmp(&b)));
+    for &l in &positive {
+        let origin = loops.top[l];
+        let mut hit: Option<(f64, usize)> = None;
+        if origin.x.is_finite() && origin.x >= x_min && origin.x <= x_max {
+            for &k in &bins[col(origin.x)] {
+                if loops.loop_of[k] == l {
+                    continue;
+                }
+                let (a, b) = extents[k];
+                if origin.x < a || origin.x > b {
+                    continue;
+                }
+                if let Some(y) = ray_hit(&prims(pieces[k].obstacle), pieces[k].s0, pieces[k].s1, origin) {
+                    if hit.is_none_or(|(hy, _)| y < hy) {
+                        hit = Some((y, k));
+                    }
+                }
+            }
+        }
+        face[l] = match hit {
+            Some((_, k)) => {
+                let other = loops.loop_of[k];
+                face[other]
+            }
+            None => sky,
+        };
+        if face[l] == usize::MAX {
+            face[l] = sky;
+        }
+    }
+    face
+}
+
+fn x_extent(prim: &Prim, s0: f64, s1: f64) -> (f64, f64) {
+    let a = prim.point(s0);
+    let b = prim.point(s1);
+    let (mut lo, mut hi) = (a.x.min(b.x), a.x.max(b.x));
+    if let Prim::Circle { c, rho } = *prim {
+        if angle_in(0.0, s0, s1) {
+            hi = c.x + rho;
+        }
+        if angle_in(std::f64::consts::PI, s0, s1) {
+            lo = c.x - rho;
+        }
+    }
+    (lo, hi)
+}
+
+/// Lowest intersection above `origin` of the vertical ray x = origin.x with a piece.
+fn ray_hit(prim: &Prim, s0: f64, s1: f64, origin: V2) -> Option<f64> {
+    match *prim {
+        Prim::Circle { c, rho } => {
+            let dx = origin.x - c.x;
+            if dx.abs() > rho {
+                return None;
+            }
+            let h = (rho * rho - dx * dx).sqrt();
+            let mut best: Option<f64> = None;
+            for y in [c.y - h, c.y + h] {
+                if y > origin.y && angle_in((y - c.y).atan2(dx), s0, s1) && best.is_none_or(|b| y < b) {
+                    best = Some(y);
+                }
+            }
+            best
+        }
+        Prim::Line { p, d, .. } => {
+            if d.x == 0.0 {
+                return None;
+            }
+            let y = p.y;
+            (y > origin.y).then_some(y)
+        }
+    }
+}
