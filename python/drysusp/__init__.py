@@ -10,9 +10,11 @@ All numbers are SI (m, kg, s, N, Pa, J); ``um``, ``mm`` and ``kPa`` help writing
 from . import _core
 from ._core import SimulationError
 from . import materials
+from . import front
 from .materials import Material
 from .units import kPa, mm, nm, um
 
 __version__: str = _core.__version__
 
 __all__ = ["Material", "SimulationError", "materials", "__version__", "kPa", "mm", "nm", "um"]
+__all__ += ["front"]

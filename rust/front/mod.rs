@@ -131,6 +131,7 @@ pub struct Front {
     pub forces: Vec<Vector2<f64>>,
     pub entry_events: Vec<EntryEvent>,
     next_entry: Option<f64>,
+    air_paths: Vec<Vec<PathPiece>>,
     /// Drainage markers: (particle, angle) samples along each dry arc.
     dry_marks: Vec<(usize, f64)>,
     /// Ordered vertex keys (solid pairs) of the air menisci.
@@ -154,6 +155,35 @@ impl Front {
     /// or None if no throat on the front can open.
     pub fn next_entry_pressure(&self) -> Option<f64> {
         self.next_entry
+    }
+
+    /// The boundary of the air region as closed polylines (m), one per loop, with arcs sampled
+    /// at about `points_per_radian` points per radian (for drawing; crossing menisci are drawn
+    /// whole and fill correctly with the non-zero rule).
+    pub fn air_boundary(&self, points_per_radian: f64) -> Vec<Vec<Vector2<f64>>> {
+        let density = points_per_radian.clamp(1.0, 1.0e3);
+        self.air_paths
+            .iter()
+            .map(|path| {
+                let mut out = Vec::new();
+                for piece in path {
+                    match *piece {
+                        PathPiece::Line { from, to } => {
+                            out.push(from);
+                            out.push(to);
+                        }
+                        PathPiece::Arc { centre, radius, from, to } => {
+                            let steps = (((to - from).abs() * density).ceil() as usize).clamp(1, 100_000);
+                            for s in 0..=steps {
+                                let t = from + (to - from) * s as f64 / steps as f64;
+                                out.push(centre + radius * V2::new(t.cos(), t.sin()));
+                            }
+                        }
+                    }
+                }
+                out
+            })
+            .collect()
     }
 }
 
@@ -415,6 +445,44 @@ pub fn compute(
         }
     }
 
+    // The air boundary in order, loop by loop (for drawing): dry arcs, face pieces and the
+    // (untrimmed) menisci between them.
+    let mut air_paths = Vec::new();
+    for (l, list) in loops.members.iter().enumerate() {
+        if !air_face[face[l]] {
+            continue;
+        }
+        let mut path = Vec::with_capacity(2 * list.len());
+        for &k in list {
+            let p = &pieces[k];
+            let prim = prim_of(p.obstacle);
+            if p.obstacle < n32 {
+                let i = p.obstacle as usize;
+                path.push(PathPiece::Arc { centre: input.positions[i], radius: input.radii[i], from: p.s0, to: p.s1 });
+            } else {
+                let (a, b) = (prim.point(p.s0), prim.point(p.s1));
+                match p.obstacle - n32 {
+                    geometry::LEFT_RIM => path.push(PathPiece::Line { from: V2::new(0.0, h), to: V2::new(0.0, h) }),
+                    geometry::RIGHT_RIM => path.push(PathPiece::Line { from: V2::new(w, h), to: V2::new(w, h) }),
+                    geometry::LEFT_FACE => path.push(PathPiece::Line { from: V2::new(0.0, a.y), to: V2::new(0.0, b.y) }),
+                    geometry::RIGHT_FACE => path.push(PathPiece::Line { from: V2::new(w, a.y), to: V2::new(w, b.y) }),
+                    geometry::BOTTOM => path.push(PathPiece::Line { from: V2::new(a.x, 0.0), to: V2::new(b.x, 0.0) }),
+                    _ => path.push(PathPiece::Line { from: a, to: b }),
+                }
+            }
+            if !p.whole {
+                let vpos = prim.point(p.s1);
+                let (a, b) = p.end;
+                let df = dir_to(a, vpos);
+                let dt = dir_to(b, vpos);
+                let from = df.y.atan2(df.x);
+                let sweep = (from - dt.y.atan2(dt.x)).rem_euclid(TAU);
+                path.push(PathPiece::Arc { centre: vpos, radius: r, from, to: from - sweep });
+            }
+        }
+        air_paths.push(path);
+    }
+
     // Solids below the rim, water.
     let solid_parts: Vec<f64> = (0..n).map(|i| clipped_omega(input.positions[i], input.radii[i], 0.0, TAU, h)).collect();
     let solid_area: f64 = solid_parts.iter().sum();
@@ -492,6 +560,7 @@ pub fn compute(
         forces,
         entry_events,
         next_entry,
+        air_paths,
         dry_marks,
         air_keys,
     })
@@ -500,6 +569,13 @@ pub fn compute(
 fn corner_dir(d: V2) -> V2 {
     let len = d.norm();
     if len > 0.0 { d / len } else { V2::new(0.0, -1.0) }
+}
+
+/// One piece of the ordered air boundary.
+#[derive(Debug, Clone, Copy)]
+enum PathPiece {
+    Line { from: V2, to: V2 },
+    Arc { centre: V2, radius: f64, from: f64, to: f64 },
 }
 
 struct Vertex {
