@@ -72,7 +72,8 @@ pub struct Meniscus {
     pub solids: [Solid; 2],
 }
 
-/// A dry arc of a particle: angles (rad, counter-clockwise, end > start) of its surface in air.
+/// A dry arc of a particle: angles (rad, counter-clockwise, 0 <= start < 2 pi, start < end <
+/// start + 2 pi) of its surface in air.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DryArc {
     pub particle: usize,
@@ -346,7 +347,8 @@ pub fn compute(
         let l = loops.loop_of[k];
         if p.obstacle < n32 {
             let i = p.obstacle as usize;
-            dry_arcs.push(DryArc { particle: i, start_angle: p.s0, end_angle: p.s1 });
+            let turns = (p.s0 / TAU).floor() * TAU;
+            dry_arcs.push(DryArc { particle: i, start_angle: p.s0 - turns, end_angle: p.s1 - turns });
             let part = -clipped_omega(input.positions[i], input.radii[i], p.s0, p.s1, h);
             air_area += part;
             loop_area_part[l] += part;
