@@ -1,2 +1,101 @@
-//! Placeholder until this concern's benchmark lands.
-fn main() {}
+//! Front construction on the paper's specimen: 2 mm x 0.2 mm, particles 4-32 um, 50 % content
+//! (built here by a simple deterministic random sequential placement, largest first), at the
+//! paper's pressures, and its growth with the particle count (wider molds, same packing density).
+//!
+//! Run: `cargo bench --bench front` (one core: the construction is single-threaded).
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use nalgebra::Vector2;
+use std::hint::black_box;
+
+use drysusp::forces::capillary::CapillaryModel;
+use drysusp::front::{compute, FrontInput};
+
+const GAMMA: f64 = 0.07275;
+
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64) / ((1u64 << 53) as f64)
+    }
+}
+
+/// Radii with the particle area spread uniformly in log(d) over [4, 32] um, then placed largest
+/// first at random non-overlapping positions (cell grid for the overlap test).
+fn packing(width: f64, height: f64, content: f64, seed: u64) -> (Vec<Vector2<f64>>, Vec<f64>) {
+    let mut rng = Lcg(seed);
+    let target = content * width * height;
+    let (d_min, d_max) = (4.0e-6f64, 32.0e-6f64);
+    let mut radii = Vec::new();
+    let mut area = 0.0;
+    while area < target {
+        // Area-weighted log-uniform d: number density ~ 1/d^2 per log d (inverse CDF).
+        let u = rng.next();
+        let inv = 1.0 / d_min - u * (1.0 / d_min - 1.0 / d_max);
+        let d = 1.0 / inv;
+        radii.push(0.5 * d);
+        area += std::f64::consts::PI * 0.25 * d * d;
+    }
+    radii.sort_by(|a, b| b.total_cmp(a));
+    let cell = 2.0 * radii[0];
+    let nx = (width / cell) as usize + 1;
+    let ny = (height / cell) as usize + 1;
+    let mut grid: Vec<Vec<usize>> = vec![Vec::new(); nx * ny];
+    let mut pos: Vec<Vector2<f64>> = Vec::new();
+    let mut placed_r: Vec<f64> = Vec::new();
+    for &r in &radii {
+        for _ in 0..20_000 {
+            let c = Vector2::new(r + rng.next() * (width - 2.0 * r), r + rng.next() * (height - 2.0 * r));
+            let (ix, iy) = ((c.x / cell) as usize, (c.y / cell) as usize);
+            let mut ok = true;
+            'scan: for gy in iy.saturating_sub(1)..(iy + 2).min(ny) {
+                for gx in ix.saturating_sub(1)..(ix + 2).min(nx) {
+                    for &k in &grid[gy * nx + gx] {
+                        if (pos[k] - c).norm() < placed_r[k] + r {
+                            ok = false;
+                            break 'scan;
+                        }
+                    }
+                }
+            }
+            if ok {
+                grid[iy.min(ny - 1) * nx + ix.min(nx - 1)].push(pos.len());
+                pos.push(c);
+                placed_r.push(r);
+                break;
+            }
+        }
+    }
+    (pos, placed_r)
+}
+
+fn bench_front(c: &mut Criterion) {
+    let (w, h) = (2.0e-3, 0.2e-3);
+    let (pos, radii) = packing(w, h, 0.5, 1);
+    let solid: f64 = radii.iter().map(|r| std::f64::consts::PI * r * r).sum();
+    eprintln!("specimen: {} particles, content {:.3}", radii.len(), solid / (w * h));
+    let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+    let mut group = c.benchmark_group("front_2mm");
+    for kpa in [4.0, 10.0, 40.0, 56.0] {
+        group.bench_with_input(BenchmarkId::from_parameter(format!("{kpa}kPa")), &kpa, |b, &kpa| {
+            b.iter(|| compute(black_box(&input), kpa * 1e3, GAMMA, CapillaryModel::Full, None).map(|f| f.air_area))
+        });
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("front_growth_40kPa");
+    for width_mm in [0.5, 1.0, 2.0, 4.0] {
+        let w = width_mm * 1e-3;
+        let (pos, radii) = packing(w, h, 0.5, 2);
+        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        group.bench_with_input(BenchmarkId::from_parameter(radii.len()), &radii.len(), |b, _| {
+            b.iter(|| compute(black_box(&input), 40.0e3, GAMMA, CapillaryModel::Full, None).map(|f| f.air_area))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_front);
+criterion_main!(benches);

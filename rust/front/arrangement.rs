@@ -1,9 +1,9 @@
 //! The boundary of the free space for probe centres: exposed pieces of the obstacle boundaries,
 //! chained into loops by their vertex keys, and the free faces the loops bound.
 
-use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, TAU};
 
+use super::fasthash::FastMap;
 use super::geometry::{wrap, Cover, Key, Prim, V2};
 use crate::error::{Error, Result};
 
@@ -116,24 +116,47 @@ pub fn exposed_line(id: u32, t0: f64, t1: f64, end_keys: (Key, Key), covers: &mu
     Ok(())
 }
 
-/// Loops of pieces: `next[p]` follows piece p; each loop with its total turning angle (rad:
-/// +2 pi counter-clockwise around obstacles, -2 pi around a free face; robust for tiny loops
-/// where a signed area would drown in rounding) and topmost point.
+/// Loops of pieces: each loop with its total turning angle (rad: +2 pi counter-clockwise
+/// around obstacles, -2 pi around a free face; robust for tiny loops where a signed area would
+/// drown in rounding) and topmost point. Members are stored flat in traversal order.
 pub struct Loops {
     pub loop_of: Vec<usize>,
-    pub members: Vec<Vec<usize>>,
+    order: Vec<usize>,
+    start: Vec<usize>,
     pub turning: Vec<f64>,
     pub top: Vec<V2>,
+    /// Start and end point of every piece (centre space).
+    pub ends: Vec<(V2, V2)>,
+}
+
+impl Loops {
+    pub fn count(&self) -> usize {
+        self.turning.len()
+    }
+    /// The pieces of loop `l` in traversal order.
+    pub fn members(&self, l: usize) -> &[usize] {
+        &self.order[self.start[l]..self.start[l + 1]]
+    }
 }
 
 pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
-    let mut by_start: HashMap<Key, usize> = HashMap::with_capacity(pieces.len());
+    let n = pieces.len();
+    let ends: Vec<(V2, V2)> = pieces
+        .iter()
+        .map(|p| {
+            let prim = prims(p.obstacle);
+            match (p.whole, prim) {
+                (true, Prim::Circle { c, rho }) => (c + V2::new(rho, 0.0), c + V2::new(rho, 0.0)),
+                _ => (prim.point(p.s0), prim.point(p.s1)),
+            }
+        })
+        .collect();
+    let mut by_start: FastMap<Key, usize> = FastMap::with_capacity_and_hasher(n, Default::default());
     for (k, p) in pieces.iter().enumerate() {
         if !p.whole {
             by_start.insert(p.start, k);
         }
     }
-    let n = pieces.len();
     let mut next = vec![usize::MAX; n];
     let mut unmatched_ends = Vec::new();
     let mut has_pred = vec![false; n];
@@ -157,11 +180,10 @@ pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
     if !unmatched_ends.is_empty() {
         let mut free_starts: Vec<usize> = (0..n).filter(|&q| !has_pred[q]).collect();
         for &k in &unmatched_ends {
-            let e = prims(pieces[k].obstacle).point(pieces[k].s1);
+            let e = ends[k].1;
             let mut best: Option<(f64, usize)> = None;
             for (slot, &q) in free_starts.iter().enumerate() {
-                let s = prims(pieces[q].obstacle).point(pieces[q].s0);
-                let d = (s - e).norm_squared();
+                let d = (ends[q].0 - e).norm_squared();
                 if best.is_none_or(|(bd, _)| d < bd) {
                     best = Some((d, slot));
                 }
@@ -174,63 +196,71 @@ pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
         }
     }
     let mut loop_of = vec![usize::MAX; n];
-    let mut members = Vec::new();
+    let mut order = Vec::with_capacity(n);
+    let mut start = vec![0usize];
     let mut turning_total = Vec::new();
     let mut top = Vec::new();
     for s in 0..n {
         if loop_of[s] != usize::MAX {
             continue;
         }
-        let id = members.len();
-        let mut list = Vec::new();
+        let id = turning_total.len();
+        if pieces[s].whole {
+            if let Prim::Circle { c, rho } = prims(pieces[s].obstacle) {
+                loop_of[s] = id;
+                order.push(s);
+                start.push(order.len());
+                turning_total.push(TAU);
+                top.push(c + V2::new(0.0, rho));
+                continue;
+            }
+        }
         let mut a = 0.0;
         let mut best = V2::new(0.0, f64::NEG_INFINITY);
         let mut k = s;
         while loop_of[k] == usize::MAX {
             loop_of[k] = id;
-            list.push(k);
+            order.push(k);
             let prim = prims(pieces[k].obstacle);
-            a += turning(&prim, pieces[k].s0, pieces[k].s1, &prims(pieces[next[k]].obstacle), pieces[next[k]].s0);
-            let t = topmost(&prim, pieces[k].s0, pieces[k].s1);
+            let q = next[k];
+            a += turning(&prim, &pieces[k], ends[k].1, &prims(pieces[q].obstacle), ends[q].0);
+            let t = topmost(&prim, &pieces[k], ends[k]);
             if t.y > best.y {
                 best = t;
             }
-            k = next[k];
+            k = q;
         }
-        members.push(list);
+        start.push(order.len());
         turning_total.push(a);
         top.push(best);
     }
-    Loops { loop_of, members, turning: turning_total, top }
+    Loops { loop_of, order, start, turning: turning_total, top, ends }
 }
 
 /// Turning of the tangent along a piece plus the turn at its end onto the next piece.
-fn turning(prim: &Prim, s0: f64, s1: f64, next: &Prim, next_s0: f64) -> f64 {
+fn turning(prim: &Prim, piece: &Piece, end: V2, next: &Prim, next_start: V2) -> f64 {
     let along = match prim {
-        Prim::Circle { .. } => s1 - s0,
+        Prim::Circle { .. } => piece.s1 - piece.s0,
         Prim::Line { .. } => 0.0,
     };
-    let t_end = tangent(prim, s1);
-    let t_next = tangent(next, next_s0);
+    let t_end = tangent(prim, end);
+    let t_next = tangent(next, next_start);
     let cross = t_end.x * t_next.y - t_end.y * t_next.x;
     along + cross.atan2(t_end.dot(&t_next))
 }
 
-fn tangent(prim: &Prim, s: f64) -> V2 {
+/// Unit tangent (direction of travel) at point `at` of a primitive.
+fn tangent(prim: &Prim, at: V2) -> V2 {
     match *prim {
-        Prim::Circle { .. } => V2::new(-s.sin(), s.cos()),
+        Prim::Circle { c, rho } => V2::new(c.y - at.y, at.x - c.x) / rho,
         Prim::Line { d, .. } => d,
     }
 }
 
-fn topmost(prim: &Prim, s0: f64, s1: f64) -> V2 {
-    let a = prim.point(s0);
-    let b = prim.point(s1);
+fn topmost(prim: &Prim, piece: &Piece, (a, b): (V2, V2)) -> V2 {
     let mut best = if a.y >= b.y { a } else { b };
     if let Prim::Circle { c, rho } = *prim {
-        // The top of the circle (angle pi/2 + 2 pi k) inside [s0, s1]?
-        let k = ((s0 - FRAC_PI_2) / TAU).ceil();
-        if FRAC_PI_2 + k * TAU <= s1 {
+        if angle_in(FRAC_PI_2, piece.s0, piece.s1) {
             best = c + V2::new(0.0, rho);
         }
     }
@@ -246,7 +276,7 @@ pub fn angle_in(a: f64, s0: f64, s1: f64) -> bool {
 /// The face (index of its enclosing loop, turning -2 pi) of every loop: a positive loop (outer
 /// boundary of an obstacle cluster) lies in the face met first by a ray cast upward from its top.
 pub fn faces(pieces: &[Piece], loops: &Loops, prims: &dyn Fn(u32) -> Prim, sky: usize) -> Vec<usize> {
-    let n_loops = loops.members.len();
+    let n_loops = loops.count();
     let mut face = vec![usize::MAX; n_loops];
     let mut positive = Vec::new();
     for l in 0..n_loops {
@@ -264,8 +294,9 @@ pub fn faces(pieces: &[Piece], loops: &Loops, prims: &dyn Fn(u32) -> Prim, sky: 
     let mut x_max = f64::NEG_INFINITY;
     let extents: Vec<(f64, f64)> = pieces
         .iter()
-        .map(|p| {
-            let (a, b) = x_extent(&prims(p.obstacle), p.s0, p.s1);
+        .enumerate()
+        .map(|(k, p)| {
+            let (a, b) = x_extent(&prims(p.obstacle), p, loops.ends[k]);
             x_min = x_min.min(a);
             x_max = x_max.max(b);
             (a, b)
@@ -317,15 +348,13 @@ pub fn faces(pieces: &[Piece], loops: &Loops, prims: &dyn Fn(u32) -> Prim, sky: 
     face
 }
 
-fn x_extent(prim: &Prim, s0: f64, s1: f64) -> (f64, f64) {
-    let a = prim.point(s0);
-    let b = prim.point(s1);
+fn x_extent(prim: &Prim, piece: &Piece, (a, b): (V2, V2)) -> (f64, f64) {
     let (mut lo, mut hi) = (a.x.min(b.x), a.x.max(b.x));
     if let Prim::Circle { c, rho } = *prim {
-        if angle_in(0.0, s0, s1) {
+        if piece.whole || angle_in(0.0, piece.s0, piece.s1) {
             hi = c.x + rho;
         }
-        if angle_in(std::f64::consts::PI, s0, s1) {
+        if piece.whole || angle_in(std::f64::consts::PI, piece.s0, piece.s1) {
             lo = c.x - rho;
         }
     }

@@ -122,6 +122,21 @@ pub fn container(n: u32, width: f64, height: f64, r: f64, y_top: f64) -> Vec<(Pr
     ]
 }
 
+/// Whether a circle (c, rho) can touch container obstacle `k` at all (cheap bounding test;
+/// false means the exact tests would find nothing in either direction).
+pub fn may_touch_container(k: u32, c: V2, rho: f64, width: f64, height: f64, r: f64, y_top: f64) -> bool {
+    match k {
+        LEFT_RIM => (c - V2::new(0.0, height)).norm_squared() <= (rho + r) * (rho + r),
+        RIGHT_RIM => (c - V2::new(width, height)).norm_squared() <= (rho + r) * (rho + r),
+        LEFT_FACE => c.x - rho <= r,
+        RIGHT_FACE => c.x + rho >= width - r,
+        BOTTOM => c.y - rho <= r,
+        SKY_LEFT => c.x - rho <= 0.0,
+        SKY_RIGHT => c.x + rho >= width,
+        _ => c.y + rho >= y_top,
+    }
+}
+
 fn half(n: V2, b: f64, edge: u32) -> Region {
     let h = Half { n, b, edge };
     Region::Halves { h: [h, h], count: 1 }
@@ -130,7 +145,7 @@ fn half(n: V2, b: f64, edge: u32) -> Region {
 /// Relation of two grown circles, decided once per pair and used for both.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PairRelation {
-    /// Apart (d > rho_i + rho_j): the throat is open.
+    /// Apart (d^2 > (rho_i + rho_j)^2): the throat is open.
     Disjoint,
     /// Crossing or tangent (tangency counts as closed: air needs gap > 2r).
     Crossing { theta_ij: f64, alpha_i: f64, alpha_j: f64 },
@@ -141,10 +156,12 @@ pub enum PairRelation {
 
 pub fn pair_relation(ci: V2, rho_i: f64, ci_id: u32, cj: V2, rho_j: f64, cj_id: u32) -> PairRelation {
     let dv = cj - ci;
-    let d = dv.norm();
-    if d > rho_i + rho_j {
+    let reach = rho_i + rho_j;
+    let d2 = dv.norm_squared();
+    if d2 > reach * reach {
         return PairRelation::Disjoint;
     }
+    let d = d2.sqrt();
     if d <= (rho_i - rho_j).abs() {
         return if rho_i < rho_j || (rho_i == rho_j && ci_id > cj_id) {
             PairRelation::IInsideJ

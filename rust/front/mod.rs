@@ -10,9 +10,10 @@
 //! the air region to the mold below the rim for free.
 
 mod arrangement;
+mod fasthash;
 mod geometry;
 
-use std::collections::{HashMap, HashSet};
+use fasthash::{FastMap, FastSet};
 use std::f64::consts::{PI, TAU};
 
 use nalgebra::Vector2;
@@ -136,7 +137,7 @@ pub struct Front {
     /// Drainage markers: (particle, angle) samples along each dry arc.
     dry_marks: Vec<(usize, f64)>,
     /// Ordered vertex keys (solid pairs) of the air menisci.
-    air_keys: HashSet<(Solid, Solid)>,
+    air_keys: FastSet<(Solid, Solid)>,
 }
 
 impl Front {
@@ -219,7 +220,10 @@ pub fn compute(
     };
 
     // Covered intervals of every boundary; each particle pair is decided once.
-    let mut covers: Vec<Vec<Cover>> = vec![Vec::new(); n + container.len()];
+    // Particle covers are collected flat (owner, cover) and grouped by a counting sort; the
+    // eight container boundaries keep their own lists.
+    let mut raw: Vec<(u32, Cover)> = Vec::with_capacity(8 * n);
+    let mut ccov: Vec<Vec<Cover>> = vec![Vec::new(); container.len()];
     let grid = Grid::new(input.positions, 2.0 * (r_max + r));
     let mut uf = UnionFind::new(n);
     grid.for_each_pair(input.positions, |i, j| {
@@ -228,32 +232,37 @@ pub fn compute(
         let (ii, jj) = (i as u32, j as u32);
         match geometry::pair_relation(ci, ri, ii, cj, rj, jj) {
             PairRelation::Disjoint => return,
-            PairRelation::IInsideJ => covers[i].push(Cover { start: 0.0, end: TAU, entry: (ii, jj), exit: (jj, ii) }),
-            PairRelation::JInsideI => covers[j].push(Cover { start: 0.0, end: TAU, entry: (jj, ii), exit: (ii, jj) }),
+            PairRelation::IInsideJ => raw.push((ii, Cover { start: 0.0, end: TAU, entry: (ii, jj), exit: (jj, ii) })),
+            PairRelation::JInsideI => raw.push((jj, Cover { start: 0.0, end: TAU, entry: (jj, ii), exit: (ii, jj) })),
             PairRelation::Crossing { theta_ij, alpha_i, alpha_j } => {
-                covers[i].push(Cover { start: theta_ij - alpha_i, end: theta_ij + alpha_i, entry: (ii, jj), exit: (jj, ii) });
+                raw.push((ii, Cover { start: theta_ij - alpha_i, end: theta_ij + alpha_i, entry: (ii, jj), exit: (jj, ii) }));
                 let theta_ji = theta_ij + PI;
-                covers[j].push(Cover { start: theta_ji - alpha_j, end: theta_ji + alpha_j, entry: (jj, ii), exit: (ii, jj) });
+                raw.push((jj, Cover { start: theta_ji - alpha_j, end: theta_ji + alpha_j, entry: (jj, ii), exit: (ii, jj) }));
             }
         }
         uf.union(i, j);
     });
     let mut touches_mold = vec![false; n];
+    let mut scratch: Vec<Cover> = Vec::new();
     for i in 0..n {
         let (c, rho) = (input.positions[i], input.radii[i] + r);
         for (k, (prim_k, region_k)) in container.iter().enumerate() {
+            if !geometry::may_touch_container(k as u32, c, rho, w, h, r, y_top) {
+                continue;
+            }
             let id_k = n32 + k as u32;
-            let before = covers[i].len();
-            geometry::cover_circle(c, rho, i as u32, region_k, id_k, &mut covers[i]);
-            if covers[i].len() > before {
+            scratch.clear();
+            geometry::cover_circle(c, rho, i as u32, region_k, id_k, &mut scratch);
+            if !scratch.is_empty() {
                 touches_mold[i] = true;
             }
+            raw.extend(scratch.iter().map(|&cv| (i as u32, cv)));
             let region_i = Region::Disk { c, rho };
             match *prim_k {
                 Prim::Circle { c: ck, rho: rk } => {
-                    geometry::cover_circle(ck, rk, id_k, &region_i, i as u32, &mut covers[n + k])
+                    geometry::cover_circle(ck, rk, id_k, &region_i, i as u32, &mut ccov[k])
                 }
-                Prim::Line { p, d, .. } => geometry::cover_line(p, d, id_k, &region_i, i as u32, &mut covers[n + k]),
+                Prim::Line { p, d, .. } => geometry::cover_line(p, d, id_k, &region_i, i as u32, &mut ccov[k]),
             }
         }
     }
@@ -265,17 +274,35 @@ pub fn compute(
             }
             let id_m = n32 + m as u32;
             match *prim_k {
-                Prim::Circle { c, rho } => geometry::cover_circle(c, rho, id_k, region_m, id_m, &mut covers[n + k]),
-                Prim::Line { p, d, .. } => geometry::cover_line(p, d, id_k, region_m, id_m, &mut covers[n + k]),
+                Prim::Circle { c, rho } => geometry::cover_circle(c, rho, id_k, region_m, id_m, &mut ccov[k]),
+                Prim::Line { p, d, .. } => geometry::cover_line(p, d, id_k, region_m, id_m, &mut ccov[k]),
             }
         }
+    }
+    let mut offsets = vec![0usize; n + 1];
+    for (owner, _) in &raw {
+        offsets[*owner as usize + 1] += 1;
+    }
+    for i in 0..n {
+        offsets[i + 1] += offsets[i];
+    }
+    let mut fill = offsets.clone();
+    let placeholder = Cover { start: 0.0, end: 0.0, entry: (0, 0), exit: (0, 0) };
+    let mut grouped = vec![placeholder; raw.len()];
+    for (owner, cv) in &raw {
+        let o = *owner as usize;
+        grouped[fill[o]] = *cv;
+        fill[o] += 1;
     }
 
     // Exposed pieces, loops, faces.
     let mut pieces: Vec<Piece> = Vec::with_capacity(4 * n + 16);
-    for (id, cov) in covers.iter_mut().enumerate() {
-        let id32 = id as u32;
-        match prim_of(id32) {
+    for i in 0..n {
+        arrangement::exposed_circle(i as u32, &mut grouped[offsets[i]..offsets[i + 1]], &mut pieces);
+    }
+    for (k, cov) in ccov.iter_mut().enumerate() {
+        let id32 = n32 + k as u32;
+        match container[k].0 {
             Prim::Circle { .. } => arrangement::exposed_circle(id32, cov, &mut pieces),
             Prim::Line { t0, t1, .. } => {
                 let end_keys = (
@@ -295,11 +322,11 @@ pub fn compute(
     let face = arrangement::faces(&pieces, &loops, &prim_of, sky);
 
     // Air faces: the sky face and every face that held air before (drainage only).
-    let n_loops = loops.members.len();
+    let n_loops = loops.count();
     let mut air_face = vec![false; n_loops];
     air_face[sky] = true;
     if let Some(prev) = previous {
-        let mut marks: HashMap<usize, Vec<f64>> = HashMap::new();
+        let mut marks: FastMap<usize, Vec<f64>> = FastMap::default();
         for &(i, a) in &prev.dry_marks {
             if i < n {
                 marks.entry(i).or_default().push(a);
@@ -381,7 +408,7 @@ pub fn compute(
         if let (Some(sa), Some(sb)) = (solid_of(a), solid_of(b)) {
             let join = (sa == Solid::LeftFace && sb == Solid::LeftRim) || (sa == Solid::RightRim && sb == Solid::RightFace);
             if !join {
-                let pos = prim_of(p.obstacle).point(p.s1);
+                let pos = loops.ends[k].1;
                 vertices.push(Vertex { pos, from: a, to: b, solids: (sa, sb), loop_id: l });
             }
         }
@@ -406,8 +433,8 @@ pub fn compute(
     };
     let mut menisci = Vec::new();
     let vgrid = PointGrid::new(vertices.iter().map(|v| v.pos), 2.0 * r);
-    let key_index: HashMap<Key, usize> = vertices.iter().enumerate().map(|(k, v)| ((v.from, v.to), k)).collect();
-    let mut air_keys = HashSet::new();
+    let key_index: FastMap<Key, usize> = vertices.iter().enumerate().map(|(k, v)| ((v.from, v.to), k)).collect();
+    let mut air_keys = FastSet::default();
     for (k, v) in vertices.iter().enumerate() {
         air_keys.insert(v.solids);
         let dt = dir_to(v.to, v.pos);
@@ -450,10 +477,11 @@ pub fn compute(
     // The air boundary in order, loop by loop (for drawing): dry arcs, face pieces and the
     // (untrimmed) menisci between them.
     let mut air_paths = Vec::new();
-    for (l, list) in loops.members.iter().enumerate() {
+    for l in 0..n_loops {
         if !air_face[face[l]] {
             continue;
         }
+        let list = loops.members(l);
         let mut path = Vec::with_capacity(2 * list.len());
         for &k in list {
             let p = &pieces[k];
@@ -510,19 +538,19 @@ pub fn compute(
             cluster_touches[root] = true;
         }
     }
-    let mut members: HashMap<usize, Vec<usize>> = HashMap::new();
+    let mut members: FastMap<usize, Vec<usize>> = FastMap::default();
     for i in 0..n {
         let root = uf.find(i);
         members.entry(root).or_default().push(i);
     }
     let mut islands = Vec::new();
     let mut pockets = Vec::new();
-    let mut seen = HashSet::new();
+    let mut seen = FastSet::default();
     for l in 0..n_loops {
         if l == sky || loops.turning[l] < 0.0 || !air_face[face[l]] {
             continue;
         }
-        let Some(first) = loops.members[l].iter().map(|&k| pieces[k].obstacle).find(|&o| o < n32) else { continue };
+        let Some(first) = loops.members(l).iter().map(|&k| pieces[k].obstacle).find(|&o| o < n32) else { continue };
         let root = uf.find(first as usize);
         if cluster_touches[root] || !seen.insert(root) {
             continue;
@@ -734,8 +762,8 @@ fn pair_key(a: Solid, b: Solid) -> (Solid, Solid) {
 }
 
 /// Throats with a one-sided meniscus in `prev` (air on one side only) that are open now.
-fn entry_events(geom: &Geom, prev: &Front, pressure: f64, gamma: f64, now: &HashSet<(Solid, Solid)>) -> Vec<EntryEvent> {
-    let mut seen = HashSet::new();
+fn entry_events(geom: &Geom, prev: &Front, pressure: f64, gamma: f64, now: &FastSet<(Solid, Solid)>) -> Vec<EntryEvent> {
+    let mut seen = FastSet::default();
     let mut keys: Vec<&(Solid, Solid)> = prev.air_keys.iter().collect();
     keys.sort();
     let n = geom.input.positions.len();
@@ -764,7 +792,7 @@ fn entry_events(geom: &Geom, prev: &Front, pressure: f64, gamma: f64, now: &Hash
 
 /// The smallest p > pressure at which a closed throat on the front (air on one side) opens,
 /// p = 4 gamma / gap, provided the middle of the throat is not blocked by a third solid then.
-fn next_entry(geom: &Geom, grid: &Grid, now: &HashSet<(Solid, Solid)>, pressure: f64, gamma: f64) -> Option<f64> {
+fn next_entry(geom: &Geom, grid: &Grid, now: &FastSet<(Solid, Solid)>, pressure: f64, gamma: f64) -> Option<f64> {
     let (w, h) = (geom.input.width, geom.input.height);
     let mut best: Option<f64> = None;
     for &(a, b) in now {
@@ -898,12 +926,12 @@ impl Grid {
 /// Hash grid over arbitrary points with cell size `cell`.
 struct PointGrid {
     cell: f64,
-    map: HashMap<(i64, i64), Vec<usize>>,
+    map: FastMap<(i64, i64), Vec<usize>>,
 }
 
 impl PointGrid {
     fn new(points: impl Iterator<Item = V2>, cell: f64) -> PointGrid {
-        let mut map: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+        let mut map: FastMap<(i64, i64), Vec<usize>> = FastMap::default();
         for (k, p) in points.enumerate() {
             map.entry(((p.x / cell).floor() as i64, (p.y / cell).floor() as i64)).or_default().push(k);
         }
