@@ -3,7 +3,6 @@
 
 use std::f64::consts::{FRAC_PI_2, TAU};
 
-use super::fasthash::FastMap;
 use super::geometry::{wrap, Cover, Key, Prim, V2};
 use crate::error::{Error, Result};
 
@@ -151,12 +150,24 @@ pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
             }
         })
         .collect();
-    let mut by_start: FastMap<Key, usize> = FastMap::with_capacity_and_hasher(n, Default::default());
-    for (k, p) in pieces.iter().enumerate() {
-        if !p.whole {
-            by_start.insert(p.start, k);
+    // Pieces are stored obstacle by obstacle, and a start key (a, b) lies on obstacle b: the
+    // successor of a piece is found among the few pieces of one obstacle, without hashing.
+    let n_obstacles = pieces.iter().map(|p| p.obstacle as usize + 1).max().unwrap_or(0);
+    let mut by_obstacle: Vec<(usize, usize)> = vec![(0, 0); n_obstacles];
+    let mut k = 0;
+    while k < n {
+        let o = pieces[k].obstacle as usize;
+        let mut e = k + 1;
+        while e < n && pieces[e].obstacle as usize == o {
+            e += 1;
         }
+        by_obstacle[o] = (k, e);
+        k = e;
     }
+    let find_start = |key: Key| -> Option<usize> {
+        let &(lo, hi) = by_obstacle.get(key.1 as usize)?;
+        (lo..hi).find(|&q| !pieces[q].whole && pieces[q].start == key)
+    };
     let mut next = vec![usize::MAX; n];
     let mut unmatched_ends = Vec::new();
     let mut has_pred = vec![false; n];
@@ -166,7 +177,7 @@ pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
             has_pred[k] = true;
             continue;
         }
-        if let Some(&q) = by_start.get(&p.end) {
+        if let Some(q) = find_start(p.end) {
             if !has_pred[q] {
                 next[k] = q;
                 has_pred[q] = true;
@@ -269,8 +280,7 @@ fn topmost(prim: &Prim, piece: &Piece, (a, b): (V2, V2)) -> V2 {
 
 /// Whether angle `a` lies in the counter-clockwise span [s0, s1] (s1 - s0 <= 2 pi).
 pub fn angle_in(a: f64, s0: f64, s1: f64) -> bool {
-    let rel = (a - s0).rem_euclid(TAU);
-    rel <= s1 - s0
+    wrap(a - s0) <= s1 - s0
 }
 
 /// The face (index of its enclosing loop, turning -2 pi) of every loop: a positive loop (outer

@@ -174,9 +174,21 @@ pub fn pair_relation(ci: V2, rho_i: f64, ci_id: u32, cj: V2, rho_j: f64, cj_id: 
     PairRelation::Crossing { theta_ij: dv.y.atan2(dv.x), alpha_i: cos_i.acos(), alpha_j: cos_j.acos() }
 }
 
-/// Normalises an angle to [0, 2 pi).
+/// Normalises an angle to [0, 2 pi) (one add or subtract for the usual range; fmod otherwise).
+#[inline]
 pub fn wrap(a: f64) -> f64 {
-    let w = a.rem_euclid(TAU);
+    let mut w = a;
+    if w < 0.0 {
+        w += TAU;
+        if w < 0.0 {
+            w = w.rem_euclid(TAU);
+        }
+    } else if w >= TAU {
+        w -= TAU;
+        if w >= TAU {
+            w = w.rem_euclid(TAU);
+        }
+    }
     if w >= TAU { 0.0 } else { w }
 }
 

@@ -895,15 +895,22 @@ impl Grid {
         &self.items[self.start[c]..self.start[c + 1]]
     }
 
-    /// Every pair (i < j) in the same or neighbouring cells, in a fixed order.
-    fn for_each_pair(&self, points: &[V2], mut f: impl FnMut(usize, usize)) {
-        for (i, p) in points.iter().enumerate() {
-            let (cx, cy) = self.cell_of(*p);
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    for &j in self.cell_items(cx + dx, cy + dy) {
-                        if j > i {
-                            f(i, j);
+    /// Every pair in the same or neighbouring cells exactly once (half stencil), in a fixed
+    /// order; `f(i, j)` with i < j.
+    fn for_each_pair(&self, _points: &[V2], mut f: impl FnMut(usize, usize)) {
+        for cy in 0..self.ny as i64 {
+            for cx in 0..self.nx as i64 {
+                let here = self.cell_items(cx, cy);
+                for (a, &i) in here.iter().enumerate() {
+                    for &j in &here[a + 1..] {
+                        f(i.min(j), i.max(j));
+                    }
+                }
+                for (dx, dy) in [(1, 0), (-1, 1), (0, 1), (1, 1)] {
+                    let there = self.cell_items(cx + dx, cy + dy);
+                    for &i in here {
+                        for &j in there {
+                            f(i.min(j), i.max(j));
                         }
                     }
                 }
