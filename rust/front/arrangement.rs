@@ -195,7 +195,7 @@ pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
             let mut best: Option<(f64, usize)> = None;
             for (slot, &q) in free_starts.iter().enumerate() {
                 let d = (ends[q].0 - e).norm_squared();
-                if best.is_none_or(|(bd, _)| d < bd) {
+                if best.map_or(true, |(bd, _)| d < bd) {
                     best = Some((d, slot));
                 }
             }
@@ -338,7 +338,7 @@ pub fn faces(pieces: &[Piece], loops: &Loops, prims: &dyn Fn(u32) -> Prim, sky: 
                     continue;
                 }
                 if let Some(y) = ray_hit(&prims(pieces[k].obstacle), pieces[k].s0, pieces[k].s1, origin) {
-                    if hit.is_none_or(|(hy, _)| y < hy) {
+                    if hit.map_or(true, |(hy, _)| y < hy) {
                         hit = Some((y, k));
                     }
                 }
@@ -382,7 +382,7 @@ fn ray_hit(prim: &Prim, s0: f64, s1: f64, origin: V2) -> Option<f64> {
             let h = (rho * rho - dx * dx).sqrt();
             let mut best: Option<f64> = None;
             for y in [c.y - h, c.y + h] {
-                if y > origin.y && angle_in((y - c.y).atan2(dx), s0, s1) && best.is_none_or(|b| y < b) {
+                if y > origin.y && angle_in((y - c.y).atan2(dx), s0, s1) && best.map_or(true, |b| y < b) {
                     best = Some(y);
                 }
             }
