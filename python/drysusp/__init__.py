@@ -7,7 +7,7 @@ where a meniscus can no longer bridge a gap, and a crack can start.
 All numbers are SI (m, kg, s, N, Pa, J); ``um``, ``mm`` and ``kPa`` help writing them.
 """
 
-from . import _core, forces, materials, plot
+from . import _core, forces, front, materials, plot
 from ._core import SimulationError
 from .materials import Material
 from .specimen import PSD, Specimen
@@ -17,5 +17,5 @@ __version__: str = _core.__version__
 
 __all__ = [
     "Material", "PSD", "SimulationError", "Specimen", "__version__",
-    "forces", "kPa", "materials", "mm", "nm", "plot", "um",
+    "forces", "front", "kPa", "materials", "mm", "nm", "plot", "um",
 ]
