@@ -220,6 +220,27 @@ fn front_compute(
     Ok(PyFrontResult { inner: result.map_err(to_py_err)? })
 }
 
+/// The front's geometry as named arrays in `d` (snapshots of a drying run); the names and
+/// layouts are those of the `FrontResult` methods, the air boundary as `front_line_NNN`.
+pub(crate) fn front_arrays(py: Python<'_>, front: &Front, d: &Bound<'_, pyo3::types::PyDict>) -> PyResult<()> {
+    let r = PyFrontResult { inner: front.clone() };
+    d.set_item("meniscus_radius", front.meniscus_radius)?;
+    d.set_item("air_area", front.air_area)?;
+    d.set_item("water_area", front.water_area)?;
+    d.set_item("solid_area", front.solid_area)?;
+    d.set_item("reached_bottom", front.reached_bottom)?;
+    d.set_item("menisci", r.menisci(py)?)?;
+    d.set_item("meniscus_solids", r.meniscus_solids(py)?)?;
+    d.set_item("dry_arcs", r.dry_arcs(py)?)?;
+    d.set_item("dry_arc_particles", r.dry_arc_particles(py))?;
+    d.set_item("dry_segments", r.dry_segments(py)?)?;
+    d.set_item("dry_segment_faces", r.dry_segment_faces(py))?;
+    for (k, line) in r.air_boundary(py, 20.0)?.into_iter().enumerate() {
+        d.set_item(format!("front_line_{k:03}"), line)?;
+    }
+    Ok(())
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyFrontResult>()?;
     m.add_function(wrap_pyfunction!(front_compute, m)?)?;
