@@ -10,6 +10,8 @@ pub mod forces;
 pub mod specimen;
 pub mod front;
 pub mod solver;
+pub mod particles;
+pub mod neighbors;
 
 #[cfg(feature = "python")]
 mod python;

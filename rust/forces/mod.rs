@@ -3,3 +3,6 @@
 pub mod interparticle;
 
 pub use interparticle::InterparticleLaw;
+pub mod faces;
+pub mod gravity;
+pub mod damping;

@@ -1,1 +1,8 @@
 //! Solvers (paper 2.3): explicit DEM with central differences and relaxation.
+
+pub mod explicit;
+pub mod relax;
+pub mod scenes;
+
+pub use explicit::{Effects, Energy, Engine, EngineOptions, Stats, TimeStepRule};
+pub use relax::{relax, RelaxOptions, RelaxOutcome, RelaxReport, Relaxation};

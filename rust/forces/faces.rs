@@ -1,0 +1,92 @@
+//! Mold faces acting on particles (model.md section 3): the inter-particle law with the
+//! sphere-plane limit R = 2 R_i, for the side faces x = 0 and x = W and the bottom y = 0. The
+//! top is open.
+
+use nalgebra::Vector2;
+
+use crate::forces::InterparticleLaw;
+
+/// What the faces do to one particle.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FaceAction {
+    /// Resultant face force, N.
+    pub force: Vector2<f64>,
+    /// Largest tangent stiffness |dF/da| of the faces in range, N/m.
+    pub stiffness_max: f64,
+    /// Sum of those stiffnesses, N/m.
+    pub stiffness_sum: f64,
+    /// Number of faces within the cutoff (force law evaluations).
+    pub evaluations: u32,
+}
+
+/// Surface gaps (m) to the left, right and bottom faces, with the unit vector towards each face.
+#[inline]
+pub fn face_gaps(position: Vector2<f64>, radius: f64, width: f64) -> [(f64, Vector2<f64>); 3] {
+    [
+        (position.x - radius, Vector2::new(-1.0, 0.0)),
+        (width - position.x - radius, Vector2::new(1.0, 0.0)),
+        (position.y - radius, Vector2::new(0.0, -1.0)),
+    ]
+}
+
+/// Face forces on a particle of radius `radius` (m) at `position` (m) in a mold of `width` (m).
+/// Positive law force = attraction, so it points towards the face.
+#[inline]
+pub fn face_action(law: &InterparticleLaw, position: Vector2<f64>, radius: f64, width: f64) -> FaceAction {
+    let mut action = FaceAction::default();
+    for (gap, towards) in face_gaps(position, radius, width) {
+        if gap < law.cutoff() {
+            let (f, k) = law.face(gap, radius);
+            action.force += towards * f;
+            let k = k.abs();
+            action.stiffness_max = action.stiffness_max.max(k);
+            action.stiffness_sum += k;
+            action.evaluations += 1;
+        }
+    }
+    action
+}
+
+/// Potential energy (J) of the face interactions of one particle (zero beyond the cutoff).
+pub fn face_potential(law: &InterparticleLaw, position: Vector2<f64>, radius: f64, width: f64) -> f64 {
+    face_gaps(position, radius, width).iter().map(|&(gap, _)| law.potential(gap, 2.0 * radius)).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::Material;
+
+    #[test]
+    fn each_face_uses_the_law_with_twice_the_radius_and_pulls_towards_itself() {
+        let law = InterparticleLaw::new(&Material::fly_ash()).unwrap();
+        let (r, w) = (5e-6, 1e-3);
+        let gap = 2.0e-6; // attractive region
+        let (f, _) = law.force(gap, 2.0 * r);
+        assert!(f > 0.0);
+        let left = face_action(&law, Vector2::new(r + gap, 0.5e-3), r, w);
+        assert_eq!(left.force, Vector2::new(-f, 0.0));
+        assert_eq!(left.evaluations, 1);
+        let right = face_action(&law, Vector2::new(w - r - gap, 0.5e-3), r, w);
+        assert_eq!(right.force, Vector2::new(f, 0.0));
+        let bottom = face_action(&law, Vector2::new(0.5e-3, r + gap), r, w);
+        assert_eq!(bottom.force, Vector2::new(0.0, -f));
+        let corner = face_action(&law, Vector2::new(r + gap, r + gap), r, w);
+        assert_eq!(corner.force, Vector2::new(-f, -f));
+        assert_eq!(corner.evaluations, 2);
+        let far = face_action(&law, Vector2::new(0.5e-3, 0.5e-3), r, w);
+        assert_eq!(far, FaceAction::default());
+    }
+
+    #[test]
+    fn face_potential_is_the_integral_of_the_face_force() {
+        let law = InterparticleLaw::new(&Material::fly_ash()).unwrap();
+        let r = 4e-6;
+        let y = r + 1.0e-6;
+        let h = 1e-12;
+        let u = |y: f64| face_potential(&law, Vector2::new(0.5e-3, y), r, 1e-3);
+        let force_y = face_action(&law, Vector2::new(0.5e-3, y), r, 1e-3).force.y;
+        let numeric = -(u(y + h) - u(y - h)) / (2.0 * h);
+        assert!((numeric - force_y).abs() < 1e-5 * force_y.abs(), "{numeric} vs {force_y}");
+    }
+}

@@ -1,0 +1,267 @@
+//! Neighbour search: a cell grid builds a Verlet pair list with a skin; the list is rebuilt when
+//! some particle has moved more than skin / 2 since the last build, so no pair that comes within
+//! the force cutoff can be missing from it. Pairs are kept in a fixed sorted order (i < j, by i
+//! then j), so every pass over them is deterministic.
+
+use nalgebra::Vector2;
+use rayon::prelude::*;
+
+/// One listed pair with the geometry the force law needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pair {
+    pub i: u32,
+    pub j: u32,
+    /// R_i + R_j, m.
+    pub radius_sum: f64,
+    /// Effective radius 2 R_i R_j / (R_i + R_j) of Eq. 2, m.
+    pub effective_radius: f64,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct NeighborList {
+    pub pairs: Vec<Pair>,
+    /// Per-particle pair entries (CSR): entries[offsets[i]..offsets[i + 1]] are `pair << 1 | role`,
+    /// role 0 when the particle is the pair's `i`, 1 when it is its `j`; sorted by pair index.
+    pub offsets: Vec<u32>,
+    pub entries: Vec<u32>,
+    /// Centres at the last build, m.
+    pub reference: Vec<Vector2<f64>>,
+    /// Extra distance beyond the cutoff kept in the list, m.
+    pub skin: f64,
+    /// Interaction cutoff of the force law (surface gap), m.
+    pub cutoff: f64,
+}
+
+impl NeighborList {
+    pub fn new(cutoff: f64, skin: f64) -> Self {
+        NeighborList { cutoff, skin, ..Default::default() }
+    }
+
+    /// Largest squared displacement since the last build beyond which the list must be rebuilt.
+    pub fn rebuild_threshold_squared(&self) -> f64 {
+        0.25 * self.skin * self.skin
+    }
+
+    /// Rebuilds the list from scratch: every pair whose surface gap is below cutoff + skin.
+    pub fn build(&mut self, positions: &[Vector2<f64>], radii: &[f64], parallel: bool) {
+        let n = positions.len();
+        self.reference = positions.to_vec();
+        self.pairs.clear();
+        if n == 0 {
+            self.offsets = vec![0];
+            self.entries.clear();
+            return;
+        }
+        let reach = self.cutoff + self.skin;
+        let r_max = radii.iter().copied().fold(0.0, f64::max);
+        let grid = CellGrid::new(positions, 2.0 * r_max + reach);
+        let per_particle = |i: usize| -> Vec<Pair> {
+            let mut found = Vec::new();
+            let (cx, cy) = grid.cell_of(positions[i]);
+            for gy in cy.saturating_sub(1)..=(cy + 1).min(grid.ny - 1) {
+                for gx in cx.saturating_sub(1)..=(cx + 1).min(grid.nx - 1) {
+                    for &j in grid.members(gx, gy) {
+                        let j = j as usize;
+                        if j <= i {
+                            continue;
+                        }
+                        let limit = radii[i] + radii[j] + reach;
+                        if (positions[j] - positions[i]).norm_squared() < limit * limit {
+                            found.push(Pair {
+                                i: i as u32,
+                                j: j as u32,
+                                radius_sum: radii[i] + radii[j],
+                                effective_radius: crate::forces::interparticle::effective_radius(radii[i], radii[j]),
+                            });
+                        }
+                    }
+                }
+            }
+            found.sort_unstable_by_key(|p| p.j);
+            found
+        };
+        let lists: Vec<Vec<Pair>> = if parallel {
+            (0..n).into_par_iter().map(per_particle).collect()
+        } else {
+            (0..n).map(per_particle).collect()
+        };
+        for list in lists {
+            self.pairs.extend(list);
+        }
+        self.build_entries(n);
+    }
+
+    fn build_entries(&mut self, n: usize) {
+        let mut counts = vec![0u32; n + 1];
+        for p in &self.pairs {
+            counts[p.i as usize + 1] += 1;
+            counts[p.j as usize + 1] += 1;
+        }
+        for i in 0..n {
+            counts[i + 1] += counts[i];
+        }
+        let mut cursor = counts.clone();
+        self.entries = vec![0; 2 * self.pairs.len()];
+        // Pairs are visited in ascending index, so each particle's entries come out sorted.
+        for (k, p) in self.pairs.iter().enumerate() {
+            let k = k as u32;
+            self.entries[cursor[p.i as usize] as usize] = k << 1;
+            cursor[p.i as usize] += 1;
+            self.entries[cursor[p.j as usize] as usize] = (k << 1) | 1;
+            cursor[p.j as usize] += 1;
+        }
+        self.offsets = counts;
+    }
+
+    /// The entries of particle i.
+    #[inline]
+    pub fn entries_of(&self, i: usize) -> &[u32] {
+        &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+}
+
+/// A uniform grid of square cells holding particle indices (counting sort, CSR layout).
+struct CellGrid {
+    origin: Vector2<f64>,
+    size: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    members: Vec<u32>,
+}
+
+impl CellGrid {
+    fn new(positions: &[Vector2<f64>], min_size: f64) -> Self {
+        let mut lo = positions[0];
+        let mut hi = positions[0];
+        for p in positions {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let extent = hi - lo;
+        // A particle far away must not blow up the cell count: keep at most about 4 cells per particle.
+        let mut size = min_size.max(f64::MIN_POSITIVE);
+        let max_cells = 4.0 * positions.len() as f64 + 16.0;
+        while ((extent.x / size).floor() + 1.0) * ((extent.y / size).floor() + 1.0) > max_cells {
+            size *= 2.0;
+        }
+        let nx = (extent.x / size).floor() as usize + 1;
+        let ny = (extent.y / size).floor() as usize + 1;
+        let mut grid = CellGrid { origin: lo, size, nx, ny, start: vec![0; nx * ny + 1], members: vec![0; positions.len()] };
+        let cells: Vec<usize> = positions
+            .iter()
+            .map(|&p| {
+                let (cx, cy) = grid.cell_of(p);
+                cy * nx + cx
+            })
+            .collect();
+        for &c in &cells {
+            grid.start[c + 1] += 1;
+        }
+        for c in 0..nx * ny {
+            grid.start[c + 1] += grid.start[c];
+        }
+        let mut cursor = grid.start.clone();
+        for (i, &c) in cells.iter().enumerate() {
+            grid.members[cursor[c] as usize] = i as u32;
+            cursor[c] += 1;
+        }
+        grid
+    }
+
+    #[inline]
+    fn cell_of(&self, p: Vector2<f64>) -> (usize, usize) {
+        let cx = (((p.x - self.origin.x) / self.size) as usize).min(self.nx - 1);
+        let cy = (((p.y - self.origin.y) / self.size) as usize).min(self.ny - 1);
+        (cx, cy)
+    }
+
+    #[inline]
+    fn members(&self, cx: usize, cy: usize) -> &[u32] {
+        let c = cy * self.nx + cx;
+        &self.members[self.start[c] as usize..self.start[c + 1] as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic pseudo-random sequence (xorshift) for test layouts.
+    fn layout(n: usize, seed: u64) -> (Vec<Vector2<f64>>, Vec<f64>) {
+        let mut s = seed;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut p = Vec::new();
+        let mut r = Vec::new();
+        for _ in 0..n {
+            p.push(Vector2::new(next() * 4e-4, next() * 1e-4));
+            r.push(2e-6 + next() * 8e-6);
+        }
+        (p, r)
+    }
+
+    fn brute_force(p: &[Vector2<f64>], r: &[f64], reach: f64) -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        for i in 0..p.len() {
+            for j in i + 1..p.len() {
+                let limit = r[i] + r[j] + reach;
+                if (p[j] - p[i]).norm_squared() < limit * limit {
+                    out.push((i as u32, j as u32));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn cell_grid_finds_exactly_the_brute_force_pairs_in_sorted_order() {
+        let (p, r) = layout(600, 12345);
+        let mut list = NeighborList::new(6e-6, 3e-6);
+        list.build(&p, &r, false);
+        let got: Vec<(u32, u32)> = list.pairs.iter().map(|q| (q.i, q.j)).collect();
+        assert_eq!(got, brute_force(&p, &r, 9e-6));
+        assert!(!got.is_empty());
+    }
+
+    #[test]
+    fn parallel_build_equals_sequential_build() {
+        let (p, r) = layout(800, 99);
+        let mut a = NeighborList::new(6e-6, 3e-6);
+        let mut b = NeighborList::new(6e-6, 3e-6);
+        a.build(&p, &r, false);
+        b.build(&p, &r, true);
+        assert_eq!(a.pairs, b.pairs);
+        assert_eq!(a.entries, b.entries);
+    }
+
+    #[test]
+    fn entries_list_each_pair_once_per_member_in_ascending_order() {
+        let (p, r) = layout(300, 7);
+        let mut list = NeighborList::new(6e-6, 3e-6);
+        list.build(&p, &r, false);
+        assert_eq!(list.entries.len(), 2 * list.pairs.len());
+        for i in 0..p.len() {
+            let e = list.entries_of(i);
+            assert!(e.windows(2).all(|w| w[0] < w[1]));
+            for &code in e {
+                let pair = list.pairs[(code >> 1) as usize];
+                let member = if code & 1 == 0 { pair.i } else { pair.j };
+                assert_eq!(member as usize, i);
+            }
+        }
+    }
+
+    #[test]
+    fn a_far_away_particle_does_not_explode_the_grid() {
+        let p = vec![Vector2::new(0.0, 0.0), Vector2::new(1e-5, 0.0), Vector2::new(1e3, 1e3)];
+        let r = vec![4e-6, 4e-6, 4e-6];
+        let mut list = NeighborList::new(6e-6, 3e-6);
+        list.build(&p, &r, false);
+        assert_eq!(list.pairs.len(), 1);
+    }
+}

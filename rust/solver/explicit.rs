@@ -1,0 +1,792 @@
+//! The explicit DEM engine (paper 2.3, Eqs. 7-9): central differences with the adaptive time
+//! step of Eq. 8 and mass-proportional damping, over the effects a scene names.
+//!
+//! One step: velocities and positions from the forces at the current positions, then the
+//! neighbour list check, then the forces (and the next time step) at the new positions. So after
+//! construction and after every step, `force`, `dt` and the diagnostics belong to the current
+//! positions.
+//!
+//! Determinism: pair forces go into one slot per pair (in parallel); then each particle sums its
+//! own slots in the fixed order of the pair list; reductions combine fixed-size chunks in chunk
+//! order. Chunk boundaries do not depend on the thread count, so 1 and N threads give bitwise the
+//! same numbers.
+
+use std::sync::Arc;
+
+use nalgebra::Vector2;
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::forces::damping::{damped_velocity, dissipated_energy};
+use crate::forces::faces::{face_action, face_potential};
+use crate::forces::gravity::{buoyant_weight, gravity_potential};
+use crate::forces::InterparticleLaw;
+use crate::material::Material;
+use crate::neighbors::{NeighborList, Pair};
+use crate::particles::Particles;
+
+type V2 = Vector2<f64>;
+
+/// Particles per chunk of the per-particle passes; fixed so results do not depend on threads.
+const PARTICLE_CHUNK: usize = 256;
+/// Pairs per chunk of the pair pass.
+const PAIR_CHUNK: usize = 1024;
+/// Default Verlet skin in units of the force cutoff.
+pub const DEFAULT_SKIN_FACTOR: f64 = 0.5;
+/// Largest displacement in one step, as a fraction of the particle radius, before the run stops.
+pub const MAX_STEP_FRACTION_OF_RADIUS: f64 = 0.25;
+
+/// The effects a scene asks for. Each one off costs nothing in the step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Effects {
+    pub interparticle: bool,
+    pub faces: bool,
+    pub gravity: bool,
+    pub damping: bool,
+    /// Capillary forces: supplied by the drying loop as external forces
+    /// ([`Engine::set_external_forces`]).
+    pub capillary: bool,
+}
+
+impl Effects {
+    pub const NAMES: [&'static str; 5] = ["interparticle", "faces", "gravity", "damping", "capillary"];
+
+    /// The relaxation default: interparticle + faces + damping.
+    pub fn relaxation() -> Self {
+        Effects { interparticle: true, faces: true, damping: true, ..Default::default() }
+    }
+
+    pub fn from_names<S: AsRef<str>>(names: &[S]) -> Result<Self> {
+        let mut e = Effects::default();
+        for name in names {
+            let slot = match name.as_ref() {
+                "interparticle" => &mut e.interparticle,
+                "faces" => &mut e.faces,
+                "gravity" => &mut e.gravity,
+                "damping" => &mut e.damping,
+                "capillary" => &mut e.capillary,
+                other => {
+                    return Err(Error::invalid(
+                        "effects",
+                        format!("unknown effect {other:?}; known: {}", Effects::NAMES.join(", ")),
+                    ))
+                }
+            };
+            *slot = true;
+        }
+        Ok(e)
+    }
+
+    pub fn names(&self) -> Vec<&'static str> {
+        let on = [self.interparticle, self.faces, self.gravity, self.damping, self.capillary];
+        Effects::NAMES.iter().zip(on).filter(|(_, on)| *on).map(|(n, _)| *n).collect()
+    }
+}
+
+/// How the time step follows the stiffness.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TimeStepRule {
+    /// Eq. 8: dt = 2 beta sqrt(m_min / k_max), k_max over all interacting pairs and faces.
+    #[default]
+    Eq8,
+    /// dt = 2 beta min_i sqrt(m_i / sum_j k_ij): each particle with the sum of its stiffnesses.
+    PerParticle,
+}
+
+impl TimeStepRule {
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "eq8" => Ok(TimeStepRule::Eq8),
+            "per_particle" => Ok(TimeStepRule::PerParticle),
+            other => Err(Error::invalid(
+                "time_step_rule",
+                format!("must be \"eq8\" or \"per_particle\", got {other:?}"),
+            )),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            TimeStepRule::Eq8 => "eq8",
+            TimeStepRule::PerParticle => "per_particle",
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct EngineOptions {
+    pub effects: Effects,
+    /// beta of Eq. 8, 0 < beta <= 1 (paper: 0.1).
+    pub beta: f64,
+    /// alpha of Eq. 9, 1/s (paper: 1e5); used when `effects.damping` is on.
+    pub damping: f64,
+    /// Worker threads of a dedicated pool; `None` uses rayon's global pool.
+    pub threads: Option<usize>,
+    /// Verlet skin, m; `None` means DEFAULT_SKIN_FACTOR x the force cutoff.
+    pub skin: Option<f64>,
+    pub time_step_rule: TimeStepRule,
+    /// Upper bound on the time step, s (`None`: none).
+    pub max_time_step: Option<f64>,
+}
+
+impl Default for EngineOptions {
+    fn default() -> Self {
+        EngineOptions {
+            effects: Effects::relaxation(),
+            beta: 0.1,
+            damping: 1e5,
+            threads: None,
+            skin: None,
+            time_step_rule: TimeStepRule::Eq8,
+            max_time_step: None,
+        }
+    }
+}
+
+/// Counters of the work done, so tests can prove an effect that is off costs nothing.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    pub steps: u64,
+    /// Force passes (one after each step, plus one per change of the external forces).
+    pub force_computations: u64,
+    /// Listed pairs visited by the pair pass (each one either in or beyond the cutoff).
+    pub pair_evaluations: u64,
+    /// Particle-face force law evaluations (faces within the cutoff).
+    pub face_evaluations: u64,
+    pub gravity_evaluations: u64,
+    pub external_force_applications: u64,
+    pub neighbor_rebuilds: u64,
+    /// Water-front constructions, counted by the drying loop via [`Engine::record_front_evaluation`].
+    pub front_evaluations: u64,
+}
+
+/// Energy terms, J. In a run, kinetic + potential + dissipated - external_work stays constant.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Energy {
+    pub kinetic: f64,
+    pub potential: f64,
+    pub dissipated: f64,
+    pub external_work: f64,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct PairSlot {
+    /// Force on the pair's particle i, N (the one on j is its negative).
+    force: V2,
+    /// |dF/da|, N/m.
+    stiffness: f64,
+}
+
+/// Reduction of one chunk of the per-particle force pass.
+#[derive(Debug, Clone, Copy)]
+struct ForceSummary {
+    stiffness_max: f64,
+    /// min over particles with stiffness of m_i / sum_j k_ij, kg m/N = s^2.
+    mass_per_stiffness_min: f64,
+    face_evaluations: u64,
+    force_max: f64,
+}
+
+impl ForceSummary {
+    const EMPTY: ForceSummary =
+        ForceSummary { stiffness_max: 0.0, mass_per_stiffness_min: f64::INFINITY, face_evaluations: 0, force_max: 0.0 };
+
+    fn merge(self, o: ForceSummary) -> ForceSummary {
+        ForceSummary {
+            stiffness_max: self.stiffness_max.max(o.stiffness_max),
+            mass_per_stiffness_min: self.mass_per_stiffness_min.min(o.mass_per_stiffness_min),
+            face_evaluations: self.face_evaluations + o.face_evaluations,
+            force_max: self.force_max.max(o.force_max),
+        }
+    }
+}
+
+/// Reduction of one chunk of the update pass.
+#[derive(Debug, Clone, Copy)]
+struct UpdateSummary {
+    step_max_squared: f64,
+    drift_max_squared: f64,
+    dissipated: f64,
+    external_work: f64,
+    /// First particle of the chunk with a non-finite or too large update, and its displacement.
+    failure: Option<(usize, f64)>,
+}
+
+struct ForceInputs<'a> {
+    law: &'a InterparticleLaw,
+    width: f64,
+    position: &'a [V2],
+    radius: &'a [f64],
+    mass: &'a [f64],
+    weight: &'a [f64],
+    external: &'a [V2],
+    slots: &'a [PairSlot],
+    list: &'a NeighborList,
+}
+
+type ParticleKernel = fn(&ForceInputs<'_>, usize, &mut [V2]) -> ForceSummary;
+
+/// Per-particle force pass, one monomorphised kernel per effect set: an effect that is off is
+/// compiled out of the loop.
+fn particle_forces<const PAIRS: bool, const FACES: bool, const GRAVITY: bool, const EXTERNAL: bool>(
+    inp: &ForceInputs<'_>,
+    start: usize,
+    out: &mut [V2],
+) -> ForceSummary {
+    let mut s = ForceSummary::EMPTY;
+    for (offset, force) in out.iter_mut().enumerate() {
+        let i = start + offset;
+        let mut f = V2::zeros();
+        let mut k_max = 0.0_f64;
+        let mut k_sum = 0.0;
+        if PAIRS {
+            for &code in inp.list.entries_of(i) {
+                let slot = &inp.slots[(code >> 1) as usize];
+                if code & 1 == 0 {
+                    f += slot.force;
+                } else {
+                    f -= slot.force;
+                }
+                k_max = k_max.max(slot.stiffness);
+                k_sum += slot.stiffness;
+            }
+        }
+        if FACES {
+            let a = face_action(inp.law, inp.position[i], inp.radius[i], inp.width);
+            f += a.force;
+            k_max = k_max.max(a.stiffness_max);
+            k_sum += a.stiffness_sum;
+            s.face_evaluations += a.evaluations as u64;
+        }
+        if GRAVITY {
+            f.y -= inp.weight[i];
+        }
+        if EXTERNAL {
+            f += inp.external[i];
+        }
+        *force = f;
+        s.stiffness_max = s.stiffness_max.max(k_max);
+        if k_sum > 0.0 {
+            s.mass_per_stiffness_min = s.mass_per_stiffness_min.min(inp.mass[i] / k_sum);
+        }
+        s.force_max = s.force_max.max(f.norm());
+    }
+    s
+}
+
+fn select_kernel(pairs: bool, faces: bool, gravity: bool, external: bool) -> ParticleKernel {
+    match (pairs, faces, gravity, external) {
+        (false, false, false, false) => particle_forces::<false, false, false, false>,
+        (false, false, false, true) => particle_forces::<false, false, false, true>,
+        (false, false, true, false) => particle_forces::<false, false, true, false>,
+        (false, false, true, true) => particle_forces::<false, false, true, true>,
+        (false, true, false, false) => particle_forces::<false, true, false, false>,
+        (false, true, false, true) => particle_forces::<false, true, false, true>,
+        (false, true, true, false) => particle_forces::<false, true, true, false>,
+        (false, true, true, true) => particle_forces::<false, true, true, true>,
+        (true, false, false, false) => particle_forces::<true, false, false, false>,
+        (true, false, false, true) => particle_forces::<true, false, false, true>,
+        (true, false, true, false) => particle_forces::<true, false, true, false>,
+        (true, false, true, true) => particle_forces::<true, false, true, true>,
+        (true, true, false, false) => particle_forces::<true, true, false, false>,
+        (true, true, false, true) => particle_forces::<true, true, false, true>,
+        (true, true, true, false) => particle_forces::<true, true, true, false>,
+        (true, true, true, true) => particle_forces::<true, true, true, true>,
+    }
+}
+
+/// Pair pass: the central force of the 2D law on each listed pair. A pair beyond the cutoff gets a
+/// zero slot; the law itself decides at the boundary, so the cutoff holds exactly.
+fn pair_forces(law: &InterparticleLaw, pairs: &[Pair], position: &[V2], out: &mut [PairSlot]) {
+    let cutoff = law.cutoff();
+    for (p, slot) in pairs.iter().zip(out.iter_mut()) {
+        let d = position[p.j as usize] - position[p.i as usize];
+        let distance_squared = d.norm_squared();
+        let reach = p.radius_sum + cutoff;
+        // Clearly out of range: skip the square root; the margin leaves the boundary to the law.
+        if distance_squared > reach * reach * (1.0 + 1e-9) {
+            *slot = PairSlot::default();
+            continue;
+        }
+        let distance = distance_squared.sqrt();
+        let (f, k) = law.force(distance - p.radius_sum, p.effective_radius);
+        // Coinciding centres: a fixed direction keeps the force finite and deterministic.
+        let n = if distance > 0.0 { d / distance } else { V2::new(1.0, 0.0) };
+        *slot = PairSlot { force: n * f, stiffness: k.abs() };
+    }
+}
+
+/// Eq. 8: dt = 2 beta sqrt(m_min / k_max), s.
+#[inline]
+pub fn time_step_eq8(beta: f64, mass_min: f64, stiffness_max: f64) -> f64 {
+    2.0 * beta * (mass_min / stiffness_max).sqrt()
+}
+
+/// The per-particle rule: dt = 2 beta sqrt(min_i m_i / sum_j k_ij), s. For a particle with one
+/// neighbour of equal mass the undamped stability limit is sqrt(2) sqrt(m/k), i.e. beta = 0.707.
+#[inline]
+pub fn time_step_per_particle(beta: f64, mass_per_stiffness_min: f64) -> f64 {
+    2.0 * beta * mass_per_stiffness_min.sqrt()
+}
+
+/// Runs `f` over fixed-size chunks of `data`, in parallel or not; results in chunk order.
+fn chunked<T: Send, S: Send>(
+    parallel: bool,
+    data: &mut [T],
+    chunk: usize,
+    f: impl Fn(usize, &mut [T]) -> S + Sync + Send,
+) -> Vec<S> {
+    if parallel {
+        data.par_chunks_mut(chunk).enumerate().map(|(c, d)| f(c * chunk, d)).collect()
+    } else {
+        data.chunks_mut(chunk).enumerate().map(|(c, d)| f(c * chunk, d)).collect()
+    }
+}
+
+/// As [`chunked`] over two arrays of equal length, chunk by chunk.
+fn chunked_pair<T: Send, U: Send, S: Send>(
+    parallel: bool,
+    a: &mut [T],
+    b: &mut [U],
+    chunk: usize,
+    f: impl Fn(usize, &mut [T], &mut [U]) -> S + Sync + Send,
+) -> Vec<S> {
+    if parallel {
+        a.par_chunks_mut(chunk).zip(b.par_chunks_mut(chunk)).enumerate().map(|(c, (x, y))| f(c * chunk, x, y)).collect()
+    } else {
+        a.chunks_mut(chunk).zip(b.chunks_mut(chunk)).enumerate().map(|(c, (x, y))| f(c * chunk, x, y)).collect()
+    }
+}
+
+pub struct Engine {
+    particles: Particles,
+    law: InterparticleLaw,
+    options: EngineOptions,
+    width: f64,
+    /// Buoyant weight per particle, N (empty without gravity).
+    weight: Vec<f64>,
+    external: Option<Vec<V2>>,
+    neighbors: NeighborList,
+    slots: Vec<PairSlot>,
+    position_next: Vec<V2>,
+    velocity_next: Vec<V2>,
+    pool: Option<Arc<rayon::ThreadPool>>,
+    parallel: bool,
+    mass_min: f64,
+    /// Stiffness used when nothing interacts, N/m (see `reference_stiffness`).
+    reference_stiffness: f64,
+    time: f64,
+    dt: f64,
+    /// The previous step's dt; `None` before the first step (which then kicks half a step).
+    dt_previous: Option<f64>,
+    stats: Stats,
+    dissipated: f64,
+    external_work: f64,
+    last_step_displacement: f64,
+    force_summary: ForceSummary,
+}
+
+impl Engine {
+    /// An engine for particles at rest at `positions` (m) with `radii` (m) in a mold of `width` (m).
+    pub fn new(
+        positions: &[V2],
+        radii: &[f64],
+        width: f64,
+        material: &Material,
+        options: EngineOptions,
+    ) -> Result<Self> {
+        let law = InterparticleLaw::new(material)?;
+        Self::with_law(positions, radii, width, material, law, options)
+    }
+
+    /// As [`Engine::new`] with a force law already built from `material`.
+    pub fn with_law(
+        positions: &[V2],
+        radii: &[f64],
+        width: f64,
+        material: &Material,
+        law: InterparticleLaw,
+        options: EngineOptions,
+    ) -> Result<Self> {
+        crate::error::require_positive("width", width, "m")?;
+        if !(options.beta > 0.0 && options.beta <= 1.0) {
+            return Err(Error::invalid("beta", format!("must lie in (0, 1] (Eq. 8), got {}", options.beta)));
+        }
+        crate::error::require_non_negative("damping", options.damping, "1/s")?;
+        if let Some(s) = options.skin {
+            crate::error::require_positive("skin", s, "m")?;
+        }
+        if let Some(t) = options.max_time_step {
+            crate::error::require_positive("max_time_step", t, "s")?;
+        }
+        let pool = match options.threads {
+            None => None,
+            Some(0) => return Err(Error::invalid("threads", "must be at least 1 (or None for rayon's default)")),
+            Some(n) => Some(Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|e| Error::invalid("threads", format!("cannot start {n} threads: {e}")))?,
+            )),
+        };
+        let threads = pool.as_ref().map_or_else(rayon::current_num_threads, |p| p.current_num_threads());
+        let particles = Particles::new(positions, radii, material)?;
+        let n = particles.len();
+        let weight = if options.effects.gravity {
+            particles.radius.iter().map(|&r| buoyant_weight(material, r)).collect()
+        } else {
+            Vec::new()
+        };
+        let skin = options.skin.unwrap_or(DEFAULT_SKIN_FACTOR * law.cutoff());
+        let r_min = particles.min_radius();
+        let reference_stiffness = if n > 0 { law.pair(law.transition(), r_min, r_min).1.abs() } else { 1.0 };
+        let mut engine = Engine {
+            mass_min: particles.min_mass(),
+            particles,
+            neighbors: NeighborList::new(law.cutoff(), skin),
+            law,
+            options,
+            width,
+            weight,
+            external: None,
+            slots: Vec::new(),
+            position_next: vec![V2::zeros(); n],
+            velocity_next: vec![V2::zeros(); n],
+            pool,
+            parallel: threads > 1,
+            reference_stiffness,
+            time: 0.0,
+            dt: 0.0,
+            dt_previous: None,
+            stats: Stats::default(),
+            dissipated: 0.0,
+            external_work: 0.0,
+            last_step_displacement: 0.0,
+            force_summary: ForceSummary::EMPTY,
+        };
+        if engine.options.effects.interparticle {
+            engine.rebuild_neighbors();
+        }
+        engine.compute_forces();
+        Ok(engine)
+    }
+
+    fn rebuild_neighbors(&mut self) {
+        let parallel = self.parallel;
+        let pool = self.pool.clone();
+        let Engine { neighbors, particles, .. } = self;
+        let mut build = || neighbors.build(&particles.position, &particles.radius, parallel);
+        match (pool, parallel) {
+            (Some(p), true) => p.install(build),
+            _ => build(),
+        }
+        self.slots = vec![PairSlot::default(); self.neighbors.pairs.len()];
+        self.stats.neighbor_rebuilds += 1;
+    }
+
+    /// Forces at the current positions, and the time step that goes with them.
+    fn compute_forces(&mut self) {
+        let effects = self.options.effects;
+        let pairs_on = effects.interparticle && !self.neighbors.pairs.is_empty();
+        let external_on = self.external.is_some();
+        let parallel = self.parallel;
+        let pool = self.pool.clone();
+        let n = self.particles.len();
+        let empty: [V2; 0] = [];
+        let Engine { particles, law, neighbors, slots, weight, external, width, .. } = self;
+        let mut work = || {
+            if pairs_on {
+                let (pairs, position) = (&neighbors.pairs, &particles.position);
+                let law = &*law;
+                chunked(parallel, slots, PAIR_CHUNK, |start, out| {
+                    pair_forces(law, &pairs[start..start + out.len()], position, out)
+                });
+            }
+            let inputs = ForceInputs {
+                law,
+                width: *width,
+                position: &particles.position,
+                radius: &particles.radius,
+                mass: &particles.mass,
+                weight,
+                external: external.as_deref().unwrap_or(&empty),
+                slots,
+                list: neighbors,
+            };
+            let kernel = select_kernel(pairs_on, effects.faces, effects.gravity, external_on);
+            chunked(parallel, &mut particles.force, PARTICLE_CHUNK, |start, out| kernel(&inputs, start, out))
+                .into_iter()
+                .fold(ForceSummary::EMPTY, ForceSummary::merge)
+        };
+        let summary = match (pool, parallel) {
+            (Some(p), true) => p.install(work),
+            _ => work(),
+        };
+        self.stats.force_computations += 1;
+        if pairs_on {
+            self.stats.pair_evaluations += self.neighbors.pairs.len() as u64;
+        }
+        self.stats.face_evaluations += summary.face_evaluations;
+        if effects.gravity {
+            self.stats.gravity_evaluations += n as u64;
+        }
+        if external_on {
+            self.stats.external_force_applications += n as u64;
+        }
+        self.force_summary = summary;
+        self.dt = self.time_step_for(&summary);
+    }
+
+    fn time_step_for(&self, s: &ForceSummary) -> f64 {
+        let beta = self.options.beta;
+        let dt = match self.options.time_step_rule {
+            TimeStepRule::Eq8 => {
+                let k = if s.stiffness_max > 0.0 { s.stiffness_max } else { self.reference_stiffness };
+                time_step_eq8(beta, self.mass_min, k)
+            }
+            TimeStepRule::PerParticle => {
+                let ratio = if s.mass_per_stiffness_min.is_finite() {
+                    s.mass_per_stiffness_min
+                } else {
+                    self.mass_min / self.reference_stiffness
+                };
+                time_step_per_particle(beta, ratio)
+            }
+        };
+        match self.options.max_time_step {
+            Some(cap) => dt.min(cap),
+            None => dt,
+        }
+    }
+
+    /// One central-difference step (Eqs. 7-9). On failure the state of the last finished step is
+    /// kept and the error names the particle, the step and the quantity.
+    pub fn step(&mut self) -> Result<()> {
+        if self.particles.is_empty() {
+            self.time += self.dt;
+            self.stats.steps += 1;
+            return Ok(());
+        }
+        let dt = self.dt;
+        // Velocities live at half steps; with a changing dt the kick spans the mean of both.
+        let h = match self.dt_previous {
+            Some(prev) => 0.5 * (prev + dt),
+            None => 0.5 * dt,
+        };
+        let alpha = if self.options.effects.damping { self.options.damping } else { 0.0 };
+        let step_limit = 0.5 * self.neighbors.skin;
+        let parallel = self.parallel;
+        let pool = self.pool.clone();
+        let empty: [V2; 0] = [];
+        let Engine { particles, neighbors, external, position_next, velocity_next, .. } = self;
+        let (p, n) = (&*particles, &*neighbors);
+        let external = external.as_deref().unwrap_or(&empty);
+        let track_drift = self.options.effects.interparticle;
+        let mut work = || {
+            chunked_pair(parallel, position_next, velocity_next, PARTICLE_CHUNK, |start, out, out_v| {
+                let mut s = UpdateSummary {
+                    step_max_squared: 0.0,
+                    drift_max_squared: 0.0,
+                    dissipated: 0.0,
+                    external_work: 0.0,
+                    failure: None,
+                };
+                for (offset, (x_new, v_new)) in out.iter_mut().zip(out_v.iter_mut()).enumerate() {
+                    let i = start + offset;
+                    let v_old = p.velocity[i];
+                    let v = damped_velocity(v_old, p.force[i], p.inverse_mass[i], alpha, h);
+                    let dx = v * dt;
+                    *x_new = p.position[i] + dx;
+                    *v_new = v;
+                    let step_squared = dx.norm_squared();
+                    let limit = (MAX_STEP_FRACTION_OF_RADIUS * p.radius[i]).min(step_limit);
+                    if s.failure.is_none() && !(step_squared <= limit * limit) {
+                        s.failure = Some((i, step_squared.sqrt()));
+                    }
+                    s.step_max_squared = s.step_max_squared.max(step_squared);
+                    if track_drift {
+                        s.drift_max_squared = s.drift_max_squared.max((*x_new - n.reference[i]).norm_squared());
+                    }
+                    if alpha > 0.0 {
+                        s.dissipated += dissipated_energy(alpha, p.mass[i], v_old, v, h);
+                    }
+                    if !external.is_empty() {
+                        s.external_work += external[i].dot(&dx);
+                    }
+                }
+                s
+            })
+        };
+        let summaries = match (pool, parallel) {
+            (Some(pl), true) => pl.install(work),
+            _ => work(),
+        };
+        let mut total = UpdateSummary {
+            step_max_squared: 0.0,
+            drift_max_squared: 0.0,
+            dissipated: 0.0,
+            external_work: 0.0,
+            failure: None,
+        };
+        for s in &summaries {
+            total.step_max_squared = total.step_max_squared.max(s.step_max_squared);
+            total.drift_max_squared = total.drift_max_squared.max(s.drift_max_squared);
+            total.dissipated += s.dissipated;
+            total.external_work += s.external_work;
+            if total.failure.is_none() {
+                total.failure = s.failure;
+            }
+        }
+        if let Some((i, moved)) = total.failure {
+            let limit = (MAX_STEP_FRACTION_OF_RADIUS * self.particles.radius[i]).min(step_limit);
+            return Err(Error::simulation(
+                "displacement",
+                Some(i),
+                Some(self.stats.steps + 1),
+                format!(
+                    "the particle would move {moved:e} m in one step (dt = {dt:e} s), more than the allowed \
+                     {limit:e} m (a quarter of its radius or half the neighbour skin): the forces are too \
+                     large for the time step; reduce beta or check the inputs. The state of step {} is kept",
+                    self.stats.steps
+                ),
+            ));
+        }
+        std::mem::swap(&mut self.particles.position, &mut self.position_next);
+        std::mem::swap(&mut self.particles.velocity, &mut self.velocity_next);
+        self.time += dt;
+        self.dt_previous = Some(dt);
+        self.stats.steps += 1;
+        self.dissipated += total.dissipated;
+        self.external_work += total.external_work;
+        self.last_step_displacement = total.step_max_squared.sqrt();
+        if self.options.effects.interparticle && total.drift_max_squared > self.neighbors.rebuild_threshold_squared() {
+            self.rebuild_neighbors();
+        }
+        self.compute_forces();
+        Ok(())
+    }
+
+    /// `n` steps; stops at the first failure with the state of the last finished step.
+    pub fn step_n(&mut self, n: u64) -> Result<()> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Per-particle external forces (N), e.g. the capillary forces of the drying loop; held until
+    /// changed. The forces and the time step are recomputed at once.
+    pub fn set_external_forces(&mut self, forces: &[V2]) -> Result<()> {
+        if forces.len() != self.particles.len() {
+            return Err(Error::invalid(
+                "external_forces",
+                format!("must hold one force per particle: {} particles, {} forces", self.particles.len(), forces.len()),
+            ));
+        }
+        if let Some(i) = forces.iter().position(|f| !f.x.is_finite() || !f.y.is_finite()) {
+            return Err(Error::invalid("external_forces", format!("force on particle {i} is not finite (N)")));
+        }
+        self.external = Some(forces.to_vec());
+        self.compute_forces();
+        Ok(())
+    }
+
+    /// Removes the external forces.
+    pub fn clear_external_forces(&mut self) {
+        if self.external.take().is_some() {
+            self.compute_forces();
+        }
+    }
+
+    /// Counts one water-front construction (called by the drying loop).
+    pub fn record_front_evaluation(&mut self) {
+        self.stats.front_evaluations += 1;
+    }
+
+    /// Kinetic, potential, dissipated energy and external work, J. The kinetic energy uses the
+    /// velocity synchronised to the current time (half a kick from the stored half-step velocity).
+    pub fn energy(&self) -> Energy {
+        let p = &self.particles;
+        let alpha = if self.options.effects.damping { self.options.damping } else { 0.0 };
+        let half = 0.5 * self.dt_previous.unwrap_or(0.0);
+        let mut kinetic = 0.0;
+        for i in 0..p.len() {
+            let v = damped_velocity(p.velocity[i], p.force[i], p.inverse_mass[i], alpha, half);
+            kinetic += 0.5 * p.mass[i] * v.norm_squared();
+        }
+        let mut potential = 0.0;
+        if self.options.effects.interparticle {
+            for pair in &self.neighbors.pairs {
+                let d = (p.position[pair.j as usize] - p.position[pair.i as usize]).norm();
+                potential += self.law.potential(d - pair.radius_sum, pair.effective_radius);
+            }
+        }
+        if self.options.effects.faces {
+            for i in 0..p.len() {
+                potential += face_potential(&self.law, p.position[i], p.radius[i], self.width);
+            }
+        }
+        if self.options.effects.gravity {
+            for i in 0..p.len() {
+                potential += gravity_potential(self.weight[i], p.position[i].y);
+            }
+        }
+        Energy { kinetic, potential, dissipated: self.dissipated, external_work: self.external_work }
+    }
+
+    /// Largest magnitude of a pair force at the current positions, N.
+    pub fn max_pair_force(&self) -> f64 {
+        self.slots.iter().map(|s| s.force.norm()).fold(0.0, f64::max)
+    }
+
+    /// Largest magnitude of the resultant non-damping force on a particle, N.
+    pub fn max_unbalanced_force(&self) -> f64 {
+        self.force_summary.force_max
+    }
+
+    /// Largest displacement of a particle in the last step, m.
+    pub fn last_step_displacement(&self) -> f64 {
+        self.last_step_displacement
+    }
+
+    /// Largest tangent stiffness over interacting pairs and faces at the current positions, N/m
+    /// (zero when nothing interacts).
+    pub fn max_stiffness(&self) -> f64 {
+        self.force_summary.stiffness_max
+    }
+
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+    pub fn law(&self) -> &InterparticleLaw {
+        &self.law
+    }
+    pub fn options(&self) -> &EngineOptions {
+        &self.options
+    }
+    pub fn neighbors(&self) -> &NeighborList {
+        &self.neighbors
+    }
+    pub fn width(&self) -> f64 {
+        self.width
+    }
+    /// Simulated (pseudo-)time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// The time step the next step will take, s (Eq. 8 at the current positions).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+    pub fn mass_min(&self) -> f64 {
+        self.mass_min
+    }
+    /// Stiffness Eq. 8 uses when nothing interacts: |dF/da| of the law at the transition point
+    /// for two particles of the smallest radius, N/m.
+    pub fn reference_stiffness(&self) -> f64 {
+        self.reference_stiffness
+    }
+}

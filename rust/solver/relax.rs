@@ -1,0 +1,139 @@
+//! Relaxation before drying (paper 3.2): the generated packing is geometric, not in equilibrium,
+//! so the engine runs at zero capillary pressure until the largest displacement per step and the
+//! largest unbalanced force (relative to the largest pair force) both fall below tolerances, or
+//! a step limit is reached.
+//!
+//! The paper relates the *sum* of the unbalanced forces to the largest member force; the sum grows
+//! with the particle count, so a tolerance would not carry over between specimen sizes. We use the
+//! largest unbalanced force per particle instead (see docs/engine.md).
+
+use crate::error::{require_positive, Error, Result};
+use crate::solver::explicit::Engine;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RelaxOptions {
+    /// Largest displacement of any particle in one step, m.
+    pub displacement_tolerance: f64,
+    /// Largest unbalanced force / largest pair force, dimensionless.
+    pub force_tolerance: f64,
+    /// Steps after which the relaxation stops unconverged.
+    pub max_steps: u64,
+}
+
+impl Default for RelaxOptions {
+    fn default() -> Self {
+        RelaxOptions { displacement_tolerance: 1e-12, force_tolerance: 1e-2, max_steps: 200_000 }
+    }
+}
+
+impl RelaxOptions {
+    pub fn validate(&self) -> Result<()> {
+        require_positive("displacement_tolerance", self.displacement_tolerance, "m")?;
+        require_positive("force_tolerance", self.force_tolerance, "(ratio)")?;
+        if self.max_steps == 0 {
+            return Err(Error::invalid("max_steps", "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RelaxOutcome {
+    /// Both criteria hold.
+    Converged,
+    /// `max_steps` reached first.
+    StepLimit,
+}
+
+impl RelaxOutcome {
+    pub fn name(self) -> &'static str {
+        match self {
+            RelaxOutcome::Converged => "converged",
+            RelaxOutcome::StepLimit => "step_limit",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RelaxReport {
+    pub outcome: RelaxOutcome,
+    /// Steps taken by this relaxation.
+    pub steps: u64,
+    /// Largest displacement in the last step, m.
+    pub displacement: f64,
+    /// Largest unbalanced force / largest pair force at the end.
+    pub force_ratio: f64,
+}
+
+/// The unbalanced-force criterion: largest resultant / largest pair force (0 when nothing acts,
+/// infinite when a force acts but no pair does).
+pub fn force_ratio(engine: &Engine) -> f64 {
+    let unbalanced = engine.max_unbalanced_force();
+    if unbalanced == 0.0 {
+        return 0.0;
+    }
+    let pair = engine.max_pair_force();
+    if pair > 0.0 {
+        unbalanced / pair
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// A relaxation that can be advanced in pieces (so a caller can check for Ctrl-C in between).
+#[derive(Debug, Clone)]
+pub struct Relaxation {
+    options: RelaxOptions,
+    steps: u64,
+}
+
+impl Relaxation {
+    pub fn new(options: RelaxOptions) -> Result<Self> {
+        options.validate()?;
+        Ok(Relaxation { options, steps: 0 })
+    }
+
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// At most `budget` more steps; `Some(report)` once converged or at the step limit.
+    pub fn advance(&mut self, engine: &mut Engine, budget: u64) -> Result<Option<RelaxReport>> {
+        for _ in 0..budget {
+            if self.steps >= self.options.max_steps {
+                return Ok(Some(self.report(engine, RelaxOutcome::StepLimit)));
+            }
+            engine.step()?;
+            self.steps += 1;
+            // The cheap criterion first; the force ratio scans the pair slots.
+            if engine.last_step_displacement() < self.options.displacement_tolerance
+                && force_ratio(engine) < self.options.force_tolerance
+            {
+                return Ok(Some(self.report(engine, RelaxOutcome::Converged)));
+            }
+        }
+        if self.steps >= self.options.max_steps {
+            return Ok(Some(self.report(engine, RelaxOutcome::StepLimit)));
+        }
+        Ok(None)
+    }
+
+    fn report(&self, engine: &Engine, outcome: RelaxOutcome) -> RelaxReport {
+        RelaxReport {
+            outcome,
+            steps: self.steps,
+            displacement: engine.last_step_displacement(),
+            force_ratio: force_ratio(engine),
+        }
+    }
+}
+
+/// Relaxes in one call.
+pub fn relax(engine: &mut Engine, options: RelaxOptions) -> Result<RelaxReport> {
+    let mut r = Relaxation::new(options)?;
+    loop {
+        if let Some(report) = r.advance(engine, u64::MAX)? {
+            return Ok(report);
+        }
+    }
+}
