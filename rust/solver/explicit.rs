@@ -33,6 +33,8 @@ const PARTICLE_CHUNK: usize = 256;
 const PAIR_CHUNK: usize = 1024;
 /// Default Verlet skin in units of the force cutoff.
 pub const DEFAULT_SKIN_FACTOR: f64 = 0.5;
+/// Default travel limit per step, as a fraction of the transition distance of the force law.
+pub const DEFAULT_TRAVEL_LIMIT: f64 = 0.1;
 /// Largest displacement in one step, as a fraction of the particle radius, before the run stops.
 pub const MAX_STEP_FRACTION_OF_RADIUS: f64 = 0.25;
 
@@ -127,6 +129,12 @@ pub struct EngineOptions {
     pub time_step_rule: TimeStepRule,
     /// Upper bound on the time step, s (`None`: none).
     pub max_time_step: Option<f64>,
+    /// Guard 1: take at least the load stiffness 2 sqrt(f_p |F_i|) of every particle as k in
+    /// Eq. 8 (see [`load_stiffness`]).
+    pub stiffness_guard: bool,
+    /// Guard 2: no particle travels more than this fraction of the transition distance in a step
+    /// (0 = off).
+    pub travel_limit: f64,
 }
 
 impl Default for EngineOptions {
@@ -139,6 +147,8 @@ impl Default for EngineOptions {
             skin: None,
             time_step_rule: TimeStepRule::Eq8,
             max_time_step: None,
+            stiffness_guard: true,
+            travel_limit: DEFAULT_TRAVEL_LIMIT,
         }
     }
 }
@@ -205,6 +215,7 @@ impl ForceSummary {
 #[derive(Debug, Clone, Copy)]
 struct UpdateSummary {
     step_max_squared: f64,
+    speed_max_squared: f64,
     drift_max_squared: f64,
     dissipated: f64,
     external_work: f64,
@@ -316,6 +327,16 @@ fn pair_forces(law: &InterparticleLaw, pairs: &[Pair], position: &[V2], out: &mu
     }
 }
 
+/// The stiffness of the Eq. 5 parabola at the depth where it balances a force `force` (N):
+/// F = f_p d^2 gives k = 2 f_p d = 2 sqrt(f_p F), N/m. The law's tangent stiffness nearly
+/// vanishes around the equilibrium distance while the parabola stiffens at once below it, so a
+/// particle pushed by `force` meets this stiffness within a few steps; Eq. 8 with the current
+/// tangent stiffness alone would let it overshoot deep into the parabola.
+#[inline]
+pub fn load_stiffness(f_p: f64, force: f64) -> f64 {
+    2.0 * (f_p * force).sqrt()
+}
+
 /// Eq. 8: dt = 2 beta sqrt(m_min / k_max), s.
 #[inline]
 pub fn time_step_eq8(beta: f64, mass_min: f64, stiffness_max: f64) -> f64 {
@@ -383,6 +404,8 @@ pub struct Engine {
     dissipated: f64,
     external_work: f64,
     last_step_displacement: f64,
+    /// Largest speed after the last step, m/s.
+    speed_max: f64,
     force_summary: ForceSummary,
 }
 
@@ -415,6 +438,12 @@ impl Engine {
         crate::error::require_non_negative("damping", options.damping, "1/s")?;
         if let Some(s) = options.skin {
             crate::error::require_positive("skin", s, "m")?;
+        }
+        if !(options.travel_limit.is_finite() && options.travel_limit >= 0.0) {
+            return Err(Error::invalid(
+                "travel_limit",
+                format!("must be a finite fraction >= 0 of the transition distance (0 = off), got {}", options.travel_limit),
+            ));
         }
         if let Some(t) = options.max_time_step {
             crate::error::require_positive("max_time_step", t, "s")?;
@@ -462,6 +491,7 @@ impl Engine {
             dissipated: 0.0,
             external_work: 0.0,
             last_step_displacement: 0.0,
+            speed_max: 0.0,
             force_summary: ForceSummary::EMPTY,
         };
         if engine.options.effects.interparticle {
@@ -539,24 +569,31 @@ impl Engine {
 
     fn time_step_for(&self, s: &ForceSummary) -> f64 {
         let beta = self.options.beta;
-        let dt = match self.options.time_step_rule {
+        let guard = if self.options.stiffness_guard { load_stiffness(self.law.f_p(), s.force_max) } else { 0.0 };
+        let mut dt = match self.options.time_step_rule {
             TimeStepRule::Eq8 => {
-                let k = if s.stiffness_max > 0.0 { s.stiffness_max } else { self.reference_stiffness };
+                let k = s.stiffness_max.max(guard);
+                let k = if k > 0.0 { k } else { self.reference_stiffness };
                 time_step_eq8(beta, self.mass_min, k)
             }
             TimeStepRule::PerParticle => {
-                let ratio = if s.mass_per_stiffness_min.is_finite() {
-                    s.mass_per_stiffness_min
-                } else {
-                    self.mass_min / self.reference_stiffness
-                };
+                let mut ratio = s.mass_per_stiffness_min;
+                if guard > 0.0 {
+                    ratio = ratio.min(self.mass_min / guard);
+                }
+                if !ratio.is_finite() {
+                    ratio = self.mass_min / self.reference_stiffness;
+                }
                 time_step_per_particle(beta, ratio)
             }
         };
-        match self.options.max_time_step {
-            Some(cap) => dt.min(cap),
-            None => dt,
+        if self.options.travel_limit > 0.0 && self.speed_max > 0.0 {
+            dt = dt.min(self.max_travel() / self.speed_max);
         }
+        if let Some(cap) = self.options.max_time_step {
+            dt = dt.min(cap);
+        }
+        dt
     }
 
     /// One central-difference step (Eqs. 7-9). On failure the state of the last finished step is
@@ -586,6 +623,7 @@ impl Engine {
             chunked_pair(parallel, position_next, velocity_next, PARTICLE_CHUNK, |start, out, out_v| {
                 let mut s = UpdateSummary {
                     step_max_squared: 0.0,
+                    speed_max_squared: 0.0,
                     drift_max_squared: 0.0,
                     dissipated: 0.0,
                     external_work: 0.0,
@@ -604,6 +642,7 @@ impl Engine {
                         s.failure = Some((i, step_squared.sqrt()));
                     }
                     s.step_max_squared = s.step_max_squared.max(step_squared);
+                    s.speed_max_squared = s.speed_max_squared.max(v.norm_squared());
                     if track_drift {
                         s.drift_max_squared = s.drift_max_squared.max((*x_new - n.reference[i]).norm_squared());
                     }
@@ -623,6 +662,7 @@ impl Engine {
         };
         let mut total = UpdateSummary {
             step_max_squared: 0.0,
+            speed_max_squared: 0.0,
             drift_max_squared: 0.0,
             dissipated: 0.0,
             external_work: 0.0,
@@ -630,6 +670,7 @@ impl Engine {
         };
         for s in &summaries {
             total.step_max_squared = total.step_max_squared.max(s.step_max_squared);
+            total.speed_max_squared = total.speed_max_squared.max(s.speed_max_squared);
             total.drift_max_squared = total.drift_max_squared.max(s.drift_max_squared);
             total.dissipated += s.dissipated;
             total.external_work += s.external_work;
@@ -659,6 +700,7 @@ impl Engine {
         self.dissipated += total.dissipated;
         self.external_work += total.external_work;
         self.last_step_displacement = total.step_max_squared.sqrt();
+        self.speed_max = total.speed_max_squared.sqrt();
         if self.options.effects.interparticle && total.drift_max_squared > self.neighbors.rebuild_threshold_squared() {
             self.rebuild_neighbors();
         }
@@ -753,6 +795,12 @@ impl Engine {
     /// (zero when nothing interacts).
     pub fn max_stiffness(&self) -> f64 {
         self.force_summary.stiffness_max
+    }
+
+    /// Guard 2's largest travel per step, m: travel_limit x the transition distance, and at most a
+    /// quarter of the skin so the neighbour list stays valid (0 when off).
+    pub fn max_travel(&self) -> f64 {
+        (self.options.travel_limit * self.law.transition()).min(0.25 * self.neighbors.skin)
     }
 
     pub fn particles(&self) -> &Particles {

@@ -6,3 +6,6 @@ pub mod scenes;
 
 pub use explicit::{Effects, Energy, Engine, EngineOptions, Stats, TimeStepRule};
 pub use relax::{relax, RelaxOptions, RelaxOutcome, RelaxReport, Relaxation};
+
+#[cfg(test)]
+mod tests;
