@@ -151,27 +151,27 @@ impl PySimulation {
 
     #[getter]
     fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        to_numpy(py, &self.engine.particles().position)
+        to_numpy(py, &self.engine.in_input_order(&self.engine.particles().position))
     }
     #[getter]
     fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        to_numpy(py, &self.engine.particles().velocity)
+        to_numpy(py, &self.engine.in_input_order(&self.engine.particles().velocity))
     }
     #[getter]
     fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        to_numpy(py, &self.engine.particles().force)
+        to_numpy(py, &self.engine.in_input_order(&self.engine.particles().force))
     }
     #[getter]
     fn radii<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.engine.particles().radius.clone())
+        PyArray1::from_vec(py, self.engine.in_input_order(&self.engine.particles().radius))
     }
     #[getter]
     fn masses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.engine.particles().mass.clone())
+        PyArray1::from_vec(py, self.engine.in_input_order(&self.engine.particles().mass))
     }
     #[getter]
     fn ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
-        PyArray1::from_vec(py, self.engine.particles().id.clone())
+        PyArray1::from_vec(py, self.engine.in_input_order(&self.engine.particles().id))
     }
     #[getter]
     fn time(&self) -> f64 {

@@ -32,7 +32,7 @@ const PARTICLE_CHUNK: usize = 256;
 /// Pairs per chunk of the pair pass.
 const PAIR_CHUNK: usize = 1024;
 /// Default Verlet skin in units of the force cutoff.
-pub const DEFAULT_SKIN_FACTOR: f64 = 0.5;
+pub const DEFAULT_SKIN_FACTOR: f64 = 0.25;
 /// Default travel limit per step, as a fraction of the transition distance of the force law.
 pub const DEFAULT_TRAVEL_LIMIT: f64 = 0.1;
 /// Largest displacement in one step, as a fraction of the particle radius, before the run stops.
@@ -280,8 +280,9 @@ fn particle_forces<const PAIRS: bool, const FACES: bool, const GRAVITY: bool, co
         if k_sum > 0.0 {
             s.mass_per_stiffness_min = s.mass_per_stiffness_min.min(inp.mass[i] / k_sum);
         }
-        s.force_max = s.force_max.max(f.norm());
+        s.force_max = s.force_max.max(f.norm_squared());
     }
+    s.force_max = s.force_max.sqrt();
     s
 }
 
@@ -348,6 +349,19 @@ pub fn time_step_eq8(beta: f64, mass_min: f64, stiffness_max: f64) -> f64 {
 #[inline]
 pub fn time_step_per_particle(beta: f64, mass_per_stiffness_min: f64) -> f64 {
     2.0 * beta * mass_per_stiffness_min.sqrt()
+}
+
+/// A spatial order for storage: columns of cells (width about one interaction reach), by height
+/// within a column. Neighbours then sit close in memory, which keeps the per-particle gather of
+/// pair slots in cache. Ties break by input index, so the order is deterministic.
+fn spatial_order(positions: &[V2], radii: &[f64], cutoff: f64) -> Vec<usize> {
+    let r_max = radii.iter().copied().fold(0.0, f64::max);
+    let cell = (2.0 * r_max + cutoff).max(f64::MIN_POSITIVE);
+    let x_min = positions.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
+    let mut order: Vec<usize> = (0..positions.len()).collect();
+    let column = |k: usize| ((positions[k].x - x_min) / cell).floor() as i64;
+    order.sort_by(|&a, &b| column(a).cmp(&column(b)).then(positions[a].y.total_cmp(&positions[b].y)).then(a.cmp(&b)));
+    order
 }
 
 /// Runs `f` over fixed-size chunks of `data`, in parallel or not; results in chunk order.
@@ -459,7 +473,13 @@ impl Engine {
             )),
         };
         let threads = pool.as_ref().map_or_else(rayon::current_num_threads, |p| p.current_num_threads());
-        let particles = Particles::new(positions, radii, material)?;
+        // Validate in input order (errors name the input index), then store in spatial order.
+        Particles::new(positions, radii, material)?;
+        let order = spatial_order(positions, radii, law.cutoff());
+        let sorted_positions: Vec<V2> = order.iter().map(|&k| positions[k]).collect();
+        let sorted_radii: Vec<f64> = order.iter().map(|&k| radii[k]).collect();
+        let mut particles = Particles::new(&sorted_positions, &sorted_radii, material)?;
+        particles.id = order.iter().map(|&k| k as u64).collect();
         let n = particles.len();
         let weight = if options.effects.gravity {
             particles.radius.iter().map(|&r| buoyant_weight(material, r)).collect()
@@ -682,7 +702,7 @@ impl Engine {
             let limit = (MAX_STEP_FRACTION_OF_RADIUS * self.particles.radius[i]).min(step_limit);
             return Err(Error::simulation(
                 "displacement",
-                Some(i),
+                Some(self.particles.id[i] as usize),
                 Some(self.stats.steps + 1),
                 format!(
                     "the particle would move {moved:e} m in one step (dt = {dt:e} s), more than the allowed \
@@ -716,7 +736,7 @@ impl Engine {
         Ok(())
     }
 
-    /// Per-particle external forces (N), e.g. the capillary forces of the drying loop; held until
+    /// Per-particle external forces (N) in input (id) order, e.g. the capillary forces of the drying loop; held until
     /// changed. The forces and the time step are recomputed at once.
     pub fn set_external_forces(&mut self, forces: &[V2]) -> Result<()> {
         if forces.len() != self.particles.len() {
@@ -726,9 +746,10 @@ impl Engine {
             ));
         }
         if let Some(i) = forces.iter().position(|f| !f.x.is_finite() || !f.y.is_finite()) {
+            // `i` is an input index here: forces come in input (id) order.
             return Err(Error::invalid("external_forces", format!("force on particle {i} is not finite (N)")));
         }
-        self.external = Some(forces.to_vec());
+        self.external = Some(self.particles.id.iter().map(|&k| forces[k as usize]).collect());
         self.compute_forces();
         Ok(())
     }
@@ -803,6 +824,17 @@ impl Engine {
         (self.options.travel_limit * self.law.transition()).min(0.25 * self.neighbors.skin)
     }
 
+    /// `values` (one per stored particle) rearranged into input (id) order.
+    pub fn in_input_order<T: Copy + Default>(&self, values: &[T]) -> Vec<T> {
+        let mut out = vec![T::default(); values.len()];
+        for (k, &id) in self.particles.id.iter().enumerate() {
+            out[id as usize] = values[k];
+        }
+        out
+    }
+
+    /// The stored particles, in the engine's spatial order; `id[k]` is the input index of the
+    /// k-th stored particle.
     pub fn particles(&self) -> &Particles {
         &self.particles
     }

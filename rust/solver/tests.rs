@@ -368,8 +368,8 @@ fn relaxation_converges_and_reports_the_step_limit_otherwise() {
     assert_eq!(report.displacement, e.last_step_displacement());
     // Converged means balanced: each gap is where the parabola carries the load.
     let law = e.law();
-    let p = e.particles();
-    let gap = (p.position[2] - p.position[1]).norm() - 2.0 * r;
+    let position = e.in_input_order(&e.particles().position);
+    let gap = (position[2] - position[1]).norm() - 2.0 * r;
     let (a_ps, f_ps) = law.parabola_vertex(r);
     let expected = a_ps - ((f_ps + 1e-7) / law.f_p()).sqrt();
     assert!((gap / expected - 1.0).abs() < 1e-4, "gap {gap:e} vs {expected:e}");
@@ -425,4 +425,5 @@ fn bad_options_are_rejected_with_the_parameter_name() {
     assert!(matches!(Effects::from_names(&["wind"]), Err(Error::InvalidInput { .. })));
     assert!(matches!(Engine::new(&p, &[4e-6], 0.0, &m, EngineOptions::default()), Err(Error::InvalidInput { .. })));
 }
+
 
