@@ -34,7 +34,8 @@ mod tests {
     fn update_reaches_the_exact_terminal_velocity() {
         let (m, alpha, f) = (2.0e-12, 1e5, Vector2::new(0.0, -3.0e-9));
         let mut v = Vector2::zeros();
-        for _ in 0..2000 {
+        // Transient factor (1 - 0.005)/(1 + 0.005) per step: 5000 steps leave < 1e-21 of it.
+        for _ in 0..5000 {
             v = damped_velocity(v, f, 1.0 / m, alpha, 1e-7);
         }
         let terminal = f / (m * alpha);

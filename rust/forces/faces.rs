@@ -67,8 +67,9 @@ mod tests {
         let left = face_action(&law, Vector2::new(r + gap, 0.5e-3), r, w);
         assert_eq!(left.force, Vector2::new(-f, 0.0));
         assert_eq!(left.evaluations, 1);
+        // w - r - gap rounds, so the recomputed gap differs in the last bits.
         let right = face_action(&law, Vector2::new(w - r - gap, 0.5e-3), r, w);
-        assert_eq!(right.force, Vector2::new(f, 0.0));
+        assert!((right.force - Vector2::new(f, 0.0)).norm() < 1e-9 * f);
         let bottom = face_action(&law, Vector2::new(0.5e-3, r + gap), r, w);
         assert_eq!(bottom.force, Vector2::new(0.0, -f));
         let corner = face_action(&law, Vector2::new(r + gap, r + gap), r, w);
