@@ -253,11 +253,9 @@ fn particle_forces<const PAIRS: bool, const FACES: bool, const GRAVITY: bool, co
         if PAIRS {
             for &code in inp.list.entries_of(i) {
                 let slot = &inp.slots[(code >> 1) as usize];
-                if code & 1 == 0 {
-                    f += slot.force;
-                } else {
-                    f -= slot.force;
-                }
+                // Branch-free sign (the role is unpredictable); x * -1 is exact, so this equals f -= x.
+                let sign = 1.0 - 2.0 * (code & 1) as f64;
+                f += slot.force * sign;
                 k_max = k_max.max(slot.stiffness);
                 k_sum += slot.stiffness;
             }
@@ -658,7 +656,10 @@ impl Engine {
                     *v_new = v;
                     let step_squared = dx.norm_squared();
                     let limit = (MAX_STEP_FRACTION_OF_RADIUS * p.radius[i]).min(step_limit);
-                    if s.failure.is_none() && !(step_squared <= limit * limit) {
+                    // Written negated so that a NaN displacement fails too.
+                    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                    let too_far = !(step_squared <= limit * limit);
+                    if s.failure.is_none() && too_far {
                         s.failure = Some((i, step_squared.sqrt()));
                     }
                     s.step_max_squared = s.step_max_squared.max(step_squared);
