@@ -245,3 +245,13 @@ def test_ctrl_c_stops_a_long_call_with_the_last_finished_step():
     assert np.all(np.isfinite(sim.positions))
     sim.step(1)
     assert sim.stats["steps"] == steps + 1
+
+
+def test_relax_against_the_initial_pair_force_and_bad_reference():
+    sim = Simulation(lattice(gap=0.6 * um), drysusp.materials.fly_ash())
+    start = sim.max_pair_force
+    done = sim.relax(displacement_tolerance=1.0, force_tolerance=1e-3, max_steps=50_000, force_reference="initial")
+    assert done.converged
+    assert done.force_ratio == pytest.approx(sim.max_unbalanced_force / start, rel=1e-12)
+    with pytest.raises(ValueError, match="force_reference"):
+        sim.relax(force_reference="largest")

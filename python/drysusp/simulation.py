@@ -164,20 +164,25 @@ class Simulation:
         return self
 
     def relax(
-        self, displacement_tolerance: float = 1e-12, force_tolerance: float = 1e-2, max_steps: int = 200_000
+        self,
+        displacement_tolerance: float = 1e-12,
+        force_tolerance: float = 1e-2,
+        max_steps: int = 200_000,
+        force_reference: str = "current",
     ) -> RelaxResult:
         """Relaxes at zero capillary pressure (paper 3.2).
 
         Stops when the largest displacement per step is below ``displacement_tolerance`` (m) and
         the largest unbalanced force over the largest pair force is below ``force_tolerance``, or
-        after ``max_steps`` steps.
+        after ``max_steps`` steps. ``force_reference="initial"`` relates the unbalanced force to
+        the largest pair force at the start of the relaxation instead of the current one.
         """
         if isinstance(max_steps, bool):
             raise TypeError("max_steps: expected an int >= 1, got a bool")
         max_steps = operator.index(max_steps)
         if max_steps < 1:
             raise ValueError(f"max_steps: must be at least 1, got {max_steps}")
-        r = self._core.relax(float(displacement_tolerance), float(force_tolerance), max_steps)
+        r = self._core.relax(float(displacement_tolerance), float(force_tolerance), max_steps, force_reference)
         return RelaxResult(
             converged=bool(r["converged"]),
             reason=str(r["reason"]),

@@ -10,7 +10,7 @@ use pyo3::types::PyDict;
 use super::material::PyMaterial;
 use super::to_py_err;
 use crate::error::{require_positive, Error};
-use crate::solver::{Effects, Engine, EngineOptions, RelaxOptions, Relaxation, TimeStepRule};
+use crate::solver::{Effects, Engine, EngineOptions, ForceReference, RelaxOptions, Relaxation, TimeStepRule};
 
 /// About this many particle-steps run between two checks for Ctrl-C.
 const PARTICLE_STEPS_PER_CHUNK: u64 = 2_000_000;
@@ -107,15 +107,17 @@ impl PySimulation {
     }
 
     /// Relaxation (paper 3.2); returns converged, reason, steps, displacement (m), force_ratio.
-    #[pyo3(signature = (displacement_tolerance=1e-12, force_tolerance=1e-2, max_steps=200_000))]
+    #[pyo3(signature = (displacement_tolerance=1e-12, force_tolerance=1e-2, max_steps=200_000, force_reference="current"))]
     fn relax<'py>(
         &mut self,
         py: Python<'py>,
         displacement_tolerance: f64,
         force_tolerance: f64,
         max_steps: u64,
+        force_reference: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let options = RelaxOptions { displacement_tolerance, force_tolerance, max_steps };
+        let force_reference = ForceReference::parse(force_reference).map_err(to_py_err)?;
+        let options = RelaxOptions { displacement_tolerance, force_tolerance, max_steps, force_reference };
         let mut relaxation = Relaxation::new(options).map_err(to_py_err)?;
         let chunk = self.chunk_steps();
         let report = loop {

@@ -5,7 +5,7 @@ pub mod relax;
 pub mod scenes;
 
 pub use explicit::{Effects, Energy, Engine, EngineOptions, Stats, TimeStepRule};
-pub use relax::{relax, RelaxOptions, RelaxOutcome, RelaxReport, Relaxation};
+pub use relax::{relax, ForceReference, RelaxOptions, RelaxOutcome, RelaxReport, Relaxation};
 
 #[cfg(test)]
 mod tests;

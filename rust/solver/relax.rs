@@ -10,6 +10,28 @@
 use crate::error::{require_positive, Error, Result};
 use crate::solver::explicit::Engine;
 
+/// What the unbalanced force is related to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ForceReference {
+    /// The largest pair force now (the paper's "maximum member force").
+    #[default]
+    Current,
+    /// The largest pair force when the relaxation started: how much of the generator's initial
+    /// imbalance is left. Useful where the attraction keeps a flocculating packing drifting, so
+    /// the current ratio stays near 1 (docs/engine.md).
+    Initial,
+}
+
+impl ForceReference {
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "current" => Ok(ForceReference::Current),
+            "initial" => Ok(ForceReference::Initial),
+            other => Err(Error::invalid("force_reference", format!("must be \"current\" or \"initial\", got {other:?}"))),
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RelaxOptions {
     /// Largest displacement of any particle in one step, m.
@@ -18,11 +40,17 @@ pub struct RelaxOptions {
     pub force_tolerance: f64,
     /// Steps after which the relaxation stops unconverged.
     pub max_steps: u64,
+    pub force_reference: ForceReference,
 }
 
 impl Default for RelaxOptions {
     fn default() -> Self {
-        RelaxOptions { displacement_tolerance: 1e-12, force_tolerance: 1e-2, max_steps: 200_000 }
+        RelaxOptions {
+            displacement_tolerance: 1e-12,
+            force_tolerance: 1e-2,
+            max_steps: 200_000,
+            force_reference: ForceReference::Current,
+        }
     }
 }
 
@@ -65,14 +93,13 @@ pub struct RelaxReport {
     pub force_ratio: f64,
 }
 
-/// The unbalanced-force criterion: largest resultant / largest pair force (0 when nothing acts,
-/// infinite when a force acts but no pair does).
-pub fn force_ratio(engine: &Engine) -> f64 {
+/// The unbalanced-force criterion: largest resultant / `pair` (the reference pair force, N);
+/// 0 when nothing acts, infinite when a force acts but the reference is zero.
+pub fn force_ratio(engine: &Engine, pair: f64) -> f64 {
     let unbalanced = engine.max_unbalanced_force();
     if unbalanced == 0.0 {
         return 0.0;
     }
-    let pair = engine.max_pair_force();
     if pair > 0.0 {
         unbalanced / pair
     } else {
@@ -85,12 +112,14 @@ pub fn force_ratio(engine: &Engine) -> f64 {
 pub struct Relaxation {
     options: RelaxOptions,
     steps: u64,
+    /// Largest pair force at the start, N (set on the first advance).
+    initial_pair_force: Option<f64>,
 }
 
 impl Relaxation {
     pub fn new(options: RelaxOptions) -> Result<Self> {
         options.validate()?;
-        Ok(Relaxation { options, steps: 0 })
+        Ok(Relaxation { options, steps: 0, initial_pair_force: None })
     }
 
     pub fn steps(&self) -> u64 {
@@ -99,6 +128,9 @@ impl Relaxation {
 
     /// At most `budget` more steps; `Some(report)` once converged or at the step limit.
     pub fn advance(&mut self, engine: &mut Engine, budget: u64) -> Result<Option<RelaxReport>> {
+        if self.initial_pair_force.is_none() {
+            self.initial_pair_force = Some(engine.max_pair_force());
+        }
         for _ in 0..budget {
             if self.steps >= self.options.max_steps {
                 return Ok(Some(self.report(engine, RelaxOutcome::StepLimit)));
@@ -107,7 +139,7 @@ impl Relaxation {
             self.steps += 1;
             // The cheap criterion first; the force ratio scans the pair slots.
             if engine.last_step_displacement() < self.options.displacement_tolerance
-                && force_ratio(engine) < self.options.force_tolerance
+                && self.ratio(engine) < self.options.force_tolerance
             {
                 return Ok(Some(self.report(engine, RelaxOutcome::Converged)));
             }
@@ -123,8 +155,16 @@ impl Relaxation {
             outcome,
             steps: self.steps,
             displacement: engine.last_step_displacement(),
-            force_ratio: force_ratio(engine),
+            force_ratio: self.ratio(engine),
         }
+    }
+
+    fn ratio(&self, engine: &Engine) -> f64 {
+        let reference = match self.options.force_reference {
+            ForceReference::Current => engine.max_pair_force(),
+            ForceReference::Initial => self.initial_pair_force.unwrap_or(0.0),
+        };
+        force_ratio(engine, reference)
     }
 }
 

@@ -358,7 +358,7 @@ fn relaxation_converges_and_reports_the_step_limit_otherwise() {
     let positions: Vec<V2> = (0..3).map(|k| V2::new(0.1e-3, r + 1.4e-6 + k as f64 * (2.0 * r + 1.4e-6))).collect();
     let mut e = Engine::new(&positions, &[r; 3], 0.2e-3, &m, options(&["interparticle", "faces", "damping"])).unwrap();
     e.set_external_forces(&[V2::zeros(), V2::zeros(), V2::new(0.0, -1e-7)]).unwrap();
-    let opts = RelaxOptions { displacement_tolerance: 1e-14, force_tolerance: 1e-6, max_steps: 400_000 };
+    let opts = RelaxOptions { displacement_tolerance: 1e-14, force_tolerance: 1e-6, max_steps: 400_000, ..Default::default() };
     let short = relax(&mut e, RelaxOptions { max_steps: 10, ..opts }).unwrap();
     assert_eq!(short.outcome, RelaxOutcome::StepLimit);
     assert_eq!(short.steps, 10);
@@ -384,6 +384,19 @@ fn relaxation_of_a_packing_stops_at_the_step_limit_and_says_so() {
     assert_eq!(report.outcome, RelaxOutcome::StepLimit);
     assert_eq!((report.steps, e.stats().steps), (500, 500));
     assert!(report.force_ratio.is_finite() && report.displacement > 0.0);
+    // Relative to the initial repulsions of the generated gaps, the imbalance soon vanishes,
+    // while relative to the current (attractive, pN) pair forces it stays of order one.
+    let initial = RelaxOptions {
+        displacement_tolerance: 1.0,
+        force_tolerance: 1e-3,
+        max_steps: 50_000,
+        force_reference: crate::solver::relax::ForceReference::Initial,
+    };
+    let mut fresh = Engine::new(&positions, &radii, width, &m, options(&["interparticle", "faces", "damping"])).unwrap();
+    let start = fresh.max_pair_force();
+    let report = relax(&mut fresh, initial).unwrap();
+    assert_eq!(report.outcome, RelaxOutcome::Converged, "{report:?}");
+    assert!((report.force_ratio - fresh.max_unbalanced_force() / start).abs() <= 1e-12 * report.force_ratio);
 }
 
 #[test]
