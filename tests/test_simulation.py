@@ -208,6 +208,8 @@ def test_bad_specimens_raise_clear_errors():
         bad = good.positions.copy()
         bad[0, 0] = np.nan
         Simulation(SimpleNamespace(positions=bad, radii=good.radii, width=good.width, height=good.height), material)
+    with pytest.raises(ValueError, match="positions: needs at least one particle"):
+        Simulation(SimpleNamespace(positions=np.zeros((0, 2)), radii=np.zeros(0), width=1e-3, height=1e-3), material)
     with pytest.raises(TypeError, match="specimen"):
         Simulation(object(), material)
     with pytest.raises(TypeError, match="effects"):

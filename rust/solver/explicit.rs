@@ -473,6 +473,9 @@ impl Engine {
         let threads = pool.as_ref().map_or_else(rayon::current_num_threads, |p| p.current_num_threads());
         // Validate in input order (errors name the input index), then store in spatial order.
         Particles::new(positions, radii, material)?;
+        if positions.is_empty() {
+            return Err(Error::invalid("positions", "needs at least one particle"));
+        }
         let order = spatial_order(positions, radii, law.cutoff());
         let sorted_positions: Vec<V2> = order.iter().map(|&k| positions[k]).collect();
         let sorted_radii: Vec<f64> = order.iter().map(|&k| radii[k]).collect();
@@ -486,7 +489,11 @@ impl Engine {
         };
         let skin = options.skin.unwrap_or(DEFAULT_SKIN_FACTOR * law.cutoff());
         let r_min = particles.min_radius();
-        let reference_stiffness = if n > 0 { law.pair(law.transition(), r_min, r_min).1.abs() } else { 1.0 };
+        let reference_stiffness = match law.pair(law.transition(), r_min, r_min).1.abs() {
+            k if k > 0.0 && k.is_finite() => k,
+            // A law that is flat at the transition: fall back to the parabola's scale.
+            _ => law.f_p() * law.transition(),
+        };
         let mut engine = Engine {
             mass_min: particles.min_mass(),
             particles,
@@ -617,11 +624,6 @@ impl Engine {
     /// One central-difference step (Eqs. 7-9). On failure the state of the last finished step is
     /// kept and the error names the particle, the step and the quantity.
     pub fn step(&mut self) -> Result<()> {
-        if self.particles.is_empty() {
-            self.time += self.dt;
-            self.stats.steps += 1;
-            return Ok(());
-        }
         let dt = self.dt;
         // Velocities live at half steps; with a changing dt the kick spans the mean of both.
         let h = match self.dt_previous {

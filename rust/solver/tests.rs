@@ -436,6 +436,7 @@ fn bad_options_are_rejected_with_the_parameter_name() {
     check(EngineOptions { threads: Some(0), ..Default::default() }, "threads");
     check(EngineOptions { skin: Some(0.0), ..Default::default() }, "skin");
     assert!(matches!(Effects::from_names(&["wind"]), Err(Error::InvalidInput { .. })));
+    assert!(matches!(Engine::new(&[], &[], 1e-3, &m, EngineOptions::default()), Err(Error::InvalidInput { .. })));
     assert!(matches!(Engine::new(&p, &[4e-6], 0.0, &m, EngineOptions::default()), Err(Error::InvalidInput { .. })));
 }
 
