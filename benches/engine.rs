@@ -2,8 +2,8 @@
 //! damping) on the paper's 2 mm x 0.2 mm, 4-32 um, 50 % specimen, on 1 and 2 threads, and the
 //! cost per step from 1e3 to 1e5 particles.
 //!
-//! Run: `cargo bench --bench engine` (criterion reports time per step and elements/s =
-//! particle-steps/s).
+//! Run: `cargo bench --bench engine` (criterion reports the time of 10 steps and elements/s =
+//! particle-steps/s). Steps run 10 at a time through `step_n`, as the Python `step(n)` does.
 
 use std::time::Duration;
 
@@ -11,6 +11,9 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use drysusp::material::Material;
 use drysusp::solver::scenes::{paper_specimen, specimen_with_about, Packing};
 use drysusp::solver::{Effects, Engine, EngineOptions};
+
+/// Steps per measured iteration.
+const STEPS: u64 = 10;
 
 fn engine_for(p: &Packing, threads: usize) -> Engine {
     let options = EngineOptions { effects: Effects::relaxation(), threads: Some(threads), ..Default::default() };
@@ -24,12 +27,12 @@ fn relaxation_step(c: &mut Criterion) {
     let packing = paper_specimen(1).expect("packing");
     let n = packing.positions.len() as u64;
     let mut group = c.benchmark_group("relaxation_step_paper_specimen");
-    group.throughput(Throughput::Elements(n));
+    group.throughput(Throughput::Elements(STEPS * n));
     group.warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(4)).sample_size(30);
     for threads in [1usize, 2] {
         let mut e = engine_for(&packing, threads);
         group.bench_with_input(BenchmarkId::new("threads", threads), &threads, |b, _| {
-            b.iter(|| e.step().expect("stable"))
+            b.iter(|| e.step_n(STEPS).expect("stable"))
         });
     }
     group.finish();
@@ -41,9 +44,9 @@ fn scaling(c: &mut Criterion) {
     for target in [1_000usize, 10_000, 100_000] {
         let packing = specimen_with_about(target, 1).expect("packing");
         let n = packing.positions.len() as u64;
-        group.throughput(Throughput::Elements(n));
+        group.throughput(Throughput::Elements(STEPS * n));
         let mut e = engine_for(&packing, 1);
-        group.bench_with_input(BenchmarkId::new("particles", n), &n, |b, _| b.iter(|| e.step().expect("stable")));
+        group.bench_with_input(BenchmarkId::new("particles", n), &n, |b, _| b.iter(|| e.step_n(STEPS).expect("stable")));
     }
     group.finish();
 }

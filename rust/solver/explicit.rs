@@ -122,7 +122,7 @@ pub struct EngineOptions {
     pub beta: f64,
     /// alpha of Eq. 9, 1/s (paper: 1e5); used when `effects.damping` is on.
     pub damping: f64,
-    /// Worker threads of a dedicated pool; `None` uses rayon's global pool.
+    /// Worker threads of the engine's own pool; `None` means rayon's default count.
     pub threads: Option<usize>,
     /// Verlet skin, m; `None` means DEFAULT_SKIN_FACTOR x the force cutoff.
     pub skin: Option<f64>,
@@ -470,7 +470,18 @@ impl Engine {
                     .map_err(|e| Error::invalid("threads", format!("cannot start {n} threads: {e}")))?,
             )),
         };
-        let threads = pool.as_ref().map_or_else(rayon::current_num_threads, |p| p.current_num_threads());
+        // Without a thread count, a dedicated pool of rayon's default size (so steps can run
+        // inside it, see `in_pool`); one thread needs no pool.
+        let pool = match (pool, rayon::current_num_threads()) {
+            (None, n) if n > 1 => Some(Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|e| Error::invalid("threads", format!("cannot start {n} threads: {e}")))?,
+            )),
+            (p, _) => p,
+        };
+        let threads = pool.as_ref().map_or(1, |p| p.current_num_threads());
         // Validate in input order (errors name the input index), then store in spatial order.
         Particles::new(positions, radii, material)?;
         if positions.is_empty() {
@@ -733,10 +744,21 @@ impl Engine {
 
     /// `n` steps; stops at the first failure with the state of the last finished step.
     pub fn step_n(&mut self, n: u64) -> Result<()> {
-        for _ in 0..n {
-            self.step()?;
+        self.in_pool(|e| {
+            for _ in 0..n {
+                e.step()?;
+            }
+            Ok(())
+        })
+    }
+
+    /// Runs `f` on a worker of the engine's pool, so the parallel passes of many steps do not
+    /// each pay a wake-up of the pool from an outside thread.
+    pub fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Engine) -> R + Send) -> R {
+        match (self.pool.clone(), self.parallel) {
+            (Some(pool), true) => pool.install(|| f(self)),
+            _ => f(self),
         }
-        Ok(())
     }
 
     /// Per-particle external forces (N) in input (id) order, e.g. the capillary forces of the drying loop; held until

@@ -131,6 +131,10 @@ impl Relaxation {
         if self.initial_pair_force.is_none() {
             self.initial_pair_force = Some(engine.max_pair_force());
         }
+        engine.in_pool(|engine| self.advance_here(engine, budget))
+    }
+
+    fn advance_here(&mut self, engine: &mut Engine, budget: u64) -> Result<Option<RelaxReport>> {
         for _ in 0..budget {
             if self.steps >= self.options.max_steps {
                 return Ok(Some(self.report(engine, RelaxOutcome::StepLimit)));
