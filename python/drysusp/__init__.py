@@ -11,9 +11,10 @@ from . import _core
 from ._core import SimulationError
 from . import materials
 from .materials import Material
-from .simulation import RelaxResult, Simulation
 from .units import kPa, mm, nm, um
 
 __version__: str = _core.__version__
+from .simulation import RelaxResult, Simulation  # noqa: E402 (engine)
 
-__all__ = ["Material", "RelaxResult", "Simulation", "SimulationError", "materials", "__version__", "kPa", "mm", "nm", "um"]
+__all__ = ["Material", "SimulationError", "materials", "__version__", "kPa", "mm", "nm", "um"]
+__all__ += ["RelaxResult", "Simulation"]
