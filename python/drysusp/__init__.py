@@ -10,12 +10,13 @@ All numbers are SI (m, kg, s, N, Pa, J); ``um``, ``mm`` and ``kPa`` help writing
 from . import _core, forces, front, materials, plot
 from ._core import SimulationError
 from .materials import Material
+from .simulation import RelaxResult, Simulation
 from .specimen import PSD, Specimen
 from .units import kPa, mm, nm, um
 
 __version__: str = _core.__version__
 
 __all__ = [
-    "Material", "PSD", "SimulationError", "Specimen", "__version__",
+    "Material", "PSD", "RelaxResult", "SimulationError", "Simulation", "Specimen", "__version__",
     "forces", "front", "kPa", "materials", "mm", "nm", "plot", "um",
 ]

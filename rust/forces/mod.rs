@@ -1,6 +1,9 @@
 //! One file per physical effect acting on the particles (paper 2.2).
 
+pub mod capillary;
+pub mod damping;
+pub mod faces;
+pub mod gravity;
 pub mod interparticle;
 
 pub use interparticle::InterparticleLaw;
-pub mod capillary;

@@ -1,1 +1,11 @@
 //! Solvers (paper 2.3): explicit DEM with central differences and relaxation.
+
+pub mod explicit;
+pub mod relax;
+pub mod scenes;
+
+pub use explicit::{Effects, Energy, Engine, EngineOptions, Stats, TimeStepRule};
+pub use relax::{relax, ForceReference, RelaxOptions, RelaxOutcome, RelaxReport, Relaxation};
+
+#[cfg(test)]
+mod tests;
