@@ -170,8 +170,8 @@ impl DryingRun {
         }
         options.record_at.sort_by(f64::total_cmp);
         options.record_at.dedup();
-        let positions = engine.particles().position.clone();
-        let radii = engine.particles().radius.clone();
+        let positions = engine.in_input_order(&engine.particles().position);
+        let radii = engine.in_input_order(&engine.particles().radius);
         let start_time = engine.time();
         let start_steps = engine.stats().steps;
         let mut run = DryingRun {
@@ -243,6 +243,14 @@ impl DryingRun {
 
     /// Advances at most `max_steps` steps; returns true when the run has ended.
     pub fn advance(&mut self, max_steps: u64) -> Result<bool> {
+        let pool = self.engine.pool();
+        match pool {
+            Some(pool) => pool.install(|| self.advance_here(max_steps)),
+            None => self.advance_here(max_steps),
+        }
+    }
+
+    fn advance_here(&mut self, max_steps: u64) -> Result<bool> {
         for _ in 0..max_steps {
             if self.end.is_some() {
                 return Ok(true);
@@ -261,15 +269,20 @@ impl DryingRun {
             FrontUpdate::EveryKSteps(k) => self.steps_since_front >= k,
             FrontUpdate::Displacement(tol) => {
                 pressure > self.front_pressure * (1.0 + FRONT_PRESSURE_TOLERANCE)
-                    || max_displacement(&self.engine.particles().position, &self.front_positions) > tol
+                    || max_displacement(&self.current_positions(), &self.front_positions) > tol
             }
         }
     }
 
+    /// Particle centres in input order, m.
+    pub fn current_positions(&self) -> Vec<V2> {
+        self.engine.in_input_order(&self.engine.particles().position)
+    }
+
     fn rebuild_front(&mut self, pressure: f64) -> Result<()> {
-        let positions = &self.engine.particles().position;
+        let positions = self.current_positions();
         let input = FrontInput {
-            positions,
+            positions: &positions,
             radii: &self.radii,
             width: self.engine.width(),
             height: self.options.height,
@@ -277,7 +290,7 @@ impl DryingRun {
         let front = front::compute(&input, pressure, self.gamma, self.options.capillary, self.front.as_ref())?;
         self.engine.set_external_forces(&front.forces)?;
         self.engine.record_front_evaluation();
-        self.front_positions.clone_from(positions);
+        self.front_positions = positions;
         self.front_pressure = pressure;
         self.steps_since_front = 0;
         for event in &front.entry_events {
@@ -377,7 +390,7 @@ impl DryingRun {
         self.snapshots.push(Snapshot {
             requested,
             pressure: self.pressure,
-            positions: self.engine.particles().position.clone(),
+            positions: self.current_positions(),
             forces,
             front: self.front.clone(),
         });

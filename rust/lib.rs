@@ -10,6 +10,7 @@ pub mod forces;
 pub mod specimen;
 pub mod front;
 pub mod solver;
+pub mod drying;
 pub mod particles;
 pub mod neighbors;
 

@@ -8,6 +8,8 @@ All numbers are SI (m, kg, s, N, Pa, J); ``um``, ``mm`` and ``kPa`` help writing
 """
 
 from . import _core, forces, front, materials, plot
+from .results import Run, load
+from .scene import Scene
 from ._core import SimulationError
 from .materials import Material
 from .simulation import RelaxResult, Simulation
@@ -17,6 +19,6 @@ from .units import kPa, mm, nm, um
 __version__: str = _core.__version__
 
 __all__ = [
-    "Material", "PSD", "RelaxResult", "SimulationError", "Simulation", "Specimen", "__version__",
-    "forces", "front", "kPa", "materials", "mm", "nm", "plot", "um",
+    "Material", "PSD", "RelaxResult", "Run", "Scene", "SimulationError", "Simulation", "Specimen", "__version__",
+    "forces", "front", "kPa", "load", "materials", "mm", "nm", "plot", "um",
 ]

@@ -16,7 +16,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from . import _core, __version__, scenefile
+from . import _core, scenefile
 from .materials import Material
 from .results import Curve, Events, Run, RunWriter, Snapshots
 from .specimen import Specimen
@@ -57,6 +57,7 @@ class Scene:
         relax_max_steps: int = 200_000,
         relax_displacement_tolerance: float = 1e-12,
         relax_force_tolerance: float = 1e-3,
+        relax_force_reference: str = "initial",
     ) -> "Scene":
         """The drying simulation of the paper.
 
@@ -66,7 +67,8 @@ class Scene:
         moved ``front_displacement`` m or the pressure rose 1 % since the last front);
         ``capillary_forces`` "full" or "pressure_only"; ``curve_every`` Pa between curve rows;
         ``beta`` (Eq. 8), ``damping`` alpha 1/s (Eq. 9), ``threads`` (None = all cores);
-        relaxation tolerances: displacement per step (m) and unbalanced / largest pair force.
+        relaxation tolerances: displacement per step (m) and unbalanced / largest pair force,
+        the latter taken "initial" (at the start of relaxation) or "current".
         """
         if not isinstance(specimen, Specimen):
             raise TypeError(f"specimen: expected a drysusp.Specimen, got {type(specimen).__name__}")
@@ -89,7 +91,7 @@ class Scene:
             curve_every=float(curve_every), beta=float(beta), damping=float(damping), threads=threads,
             gravity=bool(gravity), skin=None if skin is None else float(skin), time_step_rule=time_step_rule,
             relax_max_steps=int(relax_max_steps), relax_displacement_tolerance=float(relax_displacement_tolerance),
-            relax_force_tolerance=float(relax_force_tolerance),
+            relax_force_tolerance=float(relax_force_tolerance), relax_force_reference=relax_force_reference,
         )
         scene = cls(specimen, material, options)
         scene._core_run()  # validates every option in the core before any work starts
@@ -144,7 +146,7 @@ class Scene:
         """Every parameter needed to rerun, under its Material / Specimen / scene name."""
         spec = self.specimen
         return {
-            "drysusp_version": __version__,
+            "drysusp_version": _core.__version__,
             "python": sys.version.split()[0],
             "numpy": np.__version__,
             "material": self.material.to_dict(),
@@ -178,15 +180,16 @@ class Scene:
         try:
             relax_report = core.relax(
                 self.options["relax_max_steps"], self.options["relax_displacement_tolerance"],
-                self.options["relax_force_tolerance"],
+                self.options["relax_force_tolerance"], self.options["relax_force_reference"],
             )
             bar.note(f"relaxation: {relax_report['outcome']} after {relax_report['steps']} steps")
             core.start_drying()
+            drying_started = time.perf_counter()
             finished = False
             while not finished:
                 finished = core.advance(chunk_steps)
                 self._collect(core, rows, snapshots, writer)
-                bar.update(core.pressure, rows[-1][-1, 1] if rows else 0.0, core.steps, time.perf_counter() - started)
+                bar.update(core.pressure, rows[-1][-1, 1] if rows else 0.0, core.steps, time.perf_counter() - drying_started)
             status = "finished"
         except KeyboardInterrupt:
             status = "interrupted"

@@ -1,7 +1,7 @@
 //! Bindings for drying runs: relaxation, then the pressure ramp, advanced in chunks with the
 //! interpreter lock released; results are drained into numpy arrays between chunks.
 
-use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -11,7 +11,7 @@ use super::to_py_err;
 use crate::drying::{DryingOptions, DryingRun, Entry, FrontUpdate, Snapshot};
 use crate::forces::capillary::CapillaryModel;
 use crate::solver::explicit::{Effects, Engine, EngineOptions, TimeStepRule};
-use crate::solver::relax::{RelaxOptions, Relaxation};
+use crate::solver::relax::{ForceReference, RelaxOptions, Relaxation};
 
 enum Stage {
     Relaxing(Engine),
@@ -134,11 +134,17 @@ impl PyDryingRun {
         max_steps: u64,
         displacement_tolerance: f64,
         force_tolerance: f64,
+        force_reference: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
         let Stage::Relaxing(engine) = &mut self.stage else {
             return Err(PyRuntimeError::new_err("relax: drying has already started"));
         };
-        let mut relaxation = Relaxation::new(RelaxOptions { displacement_tolerance, force_tolerance, max_steps })
+        let mut relaxation = Relaxation::new(RelaxOptions {
+            displacement_tolerance,
+            force_tolerance,
+            max_steps,
+            force_reference: ForceReference::parse(force_reference).map_err(to_py_err)?,
+        })
             .map_err(to_py_err)?;
         let report = loop {
             let done = py.detach(|| relaxation.advance(engine, RELAX_CHUNK)).map_err(to_py_err)?;

@@ -11,6 +11,7 @@ mod material;
 mod specimen;
 mod front;
 mod simulation;
+mod drying;
 
 create_exception!(
     drysusp,
@@ -51,5 +52,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     specimen::register(m)?;
     front::register(m)?;
     simulation::register(m)?;
+    drying::register(m)?;
     Ok(())
 }

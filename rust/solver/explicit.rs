@@ -752,6 +752,12 @@ impl Engine {
         })
     }
 
+    /// The engine's dedicated pool when it runs in parallel, so that loops around `step` that
+    /// live outside the engine (the drying programme) can run on one of its workers too.
+    pub fn pool(&self) -> Option<Arc<rayon::ThreadPool>> {
+        if self.parallel { self.pool.clone() } else { None }
+    }
+
     /// Runs `f` on a worker of the engine's pool, so the parallel passes of many steps do not
     /// each pay a wake-up of the pool from an outside thread.
     pub fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Engine) -> R + Send) -> R {
