@@ -16,7 +16,7 @@ use crate::error::{require_non_negative, require_positive, Error, Result};
 use crate::forces::capillary::CapillaryModel;
 use crate::front::{self, EntryEvent, Front, FrontInput, Solid};
 use crate::material::Material;
-use crate::solver::explicit::Engine;
+use crate::solver::explicit::{Engine, EngineOptions};
 
 type V2 = Vector2<f64>;
 
@@ -396,6 +396,19 @@ impl DryingRun {
         });
     }
 }
+
+/// A fresh engine at rest at the relaxed engine's positions, for drying with `options`.
+/// Relaxation runs with its own (heavier) damping; drying starts from rest with the scene's.
+pub fn drying_engine(relaxed: &Engine, material: &Material, options: EngineOptions) -> Result<Engine> {
+    let positions = relaxed.in_input_order(&relaxed.particles().position);
+    let radii = relaxed.in_input_order(&relaxed.particles().radius);
+    Engine::with_law(&positions, &radii, relaxed.width(), material, relaxed.law().clone(), options)
+}
+
+/// Default damping of the relaxation, 1/s. The generator's packings touch (gap 0), where the
+/// Eq. 5 parabola stores enough energy to throw a small particle ~0.1 mm at the drying damping
+/// (1e5 1/s); 2e6 1/s keeps the relaxation close to quasi-static (docs/drying.md, measured).
+pub const DEFAULT_RELAX_DAMPING: f64 = 2.0e6;
 
 /// Largest distance between corresponding points of two equally long arrays, m.
 pub fn max_displacement(a: &[V2], b: &[V2]) -> f64 {

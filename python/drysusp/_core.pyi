@@ -280,3 +280,51 @@ class Simulation:
     @property
     def energy(self) -> dict[str, float]: ...
     def __len__(self) -> int: ...
+
+# --- drying (rust/python/drying.rs) ---
+
+__all__ += ["DEFAULT_RELAX_DAMPING", "DryingRun"]
+
+DEFAULT_RELAX_DAMPING: float
+
+@final
+class DryingRun:
+    def __new__(
+        cls,
+        positions: NDArray[np.float64],
+        radii: NDArray[np.float64],
+        width: float,
+        height: float,
+        film: float,
+        material: Material,
+        *,
+        effects: list[str],
+        beta: float,
+        damping: float,
+        threads: int | None,
+        skin: float | None,
+        time_step_rule: str,
+        relax_damping: float,
+        rate: float,
+        p_max: float,
+        front_update: str,
+        front_every_k_steps: int,
+        front_displacement: float,
+        capillary_forces: str,
+        curve_every: float,
+        record_at: list[float],
+    ) -> DryingRun: ...
+    def relax(
+        self, max_steps: int, displacement_tolerance: float, force_tolerance: float, force_reference: str
+    ) -> dict[str, object]: ...
+    def start_drying(self) -> None: ...
+    def advance(self, max_steps: int) -> bool: ...
+    def take_rows(self) -> NDArray[np.float64]: ...
+    def take_snapshots(self) -> list[dict[str, object]]: ...
+    def events(self) -> dict[str, object]: ...
+    @property
+    def pressure(self) -> float: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def stats(self) -> dict[str, int]: ...

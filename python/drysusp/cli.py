@@ -1,9 +1,11 @@
-"""The ``drysusp`` command line."""
+"""The ``drysusp`` command line: ``run`` a drying scene, ``show`` its figures."""
 
 from __future__ import annotations
 
 import argparse
+import pathlib
 import sys
+from typing import Any
 
 from . import __version__
 
@@ -14,16 +16,131 @@ def build_parser() -> argparse.ArgumentParser:
         description="Discrete-element simulation of drying suspensions (plastic cement paste, fly ash).",
     )
     parser.add_argument("--version", action="version", version=f"drysusp {__version__}")
-    parser.add_subparsers(dest="command", metavar="COMMAND")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    run = commands.add_parser(
+        "run",
+        help="run a drying scene (default: the paper's Fig. 4 case) and write its results",
+        description="Relax the specimen, raise the capillary pressure until air reaches the mold "
+        "bottom (or p_max), and write curve.csv, snapshots, events, metadata and VTK files to --out.",
+    )
+    run.add_argument("scene", nargs="?", help="scene file (TOML); default: the embedded Fig. 4 scene")
+    run.add_argument("--out", default="results", help="results directory (default: results)")
+    run.add_argument("--quick", action="store_true", help="a small version of the scene that runs in seconds")
+    run.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
+    run.add_argument("--no-plots", action="store_true", help="do not write the figures at the end")
+
+    show = commands.add_parser("show", help="write the figures of a results directory")
+    show.add_argument("directory", help="results directory written by 'drysusp run'")
+    show.add_argument("--out", default=None, help="where to write the PNGs (default: the results directory)")
+
+    try:
+        from . import study
+
+        add_cli = getattr(study, "add_cli", None)
+        if add_cli is not None:
+            add_cli(commands)
+    except ImportError:
+        pass
     return parser
+
+
+def summary(run: Any) -> str:
+    """The event summary printed at the end of a run (pressures in kPa)."""
+    lines = []
+    c = run.curve
+    if len(c):
+        lines.append(f"curve: {len(c)} rows, up to {c.pressure[-1] / 1e3:.2f} kPa, water loss {c.water_loss[-1]:.4f} kg/m^2")
+        if c.pressure[0] <= 40e3 <= c.pressure[-1]:
+            lines.append(f"water loss at 40 kPa: {c.water_loss_at(40e3):.4f} kg/m^2")
+    ev = run.events
+    for name, label in (("air_entry", "air entry"), ("crack", "crack initiation")):
+        e = getattr(ev, name)
+        if e:
+            lines.append(f"{label}: {e['pressure'] / 1e3:.2f} kPa between solids {tuple(e['throat'])} at "
+                         f"x = {e['position'][0] * 1e3:.3f} mm, y = {e['position'][1] * 1e3:.3f} mm")
+        else:
+            lines.append(f"{label}: none")
+    if ev.end:
+        lines.append(f"end: {ev.end['reason']} at {ev.end['pressure'] / 1e3:.2f} kPa after {ev.end['step']} steps")
+    lines.append(f"status: {run.metadata.get('status')}, wall time {run.metadata.get('wall_time_s', float('nan')):.1f} s")
+    return "\n".join(lines)
+
+
+def write_figures(run: Any, directory: pathlib.Path) -> list[pathlib.Path]:
+    """The Fig. 7-style curve and the Fig. 4-style panels as PNGs."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    directory.mkdir(parents=True, exist_ok=True)
+    written = []
+    if len(run.curve):
+        ax = run.plot.curve()
+        path = directory / "curve.png"
+        ax.figure.savefig(path, dpi=150, bbox_inches="tight")
+        plt.close(ax.figure)
+        written.append(path)
+    if len(run.snapshots):
+        fig = run.plot.panels()
+        path = directory / "arrangement.png"
+        fig.savefig(path, dpi=110, bbox_inches="tight")
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def _run(args: argparse.Namespace) -> int:
+    from . import scenefile
+    from .scene import Scene
+
+    try:
+        config = scenefile.load(args.scene) if args.scene else scenefile.default()
+        if args.quick:
+            for table, values in scenefile.QUICK_OVERRIDES.items():
+                config[table].update(values)
+        from . import io
+
+        out = io.check_writable_directory(args.out)
+        scene = Scene.from_config(config)
+    except (ValueError, TypeError, OSError) as exc:
+        print(f"drysusp run: {exc}", file=sys.stderr)
+        return 2
+    run = scene.run(progress=not args.no_progress, out=str(out))
+    print(summary(run))
+    if not args.no_plots and run.metadata.get("status") == "finished":
+        for path in write_figures(run, out):
+            print(f"wrote {path}")
+    print(f"results in {out}")
+    return 130 if run.metadata.get("status") == "interrupted" else 0
+
+
+def _show(args: argparse.Namespace) -> int:
+    from .results import load
+
+    try:
+        run = load(args.directory)
+    except (ValueError, OSError) as exc:
+        print(f"drysusp show: {exc}", file=sys.stderr)
+        return 2
+    print(summary(run))
+    for path in write_figures(run, pathlib.Path(args.out or args.directory)):
+        print(f"wrote {path}")
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.command is None:
-        parser.print_help()
-        return 0
+    if args.command == "run":
+        return _run(args)
+    if args.command == "show":
+        return _show(args)
+    handler = getattr(args, "handler", None)
+    if handler is not None:
+        return int(handler(args) or 0)
+    parser.print_help()
     return 0
 
 

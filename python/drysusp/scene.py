@@ -55,7 +55,8 @@ class Scene:
         skin: float | None = None,
         time_step_rule: str = "eq8",
         relax_max_steps: int = 200_000,
-        relax_displacement_tolerance: float = 1e-12,
+        relax_damping: float = _core.DEFAULT_RELAX_DAMPING,
+        relax_displacement_tolerance: float = 1e-9,
         relax_force_tolerance: float = 1e-3,
         relax_force_reference: str = "initial",
     ) -> "Scene":
@@ -67,7 +68,9 @@ class Scene:
         moved ``front_displacement`` m or the pressure rose 1 % since the last front);
         ``capillary_forces`` "full" or "pressure_only"; ``curve_every`` Pa between curve rows;
         ``beta`` (Eq. 8), ``damping`` alpha 1/s (Eq. 9), ``threads`` (None = all cores);
-        relaxation tolerances: displacement per step (m) and unbalanced / largest pair force,
+        relaxation: ``relax_damping`` alpha (1/s) of the relaxation only (heavier than the drying
+        damping so that touching particles of the generator do not fly apart), tolerances:
+        displacement per step (m) and unbalanced / largest pair force,
         the latter taken "initial" (at the start of relaxation) or "current".
         """
         if not isinstance(specimen, Specimen):
@@ -90,7 +93,8 @@ class Scene:
             front_displacement=float(front_displacement), capillary_forces=capillary_forces,
             curve_every=float(curve_every), beta=float(beta), damping=float(damping), threads=threads,
             gravity=bool(gravity), skin=None if skin is None else float(skin), time_step_rule=time_step_rule,
-            relax_max_steps=int(relax_max_steps), relax_displacement_tolerance=float(relax_displacement_tolerance),
+            relax_max_steps=int(relax_max_steps), relax_damping=float(relax_damping),
+            relax_displacement_tolerance=float(relax_displacement_tolerance),
             relax_force_tolerance=float(relax_force_tolerance), relax_force_reference=relax_force_reference,
         )
         scene = cls(specimen, material, options)
@@ -113,7 +117,7 @@ class Scene:
             front_update=dry["front_update"], front_every_k_steps=dry["front_every_k_steps"],
             front_displacement=dry["front_displacement_m"], capillary_forces=dry["capillary_forces"],
             curve_every=dry["curve_every_Pa"], beta=solver["beta"], damping=solver["damping_per_s"],
-            threads=solver["threads"] or None, gravity=solver["gravity"], relax_max_steps=relax["max_steps"],
+            threads=solver["threads"] or None, gravity=solver["gravity"], relax_max_steps=relax["max_steps"], relax_damping=relax["damping_per_s"],
             relax_displacement_tolerance=relax["displacement_tolerance_m"],
             relax_force_tolerance=relax["force_tolerance"],
         )
@@ -136,7 +140,8 @@ class Scene:
         return _core.DryingRun(
             self.specimen.positions, self.specimen.radii, self.specimen.width, self.specimen.height,
             self.specimen.film, self.material, effects=effects, beta=o["beta"], damping=o["damping"],
-            threads=o["threads"], skin=o["skin"], time_step_rule=o["time_step_rule"], rate=o["rate"],
+            threads=o["threads"], skin=o["skin"], time_step_rule=o["time_step_rule"],
+            relax_damping=o["relax_damping"], rate=o["rate"],
             p_max=o["p_max"], front_update=o["front_update"], front_every_k_steps=o["front_every_k_steps"],
             front_displacement=o["front_displacement"], capillary_forces=o["capillary_forces"],
             curve_every=o["curve_every"], record_at=o["record_at"],

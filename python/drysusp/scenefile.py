@@ -36,7 +36,8 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
     },
     "relaxation": {
         "max_steps": (int, 200_000, "steps", "count"),
-        "displacement_tolerance_m": (float, 1e-12, "m per step", "positive"),
+        "damping_per_s": (float, 2e6, "1/s", "non_negative"),
+        "displacement_tolerance_m": (float, 1e-9, "m per step", "positive"),
         "force_tolerance": (float, 1e-3, "fraction of the largest pair force", "positive"),
     },
     "drying": {
@@ -80,7 +81,8 @@ gravity = false
 
 [relaxation]
 max_steps = 200000
-displacement_tolerance_m = 1.0e-12
+damping_per_s = 2.0e6
+displacement_tolerance_m = 1.0e-9
 force_tolerance = 1.0e-3
 
 [drying]

@@ -8,7 +8,7 @@ use pyo3::types::PyDict;
 
 use super::material::PyMaterial;
 use super::to_py_err;
-use crate::drying::{DryingOptions, DryingRun, Entry, FrontUpdate, Snapshot};
+use crate::drying::{drying_engine, DryingOptions, DryingRun, Entry, FrontUpdate, Snapshot};
 use crate::forces::capillary::CapillaryModel;
 use crate::solver::explicit::{Effects, Engine, EngineOptions, TimeStepRule};
 use crate::solver::relax::{ForceReference, RelaxOptions, Relaxation};
@@ -24,6 +24,7 @@ enum Stage {
 #[pyclass(name = "DryingRun", module = "drysusp._core")]
 pub struct PyDryingRun {
     stage: Stage,
+    engine_options: EngineOptions,
     material: crate::material::Material,
     options: DryingOptions,
     radii: Vec<f64>,
@@ -55,7 +56,7 @@ fn entry_dict<'py>(py: Python<'py>, e: &Entry) -> PyResult<Bound<'py, PyDict>> {
 impl PyDryingRun {
     #[new]
     #[pyo3(signature = (positions, radii, width, height, film, material, *, effects, beta, damping, threads,
-        skin, time_step_rule, rate, p_max, front_update, front_every_k_steps, front_displacement,
+        skin, time_step_rule, relax_damping, rate, p_max, front_update, front_every_k_steps, front_displacement,
         capillary_forces, curve_every, record_at))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -71,6 +72,7 @@ impl PyDryingRun {
         threads: Option<usize>,
         skin: Option<f64>,
         time_step_rule: &str,
+        relax_damping: f64,
         rate: f64,
         p_max: f64,
         front_update: &str,
@@ -112,19 +114,21 @@ impl PyDryingRun {
             time_step_rule: TimeStepRule::parse(time_step_rule).map_err(to_py_err)?,
             ..EngineOptions::default()
         };
-        let engine = Engine::with_law(
-            &positions,
-            &radii,
-            width,
-            &material.inner,
-            material.law.clone(),
-            engine_options,
-        )
-        .map_err(to_py_err)?;
+        // Validates the drying options once here, before any work.
+        Engine::with_law(&positions, &radii, width, &material.inner, material.law.clone(), engine_options.clone())
+            .map_err(to_py_err)?;
+        crate::error::require_non_negative("relax_damping", relax_damping, "1/s").map_err(to_py_err)?;
+        let relax_options = EngineOptions {
+            damping: relax_damping,
+            effects: Effects { capillary: false, ..engine_options.effects },
+            ..engine_options.clone()
+        };
+        let engine = Engine::with_law(&positions, &radii, width, &material.inner, material.law.clone(), relax_options)
+            .map_err(to_py_err)?;
         if positions.is_empty() {
             return Err(to_py_err(crate::Error::invalid("specimen", "has no particles: there is nothing to dry")));
         }
-        Ok(PyDryingRun { stage: Stage::Relaxing(engine), material: material.inner.clone(), options, radii })
+        Ok(PyDryingRun { stage: Stage::Relaxing(engine), engine_options, material: material.inner.clone(), options, radii })
     }
 
     /// Relaxes at zero capillary pressure (paper 3.2); returns a report dict.
@@ -164,7 +168,8 @@ impl PyDryingRun {
     /// Ends the relaxation and starts the pressure ramp at p = 0.
     fn start_drying(&mut self) -> PyResult<()> {
         match std::mem::replace(&mut self.stage, Stage::Empty) {
-            Stage::Relaxing(engine) => {
+            Stage::Relaxing(relaxed) => {
+                let engine = drying_engine(&relaxed, &self.material, self.engine_options.clone()).map_err(to_py_err)?;
                 let run = DryingRun::new(engine, &self.material, self.options.clone()).map_err(to_py_err)?;
                 self.stage = Stage::Drying(Box::new(run));
                 Ok(())
@@ -316,5 +321,6 @@ impl PyDryingRun {
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyDryingRun>()?;
+    m.add("DEFAULT_RELAX_DAMPING", crate::drying::DEFAULT_RELAX_DAMPING)?;
     Ok(())
 }
