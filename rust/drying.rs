@@ -152,6 +152,7 @@ pub struct DryingRun {
     front_pressure: f64,
     steps_since_front: u64,
     next_curve_pressure: f64,
+    last_row_step: Option<u64>,
     record_queue: Vec<f64>,
     rows: Vec<CurveRow>,
     snapshots: Vec<Snapshot>,
@@ -189,6 +190,7 @@ impl DryingRun {
             front_pressure: 0.0,
             steps_since_front: 0,
             next_curve_pressure: 0.0,
+            last_row_step: None,
             record_queue: options.record_at.iter().rev().copied().collect(),
             rows: Vec::new(),
             snapshots: Vec::new(),
@@ -345,7 +347,9 @@ impl DryingRun {
 
     fn finish(&mut self, reason: EndReason) {
         self.end = Some(End { reason, pressure: self.pressure, step: self.steps() });
-        self.push_row();
+        if self.last_row_step != Some(self.steps()) {
+            self.push_row();
+        }
         if self.snapshots.last().map(|s| s.pressure) != Some(self.pressure) {
             self.push_snapshot(self.pressure);
         }
@@ -367,6 +371,7 @@ impl DryingRun {
     }
 
     fn push_row(&mut self) {
+        self.last_row_step = Some(self.steps());
         let (water_loss, without_film) = match &self.front {
             Some(f) => (f.water_loss(self.density_water), f.water_loss_without_film(self.density_water, self.options.film)),
             None => (0.0, -self.density_water * self.options.film),

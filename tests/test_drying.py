@@ -1,0 +1,279 @@
+"""Drying runs end to end: curve, events on built cases, files, determinism, the CLI."""
+
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+import drysusp as ds
+from drysusp import io, kPa, mm, um
+
+GAMMA = 0.07275
+
+
+def small_scene(seed=3, **options):
+    spec = ds.Specimen.generate(0.15 * mm, 0.08 * mm, "4-32", 0.45, 15 * um, seed)
+    defaults = dict(p_max=60 * kPa, record_at=[0, 10 * kPa, 30 * kPa], front_update="every_k_steps",
+                    front_every_k_steps=4, relax_max_steps=20_000)
+    defaults.update(options)
+    return ds.Scene.drying(spec, ds.materials.fly_ash(), **defaults)
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run")
+    run = small_scene().run(progress=False, out=str(out))
+    return run, out
+
+
+def row_of_particles(gap, radius=20 * um, n=5, a0=1.5 * um):
+    """n equal particles on the bottom across the mold, all gaps a0 except one of `gap`."""
+    gaps = [a0] * (n + 1)
+    gaps[3] = gap
+    x, cur = [], gaps[0]
+    for i in range(n):
+        x.append(cur + radius)
+        cur += 2 * radius + gaps[i + 1]
+    positions = np.array([[xi, radius + a0] for xi in x])
+    return ds.Specimen.from_arrays(positions, np.full(n, radius), cur, 2 * radius + a0 + 10 * um)
+
+
+def run_row(gap):
+    scene = ds.Scene.drying(row_of_particles(gap), ds.materials.fly_ash(), p_max=100 * kPa, record_at=[0],
+                            relax_max_steps=1)
+    return scene.run(progress=False)
+
+
+def test_air_enters_the_wide_throat_at_4_gamma_over_its_gap():
+    run = run_row(6.5 * um)
+    entry = run.events.air_entry
+    assert tuple(entry["throat"]) == (2, 3)
+    # The end comes in the same step (the throat reaches the bottom): its snapshot has the gap.
+    assert run.events.end["reason"] == "air_reached_bottom"
+    assert run.events.end["step"] == entry["step"]
+    p = run.snapshots[-1]["positions"]
+    gap = np.linalg.norm(p[3] - p[2]) - 40 * um
+    assert entry["pressure"] == pytest.approx(4 * GAMMA / gap, rel=1e-3, abs=0)
+    # The capillary forces opened the throat before the air passed it.
+    assert gap > 6.5 * um
+
+
+def test_an_unbonded_throat_gives_air_entry_but_no_crack():
+    run = run_row(6.5 * um)  # initial gap above the 6 um interaction cutoff
+    assert run.events.air_entry["initial_gap"] == pytest.approx(6.5 * um, rel=1e-9, abs=0)
+    assert run.events.crack is None
+
+
+def test_air_through_a_bonded_throat_is_crack_initiation():
+    run = run_row(5.0 * um)  # initial gap below the cutoff: the particles attracted each other
+    crack = run.events.crack
+    assert crack is not None and tuple(crack["throat"]) == (2, 3)
+    assert crack["initial_gap"] < ds.materials.fly_ash().cutoff
+
+
+def test_water_loss_grows_with_pressure(small_run):
+    run, _ = small_run
+    c = run.curve
+    assert len(c) > 20
+    assert np.all(np.diff(c.pressure) > 0)
+    assert c.water_loss[0] == 0.0
+    assert c.water_loss[-1] > 0.01
+    # Rearranging particles at constant pressure can refill a meniscus slightly (docs/drying.md):
+    # allowed dips stay below 1 % of the loss reached.
+    dips = np.minimum.accumulate(c.water_loss[::-1])[::-1] - np.maximum.accumulate(c.water_loss)
+    assert dips.min() > -0.01 * c.water_loss.max()
+
+
+def test_without_film_column_is_total_minus_film(small_run):
+    run, _ = small_run
+    film = run.metadata["specimen"]["film"]
+    rho_w = run.metadata["material"]["density_water"]
+    np.testing.assert_allclose(run.curve.water_loss_without_film, run.curve.water_loss - rho_w * film,
+                               rtol=0, atol=1e-15)
+
+
+def test_run_ends_at_the_bottom_or_at_p_max(small_run):
+    run, _ = small_run
+    end = run.events.end
+    assert end["reason"] in ("air_reached_bottom", "p_max")
+    assert end["pressure"] == pytest.approx(run.curve.pressure[-1], rel=1e-12, abs=0)
+    if end["reason"] == "p_max":
+        assert end["pressure"] >= 60 * kPa
+    assert run.metadata["status"] == "finished"
+
+
+def test_snapshots_at_requested_pressures(small_run):
+    run, _ = small_run
+    requested = [float(s["requested_pressure"]) for s in run.snapshots]
+    assert requested[:3] == [0.0, 10 * kPa, 30 * kPa]
+    for s in run.snapshots:
+        assert s["pressure"] >= s["requested_pressure"]
+        assert s["positions"].shape == (len(s["radii"]), 2)
+    assert "menisci" in run.snapshots[1] and "menisci" not in run.snapshots[0]
+
+
+def test_metadata_names_every_parameter(small_run):
+    run, _ = small_run
+    md = run.metadata
+    for key in ("film", "width", "height", "seed"):
+        assert key in md["specimen"]
+    for key in ("density_water", "surface_tension", "f_p", "equilibrium_distance", "cutoff"):
+        assert key in md["material"]
+    for key in ("p_max", "rate", "beta", "damping", "front_update"):
+        assert key in md["scene"]
+    assert md["drysusp_version"] == ds.__version__
+    assert md["wall_time_s"] > 0
+
+
+def test_same_seed_same_curve_any_thread_count():
+    a = small_scene(threads=1).run(progress=False)
+    b = small_scene(threads=2).run(progress=False)
+    np.testing.assert_array_equal(a.curve.pressure, b.curve.pressure)
+    np.testing.assert_array_equal(a.curve.water_loss, b.curve.water_loss)
+    c = small_scene(seed=4).run(progress=False)
+    assert not np.array_equal(a.curve.water_loss[: len(c.curve)], c.curve.water_loss[: len(a.curve)])
+
+
+def test_files_round_trip(small_run):
+    run, out = small_run
+    back = ds.load(out)
+    np.testing.assert_array_equal(back.curve.pressure, run.curve.pressure)
+    np.testing.assert_array_equal(back.curve.water_loss, run.curve.water_loss)
+    assert len(back.snapshots) == len(run.snapshots)
+    np.testing.assert_array_equal(back.snapshots[-1]["positions"], run.snapshots[-1]["positions"])
+    assert back.events.end == json.loads(json.dumps(run.events.end))
+    assert back.metadata["status"] == "finished"
+    again = run.save(out.parent / "saved")
+    assert len(ds.load(again).curve) == len(run.curve)
+
+
+def test_vtk_files_parse_with_expected_arrays(small_run):
+    _, out = small_run
+    pvd = ET.parse(out / "run.pvd").getroot()
+    files = [d.get("file") for d in pvd.iter("DataSet")]
+    assert files and all((out / f).exists() for f in files)
+    particles = ET.parse(out / files[0]).getroot()
+    names = {a.get("Name") for a in particles.iter("DataArray")}
+    assert {"Points", "radius", "force"} <= names
+    front = ET.parse(out / [f for f in files if "front" in f][-1]).getroot()
+    assert int(front.find("PolyData/Piece").get("NumberOfLines")) >= 1
+
+
+def test_corrupt_results_directory_is_rejected(tmp_path, small_run):
+    _, out = small_run
+    with pytest.raises(FileNotFoundError):
+        ds.load(tmp_path / "missing")
+    with pytest.raises(io.ResultsError, match="no metadata.json"):
+        ds.load(tmp_path)
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "metadata.json").write_text("{not json")
+    with pytest.raises(io.ResultsError, match="corrupt"):
+        ds.load(bad)
+
+
+def test_plots_draw(small_run):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    run, _ = small_run
+    ax = run.plot.curve()
+    assert ax.get_ylabel() == "capillary pressure [kPa]"
+    ax = run.plot.arrangement(30 * kPa)
+    assert ax.get_title().startswith("p = ")
+    ax = ds.results.plot_curves([run, run], labels=["a", "b"])
+    assert len(ax.lines) == 2
+
+
+def test_bad_scene_options_are_rejected_before_any_work():
+    spec = ds.Specimen.generate(0.1 * mm, 0.06 * mm, "4-32", 0.4, 10 * um, 1)
+    m = ds.materials.fly_ash()
+    for kwargs, message in [
+        (dict(p_max=-1.0), "p_max"),
+        (dict(rate=0.0), "rate"),
+        (dict(front_update="sometimes"), "front_update"),
+        (dict(beta=1.5), "beta"),
+        (dict(damping=-1.0), "damping"),
+        (dict(capillary_forces="some"), "forces"),
+        (dict(record_at=[-1.0]), "record_at"),
+        (dict(threads=0), "threads"),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            ds.Scene.drying(spec, m, **kwargs)
+    with pytest.raises(TypeError, match="specimen"):
+        ds.Scene.drying("not a specimen", m)
+
+
+def _cli(*args, **kwargs):
+    return subprocess.run([sys.executable, "-m", "drysusp", *args], capture_output=True, text=True, **kwargs)
+
+
+def test_cli_run_with_a_scene_file_and_show(tmp_path):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(
+        "[specimen]\nwidth_m = 0.12e-3\nheight_m = 0.07e-3\ncontent = 0.45\nfilm_m = 12e-6\nseed = 2\n"
+        "[relaxation]\nmax_steps = 20000\n"
+        "[drying]\np_max_Pa = 40e3\nrecord_at_Pa = [0.0, 20e3]\nfront_update = \"every_k_steps\"\n"
+    )
+    out = tmp_path / "out"
+    done = _cli("run", str(scene), "--out", str(out), "--no-progress", timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert "end:" in done.stdout and "air entry" in done.stdout
+    assert (out / "curve.png").exists() and (out / "arrangement.png").exists()
+    shown = _cli("show", str(out), "--out", str(tmp_path / "figs"), timeout=300)
+    assert shown.returncode == 0, shown.stderr
+    assert (tmp_path / "figs" / "curve.png").exists()
+
+
+def test_cli_rejects_bad_scene_files_and_unwritable_out(tmp_path):
+    scene = tmp_path / "scene.toml"
+    scene.write_text("[specimen]\nwidth = 1\n")
+    done = _cli("run", str(scene), "--out", str(tmp_path / "o"))
+    assert done.returncode == 2 and "specimen.width: unknown key" in done.stderr
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    done = _cli("run", "--quick", "--out", str(blocker / "sub"))
+    assert done.returncode == 2 and "cannot write the results directory" in done.stderr
+    done = _cli("show", str(tmp_path / "nothing"))
+    assert done.returncode == 2
+
+
+def test_a_killed_run_leaves_a_readable_partial_record(tmp_path):
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "drysusp", "run", "--quick", "--no-progress", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        deadline = time.time() + 300
+        while time.time() < deadline:
+            if (out / "curve.csv").exists() and len((out / "curve.csv").read_text().splitlines()) > 3:
+                break
+            time.sleep(0.2)
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=300)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, stderr.decode()
+    run = ds.load(out)
+    assert run.metadata["status"] == "interrupted"
+    assert len(run.curve) >= 3
+    assert b"status: interrupted" in stdout
+    # A hard kill (no chance to clean up) still leaves a readable record.
+    out2 = tmp_path / "out2"
+    proc = subprocess.Popen([sys.executable, "-m", "drysusp", "run", "--quick", "--no-progress", "--out", str(out2)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while time.time() < deadline and not ((out2 / "curve.csv").exists() and len((out2 / "curve.csv").read_text().splitlines()) > 3):
+        time.sleep(0.2)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    partial = ds.load(out2)
+    assert partial.metadata["status"] == "running"
+    assert len(partial.curve) >= 3
