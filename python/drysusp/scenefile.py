@@ -96,7 +96,7 @@ curve_every_Pa = 250.0
 
 # --quick: a small specimen that runs in seconds, otherwise the same physics.
 QUICK_OVERRIDES: dict[str, dict[str, Any]] = {
-    "specimen": {"width_m": 0.3e-3, "height_m": 0.12e-3, "film_m": 30e-6},
+    "specimen": {"width_m": 0.2e-3, "height_m": 0.1e-3, "film_m": 25e-6},
     "relaxation": {"max_steps": 50_000},
 }
 
