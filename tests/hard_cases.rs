@@ -15,8 +15,10 @@ use drysusp::{Error, Material};
 
 type V2 = Vector2<f64>;
 
+/// One thread: these systems are tiny, and the pool's dispatch per step costs more than the step
+/// (measured 58 us per step for 3 particles on the default pool, 0.4 us on one thread).
 fn options(effects: &[&str]) -> EngineOptions {
-    EngineOptions { effects: Effects::from_names(effects).unwrap(), ..Default::default() }
+    EngineOptions { effects: Effects::from_names(effects).unwrap(), threads: Some(1), ..Default::default() }
 }
 
 /// kinetic + potential + dissipated - external work, J.
@@ -184,6 +186,7 @@ fn without_damping_energy_is_conserved() {
     assert!(kinetic > 0.0);
     assert!(coarse < 2e-2 * kinetic, "energy error {coarse} J vs largest kinetic {kinetic} J");
     let ratio = (coarse / kinetic) / (fine / kinetic_fine);
+    println!("undamped: error {:.3e} (beta 0.1), {:.3e} (beta 0.05) of the largest kinetic energy", coarse / kinetic, fine / kinetic_fine);
     assert!(ratio > 2.5 && ratio < 6.0, "error ratio for beta 0.1 / 0.05: {ratio} (dt^2 gives 4)");
 }
 
@@ -249,6 +252,7 @@ fn long_run_has_no_energy_drift() {
         }
     }
     assert!(all_finite(&e));
+    println!("long run, {steps} steps: error band first tenth {:.3e}, last tenth {:.3e} of the largest kinetic energy", first / kinetic_max, last / kinetic_max);
     assert!(last < 2e-2 * kinetic_max, "error {last} J vs kinetic {kinetic_max} J");
     assert!(last <= 2.0 * first + 1e-6 * kinetic_max, "drift: first tenth {first} J, last tenth {last} J");
 }
