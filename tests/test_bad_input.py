@@ -266,12 +266,6 @@ def test_corrupt_results_directories_are_rejected(tmp_path: pathlib.Path, tiny_s
             drysusp.load(corrupted(name, mutate))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="results.RunWriter keeps the run's status 'finished' (metadata.setdefault) while the save is "
-    "still writing, so a save that fails midway leaves a directory that load reads as finished; fix: "
-    "RunWriter.__init__ sets status = 'running' and finish() writes the final one (reserved file, reported)",
-)
 def test_a_failed_save_leaves_no_half_written_file(tmp_path: pathlib.Path, tiny_scene: Scene, monkeypatch: pytest.MonkeyPatch) -> None:
     """A write that fails after the bytes went out (fsync raising: disk full) leaves neither the
     target nor its temporary file; ``load`` never sees a torn file."""

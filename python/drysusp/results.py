@@ -137,7 +137,8 @@ class RunWriter:
     def __init__(self, directory: str | pathlib.Path, metadata: dict[str, Any]) -> None:
         self.directory = io.check_writable_directory(directory)
         self.metadata = dict(metadata)
-        self.metadata.setdefault("status", "running")
+        # Until finish() the directory is "running", also when saving a finished run.
+        self.metadata["status"] = "running"
         self.metadata["format_version"] = io.FORMAT_VERSION
         self._pvd: list[tuple[float, str]] = []
         (self.directory / "snapshots").mkdir(exist_ok=True)

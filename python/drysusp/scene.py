@@ -77,6 +77,8 @@ class Scene:
             raise TypeError(f"specimen: expected a drysusp.Specimen, got {type(specimen).__name__}")
         if not isinstance(material, Material):
             raise TypeError(f"material: expected a drysusp.Material, got {type(material).__name__}")
+        if capillary_forces not in ("full", "pressure_only"):
+            raise ValueError(f"capillary_forces: must be \"full\" or \"pressure_only\", got {capillary_forces!r}")
         if front_update not in FRONT_UPDATES:
             raise ValueError(f"front_update: must be one of {FRONT_UPDATES}, got {front_update!r}")
         record = np.asarray(record_at, dtype=np.float64).ravel()
