@@ -269,17 +269,7 @@ impl PyDryingRun {
             Stage::Drying(run) => run.engine(),
             Stage::Empty => return Err(PyRuntimeError::new_err("stats: run is in an invalid state")),
         };
-        let s = engine.stats();
-        let d = PyDict::new(py);
-        d.set_item("steps", s.steps)?;
-        d.set_item("force_computations", s.force_computations)?;
-        d.set_item("pair_evaluations", s.pair_evaluations)?;
-        d.set_item("face_evaluations", s.face_evaluations)?;
-        d.set_item("gravity_evaluations", s.gravity_evaluations)?;
-        d.set_item("external_force_applications", s.external_force_applications)?;
-        d.set_item("neighbor_rebuilds", s.neighbor_rebuilds)?;
-        d.set_item("front_evaluations", s.front_evaluations)?;
-        Ok(d)
+        super::simulation::stats_dict(py, &engine.stats())
     }
 }
 

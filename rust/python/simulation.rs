@@ -213,17 +213,7 @@ impl PySimulation {
     }
     #[getter]
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.engine.stats();
-        let d = PyDict::new(py);
-        d.set_item("steps", s.steps)?;
-        d.set_item("force_computations", s.force_computations)?;
-        d.set_item("pair_evaluations", s.pair_evaluations)?;
-        d.set_item("face_evaluations", s.face_evaluations)?;
-        d.set_item("gravity_evaluations", s.gravity_evaluations)?;
-        d.set_item("external_force_applications", s.external_force_applications)?;
-        d.set_item("neighbor_rebuilds", s.neighbor_rebuilds)?;
-        d.set_item("front_evaluations", s.front_evaluations)?;
-        Ok(d)
+        stats_dict(py, &self.engine.stats())
     }
     #[getter]
     fn energy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -239,6 +229,20 @@ impl PySimulation {
     fn __len__(&self) -> usize {
         self.engine.particles().len()
     }
+}
+
+/// The engine's work counters as a dict (shared with the drying binding).
+pub(crate) fn stats_dict<'py>(py: Python<'py>, s: &crate::solver::explicit::Stats) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("steps", s.steps)?;
+    d.set_item("force_computations", s.force_computations)?;
+    d.set_item("pair_evaluations", s.pair_evaluations)?;
+    d.set_item("face_evaluations", s.face_evaluations)?;
+    d.set_item("gravity_evaluations", s.gravity_evaluations)?;
+    d.set_item("external_force_applications", s.external_force_applications)?;
+    d.set_item("neighbor_rebuilds", s.neighbor_rebuilds)?;
+    d.set_item("front_evaluations", s.front_evaluations)?;
+    Ok(d)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
