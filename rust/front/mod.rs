@@ -10,6 +10,7 @@
 //! the air region to the mold below the rim for free.
 
 mod arrangement;
+mod cull;
 mod fasthash;
 mod geometry;
 
@@ -199,6 +200,19 @@ pub fn compute(
     model: CapillaryModel,
     previous: Option<&Front>,
 ) -> Result<Front> {
+    compute_with(input, pressure, gamma, model, previous, true)
+}
+
+/// `compute`, with the exact cull of covered particles on or off (off: the reference the tests
+/// compare against bit for bit).
+fn compute_with(
+    input: &FrontInput,
+    pressure: f64,
+    gamma: f64,
+    model: CapillaryModel,
+    previous: Option<&Front>,
+    cull: bool,
+) -> Result<Front> {
     validate(input, pressure, gamma)?;
     let n = input.positions.len();
     let (w, h) = (input.width, input.height);
@@ -226,22 +240,39 @@ pub fn compute(
     let mut ccov: Vec<Vec<Cover>> = vec![Vec::new(); container.len()];
     let grid = Grid::new(input.positions, 2.0 * (r_max + r));
     let mut uf = UnionFind::new(n);
+    // Pairs whose grown disks meet, in the grid's fixed order (the same test as pair_relation's).
+    let mut touching: Vec<(u32, u32)> = Vec::with_capacity(4 * n);
     grid.for_each_pair(input.positions, |i, j| {
+        let dv = input.positions[j] - input.positions[i];
+        let reach = (input.radii[i] + r) + (input.radii[j] + r);
+        if dv.norm_squared() <= reach * reach {
+            touching.push((i as u32, j as u32));
+        }
+    });
+    let covered = if cull { covered_particles(input, r, &touching) } else { vec![false; n] };
+    for &(ii, jj) in &touching {
+        let (i, j) = (ii as usize, jj as usize);
+        uf.union(i, j);
+        if covered[i] && covered[j] {
+            continue;
+        }
         let (ci, cj) = (input.positions[i], input.positions[j]);
         let (ri, rj) = (input.radii[i] + r, input.radii[j] + r);
-        let (ii, jj) = (i as u32, j as u32);
         match geometry::pair_relation(ci, ri, ii, cj, rj, jj) {
-            PairRelation::Disjoint => return,
+            PairRelation::Disjoint => {}
             PairRelation::IInsideJ => raw.push((ii, Cover { start: 0.0, end: TAU, entry: (ii, jj), exit: (jj, ii) })),
             PairRelation::JInsideI => raw.push((jj, Cover { start: 0.0, end: TAU, entry: (jj, ii), exit: (ii, jj) })),
             PairRelation::Crossing { theta_ij, alpha_i, alpha_j } => {
-                raw.push((ii, Cover { start: theta_ij - alpha_i, end: theta_ij + alpha_i, entry: (ii, jj), exit: (jj, ii) }));
-                let theta_ji = theta_ij + PI;
-                raw.push((jj, Cover { start: theta_ji - alpha_j, end: theta_ji + alpha_j, entry: (jj, ii), exit: (ii, jj) }));
+                if !covered[i] {
+                    raw.push((ii, Cover { start: theta_ij - alpha_i, end: theta_ij + alpha_i, entry: (ii, jj), exit: (jj, ii) }));
+                }
+                if !covered[j] {
+                    let theta_ji = theta_ij + PI;
+                    raw.push((jj, Cover { start: theta_ji - alpha_j, end: theta_ji + alpha_j, entry: (jj, ii), exit: (ii, jj) }));
+                }
             }
         }
-        uf.union(i, j);
-    });
+    }
     let mut touches_mold = vec![false; n];
     let mut scratch: Vec<Cover> = Vec::new();
     for i in 0..n {
@@ -256,7 +287,9 @@ pub fn compute(
             if !scratch.is_empty() {
                 touches_mold[i] = true;
             }
-            raw.extend(scratch.iter().map(|&cv| (i as u32, cv)));
+            if !covered[i] {
+                raw.extend(scratch.iter().map(|&cv| (i as u32, cv)));
+            }
             let region_i = Region::Disk { c, rho };
             match *prim_k {
                 Prim::Circle { c: ck, rho: rk } => {
@@ -297,7 +330,7 @@ pub fn compute(
 
     // Exposed pieces, loops, faces.
     let mut pieces: Vec<Piece> = Vec::with_capacity(4 * n + 16);
-    for i in 0..n {
+    for i in (0..n).filter(|&i| !covered[i]) {
         arrangement::exposed_circle(i as u32, &mut grouped[offsets[i]..offsets[i + 1]], &mut pieces);
     }
     for (k, cov) in ccov.iter_mut().enumerate() {
@@ -594,6 +627,40 @@ pub fn compute(
         dry_marks,
         air_keys,
     })
+}
+
+/// Particles whose grown circle lies inside the union of the neighbours' grown disks (exact
+/// certificate, `cull.rs`): they have no exposed piece.
+fn covered_particles(input: &FrontInput, r: f64, touching: &[(u32, u32)]) -> Vec<bool> {
+    let n = input.positions.len();
+    let mut start = vec![0usize; n + 1];
+    for &(i, j) in touching {
+        start[i as usize + 1] += 1;
+        start[j as usize + 1] += 1;
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut adjacent = vec![0u32; 2 * touching.len()];
+    for &(i, j) in touching {
+        adjacent[fill[i as usize]] = j;
+        fill[i as usize] += 1;
+        adjacent[fill[j as usize]] = i;
+        fill[j as usize] += 1;
+    }
+    let certifier = cull::Certifier::new();
+    (0..n)
+        .map(|i| {
+            let list = &adjacent[start[i]..start[i + 1]];
+            list.len() >= 2
+                && certifier.covered(
+                    input.positions[i],
+                    input.radii[i] + r,
+                    list.iter().map(|&j| (input.positions[j as usize], input.radii[j as usize] + r)),
+                )
+        })
+        .collect()
 }
 
 fn corner_dir(d: V2) -> V2 {
@@ -985,3 +1052,5 @@ impl UnionFind {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod cull_tests;

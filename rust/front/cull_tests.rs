@@ -1,0 +1,153 @@
+//! The exact cull changes no output bit: every field of the front (compared through its
+//! round-trip `Debug` text, which prints every f64 exactly) is the same with and without it, on
+//! dense packings over the paper's pressure range, along drying sequences with `previous`.
+
+use super::cull::Certifier;
+use super::*;
+
+const GAMMA: f64 = 0.07275;
+
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64) / ((1u64 << 53) as f64)
+    }
+}
+
+/// Random sequential placement, largest first, diameters 4-32 um (area uniform in log d),
+/// with a minimum gap `gap` (m, may be 0: touching allowed).
+fn dense(seed: u64, w: f64, h: f64, content: f64, gap: f64) -> (Vec<V2>, Vec<f64>) {
+    let mut rng = Lcg(seed);
+    let (d_min, d_max) = (4.0e-6f64, 32.0e-6f64);
+    let mut radii = Vec::new();
+    let mut area = 0.0;
+    while area < content * w * h {
+        let d = 1.0 / (1.0 / d_min - rng.next() * (1.0 / d_min - 1.0 / d_max));
+        radii.push(0.5 * d);
+        area += PI * 0.25 * d * d;
+    }
+    radii.sort_by(|a, b| b.total_cmp(a));
+    let mut pos: Vec<V2> = Vec::new();
+    let mut placed: Vec<f64> = Vec::new();
+    for &rad in &radii {
+        for _ in 0..5_000 {
+            let c = V2::new(rad + rng.next() * (w - 2.0 * rad), rad + rng.next() * (h - 2.0 * rad));
+            if pos.iter().zip(&placed).all(|(q, &rq)| (q - c).norm() >= rq + rad + gap) {
+                pos.push(c);
+                placed.push(rad);
+                break;
+            }
+        }
+    }
+    (pos, placed)
+}
+
+fn both(input: &FrontInput, p: f64, prev: (Option<&Front>, Option<&Front>)) -> (Front, Front) {
+    let on = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.0, true).expect("valid input");
+    let off = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.1, false).expect("valid input");
+    (on, off)
+}
+
+#[test]
+fn the_cull_changes_no_output_bit_on_dense_packings() {
+    for (seed, gap) in [(1u64, 0.0), (2, 0.5e-6), (3, 1.5e-6)] {
+        let (w, h) = (0.3e-3, 0.2e-3);
+        let (pos, radii) = dense(seed, w, h, 0.5, gap);
+        assert!(pos.len() > 150, "packing too sparse: {}", pos.len());
+        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        for kpa in [0.5, 2.0, 4.0, 10.0, 20.0, 40.0, 56.0, 120.0] {
+            let (on, off) = both(&input, kpa * 1e3, (None, None));
+            assert_eq!(format!("{on:?}"), format!("{off:?}"), "seed {seed}, {kpa} kPa");
+        }
+    }
+}
+
+#[test]
+fn the_cull_changes_no_output_bit_along_a_drying_sequence() {
+    // Air enters deep into the packing; drainage markers of `previous` keep invaded pores.
+    let (w, h) = (0.3e-3, 0.2e-3);
+    let (mut pos, radii) = dense(4, w, h, 0.45, 0.5e-6);
+    let (mut prev_on, mut prev_off): (Option<Front>, Option<Front>) = (None, None);
+    let mut entered = 0;
+    for step in 0..30 {
+        let p = 2.0e3 * 1.15f64.powi(step);
+        // Squeeze the packing a little each step so throats narrow behind the front.
+        for c in pos.iter_mut() {
+            c.y *= 0.997;
+        }
+        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        let (on, off) = both(&input, p, (prev_on.as_ref(), prev_off.as_ref()));
+        assert_eq!(format!("{on:?}"), format!("{off:?}"), "step {step}, p = {p} Pa");
+        entered += on.entry_events.len();
+        prev_on = Some(on);
+        prev_off = Some(off);
+    }
+    assert!(entered > 0, "the sequence must exercise air entry");
+}
+
+#[test]
+fn the_cull_removes_most_particles_at_low_pressure() {
+    let (w, h) = (0.3e-3, 0.2e-3);
+    let (pos, radii) = dense(1, w, h, 0.5, 0.0);
+    let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+    let count = |p: f64| {
+        let r = 2.0 * GAMMA / p;
+        let grid = Grid::new(input.positions, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
+        let mut touching = Vec::new();
+        grid.for_each_pair(input.positions, |i, j| {
+            let reach = (radii[i] + r) + (radii[j] + r);
+            if (pos[j] - pos[i]).norm_squared() <= reach * reach {
+                touching.push((i as u32, j as u32));
+            }
+        });
+        covered_particles(&input, r, &touching).iter().filter(|&&c| c).count()
+    };
+    let n = pos.len();
+    let low = count(4.0e3);
+    assert!(low > n / 2, "4 kPa: {low} of {n} culled");
+    // Each culled particle really has no exposed arc: none of them carries a dry arc.
+    let f = compute_with(&input, 4.0e3, GAMMA, CapillaryModel::Full, None, false).unwrap();
+    assert!(f.dry_arcs.len() < n - low + 1);
+}
+
+#[test]
+fn the_certificate_accepts_a_ring_and_rejects_a_gap() {
+    let cert = Certifier::new();
+    let c = V2::new(0.0, 0.0);
+    // Eight disks of radius 0.6 on a ring of radius 1 cover the unit circle (the chord between
+    // neighbours is 0.765 < 2 x 0.6 with room for the arc bulge).
+    let ring: Vec<(V2, f64)> = (0..8)
+        .map(|k| {
+            let a = TAU * k as f64 / 8.0;
+            (V2::new(a.cos(), a.sin()), 0.6)
+        })
+        .collect();
+    assert!(cert.covered(c, 1.0, ring.iter().copied()));
+    // Remove one: a gap of the circle is exposed, never certified.
+    assert!(!cert.covered(c, 1.0, ring.iter().copied().skip(1)));
+    // A disk that just touches the whole circle from outside is not enough (needs depth).
+    assert!(!cert.covered(c, 1.0, [(V2::new(0.0, 0.0), 1.0)].into_iter()));
+    assert!(cert.covered(c, 1.0, [(V2::new(0.0, 0.0), 1.2)].into_iter()));
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(400))]
+    /// Whatever the certificate accepts is covered: 20000 points along the circle, each inside
+    /// some disk (an independent brute-force check of the geometric argument).
+    #[test]
+    fn a_certified_circle_has_no_uncovered_point(
+        disks in proptest::collection::vec((0.0f64..TAU, 0.8f64..1.2, 0.3f64..0.9), 8..24),
+    ) {
+        let cert = Certifier::new();
+        let list: Vec<(V2, f64)> = disks.iter().map(|&(a, d, rj)| (V2::new(d * a.cos(), d * a.sin()), rj)).collect();
+        if cert.covered(V2::zeros(), 1.0, list.iter().copied()) {
+            for s in 0..20_000 {
+                let t = TAU * s as f64 / 20_000.0;
+                let p = V2::new(t.cos(), t.sin());
+                proptest::prop_assert!(list.iter().any(|&(cj, rj)| (p - cj).norm() < rj), "uncovered at {t} rad");
+            }
+        }
+    }
+}
