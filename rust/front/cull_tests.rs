@@ -45,8 +45,10 @@ fn dense(seed: u64, w: f64, h: f64, content: f64, gap: f64) -> (Vec<V2>, Vec<f64
 }
 
 fn both(input: &FrontInput, p: f64, prev: (Option<&Front>, Option<&Front>)) -> (Front, Front) {
-    let on = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.0, true).expect("valid input");
-    let off = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.1, false).expect("valid input");
+    let on = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.0, Cull::Always).expect("valid input");
+    let off = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.1, Cull::Off).expect("valid input");
+    let auto = compute(input, p, GAMMA, CapillaryModel::Full, prev.0).expect("valid input");
+    assert_eq!(format!("{on:?}"), format!("{auto:?}"), "automatic cull at {p} Pa");
     (on, off)
 }
 
@@ -108,7 +110,7 @@ fn the_cull_removes_most_particles_at_low_pressure() {
     let low = count(4.0e3);
     assert!(low > n / 2, "4 kPa: {low} of {n} culled");
     // Each culled particle really has no exposed arc: none of them carries a dry arc.
-    let f = compute_with(&input, 4.0e3, GAMMA, CapillaryModel::Full, None, false).unwrap();
+    let f = compute_with(&input, 4.0e3, GAMMA, CapillaryModel::Full, None, Cull::Off).unwrap();
     assert!(f.dry_arcs.len() < n - low + 1);
 }
 
@@ -149,5 +151,32 @@ proptest::proptest! {
                 proptest::prop_assert!(list.iter().any(|&(cj, rj)| (p - cj).norm() < rj), "uncovered at {t} rad");
             }
         }
+    }
+}
+#[test]
+fn the_whole_circle_shortcut_gives_the_same_bits_as_clipped_omega() {
+    let whole = WholeCircle::new();
+    let mut rng = Lcg(9);
+    for _ in 0..20_000 {
+        let c = V2::new(rng.next() * 2.0e-3, rng.next() * 3.0e-4);
+        let rho = 1.0e-7 + rng.next() * 5.0e-5;
+        let h = 2.0e-4;
+        let fast = whole.clipped_area_form(c, rho, h);
+        let reference = clipped_omega(c, rho, 0.0, TAU, h);
+        assert_eq!(fast.to_bits(), reference.to_bits(), "c = {c:?}, rho = {rho}");
+    }
+}
+
+#[test]
+fn tmp_rates() {
+    let (w, h) = (2.0e-3, 0.2e-3);
+    let (pos, radii) = dense(1, w, h, 0.5, 0.0);
+    let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+    let best = |f: &dyn Fn()| (0..15).map(|_| { let t = std::time::Instant::now(); f(); t.elapsed() }).min().unwrap();
+    let ps: Vec<f64> = std::env::var("TMP_P").map(|v| vec![v.parse().unwrap()]).unwrap_or(vec![4.0e3, 10.0e3, 40.0e3, 56.0e3]);
+    for p in ps {
+        let off = best(&|| { compute_with(&input, p, GAMMA, CapillaryModel::Full, None, Cull::Off).unwrap(); });
+        let on = best(&|| { compute(&input, p, GAMMA, CapillaryModel::Full, None).unwrap(); });
+        eprintln!("p {p}: off {off:?} on {on:?}");
     }
 }

@@ -200,18 +200,30 @@ pub fn compute(
     model: CapillaryModel,
     previous: Option<&Front>,
 ) -> Result<Front> {
-    compute_with(input, pressure, gamma, model, previous, true)
+    compute_with(input, pressure, gamma, model, previous, Cull::Auto)
 }
 
-/// `compute`, with the exact cull of covered particles on or off (off: the reference the tests
-/// compare against bit for bit).
+/// When to try the exact cull of covered particles (`cull.rs`); the output is the same in
+/// every mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Cull {
+    /// Never (the reference the tests compare against).
+    Off,
+    /// Where the grown disks overlap many neighbours (low pressure).
+    Auto,
+    /// Always (tests).
+    #[cfg_attr(not(test), allow(dead_code))]
+    Always,
+}
+
+/// `compute` with a chosen cull mode.
 fn compute_with(
     input: &FrontInput,
     pressure: f64,
     gamma: f64,
     model: CapillaryModel,
     previous: Option<&Front>,
-    cull: bool,
+    cull: Cull,
 ) -> Result<Front> {
     validate(input, pressure, gamma)?;
     let n = input.positions.len();
@@ -249,7 +261,18 @@ fn compute_with(
             touching.push((i as u32, j as u32));
         }
     });
-    let covered = if cull { covered_particles(input, r, &touching) } else { vec![false; n] };
+    // The certificate pays off only where the grown disks overlap many neighbours (low pressure);
+    // with few it would rarely succeed. Either way the output is the same.
+    let try_cull = match cull {
+        Cull::Off => false,
+        Cull::Auto => touching.len() >= CULL_MIN_MEAN_NEIGHBOURS * n / 2,
+        Cull::Always => true,
+    };
+    let covered = if try_cull {
+        covered_particles(input, r, &touching)
+    } else {
+        vec![false; n]
+    };
     for &(ii, jj) in &touching {
         let (i, j) = (ii as usize, jj as usize);
         uf.union(i, j);
@@ -547,7 +570,8 @@ fn compute_with(
     }
 
     // Solids below the rim, water.
-    let solid_parts: Vec<f64> = (0..n).map(|i| clipped_omega(input.positions[i], input.radii[i], 0.0, TAU, h)).collect();
+    let whole = WholeCircle::new();
+    let solid_parts: Vec<f64> = (0..n).map(|i| whole.clipped_area_form(input.positions[i], input.radii[i], h)).collect();
     let solid_area: f64 = solid_parts.iter().sum();
     let air_area = air_area.max(0.0);
     let water_area = (w * h - air_area - solid_area).max(0.0);
@@ -629,6 +653,9 @@ fn compute_with(
     })
 }
 
+/// Mean number of overlapping grown neighbours per particle from which the cull is tried.
+const CULL_MIN_MEAN_NEIGHBOURS: usize = 6;
+
 /// Particles whose grown circle lies inside the union of the neighbours' grown disks (exact
 /// certificate, `cull.rs`): they have no exposed piece.
 fn covered_particles(input: &FrontInput, r: f64, touching: &[(u32, u32)]) -> Vec<bool> {
@@ -709,6 +736,29 @@ fn validate(input: &FrontInput, pressure: f64, gamma: f64) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `clipped_omega` over a whole circle, with the trig that is the same for every circle
+/// evaluated once: the same operations on the same values, so the same bits.
+struct WholeCircle {
+    k_cos: f64,
+    k_len: f64,
+}
+
+impl WholeCircle {
+    fn new() -> Self {
+        let (a, b) = (0.0f64, TAU);
+        WholeCircle { k_cos: a.cos() - b.cos(), k_len: 0.5 * (b - a) - 0.25 * ((2.0 * b).sin() - (2.0 * a).sin()) }
+    }
+
+    /// `clipped_omega(c, rho, 0, 2 pi, h)`.
+    fn clipped_area_form(&self, c: V2, rho: f64, h: f64) -> f64 {
+        if (h - c.y) / rho >= 1.0 {
+            rho * (c.y - h) * self.k_cos + rho * rho * self.k_len
+        } else {
+            clipped_omega(c, rho, 0.0, TAU, h)
+        }
+    }
 }
 
 /// Integral of -(y - H) dx along the circle (c, rho) from angle a to b (counter-clockwise),
