@@ -167,6 +167,39 @@ fn the_whole_circle_shortcut_gives_the_same_bits_as_clipped_omega() {
     }
 }
 
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(400))]
+    /// Whatever the certificate accepts is covered: 20000 points along the circle, each inside
+    /// some disk (an independent brute-force check of the geometric argument).
+    #[test]
+    fn a_certified_circle_has_no_uncovered_point(
+        disks in proptest::collection::vec((0.0f64..TAU, 0.8f64..1.2, 0.3f64..0.9), 8..24),
+    ) {
+        let cert = Certifier::new();
+        let list: Vec<(V2, f64)> = disks.iter().map(|&(a, d, rj)| (V2::new(d * a.cos(), d * a.sin()), rj)).collect();
+        if cert.covered(V2::zeros(), 1.0, list.iter().copied()) {
+            for s in 0..20_000 {
+                let t = TAU * s as f64 / 20_000.0;
+                let p = V2::new(t.cos(), t.sin());
+                proptest::prop_assert!(list.iter().any(|&(cj, rj)| (p - cj).norm() < rj), "uncovered at {t} rad");
+            }
+        }
+    }
+}
+#[test]
+fn the_whole_circle_shortcut_gives_the_same_bits_as_clipped_omega() {
+    let whole = WholeCircle::new();
+    let mut rng = Lcg(9);
+    for _ in 0..20_000 {
+        let c = V2::new(rng.next() * 2.0e-3, rng.next() * 3.0e-4);
+        let rho = 1.0e-7 + rng.next() * 5.0e-5;
+        let h = 2.0e-4;
+        let fast = whole.clipped_area_form(c, rho, h);
+        let reference = clipped_omega(c, rho, 0.0, TAU, h);
+        assert_eq!(fast.to_bits(), reference.to_bits(), "c = {c:?}, rho = {rho}");
+    }
+}
+
 #[test]
 fn tmp_rates() {
     let (w, h) = (2.0e-3, 0.2e-3);

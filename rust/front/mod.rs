@@ -1104,3 +1104,5 @@ impl UnionFind {
 mod tests;
 #[cfg(test)]
 mod cull_tests;
+#[cfg(test)]
+mod parry_check;
