@@ -122,6 +122,7 @@ pub struct Loops {
     pub loop_of: Vec<usize>,
     order: Vec<usize>,
     start: Vec<usize>,
+    /// Total turning (rad), within 0.5 rad of the exact value: only its sign is used.
     pub turning: Vec<f64>,
     pub top: Vec<V2>,
     /// Start and end point of every piece (centre space).
@@ -234,12 +235,25 @@ pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
             order.push(k);
             let prim = prims(pieces[k].obstacle);
             let q = next[k];
-            a += turning(&prim, &pieces[k], ends[k].1, &prims(pieces[q].obstacle), ends[q].0);
+            a += turning(&prim, &pieces[k], ends[k].1, &prims(pieces[q].obstacle), ends[q].0, fast_atan2);
             let t = topmost(&prim, &pieces[k], ends[k]);
             if t.y > best.y {
                 best = t;
             }
             k = q;
+        }
+        let members = &order[start[id]..];
+        // Only the sign of the total is used. The fast atan2 errs by < FAST_ATAN2_ERROR per
+        // joint; where the total could be misjudged (not within 0.5 rad of +-2 pi, or a loop so
+        // long that the bound reaches 0.5 rad) it is recomputed with libm's atan2.
+        if (a.abs() - TAU).abs() > 0.5 || members.len() as f64 * FAST_ATAN2_ERROR > 0.5 {
+            a = members
+                .iter()
+                .map(|&k| {
+                    let q = next[k];
+                    turning(&prims(pieces[k].obstacle), &pieces[k], ends[k].1, &prims(pieces[q].obstacle), ends[q].0, f64::atan2)
+                })
+                .sum();
         }
         start.push(order.len());
         turning_total.push(a);
@@ -248,8 +262,9 @@ pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
     Loops { loop_of, order, start, turning: turning_total, top, ends }
 }
 
-/// Turning of the tangent along a piece plus the turn at its end onto the next piece.
-fn turning(prim: &Prim, piece: &Piece, end: V2, next: &Prim, next_start: V2) -> f64 {
+/// Turning of the tangent along a piece plus the turn at its end onto the next piece
+/// (`atan2(y, x)` given as `atan2(y, x)`).
+fn turning(prim: &Prim, piece: &Piece, end: V2, next: &Prim, next_start: V2, atan2: fn(f64, f64) -> f64) -> f64 {
     let along = match prim {
         Prim::Circle { .. } => piece.s1 - piece.s0,
         Prim::Line { .. } => 0.0,
@@ -257,7 +272,36 @@ fn turning(prim: &Prim, piece: &Piece, end: V2, next: &Prim, next_start: V2) -> 
     let t_end = tangent(prim, end);
     let t_next = tangent(next, next_start);
     let cross = t_end.x * t_next.y - t_end.y * t_next.x;
-    along + cross.atan2(t_end.dot(&t_next))
+    along + atan2(cross, t_end.dot(&t_next))
+}
+
+/// Bound on |fast_atan2(y, x) - atan2(y, x)| (rad), checked by a test.
+pub const FAST_ATAN2_ERROR: f64 = 2.0e-6;
+
+/// atan2 from an odd degree-11 polynomial for atan on [0, 1] (fitted minimax-like, max error
+/// 1.7e-6 rad) and the octant symmetries; for loop orientation only.
+pub fn fast_atan2(y: f64, x: f64) -> f64 {
+    const C: [f64; 6] = [
+        0.99997722009343,
+        -0.33262282909542157,
+        0.1935403263152371,
+        -0.11642628214495426,
+        0.052647087170957674,
+        -0.011719020755094997,
+    ];
+    let (ax, ay) = (x.abs(), y.abs());
+    let (lo, hi) = if ax >= ay { (ay, ax) } else { (ax, ay) };
+    if hi == 0.0 {
+        return 0.0;
+    }
+    let t = lo / hi;
+    let t2 = t * t;
+    let p = t * (C[0] + t2 * (C[1] + t2 * (C[2] + t2 * (C[3] + t2 * (C[4] + t2 * C[5])))));
+    let mut a = if ay > ax { FRAC_PI_2 - p } else { p };
+    if x < 0.0 {
+        a = std::f64::consts::PI - a;
+    }
+    if y < 0.0 { -a } else { a }
 }
 
 /// Unit tangent (direction of travel) at point `at` of a primitive.

@@ -1,6 +1,7 @@
-//! The exact cull changes no output bit: every field of the front (compared through its
-//! round-trip `Debug` text, which prints every f64 exactly) is the same with and without it, on
-//! dense packings over the paper's pressure range, along drying sequences with `previous`.
+//! Speed-ups that must not change any output. The exact cull changes no output bit: every field
+//! of the front (compared through its round-trip `Debug` text, which prints every f64 exactly) is
+//! the same with and without it, on dense packings over the paper's pressure range, along drying
+//! sequences with `previous`. The fast atan2 of the loop orientation keeps its error bound.
 
 use super::cull::Certifier;
 use super::*;
@@ -165,4 +166,22 @@ fn the_whole_circle_shortcut_gives_the_same_bits_as_clipped_omega() {
         let reference = clipped_omega(c, rho, 0.0, TAU, h);
         assert_eq!(fast.to_bits(), reference.to_bits(), "c = {c:?}, rho = {rho}");
     }
+}
+
+#[test]
+fn the_fast_atan2_stays_within_its_error_bound() {
+    use super::arrangement::{fast_atan2, FAST_ATAN2_ERROR};
+    let mut worst: f64 = 0.0;
+    for k in 0..200_000 {
+        let t = -PI + TAU * (k as f64 + 0.5) / 200_000.0;
+        for len in [1e-12, 1.0, 3.0e7] {
+            let (y, x) = (len * t.sin(), len * t.cos());
+            worst = worst.max((fast_atan2(y, x) - y.atan2(x)).abs());
+        }
+    }
+    for (y, x) in [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (1.0, 1.0), (-1.0, -1.0), (0.0, 0.0)] {
+        worst = worst.max((fast_atan2(y, x) - f64::atan2(y, x)).abs());
+    }
+    assert!(worst <= FAST_ATAN2_ERROR, "max error {worst} rad");
+    assert!(worst > 1e-8, "the bound is meaningful: {worst}");
 }

@@ -595,11 +595,8 @@ fn compute_with(
             cluster_touches[root] = true;
         }
     }
-    let mut members: FastMap<usize, Vec<usize>> = FastMap::default();
-    for i in 0..n {
-        let root = uf.find(i);
-        members.entry(root).or_default().push(i);
-    }
+    // Cluster members (ascending index) by root, built on the first island only.
+    let mut members: Option<(Vec<usize>, Vec<usize>)> = None;
     let mut islands = Vec::new();
     let mut pockets = Vec::new();
     let mut seen = FastSet::default();
@@ -612,7 +609,24 @@ fn compute_with(
         if cluster_touches[root] || !seen.insert(root) {
             continue;
         }
-        let list = members.get(&root).cloned().unwrap_or_default();
+        let (start, list_all) = members.get_or_insert_with(|| {
+            let roots: Vec<usize> = (0..n).map(|i| uf.find(i)).collect();
+            let mut start = vec![0usize; n + 1];
+            for &rt in &roots {
+                start[rt + 1] += 1;
+            }
+            for i in 0..n {
+                start[i + 1] += start[i];
+            }
+            let mut fill = start.clone();
+            let mut all = vec![0usize; n];
+            for (i, &rt) in roots.iter().enumerate() {
+                all[fill[rt]] = i;
+                fill[rt] += 1;
+            }
+            (start, all)
+        });
+        let list = list_all[start[root]..start[root + 1]].to_vec();
         let water = -loop_area_part[l] - list.iter().map(|&i| solid_parts[i]).sum::<f64>();
         if list.len() > 1 && water > 1e-9 * r_max * r_max {
             pockets.push(Pocket { particles: list.clone(), water_area: water });
