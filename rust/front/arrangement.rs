@@ -125,7 +125,8 @@ pub struct Loops {
     /// Total turning (rad), within 0.5 rad of the exact value: only its sign is used.
     pub turning: Vec<f64>,
     pub top: Vec<V2>,
-    /// Start and end point of every piece (centre space).
+    /// Start and end point of every piece (centre space); a piece chained by its start key
+    /// starts exactly where its predecessor ends.
     pub ends: Vec<(V2, V2)>,
 }
 
@@ -141,16 +142,15 @@ impl Loops {
 
 pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
     let n = pieces.len();
-    let ends: Vec<(V2, V2)> = pieces
-        .iter()
-        .map(|p| {
-            let prim = prims(p.obstacle);
-            match (p.whole, prim) {
-                (true, Prim::Circle { c, rho }) => (c + V2::new(rho, 0.0), c + V2::new(rho, 0.0)),
-                _ => (prim.point(p.s0), prim.point(p.s1)),
-            }
-        })
-        .collect();
+    let point_at = |p: &Piece, s: f64| -> V2 {
+        let prim = prims(p.obstacle);
+        match (p.whole, prim) {
+            (true, Prim::Circle { c, rho }) => c + V2::new(rho, 0.0),
+            _ => prim.point(s),
+        }
+    };
+    // End points now; start points once the chain is known (below).
+    let mut ends: Vec<(V2, V2)> = pieces.iter().map(|p| (V2::zeros(), point_at(p, p.s1))).collect();
     // Pieces are stored obstacle by obstacle, and a start key (a, b) lies on obstacle b: the
     // successor of a piece is found among the few pieces of one obstacle, without hashing.
     let n_obstacles = pieces.iter().map(|p| p.obstacle as usize + 1).max().unwrap_or(0);
@@ -186,6 +186,21 @@ pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
             }
         }
         unmatched_ends.push(k);
+    }
+    // A piece entered through a matched key starts at the vertex where its predecessor ends (the
+    // same point, seen from the other obstacle): one sine and cosine per vertex, not two.
+    let mut start_known = vec![false; n];
+    for k in 0..n {
+        if !pieces[k].whole && next[k] != usize::MAX {
+            let q = next[k];
+            ends[q].0 = ends[k].1;
+            start_known[q] = true;
+        }
+    }
+    for q in 0..n {
+        if !start_known[q] {
+            ends[q].0 = point_at(&pieces[q], pieces[q].s0);
+        }
     }
     // Exact degeneracies (triple points decided inconsistently by rounding) can leave ends
     // unmatched: join each to the nearest unclaimed start. Float matching only as a fallback.
