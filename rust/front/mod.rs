@@ -208,6 +208,7 @@ pub fn compute(
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Cull {
     /// Never (the reference the tests compare against).
+    #[cfg_attr(not(test), allow(dead_code))]
     Off,
     /// Where the grown disks overlap many neighbours (low pressure).
     Auto,
