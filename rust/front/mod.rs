@@ -10,6 +10,7 @@
 //! the air region to the mold below the rim for free.
 
 mod arrangement;
+mod cull;
 mod fasthash;
 mod geometry;
 
@@ -199,6 +200,32 @@ pub fn compute(
     model: CapillaryModel,
     previous: Option<&Front>,
 ) -> Result<Front> {
+    compute_with(input, pressure, gamma, model, previous, Cull::Auto)
+}
+
+/// When to try the exact cull of covered particles (`cull.rs`); the output is the same in
+/// every mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Cull {
+    /// Never (the reference the tests compare against).
+    #[cfg_attr(not(test), allow(dead_code))]
+    Off,
+    /// Where the grown disks overlap many neighbours (low pressure).
+    Auto,
+    /// Always (tests).
+    #[cfg_attr(not(test), allow(dead_code))]
+    Always,
+}
+
+/// `compute` with a chosen cull mode.
+fn compute_with(
+    input: &FrontInput,
+    pressure: f64,
+    gamma: f64,
+    model: CapillaryModel,
+    previous: Option<&Front>,
+    cull: Cull,
+) -> Result<Front> {
     validate(input, pressure, gamma)?;
     let n = input.positions.len();
     let (w, h) = (input.width, input.height);
@@ -226,22 +253,50 @@ pub fn compute(
     let mut ccov: Vec<Vec<Cover>> = vec![Vec::new(); container.len()];
     let grid = Grid::new(input.positions, 2.0 * (r_max + r));
     let mut uf = UnionFind::new(n);
+    // Pairs whose grown disks meet, in the grid's fixed order (the same test as pair_relation's).
+    let mut touching: Vec<(u32, u32)> = Vec::with_capacity(4 * n);
     grid.for_each_pair(input.positions, |i, j| {
+        let dv = input.positions[j] - input.positions[i];
+        let reach = (input.radii[i] + r) + (input.radii[j] + r);
+        if dv.norm_squared() <= reach * reach {
+            touching.push((i as u32, j as u32));
+        }
+    });
+    // The certificate pays off only where the grown disks overlap many neighbours (low pressure);
+    // with few it would rarely succeed. Either way the output is the same.
+    let try_cull = match cull {
+        Cull::Off => false,
+        Cull::Auto => touching.len() >= CULL_MIN_MEAN_NEIGHBOURS * n / 2,
+        Cull::Always => true,
+    };
+    let covered = if try_cull {
+        covered_particles(input, r, &touching)
+    } else {
+        vec![false; n]
+    };
+    for &(ii, jj) in &touching {
+        let (i, j) = (ii as usize, jj as usize);
+        uf.union(i, j);
+        if covered[i] && covered[j] {
+            continue;
+        }
         let (ci, cj) = (input.positions[i], input.positions[j]);
         let (ri, rj) = (input.radii[i] + r, input.radii[j] + r);
-        let (ii, jj) = (i as u32, j as u32);
         match geometry::pair_relation(ci, ri, ii, cj, rj, jj) {
-            PairRelation::Disjoint => return,
+            PairRelation::Disjoint => {}
             PairRelation::IInsideJ => raw.push((ii, Cover { start: 0.0, end: TAU, entry: (ii, jj), exit: (jj, ii) })),
             PairRelation::JInsideI => raw.push((jj, Cover { start: 0.0, end: TAU, entry: (jj, ii), exit: (ii, jj) })),
             PairRelation::Crossing { theta_ij, alpha_i, alpha_j } => {
-                raw.push((ii, Cover { start: theta_ij - alpha_i, end: theta_ij + alpha_i, entry: (ii, jj), exit: (jj, ii) }));
-                let theta_ji = theta_ij + PI;
-                raw.push((jj, Cover { start: theta_ji - alpha_j, end: theta_ji + alpha_j, entry: (jj, ii), exit: (ii, jj) }));
+                if !covered[i] {
+                    raw.push((ii, Cover { start: theta_ij - alpha_i, end: theta_ij + alpha_i, entry: (ii, jj), exit: (jj, ii) }));
+                }
+                if !covered[j] {
+                    let theta_ji = theta_ij + PI;
+                    raw.push((jj, Cover { start: theta_ji - alpha_j, end: theta_ji + alpha_j, entry: (jj, ii), exit: (ii, jj) }));
+                }
             }
         }
-        uf.union(i, j);
-    });
+    }
     let mut touches_mold = vec![false; n];
     let mut scratch: Vec<Cover> = Vec::new();
     for i in 0..n {
@@ -256,7 +311,9 @@ pub fn compute(
             if !scratch.is_empty() {
                 touches_mold[i] = true;
             }
-            raw.extend(scratch.iter().map(|&cv| (i as u32, cv)));
+            if !covered[i] {
+                raw.extend(scratch.iter().map(|&cv| (i as u32, cv)));
+            }
             let region_i = Region::Disk { c, rho };
             match *prim_k {
                 Prim::Circle { c: ck, rho: rk } => {
@@ -297,7 +354,7 @@ pub fn compute(
 
     // Exposed pieces, loops, faces.
     let mut pieces: Vec<Piece> = Vec::with_capacity(4 * n + 16);
-    for i in 0..n {
+    for i in (0..n).filter(|&i| !covered[i]) {
         arrangement::exposed_circle(i as u32, &mut grouped[offsets[i]..offsets[i + 1]], &mut pieces);
     }
     for (k, cov) in ccov.iter_mut().enumerate() {
@@ -514,7 +571,8 @@ pub fn compute(
     }
 
     // Solids below the rim, water.
-    let solid_parts: Vec<f64> = (0..n).map(|i| clipped_omega(input.positions[i], input.radii[i], 0.0, TAU, h)).collect();
+    let whole = WholeCircle::new();
+    let solid_parts: Vec<f64> = (0..n).map(|i| whole.clipped_area_form(input.positions[i], input.radii[i], h)).collect();
     let solid_area: f64 = solid_parts.iter().sum();
     let air_area = air_area.max(0.0);
     let water_area = (w * h - air_area - solid_area).max(0.0);
@@ -538,11 +596,8 @@ pub fn compute(
             cluster_touches[root] = true;
         }
     }
-    let mut members: FastMap<usize, Vec<usize>> = FastMap::default();
-    for i in 0..n {
-        let root = uf.find(i);
-        members.entry(root).or_default().push(i);
-    }
+    // Cluster members (ascending index) by root, built on the first island only.
+    let mut members: Option<(Vec<usize>, Vec<usize>)> = None;
     let mut islands = Vec::new();
     let mut pockets = Vec::new();
     let mut seen = FastSet::default();
@@ -555,7 +610,24 @@ pub fn compute(
         if cluster_touches[root] || !seen.insert(root) {
             continue;
         }
-        let list = members.get(&root).cloned().unwrap_or_default();
+        let (start, list_all) = members.get_or_insert_with(|| {
+            let roots: Vec<usize> = (0..n).map(|i| uf.find(i)).collect();
+            let mut start = vec![0usize; n + 1];
+            for &rt in &roots {
+                start[rt + 1] += 1;
+            }
+            for i in 0..n {
+                start[i + 1] += start[i];
+            }
+            let mut fill = start.clone();
+            let mut all = vec![0usize; n];
+            for (i, &rt) in roots.iter().enumerate() {
+                all[fill[rt]] = i;
+                fill[rt] += 1;
+            }
+            (start, all)
+        });
+        let list = list_all[start[root]..start[root + 1]].to_vec();
         let water = -loop_area_part[l] - list.iter().map(|&i| solid_parts[i]).sum::<f64>();
         if list.len() > 1 && water > 1e-9 * r_max * r_max {
             pockets.push(Pocket { particles: list.clone(), water_area: water });
@@ -594,6 +666,43 @@ pub fn compute(
         dry_marks,
         air_keys,
     })
+}
+
+/// Mean number of overlapping grown neighbours per particle from which the cull is tried.
+const CULL_MIN_MEAN_NEIGHBOURS: usize = 6;
+
+/// Particles whose grown circle lies inside the union of the neighbours' grown disks (exact
+/// certificate, `cull.rs`): they have no exposed piece.
+fn covered_particles(input: &FrontInput, r: f64, touching: &[(u32, u32)]) -> Vec<bool> {
+    let n = input.positions.len();
+    let mut start = vec![0usize; n + 1];
+    for &(i, j) in touching {
+        start[i as usize + 1] += 1;
+        start[j as usize + 1] += 1;
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut adjacent = vec![0u32; 2 * touching.len()];
+    for &(i, j) in touching {
+        adjacent[fill[i as usize]] = j;
+        fill[i as usize] += 1;
+        adjacent[fill[j as usize]] = i;
+        fill[j as usize] += 1;
+    }
+    let certifier = cull::Certifier::new();
+    (0..n)
+        .map(|i| {
+            let list = &adjacent[start[i]..start[i + 1]];
+            list.len() >= 2
+                && certifier.covered(
+                    input.positions[i],
+                    input.radii[i] + r,
+                    list.iter().map(|&j| (input.positions[j as usize], input.radii[j as usize] + r)),
+                )
+        })
+        .collect()
 }
 
 fn corner_dir(d: V2) -> V2 {
@@ -642,6 +751,29 @@ fn validate(input: &FrontInput, pressure: f64, gamma: f64) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `clipped_omega` over a whole circle, with the trig that is the same for every circle
+/// evaluated once: the same operations on the same values, so the same bits.
+struct WholeCircle {
+    k_cos: f64,
+    k_len: f64,
+}
+
+impl WholeCircle {
+    fn new() -> Self {
+        let (a, b) = (0.0f64, TAU);
+        WholeCircle { k_cos: a.cos() - b.cos(), k_len: 0.5 * (b - a) - 0.25 * ((2.0 * b).sin() - (2.0 * a).sin()) }
+    }
+
+    /// `clipped_omega(c, rho, 0, 2 pi, h)`.
+    fn clipped_area_form(&self, c: V2, rho: f64, h: f64) -> f64 {
+        if (h - c.y) / rho >= 1.0 {
+            rho * (c.y - h) * self.k_cos + rho * rho * self.k_len
+        } else {
+            clipped_omega(c, rho, 0.0, TAU, h)
+        }
+    }
 }
 
 /// Integral of -(y - H) dx along the circle (c, rho) from angle a to b (counter-clockwise),
@@ -985,3 +1117,7 @@ impl UnionFind {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod cull_tests;
+#[cfg(test)]
+mod parry_check;
