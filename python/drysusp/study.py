@@ -177,6 +177,8 @@ def front_policy(value: str) -> dict[str, Any]:
 
 def _monotone(pressure: np.ndarray, loss: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     # Curve rows come in pressure order; a repeated pressure (the closing row) keeps its last value.
+    if len(pressure) == 0:
+        return pressure, loss
     order = np.argsort(pressure, kind="stable")
     p, w = pressure[order], loss[order]
     keep = np.append(p[1:] != p[:-1], True)
