@@ -15,6 +15,7 @@ from .materials import Material
 from .simulation import RelaxResult, Simulation
 from .specimen import PSD, Specimen
 from .units import kPa, mm, nm, um
+from . import study
 
 __version__: str = _core.__version__
 
@@ -22,3 +23,4 @@ __all__ = [
     "Material", "PSD", "RelaxResult", "Run", "Scene", "SimulationError", "Simulation", "Specimen", "__version__",
     "forces", "front", "kPa", "load", "materials", "mm", "nm", "plot", "um",
 ]
+__all__ += ["study"]

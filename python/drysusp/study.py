@@ -509,6 +509,7 @@ def accuracy(
     knobs: Sequence[str] | None = None,
     progress: bool = True,
     plan: StudyPlan | None = None,
+    width: float | None = None,
 ) -> StudyTable:
     """Runs the accuracy-versus-cost study and returns its :class:`StudyTable`.
 
@@ -522,6 +523,8 @@ def accuracy(
         knobs: names of the knobs to vary (default: all of the plan's, see :data:`KNOBS`).
         progress: one line per run on stderr.
         plan: a custom :class:`StudyPlan` (overrides ``quick``).
+        width: a different specimen width, m (for a reduced-width standard study); the width
+            knob then tries half of it.
 
     A run that fails numerically (``drysusp.SimulationError``) is kept as a row with status
     "failed" and the message. Ctrl-C stops after the current run with the table so far.
@@ -532,6 +535,15 @@ def accuracy(
         if not chosen or any(s < 0 for s in chosen):
             raise ValueError(f"seeds: expected one or more integers >= 0, got {list(seeds)!r}")
         plan = dataclasses.replace(plan, seeds=chosen)
+    if width is not None:
+        if isinstance(width, bool) or not isinstance(width, (int, float)) or not math.isfinite(width) or width <= 0:
+            raise ValueError(f"width: must be a finite number > 0 m, got {width!r}")
+        plan = dataclasses.replace(
+            plan, name=f"{plan.name} (width {width * 1e3:g} mm)",
+            scene=dataclasses.replace(plan.scene, width=float(width)),
+            reference={**plan.reference, "width": float(width)},
+            knobs={**plan.knobs, "width": (float(width) / 2,)},
+        )
     names = list(plan.knobs) if knobs is None else list(knobs)
     for name in names:
         if name not in plan.knobs:
@@ -543,7 +555,8 @@ def accuracy(
         "machine": f"{platform.machine()} {platform.processor() or platform.system()}, {os.cpu_count()} cores",
         "python": sys.version.split()[0],
         "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-        "command": "drysusp study accuracy" + (" --quick" if plan.name == "quick" else "")
+        "command": "drysusp study accuracy" + (" --quick" if quick and plan.name.startswith("quick") else "")
+        + (f" --width {width:g}" if width is not None else "")
         + (f" --seeds {' '.join(map(str, plan.seeds))}" if seeds is not None else "")
         + (f" --knobs {','.join(names)}" if knobs is not None else "") + (f" --out {out}" if out else ""),
         "units": {"wall_time_s": "s", "water_loss": "kg/m^2", "pressure": "Pa"},
@@ -593,7 +606,7 @@ def accuracy(
 
 
 def add_cli(subparsers: Any) -> argparse.ArgumentParser:
-    """Registers ``study accuracy [--quick] --out DIR [--seeds ...] [--knobs ...]`` on ``subparsers``.
+    """Registers ``study accuracy [--quick] --out DIR [--seeds ...] [--width M] [--knobs ...]`` on ``subparsers``.
 
     The parser sets ``func``: call ``args.func(args)``, which runs the study and returns the exit
     status (0 done, 130 stopped by Ctrl-C).
@@ -608,6 +621,7 @@ def add_cli(subparsers: Any) -> argparse.ArgumentParser:
     acc.add_argument("--quick", action="store_true", help="the small quick scene (minutes) instead of the 2 mm standard scene")
     acc.add_argument("--out", required=True, help="output directory")
     acc.add_argument("--seeds", type=int, nargs="+", default=None, help="specimen seeds (default 1 2 3)")
+    acc.add_argument("--width", type=float, default=None, help="specimen width in m (default: the scene's; 2e-3 standard)")
     acc.add_argument("--knobs", default=None, help=f"comma-separated subset of: {','.join(KNOBS)}")
     acc.add_argument("--no-progress", action="store_true", help="no line per run on stderr")
     acc.set_defaults(func=_run_accuracy_cli)
@@ -616,6 +630,7 @@ def add_cli(subparsers: Any) -> argparse.ArgumentParser:
 
 def _run_accuracy_cli(args: argparse.Namespace) -> int:
     knobs = None if args.knobs is None else [k.strip() for k in args.knobs.split(",") if k.strip()]
-    table = accuracy(quick=args.quick, out=args.out, seeds=args.seeds, knobs=knobs, progress=not args.no_progress)
+    table = accuracy(quick=args.quick, out=args.out, seeds=args.seeds, knobs=knobs, progress=not args.no_progress,
+                     width=args.width)
     print(f"{len(table)} runs written to {args.out}", file=sys.stderr)
     return 130 if table.metadata.get("status") == "interrupted" else 0
