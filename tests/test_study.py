@@ -24,7 +24,7 @@ from drysusp import study
 def outcome(pressure, loss, air=10e3, end=50e3):
     return study.Outcome(
         pressure=np.asarray(pressure, float), water_loss=np.asarray(loss, float), air_entry_pressure=air,
-        end_pressure=end, end_reason="p_max", wall_time_s=1.0, steps=10, front_evaluations=10, relax_steps=5,
+        end_pressure=end, end_reason="p_max", wall_time_s=1.0, cpu_time_s=1.0, steps=10, front_evaluations=10, relax_steps=5,
     )
 
 
@@ -161,7 +161,7 @@ def test_smoke_rows_and_costs(tiny):
     assert [r["knob"] for r in table.rows] == ["reference", "threads", "skin", "front_update", "seed"]
     assert all(r["status"] == "ok" for r in table.rows), [r["message"] for r in table.rows]
     for r in table.rows:
-        assert r["wall_time_s"] > 0 and r["steps"] > 0 and r["front_evaluations"] > 0
+        assert r["wall_time_s"] > 0 and r["cpu_time_s"] > 0 and r["steps"] > 0 and r["front_evaluations"] > 0
     ref = table.reference
     assert ref is not None and ref["max_water_loss_difference"] == 0.0
     # every-step reference evaluates the front once per step; every 10 steps far fewer times
@@ -200,3 +200,12 @@ def test_smoke_files(tiny):
     assert data["plan"]["name"] == "tiny" and len(data["rows"]) == len(table)
     png = (out / "accuracy.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+
+
+def test_smoke_table_reads_back(tiny, tmp_path):
+    table, out = tiny
+    back = study.StudyTable.load(out)
+    assert back.plan == table.plan
+    assert back.to_markdown() == table.to_markdown()
+    back.write(tmp_path)
+    assert (tmp_path / "accuracy.csv").read_text() == (out / "accuracy.csv").read_text()

@@ -48,6 +48,7 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("seed", ""),
     ("status", ""),
     ("wall_time_s", "s"),
+    ("cpu_time_s", "s"),
     ("steps", "1"),
     ("front_evaluations", "1"),
     ("relax_steps", "1"),
@@ -214,7 +215,11 @@ def loss_at(pressure: np.ndarray, loss: np.ndarray, at: float) -> float:
 
 @dataclasses.dataclass(frozen=True)
 class Outcome:
-    """What one run yields for the comparison (SI: Pa, kg/m^2, s)."""
+    """What one run yields for the comparison (SI: Pa, kg/m^2, s).
+
+    ``wall_time_s`` is what the user waits (specimen generation, relaxation and drying);
+    ``cpu_time_s`` the process CPU time over all threads, less disturbed by a loaded machine.
+    """
 
     pressure: np.ndarray
     water_loss: np.ndarray
@@ -222,12 +227,13 @@ class Outcome:
     end_pressure: float
     end_reason: str
     wall_time_s: float
+    cpu_time_s: float
     steps: int
     front_evaluations: int
     relax_steps: int
 
     @classmethod
-    def from_run(cls, run: Run, wall_time_s: float) -> "Outcome":
+    def from_run(cls, run: Run, wall_time_s: float, cpu_time_s: float = math.nan) -> "Outcome":
         c = run.curve
         air = run.events.air_entry
         end = run.events.end
@@ -238,6 +244,7 @@ class Outcome:
             end_pressure=float(end["pressure"]) if end else (float(c.pressure[-1]) if len(c) else math.nan),
             end_reason=str(end["reason"]) if end else "none",
             wall_time_s=float(wall_time_s),
+            cpu_time_s=float(cpu_time_s),
             steps=int(c.steps[-1]) if len(c) else 0,
             front_evaluations=int(c.front_evaluations[-1]) if len(c) else 0,
             relax_steps=int(relax.get("steps", 0)),
@@ -282,7 +289,7 @@ def _run_setting(plan: StudyPlan, setting: dict[str, Any], seed: int) -> Outcome
     scene = plan.scene
     overrides = {} if setting["cutoff"] is None else {"cutoff": float(setting["cutoff"])}
     material = Material.preset(scene.material, **overrides)
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
     specimen = Specimen.generate(float(setting["width"]), scene.height, scene.psd, scene.content, scene.film, seed)
     drying = Scene.drying(
         specimen, material, p_max=scene.p_max, rate=float(setting["rate"]), record_at=scene.record_at,
@@ -291,10 +298,10 @@ def _run_setting(plan: StudyPlan, setting: dict[str, Any], seed: int) -> Outcome
         relax_max_steps=int(setting["relax_max_steps"]), **front_policy(setting["front_update"]),
     )
     run = drying.run(progress=False)
-    wall = time.perf_counter() - started
+    wall, cpu = time.perf_counter() - started, time.process_time() - cpu_started
     if run.metadata.get("status") == "interrupted":
         raise KeyboardInterrupt
-    return Outcome.from_run(run, wall)
+    return Outcome.from_run(run, wall, cpu)
 
 
 def _describe(value: Any) -> str:
@@ -351,16 +358,16 @@ class StudyTable:
     def to_markdown(self) -> str:
         """The table as Markdown: cost and error per setting, the seed scatter beside them."""
         head = (
-            "| knob | value | status | wall time (s) | steps | front evals | max Δ water loss (kg/m²) "
+            "| knob | value | status | wall time (s) | CPU time (s) | steps | front evals | max Δ water loss (kg/m²) "
             "| water loss @ 40 kPa (kg/m²) | Δ @ 40 kPa (kg/m²) | air entry (kPa) | Δ air entry (kPa) "
             "| end (kPa) | Δ end (kPa) |"
         )
-        lines = [head, "|" + "---|" * 13]
+        lines = [head, "|" + "---|" * 14]
         for row in self.rows:
             lines.append(
                 "| " + " | ".join([
                     str(row["knob"]) + ("" if row["knob"] not in ("reference", "seed") else f" (seed {row['seed']})"),
-                    str(row["value"]), str(row["status"]), _fmt(row["wall_time_s"], ".1f"), _fmt(row["steps"], "d"),
+                    str(row["value"]), str(row["status"]), _fmt(row["wall_time_s"], ".1f"), _fmt(row.get("cpu_time_s"), ".1f"), _fmt(row["steps"], "d"),
                     _fmt(row["front_evaluations"], "d"), _fmt(row["max_water_loss_difference"], ".2e"),
                     _fmt(row["water_loss_at_40kPa"], ".4f"), _fmt(row["water_loss_at_40kPa_error"], "+.2e"),
                     _fmt(row["air_entry_pressure"], ".2f", 1e-3), _fmt(row["air_entry_error"], "+.2f", 1e-3),
@@ -370,7 +377,7 @@ class StudyTable:
         s = self.scatter()
         n = len(self.select("seed"))
         lines.append(
-            f"| **seed scatter** (RMS of {n} seed differences) | | | | | | {_fmt(s['max_water_loss_difference'], '.2e')} | "
+            f"| **seed scatter** (RMS of {n} seed differences) | | | | | | | {_fmt(s['max_water_loss_difference'], '.2e')} | "
             f"| ±{_fmt(s['water_loss_at_40kPa_error'], '.2e')} | | ±{_fmt(s['air_entry_error'], '.2f', 1e-3)} | "
             f"| ±{_fmt(s['end_pressure_error'], '.2f', 1e-3)} |"
         )
@@ -415,6 +422,7 @@ class StudyTable:
                 ax.axhline(abs(scatter[name]) * scale, color="0.3", ls="--", lw=1.0, label="seed scatter (RMS)")
             ax.set_xscale("log")
             ax.set_yscale("symlog", linthresh=(floor if math.isfinite(floor) else 1.0) / 2)
+            ax.set_ylim(bottom=0.0)
             ax.set_xlabel("wall time per run [s]")
             ax.set_ylabel(label)
             ax.grid(True, which="both", lw=0.3)
@@ -425,6 +433,21 @@ class StudyTable:
         if path is not None:
             fig.savefig(path, dpi=130)
         return fig
+
+    @classmethod
+    def load(cls, out: str | os.PathLike[str]) -> "StudyTable":
+        """Reads a study back from the ``accuracy.json`` that :meth:`write` left in ``out``."""
+        data = json.loads((pathlib.Path(out) / "accuracy.json").read_text(encoding="utf-8"))
+        p = data["plan"]
+        scene = dict(p["scene"], record_at=tuple(p["scene"]["record_at"]))
+        plan = StudyPlan(
+            name=p["name"], scene=StudyScene(**scene), reference=dict(p["reference"]),
+            knobs={k: tuple(v) for k, v in p["knobs"].items()}, seeds=tuple(p["seeds"]),
+            loss_pressure=float(p["loss_pressure_Pa"]),
+        )
+        numeric = {n for n, u in COLUMNS if u and n not in ("steps", "front_evaluations", "relax_steps")}
+        rows = [{k: (math.nan if v is None and k in numeric else v) for k, v in r.items()} for r in data["rows"]]
+        return cls(plan, rows, dict(data["metadata"]))
 
     def write(self, out: str | os.PathLike[str]) -> dict[str, pathlib.Path]:
         """Writes ``accuracy.csv``, ``accuracy.md``, ``accuracy.json`` and ``accuracy.png`` to ``out``."""
@@ -495,7 +518,7 @@ def _row(knob: str, value: Any, seed: int, outcome: Outcome | None, errors: dict
     row.update(knob=knob, value=_describe(value), seed=seed, status=status, message=message, end_reason="",
                wall_time_s=wall, steps=None, front_evaluations=None, relax_steps=None)
     if outcome is not None:
-        row.update(wall_time_s=outcome.wall_time_s, steps=outcome.steps, front_evaluations=outcome.front_evaluations,
+        row.update(wall_time_s=outcome.wall_time_s, cpu_time_s=outcome.cpu_time_s, steps=outcome.steps, front_evaluations=outcome.front_evaluations,
                    relax_steps=outcome.relax_steps, end_reason=outcome.end_reason)
     if errors is not None:
         row.update(errors)
