@@ -7,7 +7,7 @@ where a meniscus can no longer bridge a gap, and a crack can start.
 All numbers are SI (m, kg, s, N, Pa, J); ``um``, ``mm`` and ``kPa`` help writing them.
 """
 
-from . import _core, forces, front, materials, plot
+from . import _core, forces, front, materials, plot, study
 from .results import Run, load
 from .scene import Scene
 from ._core import SimulationError
@@ -15,12 +15,10 @@ from .materials import Material
 from .simulation import RelaxResult, Simulation
 from .specimen import PSD, Specimen
 from .units import kPa, mm, nm, um
-from . import study
 
 __version__: str = _core.__version__
 
 __all__ = [
     "Material", "PSD", "RelaxResult", "Run", "Scene", "SimulationError", "Simulation", "Specimen", "__version__",
-    "forces", "front", "kPa", "load", "materials", "mm", "nm", "plot", "um",
+    "forces", "front", "kPa", "load", "materials", "mm", "nm", "plot", "study", "um",
 ]
-__all__ += ["study"]

@@ -137,9 +137,9 @@ def main(argv: list[str] | None = None) -> int:
         return _run(args)
     if args.command == "show":
         return _show(args)
-    handler = getattr(args, "handler", None)
-    if handler is not None:
-        return int(handler(args) or 0)
+    func = getattr(args, "func", None)
+    if func is not None:
+        return int(func(args) or 0)
     parser.print_help()
     return 0
 

@@ -42,7 +42,7 @@ class Scene:
         p_max: float = 100e3,
         rate: float = 1e8,
         record_at: Sequence[float] = DEFAULT_RECORD_AT,
-        front_update: str = "every_step",
+        front_update: str = "every_k_steps",
         *,
         front_every_k_steps: int = 10,
         front_displacement: float = 0.1e-6,

@@ -44,7 +44,7 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "rate_Pa_per_s": (float, 1e8, "Pa/s", "positive"),
         "p_max_Pa": (float, 100e3, "Pa", "positive"),
         "record_at_Pa": (list, [0.0, 4e3, 10e3, 15e3, 20e3, 25e3, 30e3, 35e3, 40e3, 45e3, 50e3, 54e3, 55e3, 56e3], "Pa", None),
-        "front_update": (str, "every_step", "", ("every_step", "every_k_steps", "displacement")),
+        "front_update": (str, "every_k_steps", "", ("every_step", "every_k_steps", "displacement")),
         "front_every_k_steps": (int, 10, "steps", "count"),
         "front_displacement_m": (float, 0.1e-6, "m", "positive"),
         "capillary_forces": (str, "full", "", ("full", "pressure_only")),
@@ -89,7 +89,8 @@ force_tolerance = 1.0e-3
 rate_Pa_per_s = 1.0e8
 p_max_Pa = 100.0e3
 record_at_Pa = [0.0, 4.0e3, 10.0e3, 15.0e3, 20.0e3, 25.0e3, 30.0e3, 35.0e3, 40.0e3, 45.0e3, 50.0e3, 54.0e3, 55.0e3, 56.0e3]
-front_update = "every_step"
+front_update = "every_k_steps"
+front_every_k_steps = 10
 capillary_forces = "full"
 curve_every_Pa = 250.0
 """
