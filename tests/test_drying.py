@@ -47,7 +47,7 @@ def row_of_particles(gap, radius=20 * um, n=5, a0=1.5 * um):
 
 def run_row(gap):
     scene = ds.Scene.drying(row_of_particles(gap), ds.materials.fly_ash(), p_max=100 * kPa, record_at=[0],
-                            relax_max_steps=1)
+                            front_update="every_step", relax_max_steps=1)
     return scene.run(progress=False)
 
 

@@ -181,7 +181,8 @@ def test_particle_almost_as_wide_as_the_specimen_lets_air_in_at_4_gamma_over_the
     p = 4 gamma / gap (the gap at entry), then reaches the bottom: the end."""
     width, r = 100e-6, 49e-6
     s = Specimen.from_arrays([[50e-6, r + 1.5e-6]], [r], width, 2 * r + 20e-6)
-    run = Scene.drying(s, fly_ash, p_max=400e3, rate=1e8, record_at=(0.0,), relax_max_steps=1000).run(progress=False)
+    run = Scene.drying(s, fly_ash, p_max=400e3, rate=1e8, record_at=(0.0,), relax_max_steps=1000,
+                       front_update="every_step").run(progress=False)
     assert run.events.end["reason"] == "air_reached_bottom"
     entry = run.events.entries[0]
     assert entry["throat"][0] == 0 and entry["throat"][1] < 0, "a particle-face throat"
