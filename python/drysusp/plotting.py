@@ -98,5 +98,7 @@ def arrangement_panels(snapshots: Sequence[dict[str, Any]], metadata: dict[str, 
     fig, axes = plt.subplots(len(snapshots), 1, figsize=(8.0, panel_height * len(snapshots)), squeeze=False)
     for ax, snapshot in zip(axes[:, 0], snapshots):
         arrangement(snapshot, metadata, ax=ax)
+    for ax in axes[:-1, 0]:
+        ax.set_xlabel("")
     fig.tight_layout()
     return fig
