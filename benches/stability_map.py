@@ -14,6 +14,7 @@ The largest stable beta is the largest grid value below which every beta was sta
 
     python benches/stability_map.py            # reduced scene: the --quick scene (0.2 x 0.1 mm)
     python benches/stability_map.py --full     # the paper's 2 mm x 0.2 mm scene (slow: hours)
+    python benches/stability_map.py --full --no-dry   # its relaxation cases only (minutes)
 
 Prints a Markdown table and writes ``--json`` (default stability_map.json in the working
 directory) with every run.
@@ -90,6 +91,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=4000, help="engine steps per relax case")
     parser.add_argument("--rate", type=float, default=1e9, help="pressure rate of the dry cases, Pa/s")
     parser.add_argument("--seeds", type=int, default=1, help="specimens (seeds 1..n) per case")
+    parser.add_argument("--no-dry", action="store_true", help="relaxation cases only (the full drying runs are the slow part)")
     parser.add_argument("--json", default="stability_map.json")
     args = parser.parse_args()
 
@@ -120,6 +122,8 @@ def main() -> None:
                              f"{results[0.1]['balance_error']:.1e}" if results[0.1]["runs"] else "failed",
                              first_bad["why"] if first_bad else "all stable"))
                 print(rows[-1], flush=True)
+        if args.no_dry:
+            continue
         results = {}
         for beta in BETAS:
             outcomes = [dry_case(s, material, beta, rule, args.rate, 2000) for s in specimens]
