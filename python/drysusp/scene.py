@@ -242,23 +242,26 @@ class _Progress:
     def __init__(self, enabled: bool) -> None:
         self.enabled = enabled and sys.stderr is not None
         self._last = 0.0
+        # On a terminal the line is redrawn; in a log file a new line every few seconds.
+        self._tty = bool(self.enabled and sys.stderr.isatty())
+        self._every = 0.2 if self._tty else 5.0
 
     def note(self, text: str) -> None:
         if self.enabled:
             print(text, file=sys.stderr, flush=True)
 
     def update(self, pressure: float, water_loss: float, steps: int, elapsed: float) -> None:
-        if not self.enabled or elapsed - self._last < 0.2:
+        if not self.enabled or elapsed - self._last < self._every:
             return
         self._last = elapsed
         rate = steps / elapsed if elapsed > 0 else 0.0
         sys.stderr.write(
-            f"\rp = {pressure / 1e3:7.2f} kPa   water loss = {water_loss:.4f} kg/m^2   "
-            f"steps = {steps:9d}   {rate:9.0f} steps/s"
+            f"{chr(13) if self._tty else ''}p = {pressure / 1e3:7.2f} kPa   water loss = {water_loss:.4f} kg/m^2   "
+            f"steps = {steps:9d}   {rate:9.0f} steps/s{'' if self._tty else chr(10)}"
         )
         sys.stderr.flush()
 
     def close(self) -> None:
-        if self.enabled:
+        if self._tty:
             sys.stderr.write("\n")
             sys.stderr.flush()
