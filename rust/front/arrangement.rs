@@ -140,17 +140,17 @@ impl Loops {
     }
 }
 
-pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
+/// The successor of every piece by its end key: `next`, and the pieces whose end key has no
+/// unclaimed start (exact degeneracies only).
+pub struct Chain {
+    pub next: Vec<usize>,
+    pub has_pred: Vec<bool>,
+    pub unmatched_ends: Vec<usize>,
+}
+
+/// Chains the pieces by their vertex keys (no coordinates involved).
+pub fn chain(pieces: &[Piece]) -> Chain {
     let n = pieces.len();
-    let point_at = |p: &Piece, s: f64| -> V2 {
-        let prim = prims(p.obstacle);
-        match (p.whole, prim) {
-            (true, Prim::Circle { c, rho }) => c + V2::new(rho, 0.0),
-            _ => prim.point(s),
-        }
-    };
-    // End points now; start points once the chain is known (below).
-    let mut ends: Vec<(V2, V2)> = pieces.iter().map(|p| (V2::zeros(), point_at(p, p.s1))).collect();
     // Pieces are stored obstacle by obstacle, and a start key (a, b) lies on obstacle b: the
     // successor of a piece is found among the few pieces of one obstacle, without hashing.
     let n_obstacles = pieces.iter().map(|p| p.obstacle as usize + 1).max().unwrap_or(0);
@@ -187,6 +187,25 @@ pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
         }
         unmatched_ends.push(k);
     }
+    Chain { next, has_pred, unmatched_ends }
+}
+
+/// Point of a piece at parameter `s` (a whole circle: its point at angle 0).
+fn piece_point(prims: &dyn Fn(u32) -> Prim, p: &Piece, s: f64) -> V2 {
+    let prim = prims(p.obstacle);
+    match (p.whole, prim) {
+        (true, Prim::Circle { c, rho }) => c + V2::new(rho, 0.0),
+        _ => prim.point(s),
+    }
+}
+
+/// Every loop of the arrangement (the reference construction).
+pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
+    let n = pieces.len();
+    let point_at = |p: &Piece, s: f64| -> V2 { piece_point(prims, p, s) };
+    // End points now; start points once the chain is known (below).
+    let mut ends: Vec<(V2, V2)> = pieces.iter().map(|p| (V2::zeros(), point_at(p, p.s1))).collect();
+    let Chain { mut next, has_pred, unmatched_ends } = chain(pieces);
     // A piece entered through a matched key starts at the vertex where its predecessor ends (the
     // same point, seen from the other obstacle): one sine and cosine per vertex, not two.
     let mut start_known = vec![false; n];
@@ -275,6 +294,261 @@ pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
         top.push(best);
     }
     Loops { loop_of, order, start, turning: turning_total, top, ends }
+}
+
+/// The loops that can bound air, and the face of each (indices into the returned `Loops`).
+pub struct AirLoops {
+    pub loops: Loops,
+    pub face: Vec<usize>,
+    pub sky: usize,
+}
+
+/// Only the loops that can bound air, with the same numbers, members, turning and faces as
+/// `link` + `faces` give them (loops numbered in the order of their smallest piece index):
+/// the sky loop, the loops through `seeds` (the pieces of free clusters and the pieces holding
+/// drainage marks; every positive loop is the outer loop of a free cluster), and the loops the
+/// upward rays from the positive loops hit first. Pieces of other loops get `usize::MAX`.
+/// `near_column(x, out)` lists (ascending) the particles whose grown circle may meet the
+/// vertical line through x. None where the exact chain needs the coordinate fallback, or a ray
+/// meets a case the reference resolves differently; the caller then builds every loop.
+pub fn link_air(
+    pieces: &[Piece],
+    prims: &dyn Fn(u32) -> Prim,
+    n_particles: u32,
+    sky_piece: usize,
+    seeds: &[usize],
+    near_column: &mut dyn FnMut(f64, &mut Vec<u32>),
+) -> Option<AirLoops> {
+    let n = pieces.len();
+    let Chain { mut next, has_pred, unmatched_ends } = chain(pieces);
+    let end_point = |k: usize| piece_point(prims, &pieces[k], pieces[k].s1);
+    // The coordinate fallback of `link` for ends without a start key (e.g. a face ending at
+    // its rim corner), on the same few pieces in the same order.
+    if !unmatched_ends.is_empty() {
+        let mut free_starts: Vec<usize> = (0..n).filter(|&q| !has_pred[q]).collect();
+        for &k in &unmatched_ends {
+            let e = end_point(k);
+            let mut best: Option<(f64, usize)> = None;
+            for (slot, &q) in free_starts.iter().enumerate() {
+                let d = (piece_point(prims, &pieces[q], pieces[q].s0) - e).norm_squared();
+                if best.map_or(true, |(bd, _)| d < bd) {
+                    best = Some((d, slot));
+                }
+            }
+            match best {
+                Some((_, slot)) => next[k] = free_starts.swap_remove(slot),
+                None => return None,
+            }
+        }
+    }
+    let next = &next;
+    let mut pred = vec![usize::MAX; n];
+    for (k, &q) in next.iter().enumerate() {
+        if pred[q] != usize::MAX {
+            return None;
+        }
+        pred[q] = k;
+    }
+    // As in `link`: a piece chained by its start key starts where its predecessor ends.
+    let start_point = |k: usize| {
+        if pieces[k].whole || !has_pred[k] { piece_point(prims, &pieces[k], pieces[k].s0) } else { end_point(pred[k]) }
+    };
+    let mut by_obstacle: Vec<(usize, usize)> = Vec::new();
+    {
+        let mut k = 0;
+        while k < n {
+            let o = pieces[k].obstacle as usize;
+            let mut e = k + 1;
+            while e < n && pieces[e].obstacle as usize == o {
+                e += 1;
+            }
+            if by_obstacle.len() <= o {
+                by_obstacle.resize(o + 1, (0, 0));
+            }
+            by_obstacle[o] = (k, e);
+            k = e;
+        }
+    }
+    // Loops walked so far, keyed by their smallest piece index.
+    let mut loop_min = vec![usize::MAX; n];
+    let mut ends = vec![(V2::zeros(), V2::zeros()); n];
+    struct Walked {
+        min: usize,
+        from: usize,
+        to: usize,
+        turning: f64,
+        top: V2,
+    }
+    let mut walked: Vec<Walked> = Vec::new();
+    let mut order: Vec<usize> = Vec::new();
+    let mut members: Vec<usize> = Vec::new();
+    let mut walk = |k0: usize, loop_min: &mut Vec<usize>, ends: &mut Vec<(V2, V2)>, walked: &mut Vec<Walked>, order: &mut Vec<usize>| -> usize {
+        if loop_min[k0] != usize::MAX {
+            return loop_min[k0];
+        }
+        members.clear();
+        let mut k = k0;
+        loop {
+            members.push(k);
+            k = next[k];
+            if k == k0 {
+                break;
+            }
+        }
+        let s = *members.iter().min().unwrap_or(&k0);
+        for &m in &members {
+            loop_min[m] = s;
+        }
+        let from = order.len();
+        if pieces[s].whole {
+            if let Prim::Circle { c, rho } = prims(pieces[s].obstacle) {
+                ends[s] = (start_point(s), end_point(s));
+                order.push(s);
+                walked.push(Walked { min: s, from, to: order.len(), turning: TAU, top: c + V2::new(0.0, rho) });
+                return s;
+            }
+        }
+        let mut k = s;
+        loop {
+            order.push(k);
+            ends[k].1 = end_point(k);
+            k = next[k];
+            if k == s {
+                break;
+            }
+        }
+        for &m in &order[from..] {
+            ends[m].0 = if has_pred[m] { ends[pred[m]].1 } else { piece_point(prims, &pieces[m], pieces[m].s0) };
+        }
+        let list = &order[from..];
+        let mut a = 0.0;
+        let mut best = V2::new(0.0, f64::NEG_INFINITY);
+        for &k in list {
+            let prim = prims(pieces[k].obstacle);
+            let q = next[k];
+            a += turning(&prim, &pieces[k], ends[k].1, &prims(pieces[q].obstacle), ends[q].0, fast_atan2);
+            let t = topmost(&prim, &pieces[k], ends[k]);
+            if t.y > best.y {
+                best = t;
+            }
+        }
+        if (a.abs() - TAU).abs() > 0.5 || list.len() as f64 * FAST_ATAN2_ERROR > 0.5 {
+            a = list
+                .iter()
+                .map(|&k| {
+                    let q = next[k];
+                    turning(&prims(pieces[k].obstacle), &pieces[k], ends[k].1, &prims(pieces[q].obstacle), ends[q].0, f64::atan2)
+                })
+                .sum();
+        }
+        walked.push(Walked { min: s, from, to: order.len(), turning: a, top: best });
+        s
+    };
+    let sky = walk(sky_piece, &mut loop_min, &mut ends, &mut walked, &mut order);
+    for &k in seeds {
+        walk(k, &mut loop_min, &mut ends, &mut walked, &mut order);
+    }
+    // Faces (keyed by smallest piece index): a negative loop and the sky bound their own face;
+    // a positive loop lies in the face its upward ray meets first (from the top down).
+    let first_container = pieces.partition_point(|p| p.obstacle < n_particles);
+    let mut face_of = vec![usize::MAX; n];
+    let mut positive: Vec<(V2, usize)> = Vec::new();
+    let mut turning_of = vec![0.0; n];
+    for w in walked.iter() {
+        turning_of[w.min] = w.turning;
+        if w.turning < 0.0 || w.min == sky {
+            face_of[w.min] = w.min;
+        } else {
+            positive.push((w.top, w.min));
+        }
+    }
+    if !positive.is_empty() {
+        // The reference casts a ray only within the pieces' x range, which contains the
+        // container pieces' x range.
+        let (mut x_lo, mut x_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for k in first_container..n {
+            let (a, b) = x_extent(&prims(pieces[k].obstacle), &pieces[k], (start_point(k), end_point(k)));
+            x_lo = x_lo.min(a);
+            x_hi = x_hi.max(b);
+        }
+        positive.sort_by(|a, b| b.0.y.total_cmp(&a.0.y).then(a.1.cmp(&b.1)));
+        let mut near: Vec<u32> = Vec::new();
+        let mut candidates: Vec<usize> = Vec::new();
+        for &(origin, l) in &positive {
+            if !(origin.x.is_finite() && origin.x >= x_lo && origin.x <= x_hi) {
+                return None;
+            }
+            near.clear();
+            near_column(origin.x, &mut near);
+            candidates.clear();
+            for &i in &near {
+                if let Some(&(lo, hi)) = by_obstacle.get(i as usize) {
+                    candidates.extend(lo..hi);
+                }
+            }
+            candidates.sort_unstable();
+            candidates.extend(first_container..n);
+            let mut hit: Option<(f64, usize)> = None;
+            for &k in &candidates {
+                if loop_min[k] == l {
+                    continue;
+                }
+                let (a, b) = x_extent(&prims(pieces[k].obstacle), &pieces[k], (start_point(k), end_point(k)));
+                if !a.is_finite() || !b.is_finite() || origin.x < a || origin.x > b {
+                    continue;
+                }
+                if let Some(y) = ray_hit(&prims(pieces[k].obstacle), pieces[k].s0, pieces[k].s1, origin) {
+                    if hit.map_or(true, |(hy, _)| y < hy) {
+                        hit = Some((y, k));
+                    }
+                }
+            }
+            face_of[l] = match hit {
+                Some((_, k)) => {
+                    let before = walked.len();
+                    let other = walk(k, &mut loop_min, &mut ends, &mut walked, &mut order);
+                    if walked.len() > before {
+                        let w = &walked[walked.len() - 1];
+                        turning_of[w.min] = w.turning;
+                        if w.turning >= 0.0 && w.min != sky {
+                            // A positive loop the reference would have ordered among the others.
+                            return None;
+                        }
+                        face_of[w.min] = w.min;
+                    }
+                    face_of[other]
+                }
+                None => sky,
+            };
+            if face_of[l] == usize::MAX {
+                face_of[l] = sky;
+            }
+        }
+    }
+    // Number the walked loops as `link` does: by their smallest piece index.
+    walked.sort_by_key(|w| w.min);
+    let mut id_of = vec![usize::MAX; n];
+    for (id, w) in walked.iter().enumerate() {
+        id_of[w.min] = id;
+    }
+    let mut flat = Vec::with_capacity(order.len());
+    let mut start = Vec::with_capacity(walked.len() + 1);
+    start.push(0);
+    for w in &walked {
+        flat.extend_from_slice(&order[w.from..w.to]);
+        start.push(flat.len());
+    }
+    let loop_of: Vec<usize> = loop_min.iter().map(|&m| if m == usize::MAX { usize::MAX } else { id_of[m] }).collect();
+    let face: Vec<usize> = walked.iter().map(|w| id_of[face_of[w.min]]).collect();
+    let loops = Loops {
+        loop_of,
+        order: flat,
+        start,
+        turning: walked.iter().map(|w| turning_of[w.min]).collect(),
+        top: walked.iter().map(|w| w.top).collect(),
+        ends,
+    };
+    Some(AirLoops { loops, face, sky: id_of[sky] })
 }
 
 /// Turning of the tangent along a piece plus the turn at its end onto the next piece

@@ -46,10 +46,13 @@ fn dense(seed: u64, w: f64, h: f64, content: f64, gap: f64) -> (Vec<V2>, Vec<f64
 }
 
 fn both(input: &FrontInput, p: f64, prev: (Option<&Front>, Option<&Front>)) -> (Front, Front) {
-    let on = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.0, Cull::Always).expect("valid input");
-    let off = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.1, Cull::Off).expect("valid input");
+    let on = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.0, Cull::Always, Walk::Air).expect("valid input");
+    let off = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.1, Cull::Off, Walk::All).expect("valid input");
     let auto = compute(input, p, GAMMA, CapillaryModel::Full, prev.0).expect("valid input");
     assert_eq!(format!("{on:?}"), format!("{auto:?}"), "automatic cull at {p} Pa");
+    // The air-only loop walk alone against the reference (every loop and face).
+    let air_only = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.1, Cull::Off, Walk::Air).expect("valid input");
+    assert_eq!(format!("{air_only:?}"), format!("{off:?}"), "air-only walk at {p} Pa");
     (on, off)
 }
 
@@ -90,6 +93,36 @@ fn the_cull_changes_no_output_bit_along_a_drying_sequence() {
     assert!(entered > 0, "the sequence must exercise air entry");
 }
 
+/// Runs `f` and returns how many evaluations built only the air loops and how many fell back.
+fn air_walks(f: impl FnOnce()) -> (usize, usize) {
+    AIR_WALKS.with(|c| c.set((0, 0)));
+    f();
+    AIR_WALKS.with(|c| c.get())
+}
+
+#[test]
+fn the_air_only_walk_is_taken_and_islands_get_their_faces() {
+    // Sparse packings leave free clusters (islands in air and in water pores), whose faces come
+    // from the upward rays; the walk must not fall back to building every loop.
+    let (w, h) = (0.3e-3, 0.2e-3);
+    let mut islands = 0;
+    let (air, fallback) = air_walks(|| {
+        for (seed, content) in [(5u64, 0.25), (6, 0.35), (1, 0.5)] {
+            let (pos, radii) = dense(seed, w, h, content, 1.0e-6);
+            let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+            for kpa in [4.0, 20.0, 40.0, 80.0, 120.0, 200.0] {
+                let (on, off) = both(&input, kpa * 1e3, (None, None));
+                assert_eq!(format!("{on:?}"), format!("{off:?}"), "seed {seed}, {kpa} kPa");
+                islands += on.islands.len();
+            }
+        }
+    });
+    assert!(islands > 0, "the cases must contain islands");
+    // Three of the four evaluations per case in `both` use the air-only walk.
+    assert_eq!(fallback, 0, "fell back {fallback} times");
+    assert_eq!(air, 3 * 18, "air-only walks");
+}
+
 #[test]
 fn the_cull_removes_most_particles_at_low_pressure() {
     let (w, h) = (0.3e-3, 0.2e-3);
@@ -111,7 +144,7 @@ fn the_cull_removes_most_particles_at_low_pressure() {
     let low = count(4.0e3);
     assert!(low > n / 2, "4 kPa: {low} of {n} culled");
     // Each culled particle really has no exposed arc: none of them carries a dry arc.
-    let f = compute_with(&input, 4.0e3, GAMMA, CapillaryModel::Full, None, Cull::Off).unwrap();
+    let f = compute_with(&input, 4.0e3, GAMMA, CapillaryModel::Full, None, Cull::Off, Walk::All).unwrap();
     assert!(f.dry_arcs.len() < n - low + 1);
 }
 

@@ -200,7 +200,7 @@ pub fn compute(
     model: CapillaryModel,
     previous: Option<&Front>,
 ) -> Result<Front> {
-    compute_with(input, pressure, gamma, model, previous, Cull::Auto)
+    compute_with(input, pressure, gamma, model, previous, Cull::Auto, Walk::Air)
 }
 
 /// When to try the exact cull of covered particles (`cull.rs`); the output is the same in
@@ -217,7 +217,24 @@ enum Cull {
     Always,
 }
 
-/// `compute` with a chosen cull mode.
+/// Which loops of the arrangement to build; the output is the same in every mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Walk {
+    /// Every loop and face (the reference the tests compare against).
+    #[cfg_attr(not(test), allow(dead_code))]
+    All,
+    /// Only the loops that can bound air (`arrangement::link_air`), falling back to `All`
+    /// where that needs the exact chain's coordinate fallback.
+    Air,
+}
+
+#[cfg(test)]
+thread_local! {
+    /// (evaluations that built only the air loops, evaluations that fell back to every loop).
+    static AIR_WALKS: std::cell::Cell<(usize, usize)> = const { std::cell::Cell::new((0, 0)) };
+}
+
+/// `compute` with a chosen cull mode and loop walk.
 fn compute_with(
     input: &FrontInput,
     pressure: f64,
@@ -225,6 +242,7 @@ fn compute_with(
     model: CapillaryModel,
     previous: Option<&Front>,
     cull: Cull,
+    walk: Walk,
 ) -> Result<Front> {
     validate(input, pressure, gamma)?;
     let n = input.positions.len();
@@ -370,18 +388,13 @@ fn compute_with(
             }
         }
     }
-    let loops = arrangement::link(&pieces, &prim_of);
     let sky_piece = pieces
         .iter()
         .position(|p| p.obstacle == n32 + geometry::SKY_TOP)
         .ok_or_else(|| Error::simulation("front", None, None, "the sky boundary is not exposed (internal)"))?;
-    let sky = loops.loop_of[sky_piece];
-    let face = arrangement::faces(&pieces, &loops, &prim_of, sky);
 
-    // Air faces: the sky face and every face that held air before (drainage only).
-    let n_loops = loops.count();
-    let mut air_face = vec![false; n_loops];
-    air_face[sky] = true;
+    // Pieces holding a drainage mark of `previous` (their faces stay air).
+    let mut marked: Vec<usize> = Vec::new();
     if let Some(prev) = previous {
         let mut marks: FastMap<usize, Vec<f64>> = FastMap::default();
         for &(i, a) in &prev.dry_marks {
@@ -394,14 +407,68 @@ fn compute_with(
                 if p.obstacle < n32 {
                     if let Some(list) = marks.get(&(p.obstacle as usize)) {
                         if list.iter().any(|&a| angle_in(a, p.s0, p.s1)) {
-                            air_face[face[loops.loop_of[k]]] = true;
+                            marked.push(k);
                         }
                     }
                 }
             }
         }
     }
-    let in_air = |k: usize| air_face[face[loops.loop_of[k]]];
+    // Clusters in contact with the mold; the others are free (their outer loops are the only
+    // positive loops).
+    let mut cluster_touches = vec![false; n];
+    for i in 0..n {
+        if touches_mold[i] {
+            let root = uf.find(i);
+            cluster_touches[root] = true;
+        }
+    }
+
+    // Loops and faces: only those that can bound air (or every one, the reference).
+    let air_loops = match walk {
+        Walk::All => None,
+        Walk::Air => {
+            let mut seeds = marked.clone();
+            for (k, p) in pieces.iter().enumerate() {
+                if p.obstacle < n32 && !cluster_touches[uf.find(p.obstacle as usize)] {
+                    seeds.push(k);
+                }
+            }
+            let reach = r_max + r;
+            let mut near_column = |x: f64, out: &mut Vec<u32>| {
+                grid.for_each_in_columns(x - reach, x + reach, |j| {
+                    if (x - input.positions[j].x).abs() <= input.radii[j] + r {
+                        out.push(j as u32);
+                    }
+                });
+            };
+            let res = arrangement::link_air(&pieces, &prim_of, n32, sky_piece, &seeds, &mut near_column);
+            #[cfg(test)]
+            AIR_WALKS.with(|c| {
+                let (air, all) = c.get();
+                c.set(if res.is_some() { (air + 1, all) } else { (air, all + 1) })
+            });
+            res
+        }
+    };
+    let (loops, face, sky) = match air_loops {
+        Some(a) => (a.loops, a.face, a.sky),
+        None => {
+            let loops = arrangement::link(&pieces, &prim_of);
+            let sky = loops.loop_of[sky_piece];
+            let face = arrangement::faces(&pieces, &loops, &prim_of, sky);
+            (loops, face, sky)
+        }
+    };
+
+    // Air faces: the sky face and every face that held air before (drainage only).
+    let n_loops = loops.count();
+    let mut air_face = vec![false; n_loops];
+    air_face[sky] = true;
+    for &k in &marked {
+        air_face[face[loops.loop_of[k]]] = true;
+    }
+    let in_air = |k: usize| loops.loop_of[k] != usize::MAX && air_face[face[loops.loop_of[k]]];
 
     let solid_of = |id: u32| -> Option<Solid> {
         if id < n32 {
@@ -589,13 +656,6 @@ fn compute_with(
     }
 
     // Islands (clusters in air with no contact to the mold) and the water they hold (pockets).
-    let mut cluster_touches = vec![false; n];
-    for i in 0..n {
-        if touches_mold[i] {
-            let root = uf.find(i);
-            cluster_touches[root] = true;
-        }
-    }
     // Cluster members (ascending index) by root, built on the first island only.
     let mut members: Option<(Vec<usize>, Vec<usize>)> = None;
     let mut islands = Vec::new();
@@ -1045,6 +1105,20 @@ impl Grid {
                             f(i.min(j), i.max(j));
                         }
                     }
+                }
+            }
+        }
+    }
+
+    /// Every point in the cell columns that meet [x_lo, x_hi], in ascending index order.
+    fn for_each_in_columns(&self, x_lo: f64, x_hi: f64, mut f: impl FnMut(usize)) {
+        let last = self.nx as i64 - 1;
+        let ix0 = (((x_lo - self.origin.x) / self.cell).floor() as i64).clamp(0, last);
+        let ix1 = (((x_hi - self.origin.x) / self.cell).floor() as i64).clamp(0, last);
+        for iy in 0..self.ny as i64 {
+            for ix in ix0..=ix1 {
+                for &j in self.cell_items(ix, iy) {
+                    f(j);
                 }
             }
         }
