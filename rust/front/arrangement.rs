@@ -18,8 +18,9 @@ pub struct Piece {
     pub whole: bool,
 }
 
-/// Exposed pieces of circle `id` given its covered intervals (sorted and merged here).
-pub fn exposed_circle(id: u32, covers: &mut [Cover], out: &mut Vec<Piece>) {
+/// Exposed pieces of circle `id` given its covered intervals (sorted and merged here);
+/// `blocks` is scratch space, reused between calls.
+pub fn exposed_circle(id: u32, covers: &mut [Cover], blocks: &mut Vec<Cover>, out: &mut Vec<Piece>) {
     if covers.is_empty() {
         out.push(Piece { obstacle: id, s0: 0.0, s1: TAU, start: (id, id), end: (id, id), whole: true });
         return;
@@ -34,7 +35,7 @@ pub fn exposed_circle(id: u32, covers: &mut [Cover], out: &mut Vec<Piece>) {
     }
     covers.sort_by(|a, b| a.start.total_cmp(&b.start).then(a.entry.cmp(&b.entry)));
     // Merge linearly, then fold the last block's wrap-around into the first blocks.
-    let mut blocks: Vec<Cover> = Vec::with_capacity(covers.len());
+    blocks.clear();
     for c in covers.iter() {
         match blocks.last_mut() {
             Some(b) if c.start <= b.end => {

@@ -124,6 +124,27 @@ fn the_air_only_walk_is_taken_and_islands_get_their_faces() {
 }
 
 #[test]
+fn touching_pairs_match_the_pair_loop_in_order() {
+    for (seed, gap) in [(1u64, 0.0), (2, 0.5e-6), (7, 2.0e-6)] {
+        let (pos, radii) = dense(seed, 0.3e-3, 0.2e-3, 0.5, gap);
+        for kpa in [0.5, 4.0, 40.0, 120.0] {
+            let r = 2.0 * GAMMA / (kpa * 1e3);
+            let grid = Grid::new(&pos, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
+            let mut reference = Vec::new();
+            grid.for_each_pair(&pos, |i, j| {
+                let dv = pos[j] - pos[i];
+                let reach = (radii[i] + r) + (radii[j] + r);
+                if dv.norm_squared() <= reach * reach {
+                    reference.push((i as u32, j as u32));
+                }
+            });
+            assert!(!reference.is_empty());
+            assert_eq!(grid.touching_pairs(&pos, &radii, r), reference, "seed {seed}, {kpa} kPa");
+        }
+    }
+}
+
+#[test]
 fn the_cull_removes_most_particles_at_low_pressure() {
     let (w, h) = (0.3e-3, 0.2e-3);
     let (pos, radii) = dense(1, w, h, 0.5, 0.0);

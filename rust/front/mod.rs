@@ -272,14 +272,7 @@ fn compute_with(
     let grid = Grid::new(input.positions, 2.0 * (r_max + r));
     let mut uf = UnionFind::new(n);
     // Pairs whose grown disks meet, in the grid's fixed order (the same test as pair_relation's).
-    let mut touching: Vec<(u32, u32)> = Vec::with_capacity(4 * n);
-    grid.for_each_pair(input.positions, |i, j| {
-        let dv = input.positions[j] - input.positions[i];
-        let reach = (input.radii[i] + r) + (input.radii[j] + r);
-        if dv.norm_squared() <= reach * reach {
-            touching.push((i as u32, j as u32));
-        }
-    });
+    let touching = grid.touching_pairs(input.positions, input.radii, r);
     // The certificate pays off only where the grown disks overlap many neighbours (low pressure);
     // with few it would rarely succeed. Either way the output is the same.
     let try_cull = match cull {
@@ -372,13 +365,14 @@ fn compute_with(
 
     // Exposed pieces, loops, faces.
     let mut pieces: Vec<Piece> = Vec::with_capacity(4 * n + 16);
+    let mut blocks: Vec<Cover> = Vec::new();
     for i in (0..n).filter(|&i| !covered[i]) {
-        arrangement::exposed_circle(i as u32, &mut grouped[offsets[i]..offsets[i + 1]], &mut pieces);
+        arrangement::exposed_circle(i as u32, &mut grouped[offsets[i]..offsets[i + 1]], &mut blocks, &mut pieces);
     }
     for (k, cov) in ccov.iter_mut().enumerate() {
         let id32 = n32 + k as u32;
         match container[k].0 {
-            Prim::Circle { .. } => arrangement::exposed_circle(id32, cov, &mut pieces),
+            Prim::Circle { .. } => arrangement::exposed_circle(id32, cov, &mut blocks, &mut pieces),
             Prim::Line { t0, t1, .. } => {
                 let end_keys = (
                     (n32 + geometry::RIGHT_RIM, id32),
@@ -1088,7 +1082,8 @@ impl Grid {
     }
 
     /// Every pair in the same or neighbouring cells exactly once (half stencil), in a fixed
-    /// order; `f(i, j)` with i < j.
+    /// order; `f(i, j)` with i < j (the reference for `touching_pairs`).
+    #[cfg(test)]
     fn for_each_pair(&self, _points: &[V2], mut f: impl FnMut(usize, usize)) {
         for cy in 0..self.ny as i64 {
             for cx in 0..self.nx as i64 {
@@ -1108,6 +1103,52 @@ impl Grid {
                 }
             }
         }
+    }
+
+    /// The pairs (i < j) whose disks (c, radius + r) meet (d^2 <= (rho_i + rho_j)^2), in the
+    /// order of `for_each_pair`; the points are read cell by cell from contiguous copies.
+    fn touching_pairs(&self, points: &[V2], radii: &[f64], r: f64) -> Vec<(u32, u32)> {
+        let slots: Vec<(f64, f64, f64, u32)> =
+            self.items.iter().map(|&i| (points[i].x, points[i].y, radii[i] + r, i as u32)).collect();
+        let cell_slots = |ix: i64, iy: i64| -> &[(f64, f64, f64, u32)] {
+            if ix < 0 || iy < 0 || ix >= self.nx as i64 || iy >= self.ny as i64 {
+                return &[];
+            }
+            let c = iy as usize * self.nx + ix as usize;
+            &slots[self.start[c]..self.start[c + 1]]
+        };
+        // Squares and sums do not depend on the order of the two points: same bits as
+        // (c_j - c_i).norm_squared() and (R_i + r) + (R_j + r).
+        let meets = |a: &(f64, f64, f64, u32), b: &(f64, f64, f64, u32)| {
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            let reach = a.2 + b.2;
+            dx * dx + dy * dy <= reach * reach
+        };
+        let pair = |a: u32, b: u32| (a.min(b), a.max(b));
+        let mut out = Vec::with_capacity(4 * points.len());
+        for cy in 0..self.ny as i64 {
+            for cx in 0..self.nx as i64 {
+                let here = cell_slots(cx, cy);
+                for (k, a) in here.iter().enumerate() {
+                    for b in &here[k + 1..] {
+                        if meets(a, b) {
+                            out.push(pair(a.3, b.3));
+                        }
+                    }
+                }
+                for (dx, dy) in [(1, 0), (-1, 1), (0, 1), (1, 1)] {
+                    let there = cell_slots(cx + dx, cy + dy);
+                    for a in here {
+                        for b in there {
+                            if meets(a, b) {
+                                out.push(pair(a.3, b.3));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        out
     }
 
     /// Every point in the cell columns that meet [x_lo, x_hi], in ascending index order.
