@@ -200,7 +200,7 @@ pub fn compute(
     model: CapillaryModel,
     previous: Option<&Front>,
 ) -> Result<Front> {
-    compute_with(input, pressure, gamma, model, previous, Cull::Auto)
+    compute_with(input, pressure, gamma, model, previous, Cull::Auto, Walk::Air)
 }
 
 /// When to try the exact cull of covered particles (`cull.rs`); the output is the same in
@@ -217,7 +217,24 @@ enum Cull {
     Always,
 }
 
-/// `compute` with a chosen cull mode.
+/// Which loops of the arrangement to build; the output is the same in every mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Walk {
+    /// Every loop and face (the reference the tests compare against).
+    #[cfg_attr(not(test), allow(dead_code))]
+    All,
+    /// Only the loops that can bound air (`arrangement::link_air`), falling back to `All`
+    /// where that needs the exact chain's coordinate fallback.
+    Air,
+}
+
+#[cfg(test)]
+thread_local! {
+    /// (evaluations that built only the air loops, evaluations that fell back to every loop).
+    static AIR_WALKS: std::cell::Cell<(usize, usize)> = const { std::cell::Cell::new((0, 0)) };
+}
+
+/// `compute` with a chosen cull mode and loop walk.
 fn compute_with(
     input: &FrontInput,
     pressure: f64,
@@ -225,6 +242,7 @@ fn compute_with(
     model: CapillaryModel,
     previous: Option<&Front>,
     cull: Cull,
+    walk: Walk,
 ) -> Result<Front> {
     validate(input, pressure, gamma)?;
     let n = input.positions.len();
@@ -254,14 +272,7 @@ fn compute_with(
     let grid = Grid::new(input.positions, 2.0 * (r_max + r));
     let mut uf = UnionFind::new(n);
     // Pairs whose grown disks meet, in the grid's fixed order (the same test as pair_relation's).
-    let mut touching: Vec<(u32, u32)> = Vec::with_capacity(4 * n);
-    grid.for_each_pair(input.positions, |i, j| {
-        let dv = input.positions[j] - input.positions[i];
-        let reach = (input.radii[i] + r) + (input.radii[j] + r);
-        if dv.norm_squared() <= reach * reach {
-            touching.push((i as u32, j as u32));
-        }
-    });
+    let touching = grid.touching_pairs(input.positions, input.radii, r);
     // The certificate pays off only where the grown disks overlap many neighbours (low pressure);
     // with few it would rarely succeed. Either way the output is the same.
     let try_cull = match cull {
@@ -354,13 +365,14 @@ fn compute_with(
 
     // Exposed pieces, loops, faces.
     let mut pieces: Vec<Piece> = Vec::with_capacity(4 * n + 16);
+    let mut blocks: Vec<Cover> = Vec::new();
     for i in (0..n).filter(|&i| !covered[i]) {
-        arrangement::exposed_circle(i as u32, &mut grouped[offsets[i]..offsets[i + 1]], &mut pieces);
+        arrangement::exposed_circle(i as u32, &mut grouped[offsets[i]..offsets[i + 1]], &mut blocks, &mut pieces);
     }
     for (k, cov) in ccov.iter_mut().enumerate() {
         let id32 = n32 + k as u32;
         match container[k].0 {
-            Prim::Circle { .. } => arrangement::exposed_circle(id32, cov, &mut pieces),
+            Prim::Circle { .. } => arrangement::exposed_circle(id32, cov, &mut blocks, &mut pieces),
             Prim::Line { t0, t1, .. } => {
                 let end_keys = (
                     (n32 + geometry::RIGHT_RIM, id32),
@@ -370,18 +382,13 @@ fn compute_with(
             }
         }
     }
-    let loops = arrangement::link(&pieces, &prim_of);
     let sky_piece = pieces
         .iter()
         .position(|p| p.obstacle == n32 + geometry::SKY_TOP)
         .ok_or_else(|| Error::simulation("front", None, None, "the sky boundary is not exposed (internal)"))?;
-    let sky = loops.loop_of[sky_piece];
-    let face = arrangement::faces(&pieces, &loops, &prim_of, sky);
 
-    // Air faces: the sky face and every face that held air before (drainage only).
-    let n_loops = loops.count();
-    let mut air_face = vec![false; n_loops];
-    air_face[sky] = true;
+    // Pieces holding a drainage mark of `previous` (their faces stay air).
+    let mut marked: Vec<usize> = Vec::new();
     if let Some(prev) = previous {
         let mut marks: FastMap<usize, Vec<f64>> = FastMap::default();
         for &(i, a) in &prev.dry_marks {
@@ -394,14 +401,68 @@ fn compute_with(
                 if p.obstacle < n32 {
                     if let Some(list) = marks.get(&(p.obstacle as usize)) {
                         if list.iter().any(|&a| angle_in(a, p.s0, p.s1)) {
-                            air_face[face[loops.loop_of[k]]] = true;
+                            marked.push(k);
                         }
                     }
                 }
             }
         }
     }
-    let in_air = |k: usize| air_face[face[loops.loop_of[k]]];
+    // Clusters in contact with the mold; the others are free (their outer loops are the only
+    // positive loops).
+    let mut cluster_touches = vec![false; n];
+    for i in 0..n {
+        if touches_mold[i] {
+            let root = uf.find(i);
+            cluster_touches[root] = true;
+        }
+    }
+
+    // Loops and faces: only those that can bound air (or every one, the reference).
+    let air_loops = match walk {
+        Walk::All => None,
+        Walk::Air => {
+            let mut seeds = marked.clone();
+            for (k, p) in pieces.iter().enumerate() {
+                if p.obstacle < n32 && !cluster_touches[uf.find(p.obstacle as usize)] {
+                    seeds.push(k);
+                }
+            }
+            let reach = r_max + r;
+            let mut near_column = |x: f64, out: &mut Vec<u32>| {
+                grid.for_each_in_columns(x - reach, x + reach, |j| {
+                    if (x - input.positions[j].x).abs() <= input.radii[j] + r {
+                        out.push(j as u32);
+                    }
+                });
+            };
+            let res = arrangement::link_air(&pieces, &prim_of, n32, sky_piece, &seeds, &mut near_column);
+            #[cfg(test)]
+            AIR_WALKS.with(|c| {
+                let (air, all) = c.get();
+                c.set(if res.is_some() { (air + 1, all) } else { (air, all + 1) })
+            });
+            res
+        }
+    };
+    let (loops, face, sky) = match air_loops {
+        Some(a) => (a.loops, a.face, a.sky),
+        None => {
+            let loops = arrangement::link(&pieces, &prim_of);
+            let sky = loops.loop_of[sky_piece];
+            let face = arrangement::faces(&pieces, &loops, &prim_of, sky);
+            (loops, face, sky)
+        }
+    };
+
+    // Air faces: the sky face and every face that held air before (drainage only).
+    let n_loops = loops.count();
+    let mut air_face = vec![false; n_loops];
+    air_face[sky] = true;
+    for &k in &marked {
+        air_face[face[loops.loop_of[k]]] = true;
+    }
+    let in_air = |k: usize| loops.loop_of[k] != usize::MAX && air_face[face[loops.loop_of[k]]];
 
     let solid_of = |id: u32| -> Option<Solid> {
         if id < n32 {
@@ -589,13 +650,6 @@ fn compute_with(
     }
 
     // Islands (clusters in air with no contact to the mold) and the water they hold (pockets).
-    let mut cluster_touches = vec![false; n];
-    for i in 0..n {
-        if touches_mold[i] {
-            let root = uf.find(i);
-            cluster_touches[root] = true;
-        }
-    }
     // Cluster members (ascending index) by root, built on the first island only.
     let mut members: Option<(Vec<usize>, Vec<usize>)> = None;
     let mut islands = Vec::new();
@@ -1028,7 +1082,8 @@ impl Grid {
     }
 
     /// Every pair in the same or neighbouring cells exactly once (half stencil), in a fixed
-    /// order; `f(i, j)` with i < j.
+    /// order; `f(i, j)` with i < j (the reference for `touching_pairs`).
+    #[cfg(test)]
     fn for_each_pair(&self, _points: &[V2], mut f: impl FnMut(usize, usize)) {
         for cy in 0..self.ny as i64 {
             for cx in 0..self.nx as i64 {
@@ -1045,6 +1100,66 @@ impl Grid {
                             f(i.min(j), i.max(j));
                         }
                     }
+                }
+            }
+        }
+    }
+
+    /// The pairs (i < j) whose disks (c, radius + r) meet (d^2 <= (rho_i + rho_j)^2), in the
+    /// order of `for_each_pair`; the points are read cell by cell from contiguous copies.
+    fn touching_pairs(&self, points: &[V2], radii: &[f64], r: f64) -> Vec<(u32, u32)> {
+        let slots: Vec<(f64, f64, f64, u32)> =
+            self.items.iter().map(|&i| (points[i].x, points[i].y, radii[i] + r, i as u32)).collect();
+        let cell_slots = |ix: i64, iy: i64| -> &[(f64, f64, f64, u32)] {
+            if ix < 0 || iy < 0 || ix >= self.nx as i64 || iy >= self.ny as i64 {
+                return &[];
+            }
+            let c = iy as usize * self.nx + ix as usize;
+            &slots[self.start[c]..self.start[c + 1]]
+        };
+        // Squares and sums do not depend on the order of the two points: same bits as
+        // (c_j - c_i).norm_squared() and (R_i + r) + (R_j + r).
+        let meets = |a: &(f64, f64, f64, u32), b: &(f64, f64, f64, u32)| {
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            let reach = a.2 + b.2;
+            dx * dx + dy * dy <= reach * reach
+        };
+        let pair = |a: u32, b: u32| (a.min(b), a.max(b));
+        let mut out = Vec::with_capacity(4 * points.len());
+        for cy in 0..self.ny as i64 {
+            for cx in 0..self.nx as i64 {
+                let here = cell_slots(cx, cy);
+                for (k, a) in here.iter().enumerate() {
+                    for b in &here[k + 1..] {
+                        if meets(a, b) {
+                            out.push(pair(a.3, b.3));
+                        }
+                    }
+                }
+                for (dx, dy) in [(1, 0), (-1, 1), (0, 1), (1, 1)] {
+                    let there = cell_slots(cx + dx, cy + dy);
+                    for a in here {
+                        for b in there {
+                            if meets(a, b) {
+                                out.push(pair(a.3, b.3));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Every point in the cell columns that meet [x_lo, x_hi], in ascending index order.
+    fn for_each_in_columns(&self, x_lo: f64, x_hi: f64, mut f: impl FnMut(usize)) {
+        let last = self.nx as i64 - 1;
+        let ix0 = (((x_lo - self.origin.x) / self.cell).floor() as i64).clamp(0, last);
+        let ix1 = (((x_hi - self.origin.x) / self.cell).floor() as i64).clamp(0, last);
+        for iy in 0..self.ny as i64 {
+            for ix in ix0..=ix1 {
+                for &j in self.cell_items(ix, iy) {
+                    f(j);
                 }
             }
         }
