@@ -197,44 +197,16 @@ class Front:
         Returns the matplotlib Axes (equal aspect, axes in mm).
         """
         import matplotlib.pyplot as plt
-        from matplotlib.patches import Arc, Circle, PathPatch, Rectangle
-        from matplotlib.path import Path
+
+        from .plotting import draw_arrangement
 
         if ax is None:
             _, ax = plt.subplots(figsize=(8.0, 8.0 * self.height / self.width + 0.6))
-        mm = 1e3
-        w, h = self.width * mm, self.height * mm
-        mold = Rectangle((0.0, 0.0), w, h, facecolor="0.78", edgecolor="none", zorder=0)
-        ax.add_patch(mold)
-        r = self.meniscus_radius * mm
-        loops = [np.asarray(p) * mm for p in self.air_boundary()]
-        if loops:
-            vertices = np.concatenate([np.vstack([p, p[:1]]) for p in loops])
-            codes = np.concatenate([[Path.MOVETO] + [Path.LINETO] * (len(p) - 1) + [Path.CLOSEPOLY]
-                                    for p in loops])
-            air = PathPatch(Path(vertices, codes), facecolor="white", edgecolor="none", zorder=1)
-            ax.add_patch(air)
-            air.set_clip_path(mold)
-        for c, rad in zip(self._positions * mm, self._radii * mm):
-            ax.add_patch(Circle((float(c[0]), float(c[1])), float(rad), facecolor="0.15",
-                                edgecolor="none", zorder=2))
-        for m in self.menisci:
-            ax.add_patch(Arc((m.centre[0] * mm, m.centre[1] * mm), 2 * r, 2 * r,
-                             theta1=float(np.degrees(m.start_angle)), theta2=float(np.degrees(m.end_angle)),
-                             color="tab:blue", lw=1.0, zorder=3))
-        for a in self.dry_arcs:
-            c = self._positions[a.particle] * mm
-            rad = float(self._radii[a.particle] * mm)
-            ax.add_patch(Arc((float(c[0]), float(c[1])), 2 * rad, 2 * rad,
-                             theta1=float(np.degrees(a.start_angle)), theta2=float(np.degrees(a.end_angle)),
-                             color="tab:orange", lw=1.0, zorder=3))
-        ax.plot([0, 0, w, w], [h, 0, 0, h], color="k", lw=1.0, zorder=4)
-        ax.set_xlim(-0.02 * w, 1.02 * w)
-        ax.set_ylim(-0.02 * h, 1.15 * h)
-        ax.set_aspect("equal")
-        ax.set_xlabel("x (mm)")
-        ax.set_ylabel("y (mm)")
-        ax.set_title(f"p = {self.pressure / 1e3:.3g} kPa, water loss {self.water_loss:.3g} kg/m²")
+        draw_arrangement(
+            ax, self.width, self.height, self._positions, self._radii, self.air_boundary(),
+            self._core.menisci(), self._core.dry_arcs(), self._core.dry_arc_particles(),
+            title=f"p = {self.pressure / 1e3:.3g} kPa, water loss {self.water_loss:.3g} kg/m²",
+        )
         return ax
 
     def __repr__(self) -> str:
