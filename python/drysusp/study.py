@@ -102,22 +102,23 @@ class StudyPlan:
     loss_pressure: float = LOSS_PRESSURE
 
 
+# The knobs both plans vary with the same values; threads, width and relaxation differ by scene.
+_NUMERICAL_KNOBS: dict[str, tuple[Any, ...]] = {
+    "beta": (0.05, 0.2, 0.3),
+    "rate": (5e7, 2e8, 4e8),
+    "front_update": ("every_k_steps:10", "every_k_steps:100", "displacement:1e-7", "displacement:3e-7"),
+    "cutoff": (3e-6, 9e-6),
+    "skin": (0.5e-6, 3e-6),
+}
+
+
 def quick_plan() -> StudyPlan:
     """``--quick``: the 0.3 mm x 0.12 mm quick scene (288 particles at seed 1), a few minutes."""
     return StudyPlan(
         name="quick",
         scene=StudyScene(width=0.3e-3, height=0.12e-3, film=30e-6),
         reference=_paper_reference(width=0.3e-3, relax_max_steps=50_000),
-        knobs={
-            "beta": (0.05, 0.2, 0.3),
-            "rate": (5e7, 2e8, 4e8),
-            "front_update": ("every_k_steps:10", "every_k_steps:100", "displacement:1e-7", "displacement:3e-7"),
-            "cutoff": (3e-6, 9e-6),
-            "skin": (0.5e-6, 3e-6),
-            "threads": (1,),
-            "width": (0.15e-3,),
-            "relax_max_steps": (10_000,),
-        },
+        knobs={**_NUMERICAL_KNOBS, "threads": (1,), "width": (0.15e-3,), "relax_max_steps": (10_000,)},
     )
 
 
@@ -128,11 +129,7 @@ def standard_plan() -> StudyPlan:
         scene=StudyScene(width=2e-3, height=0.2e-3, film=50e-6),
         reference=_paper_reference(width=2e-3, relax_max_steps=200_000),
         knobs={
-            "beta": (0.05, 0.2, 0.3),
-            "rate": (5e7, 2e8, 4e8),
-            "front_update": ("every_k_steps:10", "every_k_steps:100", "displacement:1e-7", "displacement:3e-7"),
-            "cutoff": (3e-6, 9e-6),
-            "skin": (0.5e-6, 3e-6),
+            **_NUMERICAL_KNOBS,
             "threads": (1, 2, 4),
             "width": (1e-3,),  # the paper's representativeness check, 1 vs 2 mm
             "relax_max_steps": (50_000,),
