@@ -1,10 +1,13 @@
 //! Neighbour search: a cell grid builds a Verlet pair list with a skin; the list is rebuilt when
-//! some particle has moved more than skin / 2 since the last build, so no pair that comes within
-//! the force cutoff can be missing from it. Pairs are kept in a fixed sorted order (i < j, by i
+//! the two largest displacements since the last build add up to more than the skin, so no pair
+//! that comes within the force cutoff can be missing from it. Pairs are kept in a fixed sorted order (i < j, by i
 //! then j), so every pass over them is deterministic.
 
 use nalgebra::Vector2;
 use rayon::prelude::*;
+
+/// Particles per task of the build (the output does not depend on it).
+const BUILD_CHUNK: usize = 256;
 
 /// One listed pair with the geometry the force law needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,15 +40,20 @@ impl NeighborList {
         NeighborList { cutoff, skin, ..Default::default() }
     }
 
-    /// Largest squared displacement since the last build beyond which the list must be rebuilt.
-    pub fn rebuild_threshold_squared(&self) -> f64 {
-        0.25 * self.skin * self.skin
+    /// Whether the list must be rebuilt, given the two largest displacements (m) of distinct
+    /// particles since the last build: a pair's gap can have shrunk by at most the sum of its two
+    /// displacements, so while that sum stays within the skin no pair that now lies within the
+    /// cutoff can be missing. (The usual rule, largest displacement > skin / 2, is the special
+    /// case of two equal displacements; one fast particle then rebuilds twice as often.)
+    pub fn needs_rebuild(&self, largest: f64, second: f64) -> bool {
+        largest + second > self.skin
     }
 
     /// Rebuilds the list from scratch: every pair whose surface gap is below cutoff + skin.
     pub fn build(&mut self, positions: &[Vector2<f64>], radii: &[f64], parallel: bool) {
         let n = positions.len();
-        self.reference = positions.to_vec();
+        self.reference.clear();
+        self.reference.extend_from_slice(positions);
         self.pairs.clear();
         if n == 0 {
             self.offsets = vec![0];
@@ -54,37 +62,42 @@ impl NeighborList {
         }
         let reach = self.cutoff + self.skin;
         let r_max = radii.iter().copied().fold(0.0, f64::max);
-        let grid = CellGrid::new(positions, 2.0 * r_max + reach);
-        let per_particle = |i: usize| -> Vec<Pair> {
+        let r_min = radii.iter().copied().fold(f64::INFINITY, f64::min);
+        // Cells of the smallest pair's reach: each particle scans only the window its own
+        // largest possible partner distance covers, so the many small particles of a wide size
+        // distribution do not scan the neighbourhood of the largest ones.
+        let grid = CellGrid::new(positions, 2.0 * r_min + reach);
+        let scan = |range: std::ops::Range<usize>| -> Vec<Pair> {
             let mut found = Vec::new();
-            let (cx, cy) = grid.cell_of(positions[i]);
-            for gy in cy.saturating_sub(1)..=(cy + 1).min(grid.ny - 1) {
-                for gx in cx.saturating_sub(1)..=(cx + 1).min(grid.nx - 1) {
-                    for &j in grid.members(gx, gy) {
-                        let j = j as usize;
-                        if j <= i {
-                            continue;
-                        }
-                        let limit = radii[i] + radii[j] + reach;
-                        if (positions[j] - positions[i]).norm_squared() < limit * limit {
-                            found.push(Pair {
-                                i: i as u32,
-                                j: j as u32,
-                                radius_sum: radii[i] + radii[j],
-                                effective_radius: crate::forces::interparticle::effective_radius(radii[i], radii[j]),
-                            });
+            for i in range {
+                let first = found.len();
+                let (x_cells, y_cells) = grid.window(positions[i], radii[i] + r_max + reach);
+                for gy in y_cells {
+                    for gx in x_cells.clone() {
+                        for &j in grid.members(gx, gy) {
+                            let j = j as usize;
+                            if j <= i {
+                                continue;
+                            }
+                            let limit = radii[i] + radii[j] + reach;
+                            if (positions[j] - positions[i]).norm_squared() < limit * limit {
+                                found.push(Pair {
+                                    i: i as u32,
+                                    j: j as u32,
+                                    radius_sum: radii[i] + radii[j],
+                                    effective_radius: crate::forces::interparticle::effective_radius(radii[i], radii[j]),
+                                });
+                            }
                         }
                     }
                 }
+                found[first..].sort_unstable_by_key(|p| p.j);
             }
-            found.sort_unstable_by_key(|p| p.j);
             found
         };
-        let lists: Vec<Vec<Pair>> = if parallel {
-            (0..n).into_par_iter().map(per_particle).collect()
-        } else {
-            (0..n).map(per_particle).collect()
-        };
+        let ranges: Vec<std::ops::Range<usize>> = (0..n).step_by(BUILD_CHUNK).map(|s| s..(s + BUILD_CHUNK).min(n)).collect();
+        let lists: Vec<Vec<Pair>> =
+            if parallel { ranges.into_par_iter().map(scan).collect() } else { ranges.into_iter().map(scan).collect() };
         for list in lists {
             self.pairs.extend(list);
         }
@@ -176,6 +189,16 @@ impl CellGrid {
         (cx, cy)
     }
 
+    /// The cells (column range, row range) that hold every point within `distance` (m) of `p`
+    /// (in the maximum norm), clamped to the grid.
+    #[inline]
+    fn window(&self, p: Vector2<f64>, distance: f64) -> (std::ops::RangeInclusive<usize>, std::ops::RangeInclusive<usize>) {
+        let d = Vector2::new(distance, distance);
+        let (x0, y0) = self.cell_of(p - d);
+        let (x1, y1) = self.cell_of(p + d);
+        (x0..=x1, y0..=y1)
+    }
+
     #[inline]
     fn members(&self, cx: usize, cy: usize) -> &[u32] {
         let c = cy * self.nx + cx;
@@ -226,6 +249,20 @@ mod tests {
         let got: Vec<(u32, u32)> = list.pairs.iter().map(|q| (q.i, q.j)).collect();
         assert_eq!(got, brute_force(&p, &r, 9e-6));
         assert!(!got.is_empty());
+    }
+
+    #[test]
+    fn a_wide_size_spread_finds_exactly_the_brute_force_pairs() {
+        // Radii 2-16 um (the 4-32 um distribution): small particles scan narrower windows.
+        let (p, mut r) = layout(900, 4242);
+        for (k, x) in r.iter_mut().enumerate() {
+            *x = if k % 17 == 0 { 16e-6 } else { 2e-6 + (*x - 2e-6) * 0.5 };
+        }
+        let mut list = NeighborList::new(6e-6, 1.5e-6);
+        list.build(&p, &r, false);
+        let got: Vec<(u32, u32)> = list.pairs.iter().map(|q| (q.i, q.j)).collect();
+        assert_eq!(got, brute_force(&p, &r, 7.5e-6));
+        assert!(got.len() > p.len());
     }
 
     #[test]

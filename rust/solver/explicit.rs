@@ -216,7 +216,8 @@ impl ForceSummary {
 struct UpdateSummary {
     step_max_squared: f64,
     speed_max_squared: f64,
-    drift_max_squared: f64,
+    /// The two largest squared drifts since the last neighbour build (distinct particles).
+    drift_top_squared: [f64; 2],
     dissipated: f64,
     external_work: f64,
     /// First particle of the chunk with a non-finite or too large update, and its displacement.
@@ -360,6 +361,18 @@ fn spatial_order(positions: &[V2], radii: &[f64], cutoff: f64) -> Vec<usize> {
     let column = |k: usize| ((positions[k].x - x_min) / cell).floor() as i64;
     order.sort_by(|&a, &b| column(a).cmp(&column(b)).then(positions[a].y.total_cmp(&positions[b].y)).then(a.cmp(&b)));
     order
+}
+
+/// The two largest of `top` (sorted, largest first) and `x`.
+#[inline]
+fn keep_top_two(top: [f64; 2], x: f64) -> [f64; 2] {
+    if x > top[0] {
+        [x, top[0]]
+    } else if x > top[1] {
+        [top[0], x]
+    } else {
+        top
+    }
 }
 
 /// Runs `f` over fixed-size chunks of `data`, in parallel or not; results in chunk order.
@@ -546,12 +559,39 @@ impl Engine {
             (Some(p), true) => p.install(build),
             _ => build(),
         }
-        self.slots = vec![PairSlot::default(); self.neighbors.pairs.len()];
+        // Every slot is written by the next pair pass; the buffer keeps its allocation.
+        self.slots.resize(self.neighbors.pairs.len(), PairSlot::default());
         self.stats.neighbor_rebuilds += 1;
     }
 
     /// Forces at the current positions, and the time step that goes with them.
     fn compute_forces(&mut self) {
+        self.compute_pair_slots();
+        self.sum_particle_forces();
+    }
+
+    /// Pair pass: one slot per listed pair at the current positions.
+    fn compute_pair_slots(&mut self) {
+        if !(self.options.effects.interparticle && !self.neighbors.pairs.is_empty()) {
+            return;
+        }
+        let parallel = self.parallel;
+        let pool = self.pool.clone();
+        let Engine { particles, law, neighbors, slots, .. } = self;
+        let (pairs, position, law) = (&neighbors.pairs, &particles.position, &*law);
+        let mut work = || {
+            chunked(parallel, slots, PAIR_CHUNK, |start, out| pair_forces(law, &pairs[start..start + out.len()], position, out));
+        };
+        match (pool, parallel) {
+            (Some(p), true) => p.install(work),
+            _ => work(),
+        }
+        self.stats.pair_evaluations += self.neighbors.pairs.len() as u64;
+    }
+
+    /// Particle pass: each particle sums its pair slots, faces, gravity and external force; then
+    /// the time step. The slots must belong to the current positions.
+    fn sum_particle_forces(&mut self) {
         let effects = self.options.effects;
         let pairs_on = effects.interparticle && !self.neighbors.pairs.is_empty();
         let external_on = self.external.is_some();
@@ -561,13 +601,6 @@ impl Engine {
         let empty: [V2; 0] = [];
         let Engine { particles, law, neighbors, slots, weight, external, width, .. } = self;
         let mut work = || {
-            if pairs_on {
-                let (pairs, position) = (&neighbors.pairs, &particles.position);
-                let law = &*law;
-                chunked(parallel, slots, PAIR_CHUNK, |start, out| {
-                    pair_forces(law, &pairs[start..start + out.len()], position, out)
-                });
-            }
             let inputs = ForceInputs {
                 law,
                 width: *width,
@@ -589,9 +622,6 @@ impl Engine {
             _ => work(),
         };
         self.stats.force_computations += 1;
-        if pairs_on {
-            self.stats.pair_evaluations += self.neighbors.pairs.len() as u64;
-        }
         self.stats.face_evaluations += summary.face_evaluations;
         if effects.gravity {
             self.stats.gravity_evaluations += n as u64;
@@ -655,7 +685,7 @@ impl Engine {
                 let mut s = UpdateSummary {
                     step_max_squared: 0.0,
                     speed_max_squared: 0.0,
-                    drift_max_squared: 0.0,
+                    drift_top_squared: [0.0; 2],
                     dissipated: 0.0,
                     external_work: 0.0,
                     failure: None,
@@ -678,7 +708,7 @@ impl Engine {
                     s.step_max_squared = s.step_max_squared.max(step_squared);
                     s.speed_max_squared = s.speed_max_squared.max(v.norm_squared());
                     if track_drift {
-                        s.drift_max_squared = s.drift_max_squared.max((*x_new - n.reference[i]).norm_squared());
+                        s.drift_top_squared = keep_top_two(s.drift_top_squared, (*x_new - n.reference[i]).norm_squared());
                     }
                     if alpha > 0.0 {
                         s.dissipated += dissipated_energy(alpha, p.mass[i], v_old, v, h);
@@ -697,7 +727,7 @@ impl Engine {
         let mut total = UpdateSummary {
             step_max_squared: 0.0,
             speed_max_squared: 0.0,
-            drift_max_squared: 0.0,
+            drift_top_squared: [0.0; 2],
             dissipated: 0.0,
             external_work: 0.0,
             failure: None,
@@ -705,7 +735,7 @@ impl Engine {
         for s in &summaries {
             total.step_max_squared = total.step_max_squared.max(s.step_max_squared);
             total.speed_max_squared = total.speed_max_squared.max(s.speed_max_squared);
-            total.drift_max_squared = total.drift_max_squared.max(s.drift_max_squared);
+            total.drift_top_squared = keep_top_two(keep_top_two(total.drift_top_squared, s.drift_top_squared[0]), s.drift_top_squared[1]);
             total.dissipated += s.dissipated;
             total.external_work += s.external_work;
             if total.failure.is_none() {
@@ -735,7 +765,8 @@ impl Engine {
         self.external_work += total.external_work;
         self.last_step_displacement = total.step_max_squared.sqrt();
         self.speed_max = total.speed_max_squared.sqrt();
-        if self.options.effects.interparticle && total.drift_max_squared > self.neighbors.rebuild_threshold_squared() {
+        let [a, b] = total.drift_top_squared;
+        if self.options.effects.interparticle && self.neighbors.needs_rebuild(a.sqrt(), b.sqrt()) {
             self.rebuild_neighbors();
         }
         self.compute_forces();
@@ -781,14 +812,15 @@ impl Engine {
             return Err(Error::invalid("external_forces", format!("force on particle {i} is not finite (N)")));
         }
         self.external = Some(self.particles.id.iter().map(|&k| forces[k as usize]).collect());
-        self.compute_forces();
+        // The positions have not moved: the pair slots stand, only the sums change.
+        self.sum_particle_forces();
         Ok(())
     }
 
     /// Removes the external forces.
     pub fn clear_external_forces(&mut self) {
         if self.external.take().is_some() {
-            self.compute_forces();
+            self.sum_particle_forces();
         }
     }
 
