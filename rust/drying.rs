@@ -415,6 +415,22 @@ pub fn drying_engine(relaxed: &Engine, material: &Material, options: EngineOptio
 /// (1e5 1/s); 2e6 1/s keeps the relaxation close to quasi-static (docs/drying.md, measured).
 pub const DEFAULT_RELAX_DAMPING: f64 = 2.0e6;
 
+/// Default Eq. 8 beta of the relaxation. The relaxation is overdamped (alpha dt ~ 0.1), so its
+/// path hardly depends on the step: 0.2 instead of the drying's 0.1 halves its steps and moved
+/// the standard case's water loss at 40 kPa by -0.17 % (docs/drying.md, measured).
+pub const DEFAULT_RELAX_BETA: f64 = 0.2;
+
+/// The engine options of the relaxation: the drying's, with the relaxation's own damping
+/// (1/s) and Eq. 8 beta, and no capillary forces.
+pub fn relaxation_engine_options(drying: &EngineOptions, damping: f64, beta: f64) -> Result<EngineOptions> {
+    require_non_negative("relax_damping", damping, "1/s")?;
+    if !(beta > 0.0 && beta <= 1.0) {
+        return Err(Error::invalid("relax_beta", format!("must lie in (0, 1] (Eq. 8), got {beta}")));
+    }
+    let effects = crate::solver::Effects { capillary: false, ..drying.effects };
+    Ok(EngineOptions { damping, beta, effects, ..drying.clone() })
+}
+
 /// Largest distance between corresponding points of two equally long arrays, m.
 pub fn max_displacement(a: &[V2], b: &[V2]) -> f64 {
     a.iter().zip(b).map(|(p, q)| (p - q).norm_squared()).fold(0.0, f64::max).sqrt()

@@ -201,6 +201,7 @@ SCENE_CASES = [
     ("[drying]\nrate_Pa_per_s = 0.0\n", "rate_Pa_per_s"),
     ("[drying]\nfront_update = \"often\"\n", "front_update"),
     ("[relaxation]\nmax_steps = 1.5\n", "max_steps"),
+    ("[relaxation]\nbeta = 0.0\n", "relaxation.beta"),
     ("[specimen]\nwidth_m =\n", "TOML"),
     ("[material]\npreset = \"fly_ash\"\nzeta = \"high\"\n", "zeta"),
 ]

@@ -192,6 +192,25 @@ def test_plots_draw(small_run):
     assert len(ax.lines) == 2
 
 
+def _relaxed(scene):
+    core = scene._core_run()
+    report = core.relax(20_000, 1e-9, 1e-3, "initial")
+    core.start_drying()
+    return report, np.asarray(core.take_snapshots()[0]["positions"])
+
+
+def test_relax_beta_halves_the_relaxation_and_lands_on_the_same_packing():
+    spec = small_scene().specimen
+    fine, fine_positions = _relaxed(small_scene(relax_beta=0.1))
+    coarse, coarse_positions = _relaxed(small_scene(relax_beta=0.2))
+    assert fine["outcome"] == coarse["outcome"] == "converged"
+    assert coarse["steps"] < 0.6 * fine["steps"]
+    moved = np.linalg.norm(fine_positions - spec.positions, axis=1).max()
+    assert moved > 1 * um  # the relaxation does move the generator's packing
+    # The overdamped path hardly depends on the step: the packings agree to 1 % of the motion.
+    assert np.linalg.norm(coarse_positions - fine_positions, axis=1).max() < 0.01 * moved
+
+
 def test_bad_scene_options_are_rejected_before_any_work():
     spec = ds.Specimen.generate(0.1 * mm, 0.06 * mm, "4-32", 0.4, 10 * um, 1)
     m = ds.materials.fly_ash()
@@ -204,6 +223,9 @@ def test_bad_scene_options_are_rejected_before_any_work():
         (dict(capillary_forces="some"), "forces"),
         (dict(record_at=[-1.0]), "record_at"),
         (dict(threads=0), "threads"),
+        (dict(relax_beta=0.0), "relax_beta"),
+        (dict(relax_beta=1.5), "relax_beta"),
+        (dict(relax_damping=-1.0), "relax_damping"),
     ]:
         with pytest.raises(ValueError, match=message):
             ds.Scene.drying(spec, m, **kwargs)

@@ -283,8 +283,9 @@ class Simulation:
 
 # --- drying (rust/python/drying.rs) ---
 
-__all__ += ["DEFAULT_RELAX_DAMPING", "DryingRun"]
+__all__ += ["DEFAULT_RELAX_BETA", "DEFAULT_RELAX_DAMPING", "DryingRun"]
 
+DEFAULT_RELAX_BETA: float
 DEFAULT_RELAX_DAMPING: float
 
 @final
@@ -305,6 +306,7 @@ class DryingRun:
         skin: float | None,
         time_step_rule: str,
         relax_damping: float,
+        relax_beta: float,
         rate: float,
         p_max: float,
         front_update: str,

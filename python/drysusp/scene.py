@@ -56,6 +56,7 @@ class Scene:
         time_step_rule: str = "eq8",
         relax_max_steps: int = 200_000,
         relax_damping: float = _core.DEFAULT_RELAX_DAMPING,
+        relax_beta: float = _core.DEFAULT_RELAX_BETA,
         relax_displacement_tolerance: float = 1e-9,
         relax_force_tolerance: float = 1e-3,
         relax_force_reference: str = "initial",
@@ -69,7 +70,8 @@ class Scene:
         ``capillary_forces`` "full" or "pressure_only"; ``curve_every`` Pa between curve rows;
         ``beta`` (Eq. 8), ``damping`` alpha 1/s (Eq. 9), ``threads`` (None = all cores);
         relaxation: ``relax_damping`` alpha (1/s) of the relaxation only (heavier than the drying
-        damping so that touching particles of the generator do not fly apart), tolerances:
+        damping so that touching particles of the generator do not fly apart), ``relax_beta``
+        its Eq. 8 beta (0.2: the overdamped relaxation takes half the steps of 0.1), tolerances:
         displacement per step (m) and unbalanced / largest pair force,
         the latter taken "initial" (at the start of relaxation) or "current".
         """
@@ -96,6 +98,7 @@ class Scene:
             curve_every=float(curve_every), beta=float(beta), damping=float(damping), threads=threads,
             gravity=bool(gravity), skin=None if skin is None else float(skin), time_step_rule=time_step_rule,
             relax_max_steps=int(relax_max_steps), relax_damping=float(relax_damping),
+            relax_beta=float(relax_beta),
             relax_displacement_tolerance=float(relax_displacement_tolerance),
             relax_force_tolerance=float(relax_force_tolerance), relax_force_reference=relax_force_reference,
         )
@@ -120,6 +123,7 @@ class Scene:
             front_displacement=dry["front_displacement_m"], capillary_forces=dry["capillary_forces"],
             curve_every=dry["curve_every_Pa"], beta=solver["beta"], damping=solver["damping_per_s"],
             threads=solver["threads"] or None, gravity=solver["gravity"], relax_max_steps=relax["max_steps"], relax_damping=relax["damping_per_s"],
+            relax_beta=relax["beta"],
             relax_displacement_tolerance=relax["displacement_tolerance_m"],
             relax_force_tolerance=relax["force_tolerance"],
         )
@@ -143,7 +147,7 @@ class Scene:
             self.specimen.positions, self.specimen.radii, self.specimen.width, self.specimen.height,
             self.specimen.film, self.material, effects=effects, beta=o["beta"], damping=o["damping"],
             threads=o["threads"], skin=o["skin"], time_step_rule=o["time_step_rule"],
-            relax_damping=o["relax_damping"], rate=o["rate"],
+            relax_damping=o["relax_damping"], relax_beta=o["relax_beta"], rate=o["rate"],
             p_max=o["p_max"], front_update=o["front_update"], front_every_k_steps=o["front_every_k_steps"],
             front_displacement=o["front_displacement"], capillary_forces=o["capillary_forces"],
             curve_every=o["curve_every"], record_at=o["record_at"],

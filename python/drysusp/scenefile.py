@@ -37,6 +37,7 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
     "relaxation": {
         "max_steps": (int, 200_000, "steps", "count"),
         "damping_per_s": (float, 2e6, "1/s", "non_negative"),
+        "beta": (float, 0.2, "", "beta"),
         "displacement_tolerance_m": (float, 1e-9, "m per step", "positive"),
         "force_tolerance": (float, 1e-3, "fraction of the largest pair force", "positive"),
     },
@@ -82,6 +83,7 @@ gravity = false
 [relaxation]
 max_steps = 200000
 damping_per_s = 2.0e6
+beta = 0.2
 displacement_tolerance_m = 1.0e-9
 force_tolerance = 1.0e-3
 

@@ -8,7 +8,7 @@ use pyo3::types::PyDict;
 
 use super::material::PyMaterial;
 use super::to_py_err;
-use crate::drying::{drying_engine, DryingOptions, DryingRun, Entry, FrontUpdate, Snapshot};
+use crate::drying::{drying_engine, relaxation_engine_options, DryingOptions, DryingRun, Entry, FrontUpdate, Snapshot};
 use crate::forces::capillary::CapillaryModel;
 use crate::solver::explicit::{Effects, Engine, EngineOptions, TimeStepRule};
 use crate::solver::relax::{ForceReference, RelaxOptions, Relaxation};
@@ -56,7 +56,7 @@ fn entry_dict<'py>(py: Python<'py>, e: &Entry) -> PyResult<Bound<'py, PyDict>> {
 impl PyDryingRun {
     #[new]
     #[pyo3(signature = (positions, radii, width, height, film, material, *, effects, beta, damping, threads,
-        skin, time_step_rule, relax_damping, rate, p_max, front_update, front_every_k_steps, front_displacement,
+        skin, time_step_rule, relax_damping, relax_beta, rate, p_max, front_update, front_every_k_steps, front_displacement,
         capillary_forces, curve_every, record_at))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -73,6 +73,7 @@ impl PyDryingRun {
         skin: Option<f64>,
         time_step_rule: &str,
         relax_damping: f64,
+        relax_beta: f64,
         rate: f64,
         p_max: f64,
         front_update: &str,
@@ -117,12 +118,7 @@ impl PyDryingRun {
         // Validates the drying options once here, before any work.
         Engine::with_law(&positions, &radii, width, &material.inner, material.law.clone(), engine_options.clone())
             .map_err(to_py_err)?;
-        crate::error::require_non_negative("relax_damping", relax_damping, "1/s").map_err(to_py_err)?;
-        let relax_options = EngineOptions {
-            damping: relax_damping,
-            effects: Effects { capillary: false, ..engine_options.effects },
-            ..engine_options.clone()
-        };
+        let relax_options = relaxation_engine_options(&engine_options, relax_damping, relax_beta).map_err(to_py_err)?;
         let engine = Engine::with_law(&positions, &radii, width, &material.inner, material.law.clone(), relax_options)
             .map_err(to_py_err)?;
         if positions.is_empty() {
@@ -312,5 +308,6 @@ impl PyDryingRun {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyDryingRun>()?;
     m.add("DEFAULT_RELAX_DAMPING", crate::drying::DEFAULT_RELAX_DAMPING)?;
+    m.add("DEFAULT_RELAX_BETA", crate::drying::DEFAULT_RELAX_BETA)?;
     Ok(())
 }
