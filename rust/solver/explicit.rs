@@ -32,7 +32,7 @@ const PARTICLE_CHUNK: usize = 256;
 /// Pairs per chunk of the pair pass.
 const PAIR_CHUNK: usize = 1024;
 /// Default Verlet skin in units of the force cutoff.
-pub const DEFAULT_SKIN_FACTOR: f64 = 0.25;
+pub const DEFAULT_SKIN_FACTOR: f64 = 0.5;
 /// Default travel limit per step, as a fraction of the transition distance of the force law.
 pub const DEFAULT_TRAVEL_LIMIT: f64 = 0.1;
 /// Largest displacement in one step, as a fraction of the particle radius, before the run stops.
@@ -257,14 +257,14 @@ fn particle_forces<const PAIRS: bool, const FACES: bool, const GRAVITY: bool, co
                 // Branch-free sign (the role is unpredictable); x * -1 is exact, so this equals f -= x.
                 let sign = 1.0 - 2.0 * (code & 1) as f64;
                 f += slot.force * sign;
-                k_max = k_max.max(slot.stiffness);
+                k_max = larger(k_max, slot.stiffness);
                 k_sum += slot.stiffness;
             }
         }
         if FACES {
             let a = face_action(inp.law, inp.position[i], inp.radius[i], inp.width);
             f += a.force;
-            k_max = k_max.max(a.stiffness_max);
+            k_max = larger(k_max, a.stiffness_max);
             k_sum += a.stiffness_sum;
             s.face_evaluations += a.evaluations as u64;
         }
@@ -275,11 +275,11 @@ fn particle_forces<const PAIRS: bool, const FACES: bool, const GRAVITY: bool, co
             f += inp.external[i];
         }
         *force = f;
-        s.stiffness_max = s.stiffness_max.max(k_max);
+        s.stiffness_max = larger(s.stiffness_max, k_max);
         if k_sum > 0.0 {
             s.mass_per_stiffness_min = s.mass_per_stiffness_min.min(inp.mass[i] / k_sum);
         }
-        s.force_max = s.force_max.max(f.norm_squared());
+        s.force_max = larger(s.force_max, f.norm_squared());
     }
     s.force_max = s.force_max.sqrt();
     s
@@ -361,6 +361,17 @@ fn spatial_order(positions: &[V2], radii: &[f64], cutoff: f64) -> Vec<usize> {
     let column = |k: usize| ((positions[k].x - x_min) / cell).floor() as i64;
     order.sort_by(|&a, &b| column(a).cmp(&column(b)).then(positions[a].y.total_cmp(&positions[b].y)).then(a.cmp(&b)));
     order
+}
+
+/// max(a, b) for an accumulator `a` that is never NaN: a NaN `b` is ignored as `f64::max` would,
+/// in one compare instead of f64::max's NaN handling (the hot loops run it per pair entry).
+#[inline]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
 }
 
 /// The two largest of `top` (sorted, largest first) and `x`.
@@ -705,8 +716,8 @@ impl Engine {
                     if s.failure.is_none() && too_far {
                         s.failure = Some((i, step_squared.sqrt()));
                     }
-                    s.step_max_squared = s.step_max_squared.max(step_squared);
-                    s.speed_max_squared = s.speed_max_squared.max(v.norm_squared());
+                    s.step_max_squared = larger(s.step_max_squared, step_squared);
+                    s.speed_max_squared = larger(s.speed_max_squared, v.norm_squared());
                     if track_drift {
                         s.drift_top_squared = keep_top_two(s.drift_top_squared, (*x_new - n.reference[i]).norm_squared());
                     }

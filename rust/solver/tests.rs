@@ -302,6 +302,27 @@ fn one_and_two_threads_give_bitwise_equal_results() {
 }
 
 #[test]
+fn the_skin_changes_only_the_work_never_the_numbers() {
+    // Pairs beyond the cutoff add exact zeros and the in-range pairs keep their order in every
+    // list, so any skin for which the travel guard (a quarter of the skin) does not bind gives
+    // bitwise the same run; only the rebuild and pair counts differ.
+    let m = Material::fly_ash();
+    let p = random_packing(0.6e-3, 0.2e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 11).unwrap();
+    let run = |skin: f64| {
+        let opts = EngineOptions { skin: Some(skin), ..options(&["interparticle", "faces", "damping"]) };
+        let mut e = Engine::new(&p.positions, &p.radii, p.width, &m, opts).unwrap();
+        e.step_n(400).unwrap();
+        (e.particles().position.clone(), e.time().to_bits(), e.stats())
+    };
+    let (thin, thick, thicker) = (run(1.5e-6), run(3e-6), run(6e-6));
+    assert_eq!(thin.0, thick.0);
+    assert_eq!(thin.0, thicker.0);
+    assert_eq!(thin.1, thicker.1);
+    assert!(thin.2.neighbor_rebuilds > thick.2.neighbor_rebuilds, "{:?} vs {:?}", thin.2, thick.2);
+    assert!(thicker.2.pair_evaluations / thicker.2.steps.max(1) > thin.2.pair_evaluations / thin.2.steps.max(1));
+}
+
+#[test]
 fn effects_that_are_off_cost_nothing() {
     let m = Material::fly_ash();
     let (positions, radii, width) = small_packing(2);
