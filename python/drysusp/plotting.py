@@ -29,8 +29,8 @@ def draw_arrangement(
     ``menisci`` is (M, 5): centre x, y, radius (m), start and end angle (rad); ``dry_arcs`` (K, 2)
     start and end angle with ``dry_arc_particles`` (K,) the particle of each.
     """
-    from matplotlib.collections import PatchCollection
-    from matplotlib.patches import Arc, Circle, PathPatch, Rectangle
+    from matplotlib.collections import EllipseCollection, LineCollection
+    from matplotlib.patches import PathPatch, Rectangle
     from matplotlib.path import Path
 
     w, h = width * MM, height * MM
@@ -43,20 +43,23 @@ def draw_arrangement(
         air = PathPatch(Path(vertices, codes), facecolor="white", edgecolor="none", zorder=1)
         ax.add_patch(air)
         air.set_clip_path(mold)
-    positions = np.asarray(positions) * MM
-    radii = np.asarray(radii) * MM
-    discs = [Circle((float(c[0]), float(c[1])), float(r)) for c, r in zip(positions, radii)]
-    ax.add_collection(PatchCollection(discs, facecolor="0.15", edgecolor="none", zorder=2))
-    if menisci is not None:
-        for m in np.asarray(menisci):
-            ax.add_patch(Arc((m[0] * MM, m[1] * MM), 2 * m[2] * MM, 2 * m[2] * MM,
-                             theta1=float(np.degrees(m[3])), theta2=float(np.degrees(m[4])),
-                             color="tab:blue", lw=0.8, zorder=3))
-    if dry_arcs is not None and dry_arc_particles is not None:
-        for (a0, a1), i in zip(np.asarray(dry_arcs), np.asarray(dry_arc_particles)):
-            c, r = positions[int(i)], float(radii[int(i)])
-            ax.add_patch(Arc((float(c[0]), float(c[1])), 2 * r, 2 * r, theta1=float(np.degrees(a0)),
-                             theta2=float(np.degrees(a1)), color="tab:orange", lw=0.8, zorder=3))
+    positions = np.asarray(positions, dtype=np.float64).reshape(-1, 2) * MM
+    radii = np.asarray(radii, dtype=np.float64).ravel() * MM
+    # One collection for all particles and one per arc kind: thousands of separate patches
+    # made the figures of a standard run take longer to draw than parts of the run itself.
+    ax.add_collection(EllipseCollection(
+        2 * radii, 2 * radii, np.zeros_like(radii), units="xy", offsets=positions,
+        offset_transform=ax.transData, facecolor="0.15", edgecolor="none", zorder=2))
+    if menisci is not None and len(menisci):
+        m = np.asarray(menisci, dtype=np.float64).reshape(-1, 5)
+        ax.add_collection(LineCollection(
+            _arc_polylines(m[:, :2] * MM, m[:, 2] * MM, m[:, 3], m[:, 4]), colors="tab:blue", lw=0.8, zorder=3))
+    if dry_arcs is not None and dry_arc_particles is not None and len(dry_arcs):
+        arcs = np.asarray(dry_arcs, dtype=np.float64).reshape(-1, 2)
+        owner = np.asarray(dry_arc_particles).astype(np.intp).ravel()
+        ax.add_collection(LineCollection(
+            _arc_polylines(positions[owner], radii[owner], arcs[:, 0], arcs[:, 1]), colors="tab:orange", lw=0.8,
+            zorder=3))
     ax.plot([0, 0, w, w], [h, 0, 0, h], color="k", lw=1.0, zorder=4)
     ax.set_xlim(-0.02 * w, 1.02 * w)
     ax.set_ylim(-0.02 * h, 1.15 * h)
@@ -66,6 +69,17 @@ def draw_arrangement(
     if title:
         ax.set_title(title, fontsize="small")
     return ax
+
+
+def _arc_polylines(centres: np.ndarray, radii: np.ndarray, start: np.ndarray, end: np.ndarray,
+                   points: int = 33) -> np.ndarray:
+    """(M, points, 2) polylines of counter-clockwise arcs from ``start`` to ``end`` (rad); equal
+    angles mean the full circle, as for matplotlib's ``Arc``."""
+    span = np.mod(end - start, 2 * np.pi)
+    span = np.where(span == 0.0, 2 * np.pi, span)
+    theta = start[:, None] + span[:, None] * np.linspace(0.0, 1.0, points)[None, :]
+    return np.stack([centres[:, :1] + radii[:, None] * np.cos(theta),
+                     centres[:, 1:2] + radii[:, None] * np.sin(theta)], axis=-1)
 
 
 def _snapshot_loops(snapshot: dict[str, Any]) -> list[np.ndarray]:
