@@ -194,9 +194,20 @@ def test_plot_draws_particles_water_and_front():
     w, h = 1e-3, 3e-4
     pos, radii = packing(2, 40, w, h)
     f = compute(pos, radii, w, h, 8e3)
+    from matplotlib.collections import EllipseCollection, LineCollection
+
     ax = f.plot()
     assert ax.get_aspect() == 1.0
-    assert len(ax.patches) >= len(radii) + len(f.menisci)
+    discs = [c for c in ax.collections if isinstance(c, EllipseCollection)]
+    assert len(discs) == 1 and len(discs[0].get_offsets()) == len(radii)
+    np.testing.assert_allclose(discs[0].get_offsets(), pos * 1e3)
+    arcs = [c for c in ax.collections if isinstance(c, LineCollection)]
+    assert sum(len(c.get_segments()) for c in arcs) == len(f.menisci) + len(f.dry_arcs)
+    # The first meniscus is drawn from its start angle to its end angle (mm axes).
+    cx, cy, r, a0, a1 = np.asarray(f._core.menisci())[0]
+    first = arcs[0].get_segments()[0]
+    np.testing.assert_allclose(first[0], [1e3 * (cx + r * np.cos(a0)), 1e3 * (cy + r * np.sin(a0))], rtol=1e-9)
+    np.testing.assert_allclose(first[-1], [1e3 * (cx + r * np.cos(a1)), 1e3 * (cy + r * np.sin(a1))], rtol=1e-9)
     loops = f.air_boundary()
     assert loops and all(p.ndim == 2 and p.shape[1] == 2 for p in loops)
     plt.close("all")
