@@ -9,7 +9,8 @@ use nalgebra::Vector2;
 use std::hint::black_box;
 
 use drysusp::forces::capillary::CapillaryModel;
-use drysusp::front::{compute, FrontInput};
+use drysusp::front::{compute, Front, FrontInput};
+use drysusp::solver::scenes::paper_specimen;
 
 const GAMMA: f64 = 0.07275;
 
@@ -94,6 +95,37 @@ fn bench_front(c: &mut Criterion) {
             b.iter(|| compute(black_box(&input), 40.0e3, GAMMA, CapillaryModel::Full, None).map(|f| f.air_area))
         });
     }
+    group.finish();
+
+    // The fronts of the standard drying run: the paper specimen of `drysusp run` (seed 1), one
+    // front every 10 steps from 0 to 100 kPa (7390 fronts, 13.5 Pa apart), each with the
+    // previous front as `previous`. Positions are the initial ones (the run's particles move by
+    // less than a radius). Single pressures, and a sweep of 50 pressures evenly over the run
+    // (the time per front in the run is the sweep's time / 50).
+    let spec = paper_specimen(1).expect("paper specimen");
+    eprintln!("paper specimen: {} particles", spec.radii.len());
+    let input = FrontInput { positions: &spec.positions, radii: &spec.radii, width: spec.width, height: spec.height };
+    let step = 100.0e3 / 7390.0;
+    let with_previous = |p: f64| -> (f64, Front) {
+        let prev = compute(&input, p - step, GAMMA, CapillaryModel::Full, None).expect("previous front");
+        (p, prev)
+    };
+    let mut group = c.benchmark_group("front_drying_run");
+    for kpa in [1.0, 4.0, 10.0, 40.0, 90.0] {
+        let (p, prev) = with_previous(kpa * 1e3);
+        group.bench_with_input(BenchmarkId::from_parameter(format!("{kpa}kPa")), &p, |b, &p| {
+            b.iter(|| compute(black_box(&input), p, GAMMA, CapillaryModel::Full, Some(&prev)).map(|f| f.air_area))
+        });
+    }
+    let sweep: Vec<(f64, Front)> = (0..50).map(|k| with_previous(100.0e3 * (k as f64 + 0.5) / 50.0)).collect();
+    group.bench_function("sweep_50_fronts", |b| {
+        b.iter(|| {
+            sweep
+                .iter()
+                .map(|(p, prev)| compute(black_box(&input), *p, GAMMA, CapillaryModel::Full, Some(prev)).map_or(0.0, |f| f.air_area))
+                .sum::<f64>()
+        })
+    });
     group.finish();
 }
 
