@@ -270,27 +270,10 @@ fn compute_with(
     let mut raw: Vec<(u32, Cover)> = Vec::with_capacity(8 * n);
     let mut ccov: Vec<Vec<Cover>> = vec![Vec::new(); container.len()];
     let grid = Grid::new(input.positions, 2.0 * (r_max + r));
-    let mut uf = UnionFind::new(n);
-    // Pairs whose grown disks meet, in the grid's fixed order (the same test as pair_relation's).
-    let touching = grid.touching_pairs(input.positions, input.radii, r);
-    // The certificate pays off only where the grown disks overlap many neighbours (low pressure);
-    // with few it would rarely succeed. Either way the output is the same.
-    let try_cull = match cull {
-        Cull::Off => false,
-        Cull::Auto => touching.len() >= CULL_MIN_MEAN_NEIGHBOURS * n / 2,
-        Cull::Always => true,
-    };
-    let covered = if try_cull {
-        covered_particles(input, r, &touching)
-    } else {
-        vec![false; n]
-    };
-    for &(ii, jj) in &touching {
+    // Both covers of a touching pair (lower index first, as the pair loop orders it), for the
+    // particles not culled.
+    let push_pair = |ii: u32, jj: u32, covered: &[bool], raw: &mut Vec<(u32, Cover)>| {
         let (i, j) = (ii as usize, jj as usize);
-        uf.union(i, j);
-        if covered[i] && covered[j] {
-            continue;
-        }
         let (ci, cj) = (input.positions[i], input.positions[j]);
         let (ri, rj) = (input.radii[i] + r, input.radii[j] + r);
         match geometry::pair_relation(ci, ri, ii, cj, rj, jj) {
@@ -307,7 +290,57 @@ fn compute_with(
                 }
             }
         }
-    }
+    };
+    // At low pressure (every grown disk overlaps many neighbours) the clusters come from cells
+    // that are cliques and the cull from a local search, so only the pairs of the particles left
+    // are visited; elsewhere every touching pair is listed. The output is the same either way
+    // (the order of the covers does not matter: each circle sorts its own).
+    let by_cells = match cull {
+        Cull::Off => None,
+        Cull::Auto if expected_neighbours(input, r) < CULL_MIN_MEAN_NEIGHBOURS as f64 => None,
+        Cull::Auto | Cull::Always => cull_by_cells(input, r, &grid, &container, y_top),
+    };
+    let (mut uf, covered) = match by_cells {
+        Some((uf, covered)) => {
+            let slots = grid.slots(input.positions, input.radii, r);
+            for i in (0..n).filter(|&i| !covered[i]) {
+                let (x, y, rho_i) = (input.positions[i].x, input.positions[i].y, input.radii[i] + r);
+                for row in grid.rows_around(input.positions[i]) {
+                    for &(xj, yj, rho_j, jj) in &slots[row] {
+                        let j = jj as usize;
+                        // Each pair once: from its lower index when both are left.
+                        if j == i || (j < i && !covered[j]) || !meets(x, y, rho_i, xj, yj, rho_j) {
+                            continue;
+                        }
+                        let (ii, jj) = (i.min(j) as u32, i.max(j) as u32);
+                        push_pair(ii, jj, &covered, &mut raw);
+                    }
+                }
+            }
+            (uf, covered)
+        }
+        None => {
+            let mut uf = UnionFind::new(n);
+            // Pairs whose grown disks meet, in the grid's fixed order (the same test as
+            // pair_relation's).
+            let touching = grid.touching_pairs(input.positions, input.radii, r);
+            // The certificate pays off only where the grown disks overlap many neighbours (low
+            // pressure); with few it would rarely succeed. Either way the output is the same.
+            let try_cull = match cull {
+                Cull::Off => false,
+                Cull::Auto => touching.len() >= CULL_MIN_MEAN_NEIGHBOURS * n / 2,
+                Cull::Always => true,
+            };
+            let covered = if try_cull { covered_particles(input, r, &touching) } else { vec![false; n] };
+            for &(ii, jj) in &touching {
+                uf.union(ii as usize, jj as usize);
+                if !(covered[ii as usize] && covered[jj as usize]) {
+                    push_pair(ii, jj, &covered, &mut raw);
+                }
+            }
+            (uf, covered)
+        }
+    };
     let mut touches_mold = vec![false; n];
     let mut scratch: Vec<Cover> = Vec::new();
     for i in 0..n {
@@ -759,6 +792,160 @@ fn covered_particles(input: &FrontInput, r: f64, touching: &[(u32, u32)]) -> Vec
         .collect()
 }
 
+/// Whether the disks (x_a, y_a, rho_a) and (x_b, y_b, rho_b) meet: d^2 <= (rho_a + rho_b)^2,
+/// the same bits in either order and as `pair_relation`'s test.
+#[inline]
+fn meets(xa: f64, ya: f64, rho_a: f64, xb: f64, yb: f64, rho_b: f64) -> bool {
+    let (dx, dy) = (xb - xa, yb - ya);
+    let reach = rho_a + rho_b;
+    dx * dx + dy * dy <= reach * reach
+}
+
+/// Rough mean number of grown neighbours per particle (uniform density over the mold), to
+/// choose how the pairs are visited (speed only).
+fn expected_neighbours(input: &FrontInput, r: f64) -> f64 {
+    let n = input.positions.len();
+    if n == 0 {
+        return 0.0;
+    }
+    let mean_radius = input.radii.iter().sum::<f64>() / n as f64;
+    let reach = 2.0 * (r + mean_radius);
+    n as f64 / (input.width * input.height) * PI * reach * reach
+}
+
+/// Side of the clique cells as a fraction of r: two centres in one cell are at most
+/// 1.4 sqrt(2) r < 2 r apart, so their grown disks meet.
+const CLIQUE_CELL: f64 = 1.4;
+/// Largest reach of the clique-cell stencil (cells), beyond which listing pairs is cheaper.
+const CLIQUE_STENCIL_MAX: i64 = 3;
+
+/// The clusters and the cull without listing every touching pair (low pressure): None where
+/// the cells would be too small (then every pair is listed).
+///
+/// Clusters: in cells of side 1.4 r every two particles touch, so each cell is connected; two
+/// cells are joined by their first touching pair, looked for only while they are apart. The
+/// components are those of the touching pairs of `grid` (pairs in adjacent cells of it).
+///
+/// Cull: the certificate of `cull.rs`, with arcs fine enough for the grown circle's size, and
+/// as certifying sets the grown disks of the particles in the 3 x 3 cells of `grid` around
+/// (every disk that meets the circle is there) and the container's obstacles.
+fn cull_by_cells(
+    input: &FrontInput,
+    r: f64,
+    grid: &Grid,
+    container: &[(Prim, Region)],
+    y_top: f64,
+) -> Option<(UnionFind, Vec<bool>)> {
+    let n = input.positions.len();
+    let (w, h) = (input.width, input.height);
+    let rho_max = input.radii.iter().cloned().fold(0.0, f64::max) + r;
+    let side = CLIQUE_CELL * r;
+    let reach_cells = (2.0 * rho_max / side).ceil();
+    if !(reach_cells <= CLIQUE_STENCIL_MAX as f64) {
+        return None;
+    }
+    let q = reach_cells as i64;
+    let cells = Grid::new(input.positions, side);
+    if cells.cell != side {
+        return None;
+    }
+    let slot = |i: usize| (input.positions[i].x, input.positions[i].y, input.radii[i] + r);
+    let adjacent = |i: usize, j: usize| {
+        let (a, b) = (grid.cell_index(input.positions[i]), grid.cell_index(input.positions[j]));
+        a.0.abs_diff(b.0) <= 1 && a.1.abs_diff(b.1) <= 1
+    };
+    let touch = |i: usize, j: usize| {
+        let (a, b) = (slot(i), slot(j));
+        meets(a.0, a.1, a.2, b.0, b.1, b.2) && adjacent(i, j)
+    };
+    let mut uf = UnionFind::new(n);
+    for cy in 0..cells.ny as i64 {
+        for cx in 0..cells.nx as i64 {
+            let here = cells.cell_items(cx, cy);
+            let Some(&first) = here.first() else { continue };
+            for &j in &here[1..] {
+                if !touch(first, j) {
+                    return None;
+                }
+                uf.union(first, j);
+            }
+        }
+    }
+    for cy in 0..cells.ny as i64 {
+        for cx in 0..cells.nx as i64 {
+            let here = cells.cell_items(cx, cy);
+            let Some(&a0) = here.first() else { continue };
+            for dy in 0..=q {
+                for dx in -q..=q {
+                    if dy == 0 && dx <= 0 {
+                        continue;
+                    }
+                    let there = cells.cell_items(cx + dx, cy + dy);
+                    let Some(&b0) = there.first() else { continue };
+                    if uf.find(a0) == uf.find(b0) {
+                        continue;
+                    }
+                    if here.iter().any(|&i| there.iter().any(|&j| touch(i, j))) {
+                        uf.union(a0, b0);
+                    }
+                }
+            }
+        }
+    }
+
+    let r_min = input.radii.iter().cloned().fold(f64::INFINITY, f64::min);
+    let certifier = cull::Certifier::with_arcs(cull::Certifier::arcs_for(rho_max, CULL_DETAIL * r_min));
+    let slots = grid.slots(input.positions, input.radii, r);
+    let mut regions: Vec<&Region> = Vec::with_capacity(container.len());
+    let covered = (0..n)
+        .map(|i| {
+            let (c, rho) = (input.positions[i], input.radii[i] + r);
+            regions.clear();
+            for (k, (_, region)) in container.iter().enumerate() {
+                if geometry::may_touch_container(k as u32, c, rho, w, h, r, y_top) {
+                    regions.push(region);
+                }
+            }
+            let rows = grid.rows_around(c);
+            let mut last: Option<(V2, f64)> = None;
+            certifier.covered_by(c, rho, |a, b, t| {
+                let in_disk = |cj: V2, rj: f64| cull::inside(a, cj, rj) && cull::inside(b, cj, rj) && cull::inside(t, cj, rj);
+                if let Some((cj, rj)) = last {
+                    if in_disk(cj, rj) {
+                        return true;
+                    }
+                }
+                for region in &regions {
+                    let certified = match **region {
+                        Region::Disk { c: cj, rho: rj } => in_disk(cj, rj),
+                        Region::Halves { h: halves, count } => halves.iter().take(count).all(|hk| {
+                            [a, b, t].iter().all(|&p| cull::inside_half(p, hk.n, hk.b, rho))
+                        }),
+                    };
+                    if certified {
+                        return true;
+                    }
+                }
+                for row in rows.clone() {
+                    for &(xj, yj, rj, jj) in &slots[row] {
+                        let cj = V2::new(xj, yj);
+                        if jj as usize != i && in_disk(cj, rj) {
+                            last = Some((cj, rj));
+                            return true;
+                        }
+                    }
+                }
+                false
+            })
+        })
+        .collect();
+    Some((uf, covered))
+}
+
+/// Largest height (as a fraction of the smallest radius) by which the certificate's arc apexes
+/// stand out beyond the grown circle.
+const CULL_DETAIL: f64 = 0.25;
+
 fn corner_dir(d: V2) -> V2 {
     let len = d.norm();
     if len > 0.0 { d / len } else { V2::new(0.0, -1.0) }
@@ -1079,6 +1266,29 @@ impl Grid {
         }
         let c = iy as usize * self.nx + ix as usize;
         &self.items[self.start[c]..self.start[c + 1]]
+    }
+
+    /// The cell (column, row) of a point, as `new` assigns it.
+    fn cell_index(&self, p: V2) -> (usize, usize) {
+        let ix = (((p.x - self.origin.x) / self.cell) as usize).min(self.nx - 1);
+        let iy = (((p.y - self.origin.y) / self.cell) as usize).min(self.ny - 1);
+        (ix, iy)
+    }
+
+    /// (x, y, radius + r, index) of every point, cell by cell (the order of `items`).
+    fn slots(&self, points: &[V2], radii: &[f64], r: f64) -> Vec<(f64, f64, f64, u32)> {
+        self.items.iter().map(|&i| (points[i].x, points[i].y, radii[i] + r, i as u32)).collect()
+    }
+
+    /// The ranges of `items` (and of `slots`) that make up the 3 x 3 cells around the cell of
+    /// `p`: one contiguous range per row.
+    fn rows_around(&self, p: V2) -> impl Iterator<Item = std::ops::Range<usize>> + Clone + '_ {
+        let (ix, iy) = self.cell_index(p);
+        let (x0, x1) = (ix.saturating_sub(1), (ix + 1).min(self.nx - 1));
+        (iy.saturating_sub(1)..=(iy + 1).min(self.ny - 1)).map(move |row| {
+            let base = row * self.nx;
+            self.start[base + x0]..self.start[base + x1 + 1]
+        })
     }
 
     /// Every pair in the same or neighbouring cells exactly once (half stencil), in a fixed
