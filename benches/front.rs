@@ -111,14 +111,15 @@ fn bench_front(c: &mut Criterion) {
         (p, prev)
     };
     let mut group = c.benchmark_group("front_drying_run");
-    for kpa in [1.0, 4.0, 10.0, 40.0, 90.0] {
-        let (p, prev) = with_previous(kpa * 1e3);
-        group.bench_with_input(BenchmarkId::from_parameter(format!("{kpa}kPa")), &p, |b, &p| {
+    // The previous fronts are computed only for the cases that run (filters skip them).
+    for kpa in [0.05, 0.2, 1.0, 4.0, 10.0, 40.0, 90.0] {
+        group.bench_function(BenchmarkId::from_parameter(format!("{kpa}kPa")), |b| {
+            let (p, prev) = with_previous(kpa * 1e3);
             b.iter(|| compute(black_box(&input), p, GAMMA, CapillaryModel::Full, Some(&prev)).map(|f| f.air_area))
         });
     }
-    let sweep: Vec<(f64, Front)> = (0..50).map(|k| with_previous(100.0e3 * (k as f64 + 0.5) / 50.0)).collect();
     group.bench_function("sweep_50_fronts", |b| {
+        let sweep: Vec<(f64, Front)> = (0..50).map(|k| with_previous(100.0e3 * (k as f64 + 0.5) / 50.0)).collect();
         b.iter(|| {
             sweep
                 .iter()
