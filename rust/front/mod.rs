@@ -906,7 +906,8 @@ fn cull_by_cells(
                     regions.push(region);
                 }
             }
-            let rows = grid.rows_around(c);
+            // The particle's own cell first: certifying disks are mostly close by.
+            let cells = grid.cells_around(c);
             let mut last: Option<(V2, f64)> = None;
             certifier.covered_by(c, rho, |a, b, t| {
                 let in_disk = |cj: V2, rj: f64| cull::inside(a, cj, rj) && cull::inside(b, cj, rj) && cull::inside(t, cj, rj);
@@ -926,16 +927,20 @@ fn cull_by_cells(
                         return true;
                     }
                 }
-                for row in rows.clone() {
-                    for &(xj, yj, rj, jj) in &slots[row] {
+                let scan = |list: &[(f64, f64, f64, u32)]| {
+                    for &(xj, yj, rj, jj) in list {
                         let cj = V2::new(xj, yj);
                         if jj as usize != i && in_disk(cj, rj) {
-                            last = Some((cj, rj));
-                            return true;
+                            return Some((cj, rj));
                         }
                     }
+                    None
+                };
+                let found = cells.iter().find_map(|cell| scan(&slots[cell.clone()]));
+                if found.is_some() {
+                    last = found;
                 }
-                false
+                found.is_some()
             })
         })
         .collect();
@@ -1273,6 +1278,21 @@ impl Grid {
         let ix = (((p.x - self.origin.x) / self.cell) as usize).min(self.nx - 1);
         let iy = (((p.y - self.origin.y) / self.cell) as usize).min(self.ny - 1);
         (ix, iy)
+    }
+
+    /// The ranges of `items` (and of `slots`) of the cell of `p` and of its (up to) 8
+    /// neighbours, the cell of `p` first; empty ranges outside the grid.
+    fn cells_around(&self, p: V2) -> [std::ops::Range<usize>; 9] {
+        let (ix, iy) = self.cell_index(p);
+        let range = |dx: i64, dy: i64| {
+            let (x, y) = (ix as i64 + dx, iy as i64 + dy);
+            if x < 0 || y < 0 || x >= self.nx as i64 || y >= self.ny as i64 {
+                return 0..0;
+            }
+            let c = y as usize * self.nx + x as usize;
+            self.start[c]..self.start[c + 1]
+        };
+        [range(0, 0), range(-1, -1), range(0, -1), range(1, -1), range(-1, 0), range(1, 0), range(-1, 1), range(0, 1), range(1, 1)]
     }
 
     /// (x, y, radius + r, index) of every point, cell by cell (the order of `items`).
