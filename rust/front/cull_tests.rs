@@ -239,3 +239,68 @@ fn the_fast_atan2_stays_within_its_error_bound() {
     assert!(worst <= FAST_ATAN2_ERROR, "max error {worst} rad");
     assert!(worst > 1e-8, "the bound is meaningful: {worst}");
 }
+
+#[test]
+fn touching_pairs_by_height_are_the_same_pairs() {
+    for (seed, gap) in [(1u64, 0.0), (2, 0.5e-6), (7, 2.0e-6)] {
+        let (pos, radii) = dense(seed, 0.3e-3, 0.2e-3, 0.5, gap);
+        for kpa in [0.5, 4.0, 10.0, 40.0, 56.0, 120.0] {
+            let r = 2.0 * GAMMA / (kpa * 1e3);
+            let grid = Grid::new(&pos, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
+            let reference = grid.touching_pairs(&pos, &radii, r);
+            let mut by_height = grid.touching_pairs_by_height(&pos, &radii, r);
+            assert_eq!(by_height.len(), reference.len(), "seed {seed}, {kpa} kPa");
+            let mut sorted = reference.clone();
+            sorted.sort_unstable();
+            by_height.sort_unstable();
+            assert_eq!(by_height, sorted, "seed {seed}, {kpa} kPa");
+        }
+    }
+}
+
+#[test]
+fn the_cull_by_cells_changes_no_output_bit_at_very_low_pressure() {
+    // r from 7 mm down to 15 um: the clique cells, the finer certificate arcs and the container
+    // obstacles as certifying sets, against no cull and every loop; with `previous` as well.
+    for (seed, gap) in [(1u64, 0.0), (3, 1.5e-6)] {
+        let (w, h) = (0.3e-3, 0.2e-3);
+        let (pos, radii) = dense(seed, w, h, 0.5, gap);
+        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        let (mut prev_on, mut prev_off): (Option<Front>, Option<Front>) = (None, None);
+        for kpa in [0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 4.0, 10.0] {
+            let r = 2.0 * GAMMA / (kpa * 1e3);
+            let grid = Grid::new(&pos, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
+            let container = geometry::container(pos.len() as u32, w, h, r, h + 2.0 * r + w + h);
+            let (_, covered) = cull_by_cells(&input, r, &grid, &container, h + 2.0 * r + w + h).expect("clique cells");
+            let culled = covered.iter().filter(|&&c| c).count();
+            assert!(culled > 0, "seed {seed}, {kpa} kPa: nothing culled");
+            let (on, off) = both(&input, kpa * 1e3, (prev_on.as_ref(), prev_off.as_ref()));
+            assert_eq!(format!("{on:?}"), format!("{off:?}"), "seed {seed}, {kpa} kPa");
+            prev_on = Some(on);
+            prev_off = Some(off);
+        }
+    }
+}
+
+#[test]
+fn the_clique_cells_give_the_clusters_of_the_touching_pairs() {
+    for (seed, content, gap) in [(5u64, 0.25, 1.0e-6), (6, 0.35, 0.5e-6), (1, 0.5, 0.0)] {
+        let (w, h) = (0.3e-3, 0.2e-3);
+        let (pos, radii) = dense(seed, w, h, content, gap);
+        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        for kpa in [0.05, 1.0, 4.0, 10.0] {
+            let r = 2.0 * GAMMA / (kpa * 1e3);
+            let grid = Grid::new(&pos, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
+            let y_top = h + 2.0 * r + w + h;
+            let container = geometry::container(pos.len() as u32, w, h, r, y_top);
+            let Some((mut cells, _)) = cull_by_cells(&input, r, &grid, &container, y_top) else { continue };
+            let mut pairs = UnionFind::new(pos.len());
+            for (i, j) in grid.touching_pairs(&pos, &radii, r) {
+                pairs.union(i as usize, j as usize);
+            }
+            for i in 0..pos.len() {
+                assert_eq!(cells.find(i), pairs.find(i), "seed {seed}, {kpa} kPa, particle {i}");
+            }
+        }
+    }
+}
