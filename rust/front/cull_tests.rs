@@ -241,24 +241,6 @@ fn the_fast_atan2_stays_within_its_error_bound() {
 }
 
 #[test]
-fn touching_pairs_by_height_are_the_same_pairs() {
-    for (seed, gap) in [(1u64, 0.0), (2, 0.5e-6), (7, 2.0e-6)] {
-        let (pos, radii) = dense(seed, 0.3e-3, 0.2e-3, 0.5, gap);
-        for kpa in [0.5, 4.0, 10.0, 40.0, 56.0, 120.0] {
-            let r = 2.0 * GAMMA / (kpa * 1e3);
-            let grid = Grid::new(&pos, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
-            let reference = grid.touching_pairs(&pos, &radii, r);
-            let mut by_height = grid.touching_pairs_by_height(&pos, &radii, r);
-            assert_eq!(by_height.len(), reference.len(), "seed {seed}, {kpa} kPa");
-            let mut sorted = reference.clone();
-            sorted.sort_unstable();
-            by_height.sort_unstable();
-            assert_eq!(by_height, sorted, "seed {seed}, {kpa} kPa");
-        }
-    }
-}
-
-#[test]
 fn the_cull_by_cells_changes_no_output_bit_at_very_low_pressure() {
     // r from 7 mm down to 15 um: the clique cells, the finer certificate arcs and the container
     // obstacles as certifying sets, against no cull and every loop; with `previous` as well.

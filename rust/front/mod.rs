@@ -323,7 +323,7 @@ fn compute_with(
             let mut uf = UnionFind::new(n);
             // Pairs whose grown disks meet, in the grid's fixed order (the same test as
             // pair_relation's).
-            let touching = grid.touching_pairs_by_height(input.positions, input.radii, r);
+            let touching = grid.touching_pairs(input.positions, input.radii, r);
             // The certificate pays off only where the grown disks overlap many neighbours (low
             // pressure); with few it would rarely succeed. Either way the output is the same.
             let try_cull = match cull {
@@ -1337,7 +1337,6 @@ impl Grid {
 
     /// The pairs (i < j) whose disks (c, radius + r) meet (d^2 <= (rho_i + rho_j)^2), in the
     /// order of `for_each_pair`; the points are read cell by cell from contiguous copies.
-    #[cfg_attr(not(test), allow(dead_code))]
     fn touching_pairs(&self, points: &[V2], radii: &[f64], r: f64) -> Vec<(u32, u32)> {
         let slots: Vec<(f64, f64, f64, u32)> =
             self.items.iter().map(|&i| (points[i].x, points[i].y, radii[i] + r, i as u32)).collect();
@@ -1372,77 +1371,6 @@ impl Grid {
                     for a in here {
                         for b in there {
                             if meets(a, b) {
-                                out.push(pair(a.3, b.3));
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        out
-    }
-
-    /// The same pairs as `touching_pairs`, in another order: the points of each cell sorted by
-    /// height, so that a scan stops where the height difference alone exceeds the reach of
-    /// the largest disk (with a relative slack of 1e-12, far above rounding: the pairs left out
-    /// cannot meet). Every pair is still tested with the same `meets`.
-    fn touching_pairs_by_height(&self, points: &[V2], radii: &[f64], r: f64) -> Vec<(u32, u32)> {
-        let mut slots = self.slots(points, radii, r);
-        for c in 0..self.nx * self.ny {
-            slots[self.start[c]..self.start[c + 1]].sort_unstable_by(|a, b| a.1.total_cmp(&b.1).then(a.3.cmp(&b.3)));
-        }
-        let rho_max = slots.iter().map(|s| s.2).fold(0.0, f64::max);
-        let slack = 1.0 + 1.0e-12;
-        let cell_slots = |ix: i64, iy: i64| -> &[(f64, f64, f64, u32)] {
-            if ix < 0 || iy < 0 || ix >= self.nx as i64 || iy >= self.ny as i64 {
-                return &[];
-            }
-            let c = iy as usize * self.nx + ix as usize;
-            &slots[self.start[c]..self.start[c + 1]]
-        };
-        let pair = |a: u32, b: u32| (a.min(b), a.max(b));
-        let mut out = Vec::with_capacity(4 * points.len());
-        for cy in 0..self.ny as i64 {
-            for cx in 0..self.nx as i64 {
-                let here = cell_slots(cx, cy);
-                for (k, a) in here.iter().enumerate() {
-                    let top = a.1 + (a.2 + rho_max) * slack;
-                    for b in &here[k + 1..] {
-                        if b.1 > top {
-                            break;
-                        }
-                        if meets(a.0, a.1, a.2, b.0, b.1, b.2) {
-                            out.push(pair(a.3, b.3));
-                        }
-                    }
-                }
-                // The cell to the right: a window of heights around each point.
-                let side = cell_slots(cx + 1, cy);
-                let mut lo = 0;
-                for a in here {
-                    let (bottom, top) = (a.1 - 2.0 * rho_max * slack, a.1 + (a.2 + rho_max) * slack);
-                    while lo < side.len() && side[lo].1 < bottom {
-                        lo += 1;
-                    }
-                    for b in &side[lo..] {
-                        if b.1 > top {
-                            break;
-                        }
-                        if meets(a.0, a.1, a.2, b.0, b.1, b.2) {
-                            out.push(pair(a.3, b.3));
-                        }
-                    }
-                }
-                // The three cells above: every point there is at least as high.
-                for dx in [-1, 0, 1] {
-                    let above = cell_slots(cx + dx, cy + 1);
-                    for a in here {
-                        let top = a.1 + (a.2 + rho_max) * slack;
-                        for b in above {
-                            if b.1 > top {
-                                break;
-                            }
-                            if meets(a.0, a.1, a.2, b.0, b.1, b.2) {
                                 out.push(pair(a.3, b.3));
                             }
                         }
