@@ -286,3 +286,44 @@ fn the_clique_cells_give_the_clusters_of_the_touching_pairs() {
         }
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(300))]
+    /// The certificate with half-planes among the certifying sets (as `cull_by_cells` uses the
+    /// container) and with finer arcs: whatever it accepts is covered, point by point.
+    #[test]
+    fn a_circle_certified_by_disks_and_a_half_plane_has_no_uncovered_point(
+        disks in proptest::collection::vec((0.0f64..TAU, 0.8f64..1.2, 0.3f64..0.9), 4..16),
+        normal in 0.0f64..TAU,
+        depth in 0.0f64..0.9,
+        arcs in 16usize..80,
+    ) {
+        let cert = Certifier::with_arcs(arcs);
+        let list: Vec<(V2, f64)> = disks.iter().map(|&(a, d, rj)| (V2::new(d * a.cos(), d * a.sin()), rj)).collect();
+        let (n, b) = (V2::new(normal.cos(), normal.sin()), depth);
+        let certified = cert.covered_by(V2::zeros(), 1.0, |p, q, t| {
+            [p, q, t].iter().all(|&x| super::cull::inside_half(x, n, b, 1.0))
+                || list.iter().any(|&(cj, rj)| [p, q, t].iter().all(|&x| super::cull::inside(x, cj, rj)))
+        });
+        if certified {
+            for s in 0..20_000 {
+                let t = TAU * s as f64 / 20_000.0;
+                let p = V2::new(t.cos(), t.sin());
+                proptest::prop_assert!(
+                    n.dot(&p) < b || list.iter().any(|&(cj, rj)| (p - cj).norm() < rj),
+                    "uncovered at {t} rad"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_arcs_get_finer_for_large_circles() {
+    use super::cull::Certifier;
+    assert_eq!(Certifier::arcs_for(10e-6, 0.5e-6), 16);
+    let arcs = Certifier::arcs_for(2.9e-3, 0.5e-6);
+    // The apex stands out by rho (1 / cos(pi / arcs) - 1) <= detail.
+    let rise = 2.9e-3 * (1.0 / (std::f64::consts::PI / arcs as f64).cos() - 1.0);
+    assert!(rise <= 0.5e-6 * 1.01 && arcs <= 1024, "{arcs} arcs, rise {rise} m");
+}

@@ -270,27 +270,6 @@ fn compute_with(
     let mut raw: Vec<(u32, Cover)> = Vec::with_capacity(8 * n);
     let mut ccov: Vec<Vec<Cover>> = vec![Vec::new(); container.len()];
     let grid = Grid::new(input.positions, 2.0 * (r_max + r));
-    // Both covers of a touching pair (lower index first, as the pair loop orders it), for the
-    // particles not culled.
-    let push_pair = |ii: u32, jj: u32, covered: &[bool], raw: &mut Vec<(u32, Cover)>| {
-        let (i, j) = (ii as usize, jj as usize);
-        let (ci, cj) = (input.positions[i], input.positions[j]);
-        let (ri, rj) = (input.radii[i] + r, input.radii[j] + r);
-        match geometry::pair_relation(ci, ri, ii, cj, rj, jj) {
-            PairRelation::Disjoint => {}
-            PairRelation::IInsideJ => raw.push((ii, Cover { start: 0.0, end: TAU, entry: (ii, jj), exit: (jj, ii) })),
-            PairRelation::JInsideI => raw.push((jj, Cover { start: 0.0, end: TAU, entry: (jj, ii), exit: (ii, jj) })),
-            PairRelation::Crossing { theta_ij, alpha_i, alpha_j } => {
-                if !covered[i] {
-                    raw.push((ii, Cover { start: theta_ij - alpha_i, end: theta_ij + alpha_i, entry: (ii, jj), exit: (jj, ii) }));
-                }
-                if !covered[j] {
-                    let theta_ji = theta_ij + PI;
-                    raw.push((jj, Cover { start: theta_ji - alpha_j, end: theta_ji + alpha_j, entry: (jj, ii), exit: (ii, jj) }));
-                }
-            }
-        }
-    };
     // At low pressure (every grown disk overlaps many neighbours) the clusters come from cells
     // that are cliques and the cull from a local search, so only the pairs of the particles left
     // are visited; elsewhere every touching pair is listed. The output is the same either way
@@ -313,7 +292,7 @@ fn compute_with(
                             continue;
                         }
                         let (ii, jj) = (i.min(j) as u32, i.max(j) as u32);
-                        push_pair(ii, jj, &covered, &mut raw);
+                        push_pair_covers(input, r, ii, jj, &covered, &mut raw);
                     }
                 }
             }
@@ -335,7 +314,7 @@ fn compute_with(
             for &(ii, jj) in &touching {
                 uf.union(ii as usize, jj as usize);
                 if !(covered[ii as usize] && covered[jj as usize]) {
-                    push_pair(ii, jj, &covered, &mut raw);
+                    push_pair_covers(input, r, ii, jj, &covered, &mut raw);
                 }
             }
             (uf, covered)
@@ -790,6 +769,29 @@ fn covered_particles(input: &FrontInput, r: f64, touching: &[(u32, u32)]) -> Vec
                 )
         })
         .collect()
+}
+
+/// Both covers of a touching pair (ii < jj, the order of the pair loop), for the particles not
+/// culled.
+#[inline(always)]
+fn push_pair_covers(input: &FrontInput, r: f64, ii: u32, jj: u32, covered: &[bool], raw: &mut Vec<(u32, Cover)>) {
+    let (i, j) = (ii as usize, jj as usize);
+    let (ci, cj) = (input.positions[i], input.positions[j]);
+    let (ri, rj) = (input.radii[i] + r, input.radii[j] + r);
+    match geometry::pair_relation(ci, ri, ii, cj, rj, jj) {
+        PairRelation::Disjoint => {}
+        PairRelation::IInsideJ => raw.push((ii, Cover { start: 0.0, end: TAU, entry: (ii, jj), exit: (jj, ii) })),
+        PairRelation::JInsideI => raw.push((jj, Cover { start: 0.0, end: TAU, entry: (jj, ii), exit: (ii, jj) })),
+        PairRelation::Crossing { theta_ij, alpha_i, alpha_j } => {
+            if !covered[i] {
+                raw.push((ii, Cover { start: theta_ij - alpha_i, end: theta_ij + alpha_i, entry: (ii, jj), exit: (jj, ii) }));
+            }
+            if !covered[j] {
+                let theta_ji = theta_ij + PI;
+                raw.push((jj, Cover { start: theta_ji - alpha_j, end: theta_ji + alpha_j, entry: (jj, ii), exit: (ii, jj) }));
+            }
+        }
+    }
 }
 
 /// Whether the disks (x_a, y_a, rho_a) and (x_b, y_b, rho_b) meet: d^2 <= (rho_a + rho_b)^2,
