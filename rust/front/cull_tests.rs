@@ -239,3 +239,91 @@ fn the_fast_atan2_stays_within_its_error_bound() {
     assert!(worst <= FAST_ATAN2_ERROR, "max error {worst} rad");
     assert!(worst > 1e-8, "the bound is meaningful: {worst}");
 }
+
+#[test]
+fn the_cull_by_cells_changes_no_output_bit_at_very_low_pressure() {
+    // r from 7 mm down to 15 um: the clique cells, the finer certificate arcs and the container
+    // obstacles as certifying sets, against no cull and every loop; with `previous` as well.
+    for (seed, gap) in [(1u64, 0.0), (3, 1.5e-6)] {
+        let (w, h) = (0.3e-3, 0.2e-3);
+        let (pos, radii) = dense(seed, w, h, 0.5, gap);
+        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        let (mut prev_on, mut prev_off): (Option<Front>, Option<Front>) = (None, None);
+        for kpa in [0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 4.0, 10.0] {
+            let r = 2.0 * GAMMA / (kpa * 1e3);
+            let grid = Grid::new(&pos, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
+            let container = geometry::container(pos.len() as u32, w, h, r, h + 2.0 * r + w + h);
+            let (_, covered) = cull_by_cells(&input, r, &grid, &container, h + 2.0 * r + w + h).expect("clique cells");
+            let culled = covered.iter().filter(|&&c| c).count();
+            assert!(culled > 0, "seed {seed}, {kpa} kPa: nothing culled");
+            let (on, off) = both(&input, kpa * 1e3, (prev_on.as_ref(), prev_off.as_ref()));
+            assert_eq!(format!("{on:?}"), format!("{off:?}"), "seed {seed}, {kpa} kPa");
+            prev_on = Some(on);
+            prev_off = Some(off);
+        }
+    }
+}
+
+#[test]
+fn the_clique_cells_give_the_clusters_of_the_touching_pairs() {
+    for (seed, content, gap) in [(5u64, 0.25, 1.0e-6), (6, 0.35, 0.5e-6), (1, 0.5, 0.0)] {
+        let (w, h) = (0.3e-3, 0.2e-3);
+        let (pos, radii) = dense(seed, w, h, content, gap);
+        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        for kpa in [0.05, 1.0, 4.0, 10.0] {
+            let r = 2.0 * GAMMA / (kpa * 1e3);
+            let grid = Grid::new(&pos, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
+            let y_top = h + 2.0 * r + w + h;
+            let container = geometry::container(pos.len() as u32, w, h, r, y_top);
+            let Some((mut cells, _)) = cull_by_cells(&input, r, &grid, &container, y_top) else { continue };
+            let mut pairs = UnionFind::new(pos.len());
+            for (i, j) in grid.touching_pairs(&pos, &radii, r) {
+                pairs.union(i as usize, j as usize);
+            }
+            for i in 0..pos.len() {
+                assert_eq!(cells.find(i), pairs.find(i), "seed {seed}, {kpa} kPa, particle {i}");
+            }
+        }
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(300))]
+    /// The certificate with half-planes among the certifying sets (as `cull_by_cells` uses the
+    /// container) and with finer arcs: whatever it accepts is covered, point by point.
+    #[test]
+    fn a_circle_certified_by_disks_and_a_half_plane_has_no_uncovered_point(
+        disks in proptest::collection::vec((0.0f64..TAU, 0.8f64..1.2, 0.3f64..0.9), 4..16),
+        normal in 0.0f64..TAU,
+        depth in 0.0f64..0.9,
+        arcs in 16usize..80,
+    ) {
+        let cert = Certifier::with_arcs(arcs);
+        let list: Vec<(V2, f64)> = disks.iter().map(|&(a, d, rj)| (V2::new(d * a.cos(), d * a.sin()), rj)).collect();
+        let (n, b) = (V2::new(normal.cos(), normal.sin()), depth);
+        let certified = cert.covered_by(V2::zeros(), 1.0, |p, q, t| {
+            [p, q, t].iter().all(|&x| super::cull::inside_half(x, n, b, 1.0))
+                || list.iter().any(|&(cj, rj)| [p, q, t].iter().all(|&x| super::cull::inside(x, cj, rj)))
+        });
+        if certified {
+            for s in 0..20_000 {
+                let t = TAU * s as f64 / 20_000.0;
+                let p = V2::new(t.cos(), t.sin());
+                proptest::prop_assert!(
+                    n.dot(&p) < b || list.iter().any(|&(cj, rj)| (p - cj).norm() < rj),
+                    "uncovered at {t} rad"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_arcs_get_finer_for_large_circles() {
+    use super::cull::Certifier;
+    assert_eq!(Certifier::arcs_for(10e-6, 0.5e-6), 16);
+    let arcs = Certifier::arcs_for(2.9e-3, 0.5e-6);
+    // The apex stands out by rho (1 / cos(pi / arcs) - 1) <= detail.
+    let rise = 2.9e-3 * (1.0 / (std::f64::consts::PI / arcs as f64).cos() - 1.0);
+    assert!(rise <= 0.5e-6 * 1.01 && arcs <= 1024, "{arcs} arcs, rise {rise} m");
+}
