@@ -23,12 +23,9 @@ pub struct Pair {
 #[derive(Debug, Clone, Default)]
 pub struct NeighborList {
     pub pairs: Vec<Pair>,
-    /// Per-particle pair entries (CSR): entries[offsets[i]..offsets[i + 1]] are the indices of the
-    /// pairs particle i belongs to, ascending. Pairs are sorted by (i, j), so the pairs where the
-    /// particle is the second member (`j`) come first, up to `split[i]`, then those where it is
-    /// the first (`i`).
+    /// Per-particle pair entries (CSR): entries[offsets[i]..offsets[i + 1]] are `pair << 1 | role`,
+    /// role 0 when the particle is the pair's `i`, 1 when it is its `j`; sorted by pair index.
     pub offsets: Vec<u32>,
-    pub split: Vec<u32>,
     pub entries: Vec<u32>,
     /// Centres at the last build, m.
     pub reference: Vec<Vector2<f64>>,
@@ -60,7 +57,6 @@ impl NeighborList {
         self.pairs.clear();
         if n == 0 {
             self.offsets = vec![0];
-            self.split.clear();
             self.entries.clear();
             return;
         }
@@ -110,46 +106,30 @@ impl NeighborList {
 
     fn build_entries(&mut self, n: usize) {
         let mut counts = vec![0u32; n + 1];
-        let mut as_second = vec![0u32; n];
         for p in &self.pairs {
             counts[p.i as usize + 1] += 1;
             counts[p.j as usize + 1] += 1;
-            as_second[p.j as usize] += 1;
         }
         for i in 0..n {
             counts[i + 1] += counts[i];
         }
         let mut cursor = counts.clone();
         self.entries = vec![0; 2 * self.pairs.len()];
-        // Pairs are visited in ascending index, so each particle's entries come out sorted, and
-        // (pairs sorted by (i, j)) those where it is the second member come first.
+        // Pairs are visited in ascending index, so each particle's entries come out sorted.
         for (k, p) in self.pairs.iter().enumerate() {
             let k = k as u32;
-            self.entries[cursor[p.i as usize] as usize] = k;
+            self.entries[cursor[p.i as usize] as usize] = k << 1;
             cursor[p.i as usize] += 1;
-            self.entries[cursor[p.j as usize] as usize] = k;
+            self.entries[cursor[p.j as usize] as usize] = (k << 1) | 1;
             cursor[p.j as usize] += 1;
         }
-        self.split = (0..n).map(|i| counts[i] + as_second[i]).collect();
         self.offsets = counts;
     }
 
-    /// The pairs of particle i, ascending.
+    /// The entries of particle i.
     #[inline]
     pub fn entries_of(&self, i: usize) -> &[u32] {
         &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
-    }
-
-    /// The pairs in which particle i is the second member `j` (its force is minus the slot's).
-    #[inline]
-    pub fn pairs_as_second(&self, i: usize) -> &[u32] {
-        &self.entries[self.offsets[i] as usize..self.split[i] as usize]
-    }
-
-    /// The pairs in which particle i is the first member `i` (its force is the slot's).
-    #[inline]
-    pub fn pairs_as_first(&self, i: usize) -> &[u32] {
-        &self.entries[self.split[i] as usize..self.offsets[i + 1] as usize]
     }
 }
 
@@ -294,7 +274,6 @@ mod tests {
         b.build(&p, &r, true);
         assert_eq!(a.pairs, b.pairs);
         assert_eq!(a.entries, b.entries);
-        assert_eq!(a.split, b.split);
     }
 
     #[test]
@@ -303,21 +282,15 @@ mod tests {
         let mut list = NeighborList::new(6e-6, 3e-6);
         list.build(&p, &r, false);
         assert_eq!(list.entries.len(), 2 * list.pairs.len());
-        let mut seen = vec![0usize; list.pairs.len()];
         for i in 0..p.len() {
             let e = list.entries_of(i);
             assert!(e.windows(2).all(|w| w[0] < w[1]));
-            assert_eq!(list.pairs_as_second(i).len() + list.pairs_as_first(i).len(), e.len());
-            for &k in list.pairs_as_second(i) {
-                assert_eq!(list.pairs[k as usize].j as usize, i);
-                seen[k as usize] += 1;
-            }
-            for &k in list.pairs_as_first(i) {
-                assert_eq!(list.pairs[k as usize].i as usize, i);
-                seen[k as usize] += 1;
+            for &code in e {
+                let pair = list.pairs[(code >> 1) as usize];
+                let member = if code & 1 == 0 { pair.i } else { pair.j };
+                assert_eq!(member as usize, i);
             }
         }
-        assert!(seen.iter().all(|&c| c == 2));
     }
 
     #[test]

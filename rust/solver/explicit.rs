@@ -252,17 +252,11 @@ fn particle_forces<const PAIRS: bool, const FACES: bool, const GRAVITY: bool, co
         let mut k_max = 0.0_f64;
         let mut k_sum = 0.0;
         if PAIRS {
-            // In the list's ascending pair order: first the pairs where i is the second member
-            // (force minus the slot's), then those where it is the first.
-            for &k in inp.list.pairs_as_second(i) {
-                let slot = &inp.slots[k as usize];
-                f -= slot.force;
-                k_max = larger(k_max, slot.stiffness);
-                k_sum += slot.stiffness;
-            }
-            for &k in inp.list.pairs_as_first(i) {
-                let slot = &inp.slots[k as usize];
-                f += slot.force;
+            for &code in inp.list.entries_of(i) {
+                let slot = &inp.slots[(code >> 1) as usize];
+                // Branch-free sign (the role is unpredictable); x * -1 is exact, so this equals f -= x.
+                let sign = 1.0 - 2.0 * (code & 1) as f64;
+                f += slot.force * sign;
                 k_max = larger(k_max, slot.stiffness);
                 k_sum += slot.stiffness;
             }
