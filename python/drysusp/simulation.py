@@ -83,7 +83,7 @@ class Simulation:
     threads
         Worker threads (``None``: rayon's default). Results are bitwise the same for any count.
     skin
-        Verlet skin of the neighbour list, m (``None``: half the force cutoff).
+        Verlet skin of the neighbour list, m (``None``: a quarter of the force cutoff).
     time_step_rule
         ``"eq8"`` (paper) or ``"per_particle"`` (2 beta min_i sqrt(m_i / sum_j k_ij)).
     max_time_step

@@ -32,7 +32,7 @@ const PARTICLE_CHUNK: usize = 256;
 /// Pairs per chunk of the pair pass.
 const PAIR_CHUNK: usize = 1024;
 /// Default Verlet skin in units of the force cutoff.
-pub const DEFAULT_SKIN_FACTOR: f64 = 0.5;
+pub const DEFAULT_SKIN_FACTOR: f64 = 0.25;
 /// Default travel limit per step, as a fraction of the transition distance of the force law.
 pub const DEFAULT_TRAVEL_LIMIT: f64 = 0.1;
 /// Largest displacement in one step, as a fraction of the particle radius, before the run stops.
