@@ -62,18 +62,16 @@ impl NeighborList {
         }
         let reach = self.cutoff + self.skin;
         let r_max = radii.iter().copied().fold(0.0, f64::max);
-        let r_min = radii.iter().copied().fold(f64::INFINITY, f64::min);
-        // Cells of the smallest pair's reach: each particle scans only the window its own
-        // largest possible partner distance covers, so the many small particles of a wide size
-        // distribution do not scan the neighbourhood of the largest ones.
-        let grid = CellGrid::new(positions, 2.0 * r_min + reach);
+        // Cells of the largest pair's reach, 3 x 3 stencil. (Finer cells with a per-particle
+        // window visit fewer candidates but more cells, and timed slower: docs/engine.md.)
+        let grid = CellGrid::new(positions, 2.0 * r_max + reach);
         let scan = |range: std::ops::Range<usize>| -> Vec<Pair> {
             let mut found = Vec::new();
             for i in range {
                 let first = found.len();
-                let (x_cells, y_cells) = grid.window(positions[i], radii[i] + r_max + reach);
-                for gy in y_cells {
-                    for gx in x_cells.clone() {
+                let (cx, cy) = grid.cell_of(positions[i]);
+                for gy in cy.saturating_sub(1)..=(cy + 1).min(grid.ny - 1) {
+                    for gx in cx.saturating_sub(1)..=(cx + 1).min(grid.nx - 1) {
                         for &j in grid.members(gx, gy) {
                             let j = j as usize;
                             if j <= i {
@@ -187,16 +185,6 @@ impl CellGrid {
         let cx = (((p.x - self.origin.x) / self.size) as usize).min(self.nx - 1);
         let cy = (((p.y - self.origin.y) / self.size) as usize).min(self.ny - 1);
         (cx, cy)
-    }
-
-    /// The cells (column range, row range) that hold every point within `distance` (m) of `p`
-    /// (in the maximum norm), clamped to the grid.
-    #[inline]
-    fn window(&self, p: Vector2<f64>, distance: f64) -> (std::ops::RangeInclusive<usize>, std::ops::RangeInclusive<usize>) {
-        let d = Vector2::new(distance, distance);
-        let (x0, y0) = self.cell_of(p - d);
-        let (x1, y1) = self.cell_of(p + d);
-        (x0..=x1, y0..=y1)
     }
 
     #[inline]
