@@ -126,7 +126,7 @@ def test_metadata_names_every_parameter(small_run):
         assert key in md["specimen"]
     for key in ("density_water", "surface_tension", "f_p", "equilibrium_distance", "cutoff"):
         assert key in md["material"]
-    for key in ("p_max", "rate", "beta", "damping", "front_update"):
+    for key in ("p_max", "rate", "beta", "damping", "front_update", "relax_beta", "relax_damping"):
         assert key in md["scene"]
     assert md["drysusp_version"] == ds.__version__
     assert md["wall_time_s"] > 0
