@@ -19,8 +19,10 @@ FLY_ASH = drysusp.materials.fly_ash()
 
 @pytest.fixture(scope="module")
 def specimen() -> Specimen:
-    s = Specimen.generate(0.6e-3, 0.12e-3, "4-32", 0.5, 20e-6, 11)
-    assert len(s) > 2 * 256
+    s = Specimen.generate(1.3e-3, 0.12e-3, "4-32", 0.5, 20e-6, 11)
+    # Enough particles that the engine runs its passes in parallel (MIN_PARALLEL_PARTICLES =
+    # 1024 in rust/solver/explicit.rs; smaller systems stay on the calling thread).
+    assert len(s) >= 1024
     return s
 
 

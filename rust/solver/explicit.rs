@@ -29,6 +29,8 @@ type V2 = Vector2<f64>;
 
 /// Particles per chunk of the per-particle passes; fixed so results do not depend on threads.
 const PARTICLE_CHUNK: usize = 256;
+/// Fewest particles for which the passes run in parallel.
+pub const MIN_PARALLEL_PARTICLES: usize = 4 * PARTICLE_CHUNK;
 /// Pairs per chunk of the pair pass.
 const PAIR_CHUNK: usize = 1024;
 /// Default Verlet skin in units of the force cutoff.
@@ -542,7 +544,10 @@ impl Engine {
             position_next: vec![V2::zeros(); n],
             velocity_next: vec![V2::zeros(); n],
             pool,
-            parallel: threads > 1,
+            // A small system runs its passes on the calling thread: a fork-join per pass costs
+            // more than the work, and on a busy machine waiting for a descheduled worker three
+            // times per step made tiny runs crawl. The chunks are the same, so are the numbers.
+            parallel: threads > 1 && n >= MIN_PARALLEL_PARTICLES,
             reference_stiffness,
             time: 0.0,
             dt: 0.0,

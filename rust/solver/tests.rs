@@ -285,6 +285,7 @@ fn run_with_threads(threads: usize, steps: u64) -> (Vec<V2>, Vec<V2>, f64) {
     let p = random_packing(0.6e-3, 0.2e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 11).unwrap();
     let opts = EngineOptions { threads: Some(threads), ..options(&["interparticle", "faces", "damping", "gravity"]) };
     let mut e = Engine::new(&p.positions, &p.radii, p.width, &m, opts).unwrap();
+    assert_eq!(e.pool().is_some(), threads > 1, "{} particles run in parallel on {threads} threads", p.positions.len());
     e.step_n(steps).unwrap();
     (e.particles().position.clone(), e.particles().velocity.clone(), e.time())
 }
@@ -320,6 +321,16 @@ fn the_skin_changes_only_the_work_never_the_numbers() {
     assert_eq!(thin.1, thicker.1);
     assert!(thin.2.neighbor_rebuilds > thick.2.neighbor_rebuilds, "{:?} vs {:?}", thin.2, thick.2);
     assert!(thicker.2.pair_evaluations / thicker.2.steps.max(1) > thin.2.pair_evaluations / thin.2.steps.max(1));
+}
+
+#[test]
+fn a_small_system_runs_on_the_calling_thread() {
+    let m = Material::fly_ash();
+    let (positions, radii, width) = small_packing(2);
+    assert!(positions.len() < crate::solver::explicit::MIN_PARALLEL_PARTICLES);
+    let opts = EngineOptions { threads: Some(2), ..options(&["interparticle", "faces", "damping"]) };
+    let e = Engine::new(&positions, &radii, width, &m, opts).unwrap();
+    assert!(e.pool().is_none());
 }
 
 #[test]
