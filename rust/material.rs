@@ -142,6 +142,16 @@ impl Material {
         require_non_negative("cutoff_taper", self.cutoff_taper, "m")?;
         let transition = self.transition_point();
         let cutoff = self.cutoff_distance();
+        if !cutoff.is_finite() {
+            // Only the default cutoff can overflow: 4 x a huge equilibrium distance.
+            return Err(Error::invalid(
+                "equilibrium_distance",
+                format!(
+                    "{} m makes the default cutoff ({DEFAULT_CUTOFF_FACTOR} x equilibrium_distance) infinite;                      use a 2D equilibrium distance of the order of micrometres (paper: 1.5e-6 m)",
+                    self.equilibrium_distance
+                ),
+            ));
+        }
         if cutoff <= transition {
             return Err(match self.cutoff {
                 Some(_) => Error::invalid(

@@ -110,6 +110,8 @@ def test_debye_length_follows_concentration_and_valence():
         ("gravity", -9.81, "gravity: must be a finite value >= 0 m/s^2"),
         ("f_p", 0.0, "f_p: must be a finite value > 0 N/m^2"),
         ("equilibrium_distance", -1.5e-6, "equilibrium_distance: must be a finite value > 0 m"),
+        # Found by hypothesis: finite, but 4 x it (the default cutoff) overflows.
+        ("equilibrium_distance", 4.49423283715579e307, "makes the default cutoff (4 x equilibrium_distance) infinite"),
         ("transition_distance", 0.0, "transition_distance: must be a finite value > 0 m"),
         ("transition_distance", 7e-6, "transition_distance: must be below the default cutoff"),
         ("transition_distance", 1e-8, "transition_distance: 0.00000001 m is where dF/da"),
