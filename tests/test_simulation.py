@@ -235,6 +235,9 @@ def test_a_runaway_particle_raises_simulation_error_and_keeps_the_last_state():
 
 def test_ctrl_c_stops_a_long_call_with_the_last_finished_step():
     sim = Simulation(lattice(), drysusp.materials.fly_ash())
+    # A process started in the background by a non-interactive shell inherits SIGINT ignored;
+    # Python then installs no handler and this call would never end.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     try:
@@ -242,6 +245,7 @@ def test_ctrl_c_stops_a_long_call_with_the_last_finished_step():
             sim.step(10**12)
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     steps = sim.stats["steps"]
     assert 0 < steps < 10**12
     assert np.all(np.isfinite(sim.positions))
