@@ -18,6 +18,7 @@ use fasthash::{FastMap, FastSet};
 use std::f64::consts::{PI, TAU};
 
 use nalgebra::Vector2;
+use rayon::prelude::*;
 
 use crate::error::{require_positive, Error, Result};
 use crate::forces::capillary::{dry_arc_force, CapillaryModel};
@@ -267,7 +268,7 @@ fn compute_with(
     // Covered intervals of every boundary; each particle pair is decided once.
     // Particle covers are collected flat (owner, cover) and grouped by a counting sort; the
     // eight container boundaries keep their own lists.
-    let mut raw: Vec<(u32, Cover)> = Vec::with_capacity(8 * n);
+    let mut raw: Vec<(u32, Cover)>;
     let mut ccov: Vec<Vec<Cover>> = vec![Vec::new(); container.len()];
     let grid = Grid::new(input.positions, 2.0 * (r_max + r));
     // At low pressure (every grown disk overlaps many neighbours) the clusters come from cells
@@ -282,20 +283,22 @@ fn compute_with(
     let (mut uf, covered) = match by_cells {
         Some((uf, covered)) => {
             let slots = grid.slots(input.positions, input.radii, r);
-            for i in (0..n).filter(|&i| !covered[i]) {
-                let (x, y, rho_i) = (input.positions[i].x, input.positions[i].y, input.radii[i] + r);
-                for row in grid.rows_around(input.positions[i]) {
-                    for &(xj, yj, rho_j, jj) in &slots[row] {
-                        let j = jj as usize;
-                        // Each pair once: from its lower index when both are left.
-                        if j == i || (j < i && !covered[j]) || !meets(x, y, rho_i, xj, yj, rho_j) {
-                            continue;
+            raw = ordered_concat(n, PARTICLE_CHUNK, |range, out| {
+                for i in range.filter(|&i| !covered[i]) {
+                    let (x, y, rho_i) = (input.positions[i].x, input.positions[i].y, input.radii[i] + r);
+                    for row in grid.rows_around(input.positions[i]) {
+                        for &(xj, yj, rho_j, jj) in &slots[row] {
+                            let j = jj as usize;
+                            // Each pair once: from its lower index when both are left.
+                            if j == i || (j < i && !covered[j]) || !meets(x, y, rho_i, xj, yj, rho_j) {
+                                continue;
+                            }
+                            let (ii, jj) = (i.min(j) as u32, i.max(j) as u32);
+                            push_pair_covers(input, r, ii, jj, &covered, out);
                         }
-                        let (ii, jj) = (i.min(j) as u32, i.max(j) as u32);
-                        push_pair_covers(input, r, ii, jj, &covered, &mut raw);
                     }
                 }
-            }
+            });
             (uf, covered)
         }
         None => {
@@ -313,10 +316,14 @@ fn compute_with(
             let covered = if try_cull { covered_particles(input, r, &touching) } else { vec![false; n] };
             for &(ii, jj) in &touching {
                 uf.union(ii as usize, jj as usize);
-                if !(covered[ii as usize] && covered[jj as usize]) {
-                    push_pair_covers(input, r, ii, jj, &covered, &mut raw);
-                }
             }
+            raw = ordered_concat(touching.len(), PAIR_CHUNK, |range, out| {
+                for &(ii, jj) in &touching[range] {
+                    if !(covered[ii as usize] && covered[jj as usize]) {
+                        push_pair_covers(input, r, ii, jj, &covered, out);
+                    }
+                }
+            });
             (uf, covered)
         }
     };
@@ -376,11 +383,17 @@ fn compute_with(
     }
 
     // Exposed pieces, loops, faces.
-    let mut pieces: Vec<Piece> = Vec::with_capacity(4 * n + 16);
+    // Each particle's pieces depend on its own covers only: computed in chunks in parallel and
+    // concatenated in index order (the same list on any number of threads).
+    let mut pieces: Vec<Piece> = ordered_concat(n, PARTICLE_CHUNK, |range, out| {
+        let (mut own, mut blocks) = (Vec::new(), Vec::new());
+        for i in range.filter(|&i| !covered[i]) {
+            own.clear();
+            own.extend_from_slice(&grouped[offsets[i]..offsets[i + 1]]);
+            arrangement::exposed_circle(i as u32, &mut own, &mut blocks, out);
+        }
+    });
     let mut blocks: Vec<Cover> = Vec::new();
-    for i in (0..n).filter(|&i| !covered[i]) {
-        arrangement::exposed_circle(i as u32, &mut grouped[offsets[i]..offsets[i + 1]], &mut blocks, &mut pieces);
-    }
     for (k, cov) in ccov.iter_mut().enumerate() {
         let id32 = n32 + k as u32;
         match container[k].0 {
@@ -737,6 +750,33 @@ fn compute_with(
 /// Mean number of overlapping grown neighbours per particle from which the cull is tried.
 const CULL_MIN_MEAN_NEIGHBOURS: usize = 6;
 
+/// Particles and pairs per task of the parallel phases (large enough that a task outweighs
+/// its scheduling; the results do not depend on it).
+const PARTICLE_CHUNK: usize = 256;
+const PAIR_CHUNK: usize = 1024;
+/// About this many particles per task of the touching-pair scan (whole rows of cells).
+const PAIR_ROW_ITEMS: usize = 512;
+
+/// The items that `fill(range, out)` appends for the ranges of `0..len` in chunks of `chunk`,
+/// computed in parallel and concatenated in range order: the same list as one serial
+/// `fill(0..len, out)` whenever `fill` appends item by item in index order, on any number of
+/// threads.
+fn ordered_concat<T: Send>(len: usize, chunk: usize, fill: impl Fn(std::ops::Range<usize>, &mut Vec<T>) + Sync) -> Vec<T> {
+    let parts: Vec<Vec<T>> = (0..len.div_ceil(chunk))
+        .into_par_iter()
+        .map(|c| {
+            let mut out = Vec::new();
+            fill(c * chunk..(len.min((c + 1) * chunk)), &mut out);
+            out
+        })
+        .collect();
+    let mut all = Vec::with_capacity(parts.iter().map(Vec::len).sum::<usize>() + 16);
+    for mut part in parts {
+        all.append(&mut part);
+    }
+    all
+}
+
 /// Particles whose grown circle lies inside the union of the neighbours' grown disks (exact
 /// certificate, `cull.rs`): they have no exposed piece.
 fn covered_particles(input: &FrontInput, r: f64, touching: &[(u32, u32)]) -> Vec<bool> {
@@ -759,6 +799,8 @@ fn covered_particles(input: &FrontInput, r: f64, touching: &[(u32, u32)]) -> Vec
     }
     let certifier = cull::Certifier::new();
     (0..n)
+        .into_par_iter()
+        .with_min_len(PARTICLE_CHUNK)
         .map(|i| {
             let list = &adjacent[start[i]..start[i + 1]];
             list.len() >= 2
@@ -1357,30 +1399,32 @@ impl Grid {
             dx * dx + dy * dy <= reach * reach
         };
         let pair = |a: u32, b: u32| (a.min(b), a.max(b));
-        let mut out = Vec::with_capacity(4 * points.len());
-        for cy in 0..self.ny as i64 {
-            for cx in 0..self.nx as i64 {
-                let here = cell_slots(cx, cy);
-                for (k, a) in here.iter().enumerate() {
-                    for b in &here[k + 1..] {
-                        if meets(a, b) {
-                            out.push(pair(a.3, b.3));
-                        }
-                    }
-                }
-                for (dx, dy) in [(1, 0), (-1, 1), (0, 1), (1, 1)] {
-                    let there = cell_slots(cx + dx, cy + dy);
-                    for a in here {
-                        for b in there {
+        // Rows of cells in parallel, concatenated in row order: the serial order.
+        let rows_per_task = (PAIR_ROW_ITEMS * self.ny / points.len().max(1)).max(1);
+        ordered_concat(self.ny, rows_per_task, |rows, out| {
+            for cy in rows.start as i64..rows.end as i64 {
+                for cx in 0..self.nx as i64 {
+                    let here = cell_slots(cx, cy);
+                    for (k, a) in here.iter().enumerate() {
+                        for b in &here[k + 1..] {
                             if meets(a, b) {
                                 out.push(pair(a.3, b.3));
                             }
                         }
                     }
+                    for (dx, dy) in [(1, 0), (-1, 1), (0, 1), (1, 1)] {
+                        let there = cell_slots(cx + dx, cy + dy);
+                        for a in here {
+                            for b in there {
+                                if meets(a, b) {
+                                    out.push(pair(a.3, b.3));
+                                }
+                            }
+                        }
+                    }
                 }
             }
-        }
-        out
+        })
     }
 
     /// Every point in the cell columns that meet [x_lo, x_hi], in ascending index order.
