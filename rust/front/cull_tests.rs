@@ -159,7 +159,7 @@ fn the_cull_removes_most_particles_at_low_pressure() {
                 touching.push((i as u32, j as u32));
             }
         });
-        covered_particles(&input, r, &touching).iter().filter(|&&c| c).count()
+        covered_particles(&input, r, &[touching]).iter().filter(|&&c| c).count()
     };
     let n = pos.len();
     let low = count(4.0e3);

@@ -155,6 +155,13 @@ pub enum PairRelation {
 }
 
 pub fn pair_relation(ci: V2, rho_i: f64, ci_id: u32, cj: V2, rho_j: f64, cj_id: u32) -> PairRelation {
+    pair_relation_for(ci, rho_i, ci_id, cj, rho_j, cj_id, [true, true])
+}
+
+/// `pair_relation` where only the half-angles flagged in `need` (alpha_i, alpha_j) are wanted:
+/// those are the same bits, the others are left at 0 (a culled circle needs no cover).
+#[inline(always)]
+pub fn pair_relation_for(ci: V2, rho_i: f64, ci_id: u32, cj: V2, rho_j: f64, cj_id: u32, need: [bool; 2]) -> PairRelation {
     let dv = cj - ci;
     let reach = rho_i + rho_j;
     let d2 = dv.norm_squared();
@@ -171,7 +178,10 @@ pub fn pair_relation(ci: V2, rho_i: f64, ci_id: u32, cj: V2, rho_j: f64, cj_id: 
     }
     let cos_i = ((rho_i * rho_i + d * d - rho_j * rho_j) / (2.0 * rho_i * d)).clamp(-1.0, 1.0);
     let cos_j = ((rho_j * rho_j + d * d - rho_i * rho_i) / (2.0 * rho_j * d)).clamp(-1.0, 1.0);
-    PairRelation::Crossing { theta_ij: dv.y.atan2(dv.x), alpha_i: cos_i.acos(), alpha_j: cos_j.acos() }
+    let theta_ij = dv.y.atan2(dv.x);
+    let alpha_i = if need[0] { cos_i.acos() } else { 0.0 };
+    let alpha_j = if need[1] { cos_j.acos() } else { 0.0 };
+    PairRelation::Crossing { theta_ij, alpha_i, alpha_j }
 }
 
 /// Normalises an angle to [0, 2 pi) (one add or subtract for the usual range; fmod otherwise).

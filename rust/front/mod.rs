@@ -268,7 +268,8 @@ fn compute_with(
     // Covered intervals of every boundary; each particle pair is decided once.
     // Particle covers are collected flat (owner, cover) and grouped by a counting sort; the
     // eight container boundaries keep their own lists.
-    let mut raw: Vec<(u32, Cover)>;
+    // The pair covers come in parts (computed in parallel), in the order of one serial pass.
+    let mut raw: Vec<Vec<(u32, Cover)>>;
     let mut ccov: Vec<Vec<Cover>> = vec![Vec::new(); container.len()];
     let grid = Grid::new(input.positions, 2.0 * (r_max + r));
     // At low pressure (every grown disk overlaps many neighbours) the clusters come from cells
@@ -283,7 +284,8 @@ fn compute_with(
     let (mut uf, covered) = match by_cells {
         Some((uf, covered)) => {
             let slots = grid.slots(input.positions, input.radii, r);
-            raw = ordered_concat(n, PARTICLE_CHUNK, |range, out| {
+            raw = ordered_parts(n, PARTICLE_CHUNK, |range| {
+                let mut out = Vec::with_capacity(8 * range.len());
                 for i in range.filter(|&i| !covered[i]) {
                     let (x, y, rho_i) = (input.positions[i].x, input.positions[i].y, input.radii[i] + r);
                     for row in grid.rows_around(input.positions[i]) {
@@ -294,10 +296,11 @@ fn compute_with(
                                 continue;
                             }
                             let (ii, jj) = (i.min(j) as u32, i.max(j) as u32);
-                            push_pair_covers(input, r, ii, jj, &covered, out);
+                            push_pair_covers(input, r, ii, jj, &covered, &mut out);
                         }
                     }
                 }
+                out
             });
             (uf, covered)
         }
@@ -305,30 +308,38 @@ fn compute_with(
             let mut uf = UnionFind::new(n);
             // Pairs whose grown disks meet, in the grid's fixed order (the same test as
             // pair_relation's).
-            let touching = grid.touching_pairs(input.positions, input.radii, r);
+            let touching = grid.touching_pair_parts(input.positions, input.radii, r);
+            let n_touching: usize = touching.iter().map(Vec::len).sum();
             // The certificate pays off only where the grown disks overlap many neighbours (low
             // pressure); with few it would rarely succeed. Either way the output is the same.
             let try_cull = match cull {
                 Cull::Off => false,
-                Cull::Auto => touching.len() >= CULL_MIN_MEAN_NEIGHBOURS * n / 2,
+                Cull::Auto => n_touching >= CULL_MIN_TOUCHING_PER_PARTICLE * n,
                 Cull::Always => true,
             };
             let covered = if try_cull { covered_particles(input, r, &touching) } else { vec![false; n] };
-            for &(ii, jj) in &touching {
+            for &(ii, jj) in touching.iter().flatten() {
                 uf.union(ii as usize, jj as usize);
             }
-            raw = ordered_concat(touching.len(), PAIR_CHUNK, |range, out| {
-                for &(ii, jj) in &touching[range] {
-                    if !(covered[ii as usize] && covered[jj as usize]) {
-                        push_pair_covers(input, r, ii, jj, &covered, out);
+            // Each part of the pairs gives one part of the covers, in the same order.
+            raw = touching
+                .par_iter()
+                .map(|part| {
+                    let mut out = Vec::with_capacity(2 * part.len());
+                    for &(ii, jj) in part {
+                        if !(covered[ii as usize] && covered[jj as usize]) {
+                            push_pair_covers(input, r, ii, jj, &covered, &mut out);
+                        }
                     }
-                }
-            });
+                    out
+                })
+                .collect();
             (uf, covered)
         }
     };
     let mut touches_mold = vec![false; n];
     let mut scratch: Vec<Cover> = Vec::new();
+    let mut mold_covers: Vec<(u32, Cover)> = Vec::new();
     for i in 0..n {
         let (c, rho) = (input.positions[i], input.radii[i] + r);
         for (k, (prim_k, region_k)) in container.iter().enumerate() {
@@ -342,7 +353,7 @@ fn compute_with(
                 touches_mold[i] = true;
             }
             if !covered[i] {
-                raw.extend(scratch.iter().map(|&cv| (i as u32, cv)));
+                mold_covers.extend(scratch.iter().map(|&cv| (i as u32, cv)));
             }
             let region_i = Region::Disk { c, rho };
             match *prim_k {
@@ -366,8 +377,9 @@ fn compute_with(
             }
         }
     }
+    raw.push(mold_covers);
     let mut offsets = vec![0usize; n + 1];
-    for (owner, _) in &raw {
+    for (owner, _) in raw.iter().flatten() {
         offsets[*owner as usize + 1] += 1;
     }
     for i in 0..n {
@@ -375,8 +387,8 @@ fn compute_with(
     }
     let mut fill = offsets.clone();
     let placeholder = Cover { start: 0.0, end: 0.0, entry: (0, 0), exit: (0, 0) };
-    let mut grouped = vec![placeholder; raw.len()];
-    for (owner, cv) in &raw {
+    let mut grouped = vec![placeholder; offsets[n]];
+    for (owner, cv) in raw.iter().flatten() {
         let o = *owner as usize;
         grouped[fill[o]] = *cv;
         fill[o] += 1;
@@ -385,14 +397,20 @@ fn compute_with(
     // Exposed pieces, loops, faces.
     // Each particle's pieces depend on its own covers only: computed in chunks in parallel and
     // concatenated in index order (the same list on any number of threads).
-    let mut pieces: Vec<Piece> = ordered_concat(n, PARTICLE_CHUNK, |range, out| {
+    let parts = ordered_parts(n, PARTICLE_CHUNK, |range| {
         let (mut own, mut blocks) = (Vec::new(), Vec::new());
+        let mut out = Vec::with_capacity(2 * range.len());
         for i in range.filter(|&i| !covered[i]) {
             own.clear();
             own.extend_from_slice(&grouped[offsets[i]..offsets[i + 1]]);
-            arrangement::exposed_circle(i as u32, &mut own, &mut blocks, out);
+            arrangement::exposed_circle(i as u32, &mut own, &mut blocks, &mut out);
         }
+        out
     });
+    let mut pieces: Vec<Piece> = Vec::with_capacity(parts.iter().map(Vec::len).sum::<usize>() + 64);
+    for part in &parts {
+        pieces.extend_from_slice(part);
+    }
     let mut blocks: Vec<Cover> = Vec::new();
     for (k, cov) in ccov.iter_mut().enumerate() {
         let id32 = n32 + k as u32;
@@ -747,42 +765,44 @@ fn compute_with(
     })
 }
 
-/// Mean number of overlapping grown neighbours per particle from which the cull is tried.
+/// Mean number of overlapping grown neighbours per particle from which the cull by cells is
+/// tried.
 const CULL_MIN_MEAN_NEIGHBOURS: usize = 6;
+/// Touching pairs per particle (half the mean number of overlapping neighbours) from which the
+/// cull is tried where the pairs are listed. Measured on the drying run's specimen (3838
+/// particles, one core): at 3.1 pairs per particle (40 kPa) the cull costs 0.45 ms more than
+/// it saves (2.67 against 2.24 ms), at 4.1 (30 kPa) it saves 6 %, at 6.7 (20 kPa) 43 %.
+const CULL_MIN_TOUCHING_PER_PARTICLE: usize = 4;
 
-/// Particles and pairs per task of the parallel phases (large enough that a task outweighs
-/// its scheduling; the results do not depend on it).
+/// Fewest particles per task of the parallel phases (a task must outweigh its scheduling),
+/// and tasks per thread (for balance). The results do not depend on either.
 const PARTICLE_CHUNK: usize = 256;
-const PAIR_CHUNK: usize = 1024;
-/// About this many particles per task of the touching-pair scan (whole rows of cells).
+const TASKS_PER_THREAD: usize = 4;
+/// Fewest particles (about) per task of the touching-pair scan (whole rows of cells).
 const PAIR_ROW_ITEMS: usize = 512;
 
-/// The items that `fill(range, out)` appends for the ranges of `0..len` in chunks of `chunk`,
-/// computed in parallel and concatenated in range order: the same list as one serial
-/// `fill(0..len, out)` whenever `fill` appends item by item in index order, on any number of
-/// threads.
-fn ordered_concat<T: Send>(len: usize, chunk: usize, fill: impl Fn(std::ops::Range<usize>, &mut Vec<T>) + Sync) -> Vec<T> {
-    let parts: Vec<Vec<T>> = (0..len.div_ceil(chunk))
-        .into_par_iter()
-        .map(|c| {
-            let mut out = Vec::new();
-            fill(c * chunk..(len.min((c + 1) * chunk)), &mut out);
-            out
-        })
-        .collect();
-    let mut all = Vec::with_capacity(parts.iter().map(Vec::len).sum::<usize>() + 16);
-    for mut part in parts {
-        all.append(&mut part);
+/// `part(range)` for consecutive ranges that split `0..len` (at least `min_chunk` long, a few
+/// per thread of the current rayon pool; the whole range on one thread), computed in parallel
+/// and returned in range order. Read one after the other, the parts are the list of one serial
+/// pass over `0..len` whenever `part` lists its items in index order: the same on any number
+/// of threads.
+fn ordered_parts<T: Send>(len: usize, min_chunk: usize, part: impl Fn(std::ops::Range<usize>) -> Vec<T> + Sync) -> Vec<Vec<T>> {
+    let tasks = (TASKS_PER_THREAD * rayon::current_num_threads()).min(len / min_chunk.max(1));
+    if tasks <= 1 {
+        return vec![part(0..len)];
     }
-    all
+    let chunk = len.div_ceil(tasks);
+    (0..len.div_ceil(chunk)).into_par_iter().map(|c| part(c * chunk..len.min((c + 1) * chunk))).collect()
 }
 
 /// Particles whose grown circle lies inside the union of the neighbours' grown disks (exact
 /// certificate, `cull.rs`): they have no exposed piece.
-fn covered_particles(input: &FrontInput, r: f64, touching: &[(u32, u32)]) -> Vec<bool> {
+fn covered_particles(input: &FrontInput, r: f64, touching: &[Vec<(u32, u32)>]) -> Vec<bool> {
+    let touching = || touching.iter().flatten();
+    let n_touching: usize = touching().count();
     let n = input.positions.len();
     let mut start = vec![0usize; n + 1];
-    for &(i, j) in touching {
+    for &(i, j) in touching() {
         start[i as usize + 1] += 1;
         start[j as usize + 1] += 1;
     }
@@ -790,8 +810,8 @@ fn covered_particles(input: &FrontInput, r: f64, touching: &[(u32, u32)]) -> Vec
         start[i + 1] += start[i];
     }
     let mut fill = start.clone();
-    let mut adjacent = vec![0u32; 2 * touching.len()];
-    for &(i, j) in touching {
+    let mut adjacent = vec![0u32; 2 * n_touching];
+    for &(i, j) in touching() {
         adjacent[fill[i as usize]] = j;
         fill[i as usize] += 1;
         adjacent[fill[j as usize]] = i;
@@ -820,7 +840,7 @@ fn push_pair_covers(input: &FrontInput, r: f64, ii: u32, jj: u32, covered: &[boo
     let (i, j) = (ii as usize, jj as usize);
     let (ci, cj) = (input.positions[i], input.positions[j]);
     let (ri, rj) = (input.radii[i] + r, input.radii[j] + r);
-    match geometry::pair_relation(ci, ri, ii, cj, rj, jj) {
+    match geometry::pair_relation_for(ci, ri, ii, cj, rj, jj, [!covered[i], !covered[j]]) {
         PairRelation::Disjoint => {}
         PairRelation::IInsideJ => raw.push((ii, Cover { start: 0.0, end: TAU, entry: (ii, jj), exit: (jj, ii) })),
         PairRelation::JInsideI => raw.push((jj, Cover { start: 0.0, end: TAU, entry: (jj, ii), exit: (ii, jj) })),
@@ -1381,7 +1401,13 @@ impl Grid {
 
     /// The pairs (i < j) whose disks (c, radius + r) meet (d^2 <= (rho_i + rho_j)^2), in the
     /// order of `for_each_pair`; the points are read cell by cell from contiguous copies.
+    #[cfg(test)]
     fn touching_pairs(&self, points: &[V2], radii: &[f64], r: f64) -> Vec<(u32, u32)> {
+        self.touching_pair_parts(points, radii, r).concat()
+    }
+
+    /// `touching_pairs` in parts (rows of cells, scanned in parallel), in row order.
+    fn touching_pair_parts(&self, points: &[V2], radii: &[f64], r: f64) -> Vec<Vec<(u32, u32)>> {
         let slots: Vec<(f64, f64, f64, u32)> =
             self.items.iter().map(|&i| (points[i].x, points[i].y, radii[i] + r, i as u32)).collect();
         let cell_slots = |ix: i64, iy: i64| -> &[(f64, f64, f64, u32)] {
@@ -1400,8 +1426,10 @@ impl Grid {
         };
         let pair = |a: u32, b: u32| (a.min(b), a.max(b));
         // Rows of cells in parallel, concatenated in row order: the serial order.
-        let rows_per_task = (PAIR_ROW_ITEMS * self.ny / points.len().max(1)).max(1);
-        ordered_concat(self.ny, rows_per_task, |rows, out| {
+        let min_rows = (PAIR_ROW_ITEMS * self.ny / points.len().max(1)).max(1);
+        ordered_parts(self.ny, min_rows, |rows| {
+            let items = self.start[rows.end * self.nx] - self.start[rows.start * self.nx];
+            let mut out = Vec::with_capacity(4 * items);
             for cy in rows.start as i64..rows.end as i64 {
                 for cx in 0..self.nx as i64 {
                     let here = cell_slots(cx, cy);
@@ -1424,6 +1452,7 @@ impl Grid {
                     }
                 }
             }
+            out
         })
     }
 
