@@ -3,6 +3,8 @@
 
 use std::f64::consts::{FRAC_PI_2, TAU};
 
+use rayon::prelude::*;
+
 use super::geometry::{wrap, Cover, Key, Prim, V2};
 use crate::error::{Error, Result};
 
@@ -149,6 +151,9 @@ pub struct Chain {
     pub unmatched_ends: Vec<usize>,
 }
 
+/// Fewest pieces per task of the parallel start-key search.
+const CHAIN_MIN_PIECES: usize = 1024;
+
 /// Chains the pieces by their vertex keys (no coordinates involved).
 pub fn chain(pieces: &[Piece]) -> Chain {
     let n = pieces.len();
@@ -170,6 +175,9 @@ pub fn chain(pieces: &[Piece]) -> Chain {
         let &(lo, hi) = by_obstacle.get(key.1 as usize)?;
         (lo..hi).find(|&q| !pieces[q].whole && pieces[q].start == key)
     };
+    // The search is independent per piece (in parallel); the claims are made in piece order.
+    let found: Vec<Option<usize>> =
+        pieces.par_iter().with_min_len(CHAIN_MIN_PIECES).map(|p| if p.whole { None } else { find_start(p.end) }).collect();
     let mut next = vec![usize::MAX; n];
     let mut unmatched_ends = Vec::new();
     let mut has_pred = vec![false; n];
@@ -179,7 +187,7 @@ pub fn chain(pieces: &[Piece]) -> Chain {
             has_pred[k] = true;
             continue;
         }
-        if let Some(q) = find_start(p.end) {
+        if let Some(q) = found[k] {
             if !has_pred[q] {
                 next[k] = q;
                 has_pred[q] = true;

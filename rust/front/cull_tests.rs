@@ -327,3 +327,37 @@ fn the_arcs_get_finer_for_large_circles() {
     let rise = 2.9e-3 * (1.0 / (std::f64::consts::PI / arcs as f64).cos() - 1.0);
     assert!(rise <= 0.5e-6 * 1.01 && arcs <= 1024, "{arcs} arcs, rise {rise} m");
 }
+
+/// The whole output (every field through its `Debug` text, the drawn air boundary and the next
+/// entry pressure) of fronts of the drying run's specimen, alone and chained with `previous`,
+/// at pressures that take each path (cull by cells, listed pairs with and without the cull).
+fn outputs_on_threads(threads: usize) -> Vec<String> {
+    let spec = crate::solver::scenes::paper_specimen(1).expect("paper specimen");
+    let input = FrontInput { positions: &spec.positions, radii: &spec.radii, width: spec.width, height: spec.height };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+    pool.install(|| {
+        let mut out = Vec::new();
+        let mut prev: Option<Front> = None;
+        for kpa in [2.0, 10.0, 20.0, 40.0, 90.0] {
+            let lone = compute(&input, kpa * 1e3, GAMMA, CapillaryModel::Full, None).expect("front");
+            let chained = compute(&input, kpa * 1e3, GAMMA, CapillaryModel::PressureOnly, prev.as_ref()).expect("front");
+            for f in [&lone, &chained] {
+                out.push(format!("{f:?}\n{:?}\n{:?}", f.air_boundary(50.0), f.next_entry_pressure()));
+            }
+            prev = Some(chained);
+        }
+        out
+    })
+}
+
+#[test]
+fn the_output_is_the_same_on_any_number_of_threads() {
+    let one = outputs_on_threads(1);
+    assert_eq!(one.len(), 10);
+    for threads in [2, 3] {
+        let many = outputs_on_threads(threads);
+        for (k, (a, b)) in one.iter().zip(&many).enumerate() {
+            assert!(a == b, "front {k} differs on {threads} threads");
+        }
+    }
+}
