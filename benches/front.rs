@@ -2,7 +2,9 @@
 //! (built here by a simple deterministic random sequential placement, largest first), at the
 //! paper's pressures, and its growth with the particle count (wider molds, same packing density).
 //!
-//! Run: `cargo bench --bench front` (one core: the construction is single-threaded).
+//! Run: `cargo bench --bench front`. Every group runs in a one-thread rayon pool (the figure for
+//! one core), except `front_drying_run_2_threads` (the parallel phases on two threads, as in
+//! the drying loop on this 2-core machine).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use nalgebra::Vector2;
@@ -72,7 +74,12 @@ fn packing(width: f64, height: f64, content: f64, seed: u64) -> (Vec<Vector2<f64
     (pos, placed_r)
 }
 
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("rayon pool")
+}
+
 fn bench_front(c: &mut Criterion) {
+    let one = pool(1);
     let (w, h) = (2.0e-3, 0.2e-3);
     let (pos, radii) = packing(w, h, 0.5, 1);
     let solid: f64 = radii.iter().map(|r| std::f64::consts::PI * r * r).sum();
@@ -81,7 +88,7 @@ fn bench_front(c: &mut Criterion) {
     let mut group = c.benchmark_group("front_2mm");
     for kpa in [4.0, 10.0, 40.0, 56.0] {
         group.bench_with_input(BenchmarkId::from_parameter(format!("{kpa}kPa")), &kpa, |b, &kpa| {
-            b.iter(|| compute(black_box(&input), kpa * 1e3, GAMMA, CapillaryModel::Full, None).map(|f| f.air_area))
+            one.install(|| b.iter(|| compute(black_box(&input), kpa * 1e3, GAMMA, CapillaryModel::Full, None).map(|f| f.air_area)))
         });
     }
     group.finish();
@@ -92,7 +99,7 @@ fn bench_front(c: &mut Criterion) {
         let (pos, radii) = packing(w, h, 0.5, 2);
         let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
         group.bench_with_input(BenchmarkId::from_parameter(radii.len()), &radii.len(), |b, _| {
-            b.iter(|| compute(black_box(&input), 40.0e3, GAMMA, CapillaryModel::Full, None).map(|f| f.air_area))
+            one.install(|| b.iter(|| compute(black_box(&input), 40.0e3, GAMMA, CapillaryModel::Full, None).map(|f| f.air_area)))
         });
     }
     group.finish();
@@ -110,24 +117,32 @@ fn bench_front(c: &mut Criterion) {
         let prev = compute(&input, p - step, GAMMA, CapillaryModel::Full, None).expect("previous front");
         (p, prev)
     };
-    let mut group = c.benchmark_group("front_drying_run");
-    // The previous fronts are computed only for the cases that run (filters skip them).
-    for kpa in [0.05, 0.2, 1.0, 4.0, 10.0, 40.0, 90.0] {
-        group.bench_function(BenchmarkId::from_parameter(format!("{kpa}kPa")), |b| {
-            let (p, prev) = with_previous(kpa * 1e3);
-            b.iter(|| compute(black_box(&input), p, GAMMA, CapillaryModel::Full, Some(&prev)).map(|f| f.air_area))
+    let two = pool(2);
+    for (name, threads, pressures) in [
+        ("front_drying_run", &one, &[0.05, 0.2, 1.0, 4.0, 10.0, 20.0, 40.0, 90.0][..]),
+        ("front_drying_run_2_threads", &two, &[10.0, 20.0, 40.0, 90.0][..]),
+    ] {
+        let mut group = c.benchmark_group(name);
+        // The previous fronts are computed only for the cases that run (filters skip them).
+        for &kpa in pressures {
+            group.bench_function(BenchmarkId::from_parameter(format!("{kpa}kPa")), |b| {
+                let (p, prev) = with_previous(kpa * 1e3);
+                threads.install(|| b.iter(|| compute(black_box(&input), p, GAMMA, CapillaryModel::Full, Some(&prev)).map(|f| f.air_area)))
+            });
+        }
+        group.bench_function("sweep_50_fronts", |b| {
+            let sweep: Vec<(f64, Front)> = (0..50).map(|k| with_previous(100.0e3 * (k as f64 + 0.5) / 50.0)).collect();
+            threads.install(|| {
+                b.iter(|| {
+                    sweep
+                        .iter()
+                        .map(|(p, prev)| compute(black_box(&input), *p, GAMMA, CapillaryModel::Full, Some(prev)).map_or(0.0, |f| f.air_area))
+                        .sum::<f64>()
+                })
+            })
         });
+        group.finish();
     }
-    group.bench_function("sweep_50_fronts", |b| {
-        let sweep: Vec<(f64, Front)> = (0..50).map(|k| with_previous(100.0e3 * (k as f64 + 0.5) / 50.0)).collect();
-        b.iter(|| {
-            sweep
-                .iter()
-                .map(|(p, prev)| compute(black_box(&input), *p, GAMMA, CapillaryModel::Full, Some(prev)).map_or(0.0, |f| f.air_area))
-                .sum::<f64>()
-        })
-    });
-    group.finish();
 }
 
 criterion_group!(benches, bench_front);
