@@ -397,27 +397,16 @@ fn compute_with(
     // Exposed pieces, loops, faces.
     // Each particle's pieces depend on its own covers only: computed in chunks in parallel and
     // concatenated in index order (the same list on any number of threads).
-    // Each part sorts the covers of its own particles in place.
-    let mut tasks = Vec::new();
-    let mut rest = grouped.as_mut_slice();
-    for range in part_ranges(n, PARTICLE_CHUNK) {
-        let (mine, others) = std::mem::take(&mut rest).split_at_mut(offsets[range.end] - offsets[range.start]);
-        tasks.push((range, mine));
-        rest = others;
-    }
-    let parts: Vec<Vec<Piece>> = tasks
-        .into_par_iter()
-        .map(|(range, covers)| {
-            let mut blocks = Vec::new();
-            let mut out = Vec::with_capacity(2 * range.len());
-            let base = offsets[range.start];
-            for i in range.filter(|&i| !covered[i]) {
-                let own = &mut covers[offsets[i] - base..offsets[i + 1] - base];
-                arrangement::exposed_circle(i as u32, own, &mut blocks, &mut out);
-            }
-            out
-        })
-        .collect();
+    let parts = ordered_parts(n, PARTICLE_CHUNK, |range| {
+        let (mut own, mut blocks) = (Vec::new(), Vec::new());
+        let mut out = Vec::with_capacity(2 * range.len());
+        for i in range.filter(|&i| !covered[i]) {
+            own.clear();
+            own.extend_from_slice(&grouped[offsets[i]..offsets[i + 1]]);
+            arrangement::exposed_circle(i as u32, &mut own, &mut blocks, &mut out);
+        }
+        out
+    });
     let mut pieces: Vec<Piece> = Vec::with_capacity(parts.iter().map(Vec::len).sum::<usize>() + 64);
     for part in &parts {
         pieces.extend_from_slice(part);
@@ -798,22 +787,12 @@ const PAIR_ROW_ITEMS: usize = 512;
 /// pass over `0..len` whenever `part` lists its items in index order: the same on any number
 /// of threads.
 fn ordered_parts<T: Send>(len: usize, min_chunk: usize, part: impl Fn(std::ops::Range<usize>) -> Vec<T> + Sync) -> Vec<Vec<T>> {
-    let ranges = part_ranges(len, min_chunk);
-    match ranges.as_slice() {
-        [whole] => vec![part(whole.clone())],
-        _ => ranges.into_par_iter().map(|range| part(range)).collect(),
-    }
-}
-
-/// Consecutive ranges that split `0..len`: one, or a few per thread of the current rayon pool,
-/// each at least `min_chunk` long.
-fn part_ranges(len: usize, min_chunk: usize) -> Vec<std::ops::Range<usize>> {
     let tasks = (TASKS_PER_THREAD * rayon::current_num_threads()).min(len / min_chunk.max(1));
     if tasks <= 1 {
-        return vec![0..len];
+        return vec![part(0..len)];
     }
     let chunk = len.div_ceil(tasks);
-    (0..len.div_ceil(chunk)).map(|c| c * chunk..len.min((c + 1) * chunk)).collect()
+    (0..len.div_ceil(chunk)).into_par_iter().map(|c| part(c * chunk..len.min((c + 1) * chunk))).collect()
 }
 
 /// Particles whose grown circle lies inside the union of the neighbours' grown disks (exact
