@@ -404,11 +404,21 @@ impl DryingRun {
 
 /// A fresh engine at rest at the relaxed engine's positions, for drying with `options`.
 /// Relaxation runs with its own (heavier) damping; drying starts from rest with the scene's.
-pub fn drying_engine(relaxed: &Engine, material: &Material, options: EngineOptions) -> Result<Engine> {
+/// Without a skin in `options`, the drying takes `DRYING_SKIN_FACTOR` x the cutoff.
+pub fn drying_engine(relaxed: &Engine, material: &Material, mut options: EngineOptions) -> Result<Engine> {
     let positions = relaxed.in_input_order(&relaxed.particles().position);
     let radii = relaxed.in_input_order(&relaxed.particles().radius);
+    options.skin = options.skin.or(Some(DRYING_SKIN_FACTOR * relaxed.law().cutoff()));
     Engine::with_law(&positions, &radii, relaxed.width(), material, relaxed.law().clone(), options)
 }
+
+/// Default Verlet skin of the drying engine, in units of the force cutoff (the relaxation keeps
+/// the engine's default, `solver::explicit::DEFAULT_SKIN_FACTOR` = 0.25). The skin changes the
+/// work, never the numbers (`docs/engine.md`). Drying moves the surface particles far more than
+/// the relaxation does: in the standard run 3 um instead of 1.5 um cut the neighbour rebuilds
+/// from 3532 to 1244 and the drying's wall time from 30.4-32.0 s to 28.9 s, with bitwise the same
+/// curve and positions, while the relaxation alone is faster with the thinner skin.
+pub const DRYING_SKIN_FACTOR: f64 = 0.5;
 
 /// Default damping of the relaxation, 1/s. The generator's packings touch (gap 0), where the
 /// Eq. 5 parabola stores enough energy to throw a small particle ~0.1 mm at the drying damping

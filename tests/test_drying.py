@@ -211,6 +211,15 @@ def test_relax_beta_halves_the_relaxation_and_lands_on_the_same_packing():
     assert np.linalg.norm(coarse_positions - fine_positions, axis=1).max() < 0.01 * moved
 
 
+def test_the_drying_skin_changes_the_work_not_the_curve():
+    cutoff = ds.materials.fly_ash().cutoff
+    thin = small_scene(p_max=30 * kPa, skin=0.25 * cutoff).run(progress=False)
+    default = small_scene(p_max=30 * kPa).run(progress=False)  # 0.5 x cutoff while drying
+    assert thin.curve.water_loss.tobytes() == default.curve.water_loss.tobytes()
+    assert thin.curve.pressure.tobytes() == default.curve.pressure.tobytes()
+    assert default.metadata["stats"]["neighbor_rebuilds"] < thin.metadata["stats"]["neighbor_rebuilds"]
+
+
 def test_bad_scene_options_are_rejected_before_any_work():
     spec = ds.Specimen.generate(0.1 * mm, 0.06 * mm, "4-32", 0.4, 10 * um, 1)
     m = ds.materials.fly_ash()

@@ -69,6 +69,8 @@ class Scene:
         moved ``front_displacement`` m or the pressure rose 1 % since the last front);
         ``capillary_forces`` "full" or "pressure_only"; ``curve_every`` Pa between curve rows;
         ``beta`` (Eq. 8), ``damping`` alpha 1/s (Eq. 9), ``threads`` (None = all cores);
+        ``skin`` Verlet skin, m (None: 0.25 x the force cutoff in the relaxation, 0.5 x in the
+        drying; it changes the work, never the numbers);
         relaxation: ``relax_damping`` alpha (1/s) of the relaxation only (heavier than the drying
         damping so that touching particles of the generator do not fly apart), ``relax_beta``
         its Eq. 8 beta (0.2: the overdamped relaxation takes half the steps of 0.1), tolerances:
