@@ -28,11 +28,11 @@ use crate::particles::Particles;
 type V2 = Vector2<f64>;
 
 /// Particles per chunk of the per-particle passes; fixed so results do not depend on threads.
-const PARTICLE_CHUNK: usize = 256;
+const PARTICLE_CHUNK: usize = 128;
 /// Fewest particles for which the passes run in parallel.
-pub const MIN_PARALLEL_PARTICLES: usize = 4 * PARTICLE_CHUNK;
+pub const MIN_PARALLEL_PARTICLES: usize = 1024;
 /// Pairs per chunk of the pair pass.
-const PAIR_CHUNK: usize = 1024;
+const PAIR_CHUNK: usize = 512;
 /// Default Verlet skin in units of the force cutoff.
 pub const DEFAULT_SKIN_FACTOR: f64 = 0.25;
 /// Default travel limit per step, as a fraction of the transition distance of the force law.
