@@ -149,7 +149,11 @@ def read_curve(path: pathlib.Path) -> dict[str, np.ndarray]:
 
 
 def _data_array(name: str, values: np.ndarray, components: int = 1, kind: str = "Float64") -> str:
-    flat = " ".join(repr(float(v)) if kind.startswith("Float") else str(int(v)) for v in np.ravel(values))
+    # repr of a Python float is its shortest round-trip text; tolist() makes the floats in C.
+    if kind.startswith("Float"):
+        flat = " ".join(map(repr, np.ravel(np.asarray(values, dtype=np.float64)).tolist()))
+    else:
+        flat = " ".join(map(str, np.ravel(np.asarray(values)).astype(np.int64).tolist()))
     return (
         f'<DataArray type="{kind}" Name="{name}" NumberOfComponents="{components}" format="ascii">'
         f"{flat}</DataArray>"
