@@ -141,6 +141,8 @@ class RunWriter:
         self.metadata["status"] = "running"
         self.metadata["format_version"] = io.FORMAT_VERSION
         self._pvd: list[tuple[float, str]] = []
+        # What events.json last held: entries only grow, so their count and the end say it all.
+        self._events_written: tuple[int, bool] | None = None
         (self.directory / "snapshots").mkdir(exist_ok=True)
         (self.directory / "vtk").mkdir(exist_ok=True)
         io.write_json(self.directory / "metadata.json", self.metadata)
@@ -167,7 +169,11 @@ class RunWriter:
         io.write_text(self.directory / "run.pvd", io.pvd_collection(self._pvd))
 
     def set_events(self, events: Events) -> None:
+        key = (len(events.entries), events.end is not None)
+        if key == self._events_written:
+            return
         io.write_json(self.directory / "events.json", events.to_dict())
+        self._events_written = key
 
     def update_metadata(self, **values: Any) -> None:
         self.metadata.update(values)
