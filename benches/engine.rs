@@ -22,7 +22,10 @@ use drysusp::specimen::{Psd, Specimen};
 const STEPS: u64 = 10;
 
 fn engine_for(p: &Packing, threads: usize) -> Engine {
-    let options = EngineOptions { effects: Effects::relaxation(), threads: Some(threads), ..Default::default() };
+    engine_with(p, EngineOptions { effects: Effects::relaxation(), threads: Some(threads), ..Default::default() })
+}
+
+fn engine_with(p: &Packing, options: EngineOptions) -> Engine {
     let mut e = Engine::new(&p.positions, &p.radii, p.width, &Material::fly_ash(), options).expect("valid scene");
     // Past the first transient, as in a running relaxation.
     e.step_n(200).expect("stable");
@@ -60,16 +63,16 @@ fn relaxation_step_standard(c: &mut Criterion) {
     group.warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(5)).sample_size(20);
     for threads in [1usize, 2] {
         // The relaxation's own damping and beta, as `drysusp run` relaxes this specimen.
-        let options = EngineOptions {
-            effects: Effects::relaxation(),
-            threads: Some(threads),
-            damping: drysusp::drying::DEFAULT_RELAX_DAMPING,
-            beta: drysusp::drying::DEFAULT_RELAX_BETA,
-            ..Default::default()
-        };
-        let mut e = Engine::new(&packing.positions, &packing.radii, packing.width, &Material::fly_ash(), options)
-            .expect("valid scene");
-        e.step_n(200).expect("stable");
+        let mut e = engine_with(
+            &packing,
+            EngineOptions {
+                effects: Effects::relaxation(),
+                threads: Some(threads),
+                damping: drysusp::drying::DEFAULT_RELAX_DAMPING,
+                beta: drysusp::drying::DEFAULT_RELAX_BETA,
+                ..Default::default()
+            },
+        );
         group.bench_with_input(BenchmarkId::new("threads", threads), &threads, |b, _| {
             b.iter(|| e.step_n(LONG).expect("stable"))
         });

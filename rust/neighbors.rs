@@ -241,7 +241,7 @@ mod tests {
 
     #[test]
     fn a_wide_size_spread_finds_exactly_the_brute_force_pairs() {
-        // Radii 2-16 um (the 4-32 um distribution): small particles scan narrower windows.
+        // Radii 2-16 um (the 4-32 um distribution): a few large particles among many small ones.
         let (p, mut r) = layout(900, 4242);
         for (k, x) in r.iter_mut().enumerate() {
             *x = if k % 17 == 0 { 16e-6 } else { 2e-6 + (*x - 2e-6) * 0.5 };

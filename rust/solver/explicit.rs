@@ -226,6 +226,17 @@ struct UpdateSummary {
     failure: Option<(usize, f64)>,
 }
 
+impl UpdateSummary {
+    const EMPTY: UpdateSummary = UpdateSummary {
+        step_max_squared: 0.0,
+        speed_max_squared: 0.0,
+        drift_top_squared: [0.0; 2],
+        dissipated: 0.0,
+        external_work: 0.0,
+        failure: None,
+    };
+}
+
 struct ForceInputs<'a> {
     law: &'a InterparticleLaw,
     width: f64,
@@ -698,14 +709,7 @@ impl Engine {
         let track_drift = self.options.effects.interparticle;
         let mut work = || {
             chunked_pair(parallel, position_next, velocity_next, PARTICLE_CHUNK, |start, out, out_v| {
-                let mut s = UpdateSummary {
-                    step_max_squared: 0.0,
-                    speed_max_squared: 0.0,
-                    drift_top_squared: [0.0; 2],
-                    dissipated: 0.0,
-                    external_work: 0.0,
-                    failure: None,
-                };
+                let mut s = UpdateSummary::EMPTY;
                 for (offset, (x_new, v_new)) in out.iter_mut().zip(out_v.iter_mut()).enumerate() {
                     let i = start + offset;
                     let v_old = p.velocity[i];
@@ -740,14 +744,7 @@ impl Engine {
             (Some(pl), true) => pl.install(work),
             _ => work(),
         };
-        let mut total = UpdateSummary {
-            step_max_squared: 0.0,
-            speed_max_squared: 0.0,
-            drift_top_squared: [0.0; 2],
-            dissipated: 0.0,
-            external_work: 0.0,
-            failure: None,
-        };
+        let mut total = UpdateSummary::EMPTY;
         for s in &summaries {
             total.step_max_squared = total.step_max_squared.max(s.step_max_squared);
             total.speed_max_squared = total.speed_max_squared.max(s.speed_max_squared);
