@@ -27,6 +27,9 @@ pub struct NeighborList {
     /// role 0 when the particle is the pair's `i`, 1 when it is its `j`; sorted by pair index.
     pub offsets: Vec<u32>,
     pub entries: Vec<u32>,
+    /// pairs[pair_starts[i]..pair_starts[i + 1]] are the pairs listed from particle i (as `i`):
+    /// the pairs are sorted by `i`, then `j`.
+    pub pair_starts: Vec<u32>,
     /// Centres at the last build, m.
     pub reference: Vec<Vector2<f64>>,
     /// Extra distance beyond the cutoff kept in the list, m.
@@ -57,6 +60,7 @@ impl NeighborList {
         self.pairs.clear();
         if n == 0 {
             self.offsets = vec![0];
+            self.pair_starts = vec![0];
             self.entries.clear();
             return;
         }
@@ -103,6 +107,14 @@ impl NeighborList {
     }
 
     fn build_entries(&mut self, n: usize) {
+        let mut starts = vec![0u32; n + 1];
+        for p in &self.pairs {
+            starts[p.i as usize + 1] += 1;
+        }
+        for i in 0..n {
+            starts[i + 1] += starts[i];
+        }
+        self.pair_starts = starts;
         let mut counts = vec![0u32; n + 1];
         for p in &self.pairs {
             counts[p.i as usize + 1] += 1;
@@ -122,6 +134,12 @@ impl NeighborList {
             cursor[p.j as usize] += 1;
         }
         self.offsets = counts;
+    }
+
+    /// The pairs listed from particles `range` (as their `i`), a contiguous run of `pairs`.
+    #[inline]
+    pub fn pairs_from(&self, range: std::ops::Range<usize>) -> &[Pair] {
+        &self.pairs[self.pair_starts[range.start] as usize..self.pair_starts[range.end] as usize]
     }
 
     /// The entries of particle i.

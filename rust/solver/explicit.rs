@@ -6,10 +6,12 @@
 //! construction and after every step, `force`, `dt` and the diagnostics belong to the current
 //! positions.
 //!
-//! Determinism: pair forces go into one slot per pair (in parallel); then each particle sums its
-//! own slots in the fixed order of the pair list; reductions combine fixed-size chunks in chunk
-//! order. Chunk boundaries do not depend on the thread count, so 1 and N threads give bitwise the
-//! same numbers.
+//! Determinism: each particle sums its pair forces in the order of the pair list (pairs sorted by
+//! their first particle). In parallel, the pair forces go into one slot per pair, then each
+//! particle gathers its slots in list order; on one thread the pairs are scattered to both
+//! particles in list order, which is the same order for every particle, hence the same bits, with
+//! no slots written and read back. Sums over particles (energies) combine fixed-size chunks in
+//! chunk order. So 1 and N threads give bitwise the same numbers.
 
 use std::sync::Arc;
 
@@ -29,10 +31,10 @@ type V2 = Vector2<f64>;
 
 /// Particles per chunk of the per-particle passes; fixed so results do not depend on threads.
 const PARTICLE_CHUNK: usize = 128;
+/// Pairs per chunk of the parallel pair pass.
+const PAIR_CHUNK: usize = 512;
 /// Fewest particles for which the passes run in parallel.
 pub const MIN_PARALLEL_PARTICLES: usize = 1024;
-/// Pairs per chunk of the pair pass.
-const PAIR_CHUNK: usize = 512;
 /// Default Verlet skin in units of the force cutoff.
 pub const DEFAULT_SKIN_FACTOR: f64 = 0.25;
 /// Default travel limit per step, as a fraction of the transition distance of the force law.
@@ -181,12 +183,23 @@ pub struct Energy {
     pub external_work: f64,
 }
 
+/// A particle's pair forces, summed in pair-list order: kept so that a change of the external
+/// forces only re-sums (the positions have not moved).
 #[derive(Debug, Clone, Copy, Default)]
-struct PairSlot {
-    /// Force on the pair's particle i, N (the one on j is its negative).
+struct PairSum {
     force: V2,
-    /// |dF/da|, N/m.
-    stiffness: f64,
+    /// Largest and summed |dF/da| of the particle's pairs, N/m.
+    stiffness_max: f64,
+    stiffness_sum: f64,
+}
+
+impl PairSum {
+    #[inline]
+    fn add(&mut self, force: V2, stiffness: f64) {
+        self.force += force;
+        self.stiffness_max = larger(self.stiffness_max, stiffness);
+        self.stiffness_sum += stiffness;
+    }
 }
 
 /// Reduction of one chunk of the per-particle force pass.
@@ -245,17 +258,19 @@ struct ForceInputs<'a> {
     mass: &'a [f64],
     weight: &'a [f64],
     external: &'a [V2],
-    slots: &'a [PairSlot],
-    list: &'a NeighborList,
+    /// Only the per-particle time-step rule needs m_i / sum_j k_ij (a division per particle).
+    per_particle_rule: bool,
 }
 
-type ParticleKernel = fn(&ForceInputs<'_>, usize, &mut [V2]) -> ForceSummary;
+/// (inputs, first particle, its pair sums, its forces out).
+type ParticleKernel = fn(&ForceInputs<'_>, usize, &[PairSum], &mut [V2]) -> ForceSummary;
 
 /// Per-particle force pass, one monomorphised kernel per effect set: an effect that is off is
 /// compiled out of the loop.
 fn particle_forces<const PAIRS: bool, const FACES: bool, const GRAVITY: bool, const EXTERNAL: bool>(
     inp: &ForceInputs<'_>,
     start: usize,
+    pair_sums: &[PairSum],
     out: &mut [V2],
 ) -> ForceSummary {
     let mut s = ForceSummary::EMPTY;
@@ -265,14 +280,8 @@ fn particle_forces<const PAIRS: bool, const FACES: bool, const GRAVITY: bool, co
         let mut k_max = 0.0_f64;
         let mut k_sum = 0.0;
         if PAIRS {
-            for &code in inp.list.entries_of(i) {
-                let slot = &inp.slots[(code >> 1) as usize];
-                // Branch-free sign (the role is unpredictable); x * -1 is exact, so this equals f -= x.
-                let sign = 1.0 - 2.0 * (code & 1) as f64;
-                f += slot.force * sign;
-                k_max = larger(k_max, slot.stiffness);
-                k_sum += slot.stiffness;
-            }
+            let sum = &pair_sums[offset];
+            (f, k_max, k_sum) = (sum.force, sum.stiffness_max, sum.stiffness_sum);
         }
         if FACES {
             let a = face_action(inp.law, inp.position[i], inp.radius[i], inp.width);
@@ -289,7 +298,7 @@ fn particle_forces<const PAIRS: bool, const FACES: bool, const GRAVITY: bool, co
         }
         *force = f;
         s.stiffness_max = larger(s.stiffness_max, k_max);
-        if k_sum > 0.0 {
+        if inp.per_particle_rule && k_sum > 0.0 {
             s.mass_per_stiffness_min = s.mass_per_stiffness_min.min(inp.mass[i] / k_sum);
         }
         s.force_max = larger(s.force_max, f.norm_squared());
@@ -319,24 +328,68 @@ fn select_kernel(pairs: bool, faces: bool, gravity: bool, external: bool) -> Par
     }
 }
 
-/// Pair pass: the central force of the 2D law on each listed pair. A pair beyond the cutoff gets a
-/// zero slot; the law itself decides at the boundary, so the cutoff holds exactly.
-fn pair_forces(law: &InterparticleLaw, pairs: &[Pair], position: &[V2], out: &mut [PairSlot]) {
-    let cutoff = law.cutoff();
-    for (p, slot) in pairs.iter().zip(out.iter_mut()) {
-        let d = position[p.j as usize] - position[p.i as usize];
-        let distance_squared = d.norm_squared();
-        let reach = p.radius_sum + cutoff;
-        // Clearly out of range: skip the square root; the margin leaves the boundary to the law.
-        if distance_squared > reach * reach * (1.0 + 1e-9) {
-            *slot = PairSlot::default();
-            continue;
+/// The central force of the 2D law on a listed pair (on its particle i, N; the one on j is its
+/// negative) and |dF/da| (N/m); `None` when the pair is clearly beyond the cutoff. Nearer the
+/// cutoff the law itself decides (zero beyond it), so the cutoff holds exactly.
+#[inline(always)]
+fn pair_force(law: &InterparticleLaw, cutoff: f64, p: &Pair, position: &[V2]) -> Option<(V2, f64)> {
+    let d = position[p.j as usize] - position[p.i as usize];
+    let distance_squared = d.norm_squared();
+    let reach = p.radius_sum + cutoff;
+    // Skips the square root; the margin leaves the boundary to the law.
+    if distance_squared > reach * reach * (1.0 + 1e-9) {
+        return None;
+    }
+    let distance = distance_squared.sqrt();
+    let (f, k) = law.force(distance - p.radius_sum, p.effective_radius);
+    // Coinciding centres: a fixed direction keeps the force finite and deterministic.
+    let n = if distance > 0.0 { d / distance } else { V2::new(1.0, 0.0) };
+    Some((n * f, k.abs()))
+}
+
+/// Parallel pair pass, second half: the particles [start, start + out.len()) each sum their
+/// slots in list order (beyond the cutoff a slot holds exact zeros, which change no sum).
+fn gather_pair_sums(list: &NeighborList, slots: &[(V2, f64)], start: usize, out: &mut [PairSum]) {
+    for (i, sum) in (start..).zip(out.iter_mut()) {
+        *sum = PairSum::default();
+        for &code in list.entries_of(i) {
+            let (f, stiffness) = slots[(code >> 1) as usize];
+            // Branch-free sign (the role is unpredictable); x * -1 is exact, so this equals
+            // subtracting, and x * 1 is x.
+            sum.add(f * (1.0 - 2.0 * (code & 1) as f64), stiffness);
         }
-        let distance = distance_squared.sqrt();
-        let (f, k) = law.force(distance - p.radius_sum, p.effective_radius);
-        // Coinciding centres: a fixed direction keeps the force finite and deterministic.
-        let n = if distance > 0.0 { d / distance } else { V2::new(1.0, 0.0) };
-        *slot = PairSlot { force: n * f, stiffness: k.abs() };
+    }
+}
+
+/// Serial pair pass of the particles [start, start + out.len()): each particle's pair forces summed in
+/// pair-list order, the same order (hence the same bits) for any split of the particles. A pair
+/// skipped beyond the cutoff would add exact zeros, which change no sum.
+fn pair_sums_of_part(law: &InterparticleLaw, list: &NeighborList, position: &[V2], start: usize, out: &mut [PairSum]) {
+    let end = start + out.len();
+    let cutoff = law.cutoff();
+    out.fill(PairSum::default());
+    // Pairs from below the range come first in every member's list order. The entries are sorted
+    // by pair index, and the pairs by their i, so they lead each member's entries.
+    for (k, sum) in (start..end).zip(out.iter_mut()) {
+        for &code in list.entries_of(k) {
+            let p = &list.pairs[(code >> 1) as usize];
+            if p.i as usize >= start {
+                break;
+            }
+            if let Some((f, stiffness)) = pair_force(law, cutoff, p, position) {
+                // x * -1 is exact: the same bits as the owner of i subtracting.
+                sum.add(f * -1.0, stiffness);
+            }
+        }
+    }
+    for p in list.pairs_from(start..end) {
+        if let Some((f, stiffness)) = pair_force(law, cutoff, p, position) {
+            out[p.i as usize - start].add(f, stiffness);
+            let j = p.j as usize;
+            if j < end {
+                out[j - start].add(f * -1.0, stiffness);
+            }
+        }
     }
 }
 
@@ -399,21 +452,8 @@ fn keep_top_two(top: [f64; 2], x: f64) -> [f64; 2] {
     }
 }
 
-/// Runs `f` over fixed-size chunks of `data`, in parallel or not; results in chunk order.
-fn chunked<T: Send, S: Send>(
-    parallel: bool,
-    data: &mut [T],
-    chunk: usize,
-    f: impl Fn(usize, &mut [T]) -> S + Sync + Send,
-) -> Vec<S> {
-    if parallel {
-        data.par_chunks_mut(chunk).enumerate().map(|(c, d)| f(c * chunk, d)).collect()
-    } else {
-        data.chunks_mut(chunk).enumerate().map(|(c, d)| f(c * chunk, d)).collect()
-    }
-}
-
-/// As [`chunked`] over two arrays of equal length, chunk by chunk.
+/// Runs `f` over fixed-size chunks of two arrays of equal length, chunk by chunk, in parallel or
+/// not; results in chunk order.
 fn chunked_pair<T: Send, U: Send, S: Send>(
     parallel: bool,
     a: &mut [T],
@@ -437,7 +477,9 @@ pub struct Engine {
     weight: Vec<f64>,
     external: Option<Vec<V2>>,
     neighbors: NeighborList,
-    slots: Vec<PairSlot>,
+    pair_sums: Vec<PairSum>,
+    /// One force per listed pair, for the parallel gather (empty on one thread).
+    slots: Vec<(V2, f64)>,
     position_next: Vec<V2>,
     velocity_next: Vec<V2>,
     pool: Option<Arc<rayon::ThreadPool>>,
@@ -551,6 +593,7 @@ impl Engine {
             width,
             weight,
             external: None,
+            pair_sums: vec![PairSum::default(); n],
             slots: Vec::new(),
             position_next: vec![V2::zeros(); n],
             velocity_next: vec![V2::zeros(); n],
@@ -586,48 +629,50 @@ impl Engine {
             (Some(p), true) => p.install(build),
             _ => build(),
         }
-        // Every slot is written by the next pair pass; the buffer keeps its allocation.
-        self.slots.resize(self.neighbors.pairs.len(), PairSlot::default());
+        if self.parallel {
+            // Every slot is written by the next pair pass; the buffer keeps its allocation.
+            self.slots.resize(self.neighbors.pairs.len(), (V2::zeros(), 0.0));
+        }
         self.stats.neighbor_rebuilds += 1;
     }
 
     /// Forces at the current positions, and the time step that goes with them.
     fn compute_forces(&mut self) {
-        self.compute_pair_slots();
-        self.sum_particle_forces();
+        self.particle_pass(true);
     }
 
-    /// Pair pass: one slot per listed pair at the current positions.
-    fn compute_pair_slots(&mut self) {
-        if !(self.options.effects.interparticle && !self.neighbors.pairs.is_empty()) {
-            return;
-        }
-        let parallel = self.parallel;
-        let pool = self.pool.clone();
-        let Engine { particles, law, neighbors, slots, .. } = self;
-        let (pairs, position, law) = (&neighbors.pairs, &particles.position, &*law);
-        let mut work = || {
-            chunked(parallel, slots, PAIR_CHUNK, |start, out| pair_forces(law, &pairs[start..start + out.len()], position, out));
-        };
-        match (pool, parallel) {
-            (Some(p), true) => p.install(work),
-            _ => work(),
-        }
-        self.stats.pair_evaluations += self.neighbors.pairs.len() as u64;
-    }
-
-    /// Particle pass: each particle sums its pair slots, faces, gravity and external force; then
-    /// the time step. The slots must belong to the current positions.
+    /// The totals again after a change of the external forces (the positions have not moved, so
+    /// the pair sums stand), and the time step.
     fn sum_particle_forces(&mut self) {
+        self.particle_pass(false);
+    }
+
+    /// The particle pass: each particle adds its pair sum (recomputed if `pairs_moved`), faces,
+    /// gravity and external force; then the time step.
+    fn particle_pass(&mut self, pairs_moved: bool) {
         let effects = self.options.effects;
         let pairs_on = effects.interparticle && !self.neighbors.pairs.is_empty();
+        let recompute_pairs = pairs_moved && pairs_on;
         let external_on = self.external.is_some();
         let parallel = self.parallel;
         let pool = self.pool.clone();
         let n = self.particles.len();
+        let per_particle_rule = self.options.time_step_rule == TimeStepRule::PerParticle;
         let empty: [V2; 0] = [];
-        let Engine { particles, law, neighbors, slots, weight, external, width, .. } = self;
+        let Engine { particles, law, neighbors, pair_sums, slots, weight, external, width, .. } = self;
         let mut work = || {
+            let (law, list) = (&*law, &*neighbors);
+            if recompute_pairs && parallel {
+                let position = &particles.position;
+                slots.par_chunks_mut(PAIR_CHUNK).enumerate().for_each(|(c, out)| {
+                    let pairs = &list.pairs[c * PAIR_CHUNK..c * PAIR_CHUNK + out.len()];
+                    for (p, slot) in pairs.iter().zip(out) {
+                        *slot = pair_force(law, law.cutoff(), p, position).unwrap_or((V2::zeros(), 0.0));
+                    }
+                });
+            } else if recompute_pairs {
+                pair_sums_of_part(law, list, &particles.position, 0, pair_sums);
+            }
             let inputs = ForceInputs {
                 law,
                 width: *width,
@@ -636,18 +681,26 @@ impl Engine {
                 mass: &particles.mass,
                 weight,
                 external: external.as_deref().unwrap_or(&empty),
-                slots,
-                list: neighbors,
+                per_particle_rule,
             };
             let kernel = select_kernel(pairs_on, effects.faces, effects.gravity, external_on);
-            chunked(parallel, &mut particles.force, PARTICLE_CHUNK, |start, out| kernel(&inputs, start, out))
-                .into_iter()
-                .fold(ForceSummary::EMPTY, ForceSummary::merge)
+            let slots = &*slots;
+            chunked_pair(parallel, &mut particles.force, pair_sums, PARTICLE_CHUNK, |start, forces, sums| {
+                if recompute_pairs && parallel {
+                    gather_pair_sums(list, slots, start, sums);
+                }
+                kernel(&inputs, start, sums, forces)
+            })
+            .into_iter()
+            .fold(ForceSummary::EMPTY, ForceSummary::merge)
         };
         let summary = match (pool, parallel) {
             (Some(p), true) => p.install(work),
             _ => work(),
         };
+        if recompute_pairs {
+            self.stats.pair_evaluations += self.neighbors.pairs.len() as u64;
+        }
         self.stats.force_computations += 1;
         self.stats.face_evaluations += summary.face_evaluations;
         if effects.gravity {
@@ -825,7 +878,7 @@ impl Engine {
             return Err(Error::invalid("external_forces", format!("force on particle {i} is not finite (N)")));
         }
         self.external = Some(self.particles.id.iter().map(|&k| forces[k as usize]).collect());
-        // The positions have not moved: the pair slots stand, only the sums change.
+        // The positions have not moved: the pair sums stand, only the totals change.
         self.sum_particle_forces();
         Ok(())
     }
@@ -875,7 +928,16 @@ impl Engine {
 
     /// Largest magnitude of a pair force at the current positions, N.
     pub fn max_pair_force(&self) -> f64 {
-        self.slots.iter().map(|s| s.force.norm()).fold(0.0, f64::max)
+        if !self.options.effects.interparticle {
+            return 0.0;
+        }
+        let (law, position) = (&self.law, &self.particles.position);
+        self.neighbors
+            .pairs
+            .iter()
+            .filter_map(|p| pair_force(law, law.cutoff(), p, position))
+            .map(|(f, _)| f.norm())
+            .fold(0.0, f64::max)
     }
 
     /// Largest magnitude of the resultant non-damping force on a particle, N.
@@ -944,5 +1006,42 @@ impl Engine {
     /// for two particles of the smallest radius, N/m.
     pub fn reference_stiffness(&self) -> f64 {
         self.reference_stiffness
+    }
+}
+
+#[cfg(test)]
+mod split_tests {
+    use super::*;
+    use crate::solver::scenes::random_packing;
+
+    fn bits(sums: &[PairSum]) -> Vec<[u64; 4]> {
+        sums.iter().map(|s| [s.force.x.to_bits(), s.force.y.to_bits(), s.stiffness_max.to_bits(), s.stiffness_sum.to_bits()]).collect()
+    }
+
+    #[test]
+    fn scatter_and_gather_give_the_same_pair_sums_for_any_split() {
+        let m = Material::fly_ash();
+        let p = random_packing(0.6e-3, 0.2e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 3).unwrap();
+        let mut e = Engine::new(&p.positions, &p.radii, p.width, &m, EngineOptions::default()).unwrap();
+        e.step_n(50).unwrap();
+        let (law, list, position) = (&e.law, &e.neighbors, &e.particles.position);
+        let n = position.len();
+        // The parallel path: one slot per pair, gathered per particle.
+        let slots: Vec<(V2, f64)> =
+            list.pairs.iter().map(|p| pair_force(law, law.cutoff(), p, position).unwrap_or((V2::zeros(), 0.0))).collect();
+        let mut gathered = vec![PairSum::default(); n];
+        gather_pair_sums(list, &slots, 0, &mut gathered);
+        let reference = bits(&gathered);
+        assert!(reference.iter().filter(|s| s[3] != 0).count() > n / 2, "most particles interact");
+        for cuts in [vec![], vec![n / 2], vec![1, 2, 77, n / 3, n - 1]] {
+            let mut sums = vec![PairSum::default(); n];
+            let (mut rest, mut start) = (&mut sums[..], 0);
+            for &cut in cuts.iter().chain([n].iter()) {
+                let (part, tail) = rest.split_at_mut(cut - start);
+                pair_sums_of_part(law, list, position, start, part);
+                (rest, start) = (tail, cut);
+            }
+            assert_eq!(bits(&sums), reference, "cuts {cuts:?}");
+        }
     }
 }

@@ -141,7 +141,7 @@ impl Relaxation {
             }
             engine.step()?;
             self.steps += 1;
-            // The cheap criterion first; the force ratio scans the pair slots.
+            // The cheap criterion first; the force ratio may evaluate every pair again.
             if engine.last_step_displacement() < self.options.displacement_tolerance
                 && self.ratio(engine) < self.options.force_tolerance
             {
