@@ -7,11 +7,12 @@
 //! positions.
 //!
 //! Determinism: each particle sums its pair forces in the order of the pair list (pairs sorted by
-//! their first particle). In parallel, the pair forces go into one slot per pair, then each
-//! particle gathers its slots in list order; on one thread the pairs are scattered to both
-//! particles in list order, which is the same order for every particle, hence the same bits, with
-//! no slots written and read back. Sums over particles (energies) combine fixed-size chunks in
-//! chunk order. So 1 and N threads give bitwise the same numbers.
+//! their first particle), whichever way the particles are split among threads: a thread that owns
+//! the particles [a, b) first adds the pairs that reach into its range from below a (their list
+//! index is lower than that of every pair listed from the range), then scatters the pairs listed
+//! from its range to both particles in list order (tested against a gather of one slot per pair).
+//! Sums over particles (energies) combine fixed-size chunks in chunk order. So 1 and N threads
+//! give bitwise the same numbers.
 
 use std::sync::Arc;
 
@@ -31,8 +32,6 @@ type V2 = Vector2<f64>;
 
 /// Particles per chunk of the per-particle passes; fixed so results do not depend on threads.
 const PARTICLE_CHUNK: usize = 128;
-/// Pairs per chunk of the parallel pair pass.
-const PAIR_CHUNK: usize = 512;
 /// Fewest particles for which the passes run in parallel.
 pub const MIN_PARALLEL_PARTICLES: usize = 1024;
 /// Default Verlet skin in units of the force cutoff.
@@ -347,21 +346,7 @@ fn pair_force(law: &InterparticleLaw, cutoff: f64, p: &Pair, position: &[V2]) ->
     Some((n * f, k.abs()))
 }
 
-/// Parallel pair pass, second half: the particles [start, start + out.len()) each sum their
-/// slots in list order (beyond the cutoff a slot holds exact zeros, which change no sum).
-fn gather_pair_sums(list: &NeighborList, slots: &[(V2, f64)], start: usize, out: &mut [PairSum]) {
-    for (i, sum) in (start..).zip(out.iter_mut()) {
-        *sum = PairSum::default();
-        for &code in list.entries_of(i) {
-            let (f, stiffness) = slots[(code >> 1) as usize];
-            // Branch-free sign (the role is unpredictable); x * -1 is exact, so this equals
-            // subtracting, and x * 1 is x.
-            sum.add(f * (1.0 - 2.0 * (code & 1) as f64), stiffness);
-        }
-    }
-}
-
-/// Serial pair pass of the particles [start, start + out.len()): each particle's pair forces summed in
+/// Pair pass of the particles [start, start + out.len()): each particle's pair forces summed in
 /// pair-list order, the same order (hence the same bits) for any split of the particles. A pair
 /// skipped beyond the cutoff would add exact zeros, which change no sum.
 fn pair_sums_of_part(law: &InterparticleLaw, list: &NeighborList, position: &[V2], start: usize, out: &mut [PairSum]) {
@@ -452,6 +437,36 @@ fn keep_top_two(top: [f64; 2], x: f64) -> [f64; 2] {
     }
 }
 
+/// Part boundaries [0, .., n] of about equal work (pairs listed from a part, plus its particles).
+fn balanced_parts(pair_starts: &[u32], parts: usize) -> Vec<usize> {
+    let n = pair_starts.len() - 1;
+    let work = |i: usize| pair_starts[i] as usize + i;
+    let total = work(n);
+    let first_reaching = |target: usize| {
+        let (mut lo, mut hi) = (0, n);
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if work(mid) < target { lo = mid + 1 } else { hi = mid }
+        }
+        lo
+    };
+    let mut starts: Vec<usize> = (0..parts).map(|k| first_reaching(k * total / parts)).collect();
+    starts.push(n);
+    starts.dedup();
+    starts
+}
+
+/// `data` cut at `starts` ([0, .., n]), with each part's first index.
+fn split_at_starts<'a, T>(starts: &[usize], mut data: &'a mut [T]) -> Vec<(usize, &'a mut [T])> {
+    let mut parts = Vec::with_capacity(starts.len());
+    for w in starts.windows(2) {
+        let (part, rest) = std::mem::take(&mut data).split_at_mut(w[1] - w[0]);
+        parts.push((w[0], part));
+        data = rest;
+    }
+    parts
+}
+
 /// Runs `f` over fixed-size chunks of two arrays of equal length, chunk by chunk, in parallel or
 /// not; results in chunk order.
 fn chunked_pair<T: Send, U: Send, S: Send>(
@@ -478,8 +493,10 @@ pub struct Engine {
     external: Option<Vec<V2>>,
     neighbors: NeighborList,
     pair_sums: Vec<PairSum>,
-    /// One force per listed pair, for the parallel gather (empty on one thread).
-    slots: Vec<(V2, f64)>,
+    threads: usize,
+    /// First particle of each part of the pair pass, and n: one part per thread (each part
+    /// boundary repeats the pairs that cross it), of about equal work, set at every rebuild.
+    part_starts: Vec<usize>,
     position_next: Vec<V2>,
     velocity_next: Vec<V2>,
     pool: Option<Arc<rayon::ThreadPool>>,
@@ -594,7 +611,8 @@ impl Engine {
             weight,
             external: None,
             pair_sums: vec![PairSum::default(); n],
-            slots: Vec::new(),
+            threads,
+            part_starts: vec![0, n],
             position_next: vec![V2::zeros(); n],
             velocity_next: vec![V2::zeros(); n],
             pool,
@@ -630,8 +648,7 @@ impl Engine {
             _ => build(),
         }
         if self.parallel {
-            // Every slot is written by the next pair pass; the buffer keeps its allocation.
-            self.slots.resize(self.neighbors.pairs.len(), (V2::zeros(), 0.0));
+            self.part_starts = balanced_parts(&self.neighbors.pair_starts, self.threads);
         }
         self.stats.neighbor_rebuilds += 1;
     }
@@ -659,19 +676,18 @@ impl Engine {
         let n = self.particles.len();
         let per_particle_rule = self.options.time_step_rule == TimeStepRule::PerParticle;
         let empty: [V2; 0] = [];
-        let Engine { particles, law, neighbors, pair_sums, slots, weight, external, width, .. } = self;
+        let Engine { particles, law, neighbors, pair_sums, weight, external, width, part_starts, .. } = self;
         let mut work = || {
             let (law, list) = (&*law, &*neighbors);
-            if recompute_pairs && parallel {
+            if recompute_pairs {
                 let position = &particles.position;
-                slots.par_chunks_mut(PAIR_CHUNK).enumerate().for_each(|(c, out)| {
-                    let pairs = &list.pairs[c * PAIR_CHUNK..c * PAIR_CHUNK + out.len()];
-                    for (p, slot) in pairs.iter().zip(out) {
-                        *slot = pair_force(law, law.cutoff(), p, position).unwrap_or((V2::zeros(), 0.0));
-                    }
-                });
-            } else if recompute_pairs {
-                pair_sums_of_part(law, list, &particles.position, 0, pair_sums);
+                let run = |(start, part): (usize, &mut [PairSum])| pair_sums_of_part(law, list, position, start, part);
+                let parts = split_at_starts(part_starts, pair_sums);
+                if parallel {
+                    parts.into_par_iter().for_each(run);
+                } else {
+                    parts.into_iter().for_each(run);
+                }
             }
             let inputs = ForceInputs {
                 law,
@@ -684,11 +700,7 @@ impl Engine {
                 per_particle_rule,
             };
             let kernel = select_kernel(pairs_on, effects.faces, effects.gravity, external_on);
-            let slots = &*slots;
             chunked_pair(parallel, &mut particles.force, pair_sums, PARTICLE_CHUNK, |start, forces, sums| {
-                if recompute_pairs && parallel {
-                    gather_pair_sums(list, slots, start, sums);
-                }
                 kernel(&inputs, start, sums, forces)
             })
             .into_iter()
@@ -1014,8 +1026,35 @@ mod split_tests {
     use super::*;
     use crate::solver::scenes::random_packing;
 
+    /// The reference order: the particles [start, start + out.len()) each sum their
+    /// slots in list order (beyond the cutoff a slot holds exact zeros, which change no sum).
+    fn gather_pair_sums(list: &NeighborList, slots: &[(V2, f64)], start: usize, out: &mut [PairSum]) {
+        for (i, sum) in (start..).zip(out.iter_mut()) {
+            *sum = PairSum::default();
+            for &code in list.entries_of(i) {
+                let (f, stiffness) = slots[(code >> 1) as usize];
+                // Branch-free sign (the role is unpredictable); x * -1 is exact, so this equals
+                // subtracting, and x * 1 is x.
+                sum.add(f * (1.0 - 2.0 * (code & 1) as f64), stiffness);
+            }
+        }
+    }
+
     fn bits(sums: &[PairSum]) -> Vec<[u64; 4]> {
         sums.iter().map(|s| [s.force.x.to_bits(), s.force.y.to_bits(), s.stiffness_max.to_bits(), s.stiffness_sum.to_bits()]).collect()
+    }
+
+    #[test]
+    fn balanced_parts_cut_the_work_evenly() {
+        // Particle i lists i - 1 pairs (i >= 1): work(i) = pair_starts[i] + i.
+        let starts: Vec<u32> = (0..=100u32).map(|i| i * i.saturating_sub(1) / 2).collect();
+        let parts = balanced_parts(&starts, 4);
+        assert_eq!((parts.len(), parts[0], parts[4]), (5, 0, 100));
+        let work = |i: usize| starts[i] as usize + i;
+        for w in parts.windows(2) {
+            let share = (work(w[1]) - work(w[0])) as f64;
+            assert!((share / (work(100) as f64 / 4.0) - 1.0).abs() < 0.1, "{parts:?}");
+        }
     }
 
     #[test]
@@ -1026,22 +1065,19 @@ mod split_tests {
         e.step_n(50).unwrap();
         let (law, list, position) = (&e.law, &e.neighbors, &e.particles.position);
         let n = position.len();
-        // The parallel path: one slot per pair, gathered per particle.
+        // One slot per pair, gathered per particle.
         let slots: Vec<(V2, f64)> =
             list.pairs.iter().map(|p| pair_force(law, law.cutoff(), p, position).unwrap_or((V2::zeros(), 0.0))).collect();
         let mut gathered = vec![PairSum::default(); n];
         gather_pair_sums(list, &slots, 0, &mut gathered);
         let reference = bits(&gathered);
         assert!(reference.iter().filter(|s| s[3] != 0).count() > n / 2, "most particles interact");
-        for cuts in [vec![], vec![n / 2], vec![1, 2, 77, n / 3, n - 1]] {
+        for starts in [vec![0, n], balanced_parts(&list.pair_starts, 2), balanced_parts(&list.pair_starts, 5), vec![0, 1, 2, 77, n / 3, n - 1, n]] {
             let mut sums = vec![PairSum::default(); n];
-            let (mut rest, mut start) = (&mut sums[..], 0);
-            for &cut in cuts.iter().chain([n].iter()) {
-                let (part, tail) = rest.split_at_mut(cut - start);
+            for (start, part) in split_at_starts(&starts, &mut sums) {
                 pair_sums_of_part(law, list, position, start, part);
-                (rest, start) = (tail, cut);
             }
-            assert_eq!(bits(&sums), reference, "cuts {cuts:?}");
+            assert_eq!(bits(&sums), reference, "parts {starts:?}");
         }
     }
 }
