@@ -679,32 +679,36 @@ impl Engine {
         let Engine { particles, law, neighbors, pair_sums, weight, external, width, part_starts, .. } = self;
         let mut work = || {
             let (law, list) = (&*law, &*neighbors);
-            if recompute_pairs {
-                let position = &particles.position;
-                let run = |(start, part): (usize, &mut [PairSum])| pair_sums_of_part(law, list, position, start, part);
-                let parts = split_at_starts(part_starts, pair_sums);
-                if parallel {
-                    parts.into_par_iter().for_each(run);
-                } else {
-                    parts.into_iter().for_each(run);
-                }
-            }
+            let Particles { position, radius, mass, force, .. } = particles;
             let inputs = ForceInputs {
                 law,
                 width: *width,
-                position: &particles.position,
-                radius: &particles.radius,
-                mass: &particles.mass,
+                position,
+                radius,
+                mass,
                 weight,
                 external: external.as_deref().unwrap_or(&empty),
                 per_particle_rule,
             };
             let kernel = select_kernel(pairs_on, effects.faces, effects.gravity, external_on);
-            chunked_pair(parallel, &mut particles.force, pair_sums, PARTICLE_CHUNK, |start, forces, sums| {
-                kernel(&inputs, start, sums, forces)
-            })
-            .into_iter()
-            .fold(ForceSummary::EMPTY, ForceSummary::merge)
+            if recompute_pairs {
+                // One part per thread: its pair sums, then its particles' totals (no barrier
+                // between the two). The summary's max, min and counts do not depend on the split.
+                let run = |((start, forces), (_, sums)): ((usize, &mut [V2]), (usize, &mut [PairSum]))| {
+                    pair_sums_of_part(law, list, position, start, sums);
+                    kernel(&inputs, start, sums, forces)
+                };
+                let parts = split_at_starts(part_starts, force).into_iter().zip(split_at_starts(part_starts, pair_sums));
+                if parallel {
+                    parts.collect::<Vec<_>>().into_par_iter().map(run).reduce(|| ForceSummary::EMPTY, ForceSummary::merge)
+                } else {
+                    parts.map(run).fold(ForceSummary::EMPTY, ForceSummary::merge)
+                }
+            } else {
+                chunked_pair(parallel, force, pair_sums, PARTICLE_CHUNK, |start, forces, sums| kernel(&inputs, start, sums, forces))
+                    .into_iter()
+                    .fold(ForceSummary::EMPTY, ForceSummary::merge)
+            }
         };
         let summary = match (pool, parallel) {
             (Some(p), true) => p.install(work),
