@@ -456,6 +456,9 @@ fn balanced_parts(pair_starts: &[u32], parts: usize) -> Vec<usize> {
     starts
 }
 
+/// One part of the particles: (first index, forces), (first index, pair sums).
+type PartOf<'a> = ((usize, &'a mut [V2]), (usize, &'a mut [PairSum]));
+
 /// `data` cut at `starts` ([0, .., n]), with each part's first index.
 fn split_at_starts<'a, T>(starts: &[usize], mut data: &'a mut [T]) -> Vec<(usize, &'a mut [T])> {
     let mut parts = Vec::with_capacity(starts.len());
@@ -694,7 +697,7 @@ impl Engine {
             if recompute_pairs {
                 // One part per thread: its pair sums, then its particles' totals (no barrier
                 // between the two). The summary's max, min and counts do not depend on the split.
-                let run = |((start, forces), (_, sums)): ((usize, &mut [V2]), (usize, &mut [PairSum]))| {
+                let run = |((start, forces), (_, sums)): PartOf<'_>| {
                     pair_sums_of_part(law, list, position, start, sums);
                     kernel(&inputs, start, sums, forces)
                 };
