@@ -13,7 +13,6 @@ pub mod solver;
 pub mod drying;
 pub mod particles;
 pub mod neighbors;
-pub mod heap;
 
 #[cfg(feature = "python")]
 mod python;

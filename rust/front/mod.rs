@@ -201,7 +201,6 @@ pub fn compute(
     model: CapillaryModel,
     previous: Option<&Front>,
 ) -> Result<Front> {
-    crate::heap::keep_freed_memory();
     compute_with(input, pressure, gamma, model, previous, Cull::Auto, Walk::Air)
 }
 
