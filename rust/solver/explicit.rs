@@ -349,6 +349,8 @@ fn pair_force(law: &InterparticleLaw, cutoff: f64, p: &Pair, position: &[V2]) ->
 /// Pair pass of the particles [start, start + out.len()): each particle's pair forces summed in
 /// pair-list order, the same order (hence the same bits) for any split of the particles. A pair
 /// skipped beyond the cutoff would add exact zeros, which change no sum.
+// Not inlined: merged into its caller's closure the loop compiled ~8 % slower (in-process A/B).
+#[inline(never)]
 fn pair_sums_of_part(law: &InterparticleLaw, list: &NeighborList, position: &[V2], start: usize, out: &mut [PairSum]) {
     let end = start + out.len();
     let cutoff = law.cutoff();
