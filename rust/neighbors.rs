@@ -108,21 +108,17 @@ impl NeighborList {
 
     fn build_entries(&mut self, n: usize) {
         let mut starts = vec![0u32; n + 1];
-        for p in &self.pairs {
-            starts[p.i as usize + 1] += 1;
-        }
-        for i in 0..n {
-            starts[i + 1] += starts[i];
-        }
-        self.pair_starts = starts;
         let mut counts = vec![0u32; n + 1];
         for p in &self.pairs {
+            starts[p.i as usize + 1] += 1;
             counts[p.i as usize + 1] += 1;
             counts[p.j as usize + 1] += 1;
         }
         for i in 0..n {
+            starts[i + 1] += starts[i];
             counts[i + 1] += counts[i];
         }
+        self.pair_starts = starts;
         let mut cursor = counts.clone();
         self.entries = vec![0; 2 * self.pairs.len()];
         // Pairs are visited in ascending index, so each particle's entries come out sorted.

@@ -417,7 +417,7 @@ fn spatial_order(positions: &[V2], radii: &[f64], cutoff: f64) -> Vec<usize> {
 }
 
 /// max(a, b) for an accumulator `a` that is never NaN: a NaN `b` is ignored as `f64::max` would,
-/// in one compare instead of f64::max's NaN handling (the hot loops run it per pair entry).
+/// in one compare instead of f64::max's NaN handling (the hot loops run it per pair).
 #[inline]
 fn larger(a: f64, b: f64) -> f64 {
     if b > a {
@@ -498,7 +498,6 @@ pub struct Engine {
     external: Option<Vec<V2>>,
     neighbors: NeighborList,
     pair_sums: Vec<PairSum>,
-    threads: usize,
     /// First particle of each part of the pair pass, and n: one part per thread (each part
     /// boundary repeats the pairs that cross it), of about equal work, set at every rebuild.
     part_starts: Vec<usize>,
@@ -616,14 +615,13 @@ impl Engine {
             weight,
             external: None,
             pair_sums: vec![PairSum::default(); n],
-            threads,
             part_starts: vec![0, n],
             position_next: vec![V2::zeros(); n],
             velocity_next: vec![V2::zeros(); n],
             pool,
             // A small system runs its passes on the calling thread: a fork-join per pass costs
-            // more than the work, and on a busy machine waiting for a descheduled worker three
-            // times per step made tiny runs crawl. The chunks are the same, so are the numbers.
+            // more than the work, and on a busy machine waiting for a descheduled worker at every
+            // pass made tiny runs crawl. The chunks are the same, so are the numbers.
             parallel: threads > 1 && n >= MIN_PARALLEL_PARTICLES,
             reference_stiffness,
             time: 0.0,
@@ -652,8 +650,8 @@ impl Engine {
             (Some(p), true) => p.install(build),
             _ => build(),
         }
-        if self.parallel {
-            self.part_starts = balanced_parts(&self.neighbors.pair_starts, self.threads);
+        if let (Some(pool), true) = (&self.pool, self.parallel) {
+            self.part_starts = balanced_parts(&self.neighbors.pair_starts, pool.current_num_threads());
         }
         self.stats.neighbor_rebuilds += 1;
     }
@@ -703,6 +701,8 @@ impl Engine {
                     pair_sums_of_part(law, list, position, start, sums);
                     kernel(&inputs, start, sums, forces)
                 };
+                // (One split per array, zipped: a single split returning triples compiled ~10 %
+                // slower on one thread, in-process A/B.)
                 let parts = split_at_starts(part_starts, force).into_iter().zip(split_at_starts(part_starts, pair_sums));
                 if parallel {
                     parts.collect::<Vec<_>>().into_par_iter().map(run).reduce(|| ForceSummary::EMPTY, ForceSummary::merge)
