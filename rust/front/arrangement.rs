@@ -5,7 +5,8 @@ use std::f64::consts::{FRAC_PI_2, TAU};
 
 use rayon::prelude::*;
 
-use super::geometry::{wrap, Cover, Key, Prim, V2};
+use super::fasthash::FastMap;
+use super::geometry::{self, wrap, Cover, Key, Prim, V2};
 use crate::error::{Error, Result};
 
 /// One exposed piece of an obstacle boundary, from parameter `s0` to `s1` (s1 >= s0).
@@ -305,82 +306,170 @@ pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
     Loops { loop_of, order, start, turning: turning_total, top, ends }
 }
 
-/// The loops that can bound air, and the face of each (indices into the returned `Loops`).
+/// Exposed pieces obstacle by obstacle, each obstacle's computed on first use by `make(o, out)`
+/// (which appends them, in the order of the full construction). Pieces are indexed in the
+/// order they were computed; `canonical(k)` is a piece's place in the full construction's order.
+pub struct OnDemand<F> {
+    pieces: Vec<Piece>,
+    /// Start in `pieces` of every obstacle's pieces (usize::MAX: not computed yet), and end.
+    range: Vec<(usize, usize)>,
+    make: F,
+    /// Two pieces of one obstacle share a start or an end key (an exact degeneracy): the
+    /// full construction's coordinate fallback decides there.
+    degenerate: bool,
+}
+
+impl<F: FnMut(u32, &mut Vec<Piece>)> OnDemand<F> {
+    pub fn new(n_obstacles: usize, make: F) -> Self {
+        OnDemand { pieces: Vec::new(), range: vec![(usize::MAX, 0); n_obstacles], make, degenerate: false }
+    }
+
+    pub fn pieces(&self) -> &[Piece] {
+        &self.pieces
+    }
+
+    /// The pieces of obstacle `o` (none for ids that are no obstacle, like the face quadrants'
+    /// top edges), computed on first use.
+    pub fn of(&mut self, o: u32) -> std::ops::Range<usize> {
+        let Some(&(start, end)) = self.range.get(o as usize) else { return 0..0 };
+        if start != usize::MAX {
+            return start..end;
+        }
+        let start = self.pieces.len();
+        (self.make)(o, &mut self.pieces);
+        let end = self.pieces.len();
+        let own = &self.pieces[start..end];
+        for (a, p) in own.iter().enumerate() {
+            if !p.whole && own[a + 1..].iter().any(|q| !q.whole && (q.start == p.start || q.end == p.end)) {
+                self.degenerate = true;
+            }
+        }
+        self.range[o as usize] = (start, end);
+        start..end
+    }
+
+    /// (obstacle, place among its pieces): the order of the full construction.
+    fn canonical(&self, k: usize) -> (u32, usize) {
+        let o = self.pieces[k].obstacle;
+        (o, k - self.range[o as usize].0)
+    }
+}
+
+/// The end keys that never have a start key of their own, and the start they join: a face
+/// ends at its rim corner, whose boundary starts at the face quadrant's top edge (left), and a
+/// rim corner ends at the top edge where its face starts (right). The full construction joins
+/// them by its coordinate fallback (the same point, at distance ~1e-21 m).
+fn rim_join(end: Key, n_particles: u32) -> Option<Key> {
+    let id = |k: u32| n_particles + k;
+    if end == (id(geometry::LEFT_FACE), id(geometry::LEFT_RIM)) {
+        Some((id(geometry::LEFT_FACE_TOP_EDGE), id(geometry::LEFT_RIM)))
+    } else if end == (id(geometry::RIGHT_RIM), id(geometry::RIGHT_FACE_TOP_EDGE)) {
+        Some((id(geometry::RIGHT_RIM), id(geometry::RIGHT_FACE)))
+    } else {
+        None
+    }
+}
+
+/// The loops that can bound air, with the face of each, over the pieces of the obstacles they
+/// pass (`pieces`, in the full construction's order; `remap` takes an index of `src` there).
 pub struct AirLoops {
+    pub pieces: Vec<Piece>,
+    pub remap: Vec<usize>,
     pub loops: Loops,
     pub face: Vec<usize>,
     pub sky: usize,
 }
 
 /// Only the loops that can bound air, with the same numbers, members, turning and faces as
-/// `link` + `faces` give them (loops numbered in the order of their smallest piece index):
-/// the sky loop, the loops through `seeds` (the pieces of free clusters and the pieces holding
+/// `link` + `faces` give them (loops numbered in the order of their smallest piece index): the
+/// sky loop, the loops through `seeds` (the pieces of free clusters and the pieces holding
 /// drainage marks; every positive loop is the outer loop of a free cluster), and the loops the
-/// upward rays from the positive loops hit first. Pieces of other loops get `usize::MAX`.
+/// upward rays from the positive loops hit first. The loops are walked through `src`, so only
+/// the obstacles they pass (and those near the rays) get their pieces computed.
 /// `near_column(x, out)` lists (ascending) the particles whose grown circle may meet the
-/// vertical line through x. None where the exact chain needs the coordinate fallback, or a ray
-/// meets a case the reference resolves differently; the caller then builds every loop.
-pub fn link_air(
-    pieces: &[Piece],
+/// vertical line through x. None where the full construction needs its coordinate fallback (an
+/// end without a start key other than the rim joins, or a degenerate obstacle), or a ray meets
+/// a case it resolves differently; the caller then builds every loop.
+pub fn link_air<F: FnMut(u32, &mut Vec<Piece>)>(
+    src: &mut OnDemand<F>,
     prims: &dyn Fn(u32) -> Prim,
     n_particles: u32,
     sky_piece: usize,
     seeds: &[usize],
     near_column: &mut dyn FnMut(f64, &mut Vec<u32>),
 ) -> Option<AirLoops> {
-    let n = pieces.len();
-    let Chain { mut next, has_pred, unmatched_ends } = chain(pieces);
-    let end_point = |k: usize| piece_point(prims, &pieces[k], pieces[k].s1);
-    // The coordinate fallback of `link` for ends without a start key (e.g. a face ending at
-    // its rim corner), on the same few pieces in the same order.
-    if !unmatched_ends.is_empty() {
-        let mut free_starts: Vec<usize> = (0..n).filter(|&q| !has_pred[q]).collect();
-        for &k in &unmatched_ends {
-            let e = end_point(k);
-            let mut best: Option<(f64, usize)> = None;
-            for (slot, &q) in free_starts.iter().enumerate() {
-                let d = (piece_point(prims, &pieces[q], pieces[q].s0) - e).norm_squared();
-                if best.map_or(true, |(bd, _)| d < bd) {
-                    best = Some((d, slot));
-                }
-            }
-            match best {
-                Some((_, slot)) => next[k] = free_starts.swap_remove(slot),
-                None => return None,
-            }
+    const UNKNOWN: usize = usize::MAX;
+    const NONE: usize = usize::MAX - 1;
+    let n_obstacles = src.range.len() as u32;
+    /// Per piece of `src` (grown as pieces are computed).
+    struct State {
+        next: Vec<usize>,
+        /// The predecessor by key (NONE: none, the start is computed from its parameter).
+        pred: Vec<usize>,
+        loop_min: Vec<usize>,
+        ends: Vec<(V2, V2)>,
+    }
+    let mut st = State { next: Vec::new(), pred: Vec::new(), loop_min: Vec::new(), ends: Vec::new() };
+    fn grow(st: &mut State, n: usize) {
+        if st.next.len() < n {
+            st.next.resize(n, UNKNOWN);
+            st.pred.resize(n, UNKNOWN);
+            st.loop_min.resize(n, UNKNOWN);
+            st.ends.resize(n, (V2::zeros(), V2::zeros()));
         }
     }
-    let next = &next;
-    let mut pred = vec![usize::MAX; n];
-    for (k, &q) in next.iter().enumerate() {
-        if pred[q] != usize::MAX {
+    let point = |p: &Piece, s: f64| piece_point(prims, p, s);
+    // The piece whose end key is `key` (on obstacle key.0), if any.
+    fn ending_with<F: FnMut(u32, &mut Vec<Piece>)>(src: &mut OnDemand<F>, key: Key) -> Option<usize> {
+        let range = src.of(key.0);
+        let pieces = src.pieces();
+        range.into_iter().find(|&q| !pieces[q].whole && pieces[q].end == key)
+    }
+    // Successor of piece k by its end key (or the rim join); None where the full construction
+    // would need its coordinate fallback.
+    let successor = |src: &mut OnDemand<F>, st: &mut State, k: usize| -> Option<usize> {
+        if st.next[k] != UNKNOWN {
+            return Some(st.next[k]);
+        }
+        let p = src.pieces()[k];
+        if p.whole {
+            st.next[k] = k;
+            return Some(k);
+        }
+        let (key, by_key) = match rim_join(p.end, n_particles) {
+            Some(key) => (key, false),
+            None => (p.end, true),
+        };
+        let range = src.of(key.1);
+        grow(st, src.pieces().len());
+        let pieces = src.pieces();
+        let q = range.into_iter().find(|&q| !pieces[q].whole && pieces[q].start == key)?;
+        if !by_key && ending_with(src, key).is_some() {
             return None;
         }
-        pred[q] = k;
-    }
-    // As in `link`: a piece chained by its start key starts where its predecessor ends.
-    let start_point = |k: usize| {
-        if pieces[k].whole || !has_pred[k] { piece_point(prims, &pieces[k], pieces[k].s0) } else { end_point(pred[k]) }
+        grow(st, src.pieces().len());
+        st.next[k] = q;
+        st.pred[q] = if by_key { k } else { NONE };
+        Some(q)
     };
-    let mut by_obstacle: Vec<(usize, usize)> = Vec::new();
-    {
-        let mut k = 0;
-        while k < n {
-            let o = pieces[k].obstacle as usize;
-            let mut e = k + 1;
-            while e < n && pieces[e].obstacle as usize == o {
-                e += 1;
-            }
-            if by_obstacle.len() <= o {
-                by_obstacle.resize(o + 1, (0, 0));
-            }
-            by_obstacle[o] = (k, e);
-            k = e;
+    // Start point of piece k: where its predecessor by key ends, else from its parameter.
+    let start_point = |src: &mut OnDemand<F>, st: &mut State, k: usize| -> V2 {
+        let p = src.pieces()[k];
+        if p.whole {
+            return point(&p, p.s0);
         }
-    }
-    // Loops walked so far, keyed by their smallest piece index.
-    let mut loop_min = vec![usize::MAX; n];
-    let mut ends = vec![(V2::zeros(), V2::zeros()); n];
+        if st.pred[k] == UNKNOWN {
+            st.pred[k] = ending_with(src, p.start).unwrap_or(NONE);
+            grow(st, src.pieces().len());
+        }
+        match st.pred[k] {
+            NONE => point(&p, p.s0),
+            q => {
+                let pq = src.pieces()[q];
+                point(&pq, pq.s1)
+            }
+        }
+    };
     struct Walked {
         min: usize,
         from: usize,
@@ -391,52 +480,63 @@ pub fn link_air(
     let mut walked: Vec<Walked> = Vec::new();
     let mut order: Vec<usize> = Vec::new();
     let mut members: Vec<usize> = Vec::new();
-    let mut walk = |k0: usize, loop_min: &mut Vec<usize>, ends: &mut Vec<(V2, V2)>, walked: &mut Vec<Walked>, order: &mut Vec<usize>| -> usize {
-        if loop_min[k0] != usize::MAX {
-            return loop_min[k0];
+    let mut walk = |src: &mut OnDemand<F>, st: &mut State, walked: &mut Vec<Walked>, order: &mut Vec<usize>, k0: usize| -> Option<usize> {
+        grow(st, src.pieces().len());
+        if st.loop_min[k0] != UNKNOWN {
+            return Some(st.loop_min[k0]);
         }
         members.clear();
         let mut k = k0;
         loop {
+            if members.len() > src.pieces().len() {
+                return None;
+            }
             members.push(k);
-            k = next[k];
+            k = successor(src, st, k)?;
             if k == k0 {
                 break;
             }
         }
-        let s = *members.iter().min().unwrap_or(&k0);
-        for &m in &members {
-            loop_min[m] = s;
+        let s = members.iter().copied().min_by_key(|&m| src.canonical(m)).unwrap_or(k0);
+        for &m in members.iter() {
+            if st.loop_min[m] != UNKNOWN {
+                return None;
+            }
+            st.loop_min[m] = s;
         }
         let from = order.len();
-        if pieces[s].whole {
-            if let Prim::Circle { c, rho } = prims(pieces[s].obstacle) {
-                ends[s] = (start_point(s), end_point(s));
+        let ps = src.pieces()[s];
+        if ps.whole {
+            if let Prim::Circle { c, rho } = prims(ps.obstacle) {
+                st.ends[s] = (point(&ps, ps.s0), point(&ps, ps.s1));
                 order.push(s);
                 walked.push(Walked { min: s, from, to: order.len(), turning: TAU, top: c + V2::new(0.0, rho) });
-                return s;
+                return Some(s);
             }
         }
         let mut k = s;
         loop {
             order.push(k);
-            ends[k].1 = end_point(k);
-            k = next[k];
+            let p = src.pieces()[k];
+            st.ends[k].1 = point(&p, p.s1);
+            k = st.next[k];
             if k == s {
                 break;
             }
         }
         for &m in &order[from..] {
-            ends[m].0 = if has_pred[m] { ends[pred[m]].1 } else { piece_point(prims, &pieces[m], pieces[m].s0) };
+            let p = src.pieces()[m];
+            st.ends[m].0 = if st.pred[m] == NONE { point(&p, p.s0) } else { st.ends[st.pred[m]].1 };
         }
         let list = &order[from..];
+        let pieces = src.pieces();
         let mut a = 0.0;
         let mut best = V2::new(0.0, f64::NEG_INFINITY);
         for &k in list {
             let prim = prims(pieces[k].obstacle);
-            let q = next[k];
-            a += turning(&prim, &pieces[k], ends[k].1, &prims(pieces[q].obstacle), ends[q].0, fast_atan2);
-            let t = topmost(&prim, &pieces[k], ends[k]);
+            let q = st.next[k];
+            a += turning(&prim, &pieces[k], st.ends[k].1, &prims(pieces[q].obstacle), st.ends[q].0, fast_atan2);
+            let t = topmost(&prim, &pieces[k], st.ends[k]);
             if t.y > best.y {
                 best = t;
             }
@@ -445,28 +545,28 @@ pub fn link_air(
             a = list
                 .iter()
                 .map(|&k| {
-                    let q = next[k];
-                    turning(&prims(pieces[k].obstacle), &pieces[k], ends[k].1, &prims(pieces[q].obstacle), ends[q].0, f64::atan2)
+                    let q = st.next[k];
+                    turning(&prims(pieces[k].obstacle), &pieces[k], st.ends[k].1, &prims(pieces[q].obstacle), st.ends[q].0, f64::atan2)
                 })
                 .sum();
         }
         walked.push(Walked { min: s, from, to: order.len(), turning: a, top: best });
-        s
+        Some(s)
     };
-    let sky = walk(sky_piece, &mut loop_min, &mut ends, &mut walked, &mut order);
+    let sky = walk(src, &mut st, &mut walked, &mut order, sky_piece)?;
     for &k in seeds {
-        walk(k, &mut loop_min, &mut ends, &mut walked, &mut order);
+        walk(src, &mut st, &mut walked, &mut order, k)?;
     }
     // Faces (keyed by smallest piece index): a negative loop and the sky bound their own face;
     // a positive loop lies in the face its upward ray meets first (from the top down).
-    let first_container = pieces.partition_point(|p| p.obstacle < n_particles);
-    let mut face_of = vec![usize::MAX; n];
+    let container: Vec<usize> = (n_particles..n_obstacles).flat_map(|o| src.of(o)).collect();
+    let mut face_of: FastMap<usize, usize> = FastMap::default();
+    let mut turning_of: FastMap<usize, f64> = FastMap::default();
     let mut positive: Vec<(V2, usize)> = Vec::new();
-    let mut turning_of = vec![0.0; n];
     for w in walked.iter() {
-        turning_of[w.min] = w.turning;
+        turning_of.insert(w.min, w.turning);
         if w.turning < 0.0 || w.min == sky {
-            face_of[w.min] = w.min;
+            face_of.insert(w.min, w.min);
         } else {
             positive.push((w.top, w.min));
         }
@@ -475,12 +575,15 @@ pub fn link_air(
         // The reference casts a ray only within the pieces' x range, which contains the
         // container pieces' x range.
         let (mut x_lo, mut x_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for k in first_container..n {
-            let (a, b) = x_extent(&prims(pieces[k].obstacle), &pieces[k], (start_point(k), end_point(k)));
+        for &k in &container {
+            grow(&mut st, src.pieces().len());
+            let s = start_point(src, &mut st, k);
+            let p = src.pieces()[k];
+            let (a, b) = x_extent(&prims(p.obstacle), &p, (s, point(&p, p.s1)));
             x_lo = x_lo.min(a);
             x_hi = x_hi.max(b);
         }
-        positive.sort_by(|a, b| b.0.y.total_cmp(&a.0.y).then(a.1.cmp(&b.1)));
+        positive.sort_by(|a, b| b.0.y.total_cmp(&a.0.y).then(src.canonical(a.1).cmp(&src.canonical(b.1))));
         let mut near: Vec<u32> = Vec::new();
         let mut candidates: Vec<usize> = Vec::new();
         for &(origin, l) in &positive {
@@ -491,73 +594,96 @@ pub fn link_air(
             near_column(origin.x, &mut near);
             candidates.clear();
             for &i in &near {
-                if let Some(&(lo, hi)) = by_obstacle.get(i as usize) {
-                    candidates.extend(lo..hi);
-                }
+                let range = src.of(i);
+                candidates.extend(range);
             }
-            candidates.sort_unstable();
-            candidates.extend(first_container..n);
+            candidates.extend_from_slice(&container);
+            grow(&mut st, src.pieces().len());
             let mut hit: Option<(f64, usize)> = None;
             for &k in &candidates {
-                if loop_min[k] == l {
+                if st.loop_min[k] == l {
                     continue;
                 }
-                let (a, b) = x_extent(&prims(pieces[k].obstacle), &pieces[k], (start_point(k), end_point(k)));
+                let s = start_point(src, &mut st, k);
+                let p = src.pieces()[k];
+                let (a, b) = x_extent(&prims(p.obstacle), &p, (s, point(&p, p.s1)));
                 if !a.is_finite() || !b.is_finite() || origin.x < a || origin.x > b {
                     continue;
                 }
-                if let Some(y) = ray_hit(&prims(pieces[k].obstacle), pieces[k].s0, pieces[k].s1, origin) {
+                if let Some(y) = ray_hit(&prims(p.obstacle), p.s0, p.s1, origin) {
                     if hit.map_or(true, |(hy, _)| y < hy) {
                         hit = Some((y, k));
                     }
                 }
             }
-            face_of[l] = match hit {
+            let face = match hit {
                 Some((_, k)) => {
                     let before = walked.len();
-                    let other = walk(k, &mut loop_min, &mut ends, &mut walked, &mut order);
+                    let other = walk(src, &mut st, &mut walked, &mut order, k)?;
                     if walked.len() > before {
                         let w = &walked[walked.len() - 1];
-                        turning_of[w.min] = w.turning;
+                        turning_of.insert(w.min, w.turning);
                         if w.turning >= 0.0 && w.min != sky {
                             // A positive loop the reference would have ordered among the others.
                             return None;
                         }
-                        face_of[w.min] = w.min;
+                        face_of.insert(w.min, w.min);
                     }
-                    face_of[other]
+                    face_of.get(&other).copied().unwrap_or(sky)
                 }
                 None => sky,
             };
-            if face_of[l] == usize::MAX {
-                face_of[l] = sky;
-            }
+            face_of.insert(l, face);
         }
     }
-    // Number the walked loops as `link` does: by their smallest piece index.
-    walked.sort_by_key(|w| w.min);
-    let mut id_of = vec![usize::MAX; n];
+    if src.degenerate {
+        return None;
+    }
+    // The pieces of the obstacles computed, in the full construction's order; the walked loops
+    // numbered as `link` does: by their smallest piece index.
+    let mut obstacles: Vec<u32> = (0..n_obstacles).filter(|&o| src.range[o as usize].0 != usize::MAX).collect();
+    obstacles.sort_unstable();
+    let total = src.pieces().len();
+    let mut remap = vec![usize::MAX; total];
+    let mut pieces = Vec::with_capacity(total);
+    for &o in &obstacles {
+        let (a, b) = src.range[o as usize];
+        for k in a..b {
+            remap[k] = pieces.len();
+            pieces.push(src.pieces[k]);
+        }
+    }
+    walked.sort_by_key(|w| remap[w.min]);
+    let mut id_of: FastMap<usize, usize> = FastMap::default();
     for (id, w) in walked.iter().enumerate() {
-        id_of[w.min] = id;
+        id_of.insert(w.min, id);
     }
     let mut flat = Vec::with_capacity(order.len());
     let mut start = Vec::with_capacity(walked.len() + 1);
     start.push(0);
     for w in &walked {
-        flat.extend_from_slice(&order[w.from..w.to]);
+        flat.extend(order[w.from..w.to].iter().map(|&k| remap[k]));
         start.push(flat.len());
     }
-    let loop_of: Vec<usize> = loop_min.iter().map(|&m| if m == usize::MAX { usize::MAX } else { id_of[m] }).collect();
-    let face: Vec<usize> = walked.iter().map(|w| id_of[face_of[w.min]]).collect();
+    let mut loop_of = vec![usize::MAX; total];
+    let mut ends = vec![(V2::zeros(), V2::zeros()); total];
+    grow(&mut st, total);
+    for k in 0..total {
+        if st.loop_min[k] != UNKNOWN {
+            loop_of[remap[k]] = id_of[&st.loop_min[k]];
+            ends[remap[k]] = st.ends[k];
+        }
+    }
+    let face: Vec<usize> = walked.iter().map(|w| id_of[&face_of.get(&w.min).copied().unwrap_or(sky)]).collect();
     let loops = Loops {
         loop_of,
         order: flat,
         start,
-        turning: walked.iter().map(|w| turning_of[w.min]).collect(),
+        turning: walked.iter().map(|w| turning_of[&w.min]).collect(),
         top: walked.iter().map(|w| w.top).collect(),
         ends,
     };
-    Some(AirLoops { loops, face, sky: id_of[sky] })
+    Some(AirLoops { pieces, remap, loops, face, sky: id_of[&sky] })
 }
 
 /// Turning of the tangent along a piece plus the turn at its end onto the next piece

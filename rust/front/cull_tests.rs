@@ -124,6 +124,31 @@ fn the_air_only_walk_is_taken_and_islands_get_their_faces() {
 }
 
 #[test]
+fn the_air_walk_computes_only_the_circles_it_passes() {
+    // Dense packing: with the front near the top the walk computes the pieces of a minority of
+    // the circles; the output is the reference's bit for bit at every pressure.
+    let (w, h) = (0.6e-3, 0.2e-3);
+    let (pos, radii) = dense(8, w, h, 0.5, 0.5e-6);
+    let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+    for kpa in [20.0, 40.0, 56.0, 80.0] {
+        let (air, fallback) = air_walks(|| {
+            compute(&input, kpa * 1e3, GAMMA, CapillaryModel::Full, None).expect("valid input");
+        });
+        assert_eq!((air, fallback), (1, 0), "{kpa} kPa");
+        let walked = PIECES_BUILT.with(|c| c.get());
+        let reference = compute_with(&input, kpa * 1e3, GAMMA, CapillaryModel::Full, None, Cull::Off, Walk::All).expect("valid input");
+        let all = PIECES_BUILT.with(|c| c.get());
+        // Measured: 60 of 83 pieces at 20 kPa (most circles are covered there), 160 of 1285
+        // at 40 kPa, 484 of 1686 at 56 kPa, 1387 of 1515 at 80 kPa (air deep in the packing).
+        if kpa == 40.0 {
+            assert!(walked * 4 < all, "{kpa} kPa: {walked} of {all} pieces computed");
+        }
+        let lazy = compute(&input, kpa * 1e3, GAMMA, CapillaryModel::Full, None).expect("valid input");
+        assert_eq!(format!("{lazy:?}"), format!("{reference:?}"), "{kpa} kPa");
+    }
+}
+
+#[test]
 fn touching_pairs_match_the_pair_loop_in_order() {
     for (seed, gap) in [(1u64, 0.0), (2, 0.5e-6), (7, 2.0e-6)] {
         let (pos, radii) = dense(seed, 0.3e-3, 0.2e-3, 0.5, gap);
@@ -159,7 +184,7 @@ fn the_cull_removes_most_particles_at_low_pressure() {
                 touching.push((i as u32, j as u32));
             }
         });
-        covered_particles(&input, r, &[touching]).iter().filter(|&&c| c).count()
+        covered_particles(&input, r, &Adjacency::new(pos.len(), &[touching])).iter().filter(|&&c| c).count()
     };
     let n = pos.len();
     let low = count(4.0e3);

@@ -233,6 +233,9 @@ enum Walk {
 thread_local! {
     /// (evaluations that built only the air loops, evaluations that fell back to every loop).
     static AIR_WALKS: std::cell::Cell<(usize, usize)> = const { std::cell::Cell::new((0, 0)) };
+    /// Pieces computed by the last evaluation (the air walk computes only the obstacles it
+    /// passes).
+    static PIECES_BUILT: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
 /// `compute` with a chosen cull mode and loop walk.
@@ -265,12 +268,12 @@ fn compute_with(
         }
     };
 
-    // Covered intervals of every boundary; each particle pair is decided once.
-    // Particle covers are collected flat (owner, cover) and grouped by a counting sort; the
-    // eight container boundaries keep their own lists.
-    // The pair covers come in parts (computed in parallel), in the order of one serial pass.
-    let mut raw: Vec<Vec<(u32, Cover)>>;
-    let mut ccov: Vec<Vec<Cover>> = vec![Vec::new(); container.len()];
+    // Covered intervals of every boundary. At low pressure (the cull by cells) every particle's
+    // covers come from one pass over the pairs, each pair decided once for both circles, and
+    // all pieces are computed up front. Elsewhere the touching pairs are listed and a circle's
+    // covers and pieces are computed when the loop walk first reaches it (`OnDemand`): the
+    // loops that can bound air pass a small part of the particles. The eight container
+    // boundaries keep their own lists.
     let grid = Grid::new(input.positions, 2.0 * (r_max + r));
     // At low pressure (every grown disk overlaps many neighbours) the clusters come from cells
     // that are cliques and the cull from a local search, so only the pairs of the particles left
@@ -281,10 +284,14 @@ fn compute_with(
         Cull::Auto if expected_neighbours(input, r) < CULL_MIN_MEAN_NEIGHBOURS as f64 => None,
         Cull::Auto | Cull::Always => cull_by_cells(input, r, &grid, &container, y_top),
     };
+    // Pair covers grouped by owner (cull by cells), or the neighbours of every particle in the
+    // order of the pair list (on demand).
+    let mut pair_covers: Option<Vec<Vec<(u32, Cover)>>> = None;
+    let mut neighbours = Adjacency::default();
     let (mut uf, covered) = match by_cells {
         Some((uf, covered)) => {
             let slots = grid.slots(input.positions, input.radii, r);
-            raw = ordered_parts(n, PARTICLE_CHUNK, |range| {
+            pair_covers = Some(ordered_parts(n, PARTICLE_CHUNK, |range| {
                 let mut out = Vec::with_capacity(8 * range.len());
                 for i in range.filter(|&i| !covered[i]) {
                     let (x, y, rho_i) = (input.positions[i].x, input.positions[i].y, input.radii[i] + r);
@@ -301,7 +308,7 @@ fn compute_with(
                     }
                 }
                 out
-            });
+            }));
             (uf, covered)
         }
         None => {
@@ -311,35 +318,26 @@ fn compute_with(
             let touching = grid.touching_pair_parts(input.positions, input.radii, r);
             let n_touching: usize = touching.iter().map(Vec::len).sum();
             // The certificate pays off only where the grown disks overlap many neighbours (low
-            // pressure); with few it would rarely succeed. Either way the output is the same.
+            // pressure); with few it would rarely succeed. The air walk never reaches a covered
+            // circle (it has no piece), so there it saves nothing. Either way the output is the
+            // same.
             let try_cull = match cull {
                 Cull::Off => false,
-                Cull::Auto => n_touching >= CULL_MIN_TOUCHING_PER_PARTICLE * n,
+                Cull::Auto => walk == Walk::All && n_touching >= CULL_MIN_TOUCHING_PER_PARTICLE * n,
                 Cull::Always => true,
             };
-            let covered = if try_cull { covered_particles(input, r, &touching) } else { vec![false; n] };
+            neighbours = Adjacency::new(n, &touching);
+            let covered = if try_cull { covered_particles(input, r, &neighbours) } else { vec![false; n] };
             for &(ii, jj) in touching.iter().flatten() {
                 uf.union(ii as usize, jj as usize);
             }
-            // Each part of the pairs gives one part of the covers, in the same order.
-            raw = touching
-                .par_iter()
-                .map(|part| {
-                    let mut out = Vec::with_capacity(2 * part.len());
-                    for &(ii, jj) in part {
-                        if !(covered[ii as usize] && covered[jj as usize]) {
-                            push_pair_covers(input, r, ii, jj, &covered, &mut out);
-                        }
-                    }
-                    out
-                })
-                .collect();
             (uf, covered)
         }
     };
     let mut touches_mold = vec![false; n];
     let mut scratch: Vec<Cover> = Vec::new();
     let mut mold_covers: Vec<(u32, Cover)> = Vec::new();
+    let mut ccov: Vec<Vec<Cover>> = vec![Vec::new(); container.len()];
     for i in 0..n {
         let (c, rho) = (input.positions[i], input.radii[i] + r);
         for (k, (prim_k, region_k)) in container.iter().enumerate() {
@@ -377,82 +375,93 @@ fn compute_with(
             }
         }
     }
-    raw.push(mold_covers);
-    let mut offsets = vec![0usize; n + 1];
-    for (owner, _) in raw.iter().flatten() {
-        offsets[*owner as usize + 1] += 1;
-    }
-    for i in 0..n {
-        offsets[i + 1] += offsets[i];
-    }
-    let mut fill = offsets.clone();
-    let placeholder = Cover { start: 0.0, end: 0.0, entry: (0, 0), exit: (0, 0) };
-    let mut grouped = vec![placeholder; offsets[n]];
-    for (owner, cv) in raw.iter().flatten() {
-        let o = *owner as usize;
-        grouped[fill[o]] = *cv;
-        fill[o] += 1;
-    }
-
-    // Exposed pieces, loops, faces.
-    // Each particle's pieces depend on its own covers only: computed in chunks in parallel and
-    // concatenated in index order (the same list on any number of threads).
-    let parts = ordered_parts(n, PARTICLE_CHUNK, |range| {
-        let (mut own, mut blocks) = (Vec::new(), Vec::new());
-        let mut out = Vec::with_capacity(2 * range.len());
-        for i in range.filter(|&i| !covered[i]) {
-            own.clear();
-            own.extend_from_slice(&grouped[offsets[i]..offsets[i + 1]]);
-            arrangement::exposed_circle(i as u32, &mut own, &mut blocks, &mut out);
-        }
-        out
-    });
-    let mut pieces: Vec<Piece> = Vec::with_capacity(parts.iter().map(Vec::len).sum::<usize>() + 64);
-    for part in &parts {
-        pieces.extend_from_slice(part);
-    }
-    let mut blocks: Vec<Cover> = Vec::new();
-    for (k, cov) in ccov.iter_mut().enumerate() {
-        let id32 = n32 + k as u32;
-        match container[k].0 {
-            Prim::Circle { .. } => arrangement::exposed_circle(id32, cov, &mut blocks, &mut pieces),
-            Prim::Line { t0, t1, .. } => {
-                let end_keys = (
-                    (n32 + geometry::RIGHT_RIM, id32),
-                    (id32, n32 + geometry::LEFT_RIM),
-                );
-                arrangement::exposed_line(id32, t0, t1, end_keys, cov, &mut pieces)?
+    // The container's pieces (always needed: the sky loop runs along them).
+    let mut container_pieces: Vec<Vec<Piece>> = Vec::with_capacity(container.len());
+    {
+        let mut blocks: Vec<Cover> = Vec::new();
+        for (k, cov) in ccov.iter_mut().enumerate() {
+            let id32 = n32 + k as u32;
+            let mut out = Vec::new();
+            match container[k].0 {
+                Prim::Circle { .. } => arrangement::exposed_circle(id32, cov, &mut blocks, &mut out),
+                Prim::Line { t0, t1, .. } => {
+                    let end_keys = (
+                        (n32 + geometry::RIGHT_RIM, id32),
+                        (id32, n32 + geometry::LEFT_RIM),
+                    );
+                    arrangement::exposed_line(id32, t0, t1, end_keys, cov, &mut out)?
+                }
             }
+            container_pieces.push(out);
         }
     }
-    let sky_piece = pieces
-        .iter()
-        .position(|p| p.obstacle == n32 + geometry::SKY_TOP)
-        .ok_or_else(|| Error::simulation("front", None, None, "the sky boundary is not exposed (internal)"))?;
+    // Each particle's covers: its pair covers, then its mold covers (the order of one pass over
+    // the pairs, then over the particles and the container).
+    let mold_start = owner_starts(n, mold_covers.iter().map(|&(o, _)| o));
+    let all_pieces: Option<(Vec<Piece>, Vec<(usize, usize)>)> = pair_covers.take().map(|mut raw| {
+        raw.push(std::mem::take(&mut mold_covers));
+        let offsets = owner_starts(n, raw.iter().flatten().map(|&(o, _)| o));
+        let mut fill = offsets.clone();
+        let placeholder = Cover { start: 0.0, end: 0.0, entry: (0, 0), exit: (0, 0) };
+        let mut grouped = vec![placeholder; offsets[n]];
+        for (owner, cv) in raw.iter().flatten() {
+            let o = *owner as usize;
+            grouped[fill[o]] = *cv;
+            fill[o] += 1;
+        }
+        // Each particle's pieces depend on its own covers only: computed in chunks in parallel
+        // and concatenated in index order (the same list on any number of threads).
+        let parts = ordered_parts(n, PARTICLE_CHUNK, |range| {
+            let (mut own, mut blocks) = (Vec::new(), Vec::new());
+            let mut out = Vec::with_capacity(2 * range.len());
+            for i in range.filter(|&i| !covered[i]) {
+                own.clear();
+                own.extend_from_slice(&grouped[offsets[i]..offsets[i + 1]]);
+                arrangement::exposed_circle(i as u32, &mut own, &mut blocks, &mut out);
+            }
+            out
+        });
+        let mut pieces: Vec<Piece> = Vec::with_capacity(parts.iter().map(Vec::len).sum::<usize>() + 64);
+        for part in parts.iter().chain(container_pieces.iter()) {
+            pieces.extend_from_slice(part);
+        }
+        let ranges = obstacle_ranges(&pieces, n + container.len());
+        (pieces, ranges)
+    });
+    // The pieces of obstacle o, appended to `out` (from the full list, or computed now).
+    let mut own: Vec<Cover> = Vec::new();
+    let mut blocks: Vec<Cover> = Vec::new();
+    let mut make = |o: u32, out: &mut Vec<Piece>| {
+        let oi = o as usize;
+        if let Some((pieces, ranges)) = &all_pieces {
+            out.extend_from_slice(&pieces[ranges[oi].0..ranges[oi].1]);
+        } else if oi >= n {
+            out.extend_from_slice(&container_pieces[oi - n]);
+        } else if !covered[oi] {
+            own.clear();
+            for &j in neighbours.of(oi) {
+                push_own_pair_cover(input, r, o, j, &mut own);
+            }
+            own.extend(mold_covers[mold_start[oi]..mold_start[oi + 1]].iter().map(|&(_, cv)| cv));
+            arrangement::exposed_circle(o, &mut own, &mut blocks, out);
+        }
+    };
+    let n_obstacles = n + container.len();
 
-    // Pieces holding a drainage mark of `previous` (their faces stay air).
-    let mut marked: Vec<usize> = Vec::new();
+    // Drainage marks of `previous` by particle (their faces stay air), and the clusters in
+    // contact with the mold; the others are free (their outer loops are the only positive
+    // loops).
+    let mut marks: FastMap<usize, Vec<f64>> = FastMap::default();
     if let Some(prev) = previous {
-        let mut marks: FastMap<usize, Vec<f64>> = FastMap::default();
         for &(i, a) in &prev.dry_marks {
             if i < n {
                 marks.entry(i).or_default().push(a);
             }
         }
-        if !marks.is_empty() {
-            for (k, p) in pieces.iter().enumerate() {
-                if p.obstacle < n32 {
-                    if let Some(list) = marks.get(&(p.obstacle as usize)) {
-                        if list.iter().any(|&a| angle_in(a, p.s0, p.s1)) {
-                            marked.push(k);
-                        }
-                    }
-                }
-            }
-        }
     }
-    // Clusters in contact with the mold; the others are free (their outer loops are the only
-    // positive loops).
+    let holds_mark = |p: &Piece| {
+        p.obstacle < n32 && marks.get(&(p.obstacle as usize)).is_some_and(|list| list.iter().any(|&a| angle_in(a, p.s0, p.s1)))
+    };
     let mut cluster_touches = vec![false; n];
     for i in 0..n {
         if touches_mold[i] {
@@ -460,16 +469,33 @@ fn compute_with(
             cluster_touches[root] = true;
         }
     }
+    let free: Vec<bool> = (0..n).map(|i| !cluster_touches[uf.find(i)]).collect();
 
     // Loops and faces: only those that can bound air (or every one, the reference).
-    let air_loops = match walk {
+    let air = match walk {
         Walk::All => None,
         Walk::Air => {
-            let mut seeds = marked.clone();
-            for (k, p) in pieces.iter().enumerate() {
-                if p.obstacle < n32 && !cluster_touches[uf.find(p.obstacle as usize)] {
-                    seeds.push(k);
+            let mut src = arrangement::OnDemand::new(n_obstacles, &mut make);
+            let sky_range = src.of(n32 + geometry::SKY_TOP);
+            let sky_piece = sky_range.start;
+            if sky_range.is_empty() {
+                return Err(Error::simulation("front", None, None, "the sky boundary is not exposed (internal)"));
+            }
+            // Seeds: the pieces holding a mark (in the full construction's order), then the
+            // pieces of the free clusters.
+            let mut marked_particles: Vec<usize> = marks.keys().copied().collect();
+            marked_particles.sort_unstable();
+            let mut seeds = Vec::new();
+            for &i in &marked_particles {
+                for k in src.of(i as u32) {
+                    if holds_mark(&src.pieces()[k]) {
+                        seeds.push(k);
+                    }
                 }
+            }
+            let n_marked = seeds.len();
+            for i in (0..n).filter(|&i| free[i]) {
+                seeds.extend(src.of(i as u32));
             }
             let reach = r_max + r;
             let mut near_column = |x: f64, out: &mut Vec<u32>| {
@@ -479,25 +505,44 @@ fn compute_with(
                     }
                 });
             };
-            let res = arrangement::link_air(&pieces, &prim_of, n32, sky_piece, &seeds, &mut near_column);
+            let res = arrangement::link_air(&mut src, &prim_of, n32, sky_piece, &seeds, &mut near_column);
             #[cfg(test)]
             AIR_WALKS.with(|c| {
                 let (air, all) = c.get();
                 c.set(if res.is_some() { (air + 1, all) } else { (air, all + 1) })
             });
-            res
+            res.map(|a| {
+                let marked: Vec<usize> = seeds[..n_marked].iter().map(|&k| a.remap[k]).collect();
+                (a, marked)
+            })
         }
     };
-    let (loops, face, sky) = match air_loops {
-        Some(a) => (a.loops, a.face, a.sky),
+    let (pieces, loops, face, sky, marked) = match air {
+        Some((a, marked)) => (a.pieces, a.loops, a.face, a.sky, marked),
         None => {
+            let pieces: Vec<Piece> = match &all_pieces {
+                Some((pieces, _)) => pieces.clone(),
+                None => {
+                    let mut pieces = Vec::new();
+                    for o in 0..n_obstacles as u32 {
+                        make(o, &mut pieces);
+                    }
+                    pieces
+                }
+            };
+            let sky_piece = pieces
+                .iter()
+                .position(|p| p.obstacle == n32 + geometry::SKY_TOP)
+                .ok_or_else(|| Error::simulation("front", None, None, "the sky boundary is not exposed (internal)"))?;
+            let marked: Vec<usize> = (0..pieces.len()).filter(|&k| holds_mark(&pieces[k])).collect();
             let loops = arrangement::link(&pieces, &prim_of);
             let sky = loops.loop_of[sky_piece];
             let face = arrangement::faces(&pieces, &loops, &prim_of, sky);
-            (loops, face, sky)
+            (pieces, loops, face, sky, marked)
         }
     };
-
+    #[cfg(test)]
+    PIECES_BUILT.with(|c| c.set(pieces.len()));
     // Air faces: the sky face and every face that held air before (drainage only).
     let n_loops = loops.count();
     let mut air_face = vec![false; n_loops];
@@ -795,34 +840,71 @@ fn ordered_parts<T: Send>(len: usize, min_chunk: usize, part: impl Fn(std::ops::
     (0..len.div_ceil(chunk)).into_par_iter().map(|c| part(c * chunk..len.min((c + 1) * chunk))).collect()
 }
 
-/// Particles whose grown circle lies inside the union of the neighbours' grown disks (exact
-/// certificate, `cull.rs`): they have no exposed piece.
-fn covered_particles(input: &FrontInput, r: f64, touching: &[Vec<(u32, u32)>]) -> Vec<bool> {
-    let touching = || touching.iter().flatten();
-    let n_touching: usize = touching().count();
-    let n = input.positions.len();
+/// The touching neighbours of every particle, each list in the order of the pair list.
+#[derive(Default)]
+struct Adjacency {
+    start: Vec<usize>,
+    list: Vec<u32>,
+}
+
+impl Adjacency {
+    fn new(n: usize, touching: &[Vec<(u32, u32)>]) -> Self {
+        let touching = || touching.iter().flatten();
+        let start = owner_starts(n, touching().flat_map(|&(i, j)| [i, j]));
+        let mut fill = start.clone();
+        let mut list = vec![0u32; start[n]];
+        for &(i, j) in touching() {
+            list[fill[i as usize]] = j;
+            fill[i as usize] += 1;
+            list[fill[j as usize]] = i;
+            fill[j as usize] += 1;
+        }
+        Adjacency { start, list }
+    }
+
+    fn of(&self, i: usize) -> &[u32] {
+        &self.list[self.start[i]..self.start[i + 1]]
+    }
+}
+
+/// Offsets (n + 1) of the groups of a counting sort by owner (< n).
+fn owner_starts(n: usize, owners: impl Iterator<Item = u32>) -> Vec<usize> {
     let mut start = vec![0usize; n + 1];
-    for &(i, j) in touching() {
-        start[i as usize + 1] += 1;
-        start[j as usize + 1] += 1;
+    for o in owners {
+        start[o as usize + 1] += 1;
     }
     for i in 0..n {
         start[i + 1] += start[i];
     }
-    let mut fill = start.clone();
-    let mut adjacent = vec![0u32; 2 * n_touching];
-    for &(i, j) in touching() {
-        adjacent[fill[i as usize]] = j;
-        fill[i as usize] += 1;
-        adjacent[fill[j as usize]] = i;
-        fill[j as usize] += 1;
+    start
+}
+
+/// Range of every obstacle's pieces in a list stored obstacle by obstacle ((0, 0) for none).
+fn obstacle_ranges(pieces: &[Piece], n_obstacles: usize) -> Vec<(usize, usize)> {
+    let mut ranges = vec![(0, 0); n_obstacles];
+    let mut k = 0;
+    while k < pieces.len() {
+        let o = pieces[k].obstacle as usize;
+        let mut e = k + 1;
+        while e < pieces.len() && pieces[e].obstacle as usize == o {
+            e += 1;
+        }
+        ranges[o] = (k, e);
+        k = e;
     }
+    ranges
+}
+
+/// Particles whose grown circle lies inside the union of the neighbours' grown disks (exact
+/// certificate, `cull.rs`): they have no exposed piece.
+fn covered_particles(input: &FrontInput, r: f64, neighbours: &Adjacency) -> Vec<bool> {
+    let n = input.positions.len();
     let certifier = cull::Certifier::new();
     (0..n)
         .into_par_iter()
         .with_min_len(PARTICLE_CHUNK)
         .map(|i| {
-            let list = &adjacent[start[i]..start[i + 1]];
+            let list = neighbours.of(i);
             list.len() >= 2
                 && certifier.covered(
                     input.positions[i],
@@ -831,6 +913,38 @@ fn covered_particles(input: &FrontInput, r: f64, touching: &[Vec<(u32, u32)>]) -
                 )
         })
         .collect()
+}
+
+/// The cover of particle o by its touching neighbour j: the same bits as `push_pair_covers`
+/// gives o (the pair is decided in the order (lower, higher) index either way).
+#[inline]
+fn push_own_pair_cover(input: &FrontInput, r: f64, o: u32, j: u32, out: &mut Vec<Cover>) {
+    let (ii, jj) = (o.min(j), o.max(j));
+    let (i, k) = (ii as usize, jj as usize);
+    let (ci, cj) = (input.positions[i], input.positions[k]);
+    let (ri, rj) = (input.radii[i] + r, input.radii[k] + r);
+    let own_is_i = o == ii;
+    match geometry::pair_relation_for(ci, ri, ii, cj, rj, jj, [own_is_i, !own_is_i]) {
+        PairRelation::Disjoint => {}
+        PairRelation::IInsideJ => {
+            if own_is_i {
+                out.push(Cover { start: 0.0, end: TAU, entry: (ii, jj), exit: (jj, ii) })
+            }
+        }
+        PairRelation::JInsideI => {
+            if !own_is_i {
+                out.push(Cover { start: 0.0, end: TAU, entry: (jj, ii), exit: (ii, jj) })
+            }
+        }
+        PairRelation::Crossing { theta_ij, alpha_i, alpha_j } => {
+            if own_is_i {
+                out.push(Cover { start: theta_ij - alpha_i, end: theta_ij + alpha_i, entry: (ii, jj), exit: (jj, ii) });
+            } else {
+                let theta_ji = theta_ij + PI;
+                out.push(Cover { start: theta_ji - alpha_j, end: theta_ji + alpha_j, entry: (jj, ii), exit: (ii, jj) });
+            }
+        }
+    }
 }
 
 /// Both covers of a touching pair (ii < jj, the order of the pair loop), for the particles not
