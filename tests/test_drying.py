@@ -277,8 +277,12 @@ def test_cli_rejects_bad_scene_files_and_unwritable_out(tmp_path):
 
 
 def test_a_killed_run_leaves_a_readable_partial_record(tmp_path):
+    # The quick scene with a front every step (~4 s; the plain quick run takes ~1 s, too short
+    # to be interrupted reliably after its first curve rows).
+    scene = tmp_path / "slow_quick.toml"
+    scene.write_text('[drying]\nfront_update = "every_step"\n')
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "drysusp", "run", "--quick", "--no-progress", "--out", str(out)],
+    proc = subprocess.Popen([sys.executable, "-m", "drysusp", "run", str(scene), "--quick", "--no-progress", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
         deadline = time.time() + 300
@@ -298,7 +302,7 @@ def test_a_killed_run_leaves_a_readable_partial_record(tmp_path):
     assert b"status: interrupted" in stdout
     # A hard kill (no chance to clean up) still leaves a readable record.
     out2 = tmp_path / "out2"
-    proc = subprocess.Popen([sys.executable, "-m", "drysusp", "run", "--quick", "--no-progress", "--out", str(out2)],
+    proc = subprocess.Popen([sys.executable, "-m", "drysusp", "run", str(scene), "--quick", "--no-progress", "--out", str(out2)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 300
     while time.time() < deadline and not ((out2 / "curve.csv").exists() and len((out2 / "curve.csv").read_text().splitlines()) > 3):

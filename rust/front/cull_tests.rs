@@ -278,7 +278,9 @@ fn the_cull_by_cells_changes_no_output_bit_at_very_low_pressure() {
             let r = 2.0 * GAMMA / (kpa * 1e3);
             let grid = Grid::new(&pos, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
             let container = geometry::container(pos.len() as u32, w, h, r, h + 2.0 * r + w + h);
-            let (_, covered) = cull_by_cells(&input, r, &grid, &container, h + 2.0 * r + w + h).expect("clique cells");
+            assert!(clusters_by_cells(&input, r, &grid).is_some(), "clique cells");
+            let slots = grid.slots(&pos, &radii, r);
+            let covered = covered_by_cells(&input, r, &grid, &slots, &container, h + 2.0 * r + w + h);
             let culled = covered.iter().filter(|&&c| c).count();
             assert!(culled > 0, "seed {seed}, {kpa} kPa: nothing culled");
             let (on, off) = both(&input, kpa * 1e3, (prev_on.as_ref(), prev_off.as_ref()));
@@ -298,9 +300,7 @@ fn the_clique_cells_give_the_clusters_of_the_touching_pairs() {
         for kpa in [0.05, 1.0, 4.0, 10.0] {
             let r = 2.0 * GAMMA / (kpa * 1e3);
             let grid = Grid::new(&pos, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
-            let y_top = h + 2.0 * r + w + h;
-            let container = geometry::container(pos.len() as u32, w, h, r, y_top);
-            let Some((mut cells, _)) = cull_by_cells(&input, r, &grid, &container, y_top) else { continue };
+            let Some(mut cells) = clusters_by_cells(&input, r, &grid) else { continue };
             let mut pairs = UnionFind::new(pos.len());
             for (i, j) in grid.touching_pairs(&pos, &radii, r) {
                 pairs.union(i as usize, j as usize);

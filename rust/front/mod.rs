@@ -268,48 +268,35 @@ fn compute_with(
         }
     };
 
-    // Covered intervals of every boundary. At low pressure (the cull by cells) every particle's
-    // covers come from one pass over the pairs, each pair decided once for both circles, and
-    // all pieces are computed up front. Elsewhere the touching pairs are listed and a circle's
-    // covers and pieces are computed when the loop walk first reaches it (`OnDemand`): the
-    // loops that can bound air pass a small part of the particles. The eight container
-    // boundaries keep their own lists.
+    // Covered intervals of every boundary, and from them the exposed pieces. A circle's covers
+    // and pieces are computed when the loop walk first reaches it (`OnDemand`): the loops that
+    // can bound air pass a small part of the particles. The eight container boundaries are
+    // computed up front (the sky loop runs along them).
     let grid = Grid::new(input.positions, 2.0 * (r_max + r));
     // At low pressure (every grown disk overlaps many neighbours) the clusters come from cells
-    // that are cliques and the cull from a local search, so only the pairs of the particles left
-    // are visited; elsewhere every touching pair is listed. The output is the same either way
-    // (the order of the covers does not matter: each circle sorts its own).
-    let by_cells = match cull {
-        Cull::Off => None,
-        Cull::Auto if expected_neighbours(input, r) < CULL_MIN_MEAN_NEIGHBOURS as f64 => None,
-        Cull::Auto | Cull::Always => cull_by_cells(input, r, &grid, &container, y_top),
+    // that are cliques and a circle's neighbours from a scan of the cells around it, so the
+    // (millions of) touching pairs are never listed; elsewhere every touching pair is listed.
+    // The output is the same either way (the order of a circle's covers does not matter: it
+    // sorts its own, and their entry keys differ).
+    let use_cells = match cull {
+        Cull::Off => false,
+        Cull::Auto => expected_neighbours(input, r) >= CULL_MIN_MEAN_NEIGHBOURS as f64,
+        Cull::Always => true,
     };
-    // Pair covers grouped by owner (cull by cells), or the neighbours of every particle in the
-    // order of the pair list (on demand).
-    let mut pair_covers: Option<Vec<Vec<(u32, Cover)>>> = None;
-    let mut neighbours = Adjacency::default();
-    let (mut uf, covered) = match by_cells {
-        Some((uf, covered)) => {
+    // The exact cull skips the covers of circles that have no exposed piece. It pays off only
+    // where every circle is built (`Walk::All`, at low pressure): the air walk never reaches a
+    // covered circle. Either way the output is the same.
+    let want_cull = |dense: bool| match cull {
+        Cull::Off => false,
+        Cull::Auto => walk == Walk::All && dense,
+        Cull::Always => true,
+    };
+    let clusters = if use_cells { clusters_by_cells(input, r, &grid) } else { None };
+    let (mut uf, covered, neighbours) = match clusters {
+        Some(uf) => {
             let slots = grid.slots(input.positions, input.radii, r);
-            pair_covers = Some(ordered_parts(n, PARTICLE_CHUNK, |range| {
-                let mut out = Vec::with_capacity(8 * range.len());
-                for i in range.filter(|&i| !covered[i]) {
-                    let (x, y, rho_i) = (input.positions[i].x, input.positions[i].y, input.radii[i] + r);
-                    for row in grid.rows_around(input.positions[i]) {
-                        for &(xj, yj, rho_j, jj) in &slots[row] {
-                            let j = jj as usize;
-                            // Each pair once: from its lower index when both are left.
-                            if j == i || (j < i && !covered[j]) || !meets(x, y, rho_i, xj, yj, rho_j) {
-                                continue;
-                            }
-                            let (ii, jj) = (i.min(j) as u32, i.max(j) as u32);
-                            push_pair_covers(input, r, ii, jj, &covered, &mut out);
-                        }
-                    }
-                }
-                out
-            }));
-            (uf, covered)
+            let covered = if want_cull(true) { covered_by_cells(input, r, &grid, &slots, &container, y_top) } else { vec![false; n] };
+            (uf, covered, Neighbours::Cells(slots))
         }
         None => {
             let mut uf = UnionFind::new(n);
@@ -317,21 +304,16 @@ fn compute_with(
             // pair_relation's).
             let touching = grid.touching_pair_parts(input.positions, input.radii, r);
             let n_touching: usize = touching.iter().map(Vec::len).sum();
-            // The certificate pays off only where the grown disks overlap many neighbours (low
-            // pressure); with few it would rarely succeed. The air walk never reaches a covered
-            // circle (it has no piece), so there it saves nothing. Either way the output is the
-            // same.
-            let try_cull = match cull {
-                Cull::Off => false,
-                Cull::Auto => walk == Walk::All && n_touching >= CULL_MIN_TOUCHING_PER_PARTICLE * n,
-                Cull::Always => true,
+            let adjacency = Adjacency::new(n, &touching);
+            let covered = if want_cull(n_touching >= CULL_MIN_TOUCHING_PER_PARTICLE * n) {
+                covered_particles(input, r, &adjacency)
+            } else {
+                vec![false; n]
             };
-            neighbours = Adjacency::new(n, &touching);
-            let covered = if try_cull { covered_particles(input, r, &neighbours) } else { vec![false; n] };
             for &(ii, jj) in touching.iter().flatten() {
                 uf.union(ii as usize, jj as usize);
             }
-            (uf, covered)
+            (uf, covered, Neighbours::Listed(adjacency))
         }
     };
     let mut touches_mold = vec![false; n];
@@ -395,56 +377,40 @@ fn compute_with(
             container_pieces.push(out);
         }
     }
-    // Each particle's covers: its pair covers, then its mold covers (the order of one pass over
-    // the pairs, then over the particles and the container).
+    // The pieces of obstacle o, appended to `out`: a particle's covers are those by its
+    // touching neighbours, then by the mold.
     let mold_start = owner_starts(n, mold_covers.iter().map(|&(o, _)| o));
-    let all_pieces: Option<(Vec<Piece>, Vec<(usize, usize)>)> = pair_covers.take().map(|mut raw| {
-        raw.push(std::mem::take(&mut mold_covers));
-        let offsets = owner_starts(n, raw.iter().flatten().map(|&(o, _)| o));
-        let mut fill = offsets.clone();
-        let placeholder = Cover { start: 0.0, end: 0.0, entry: (0, 0), exit: (0, 0) };
-        let mut grouped = vec![placeholder; offsets[n]];
-        for (owner, cv) in raw.iter().flatten() {
-            let o = *owner as usize;
-            grouped[fill[o]] = *cv;
-            fill[o] += 1;
-        }
-        // Each particle's pieces depend on its own covers only: computed in chunks in parallel
-        // and concatenated in index order (the same list on any number of threads).
-        let parts = ordered_parts(n, PARTICLE_CHUNK, |range| {
-            let (mut own, mut blocks) = (Vec::new(), Vec::new());
-            let mut out = Vec::with_capacity(2 * range.len());
-            for i in range.filter(|&i| !covered[i]) {
-                own.clear();
-                own.extend_from_slice(&grouped[offsets[i]..offsets[i + 1]]);
-                arrangement::exposed_circle(i as u32, &mut own, &mut blocks, &mut out);
-            }
-            out
-        });
-        let mut pieces: Vec<Piece> = Vec::with_capacity(parts.iter().map(Vec::len).sum::<usize>() + 64);
-        for part in parts.iter().chain(container_pieces.iter()) {
-            pieces.extend_from_slice(part);
-        }
-        let ranges = obstacle_ranges(&pieces, n + container.len());
-        (pieces, ranges)
-    });
-    // The pieces of obstacle o, appended to `out` (from the full list, or computed now).
     let mut own: Vec<Cover> = Vec::new();
     let mut blocks: Vec<Cover> = Vec::new();
     let mut make = |o: u32, out: &mut Vec<Piece>| {
         let oi = o as usize;
-        if let Some((pieces, ranges)) = &all_pieces {
-            out.extend_from_slice(&pieces[ranges[oi].0..ranges[oi].1]);
-        } else if oi >= n {
+        if oi >= n {
             out.extend_from_slice(&container_pieces[oi - n]);
-        } else if !covered[oi] {
-            own.clear();
-            for &j in neighbours.of(oi) {
-                push_own_pair_cover(input, r, o, j, &mut own);
-            }
-            own.extend(mold_covers[mold_start[oi]..mold_start[oi + 1]].iter().map(|&(_, cv)| cv));
-            arrangement::exposed_circle(o, &mut own, &mut blocks, out);
+            return;
         }
+        if covered[oi] {
+            return;
+        }
+        own.clear();
+        match &neighbours {
+            Neighbours::Listed(adjacency) => {
+                for &j in adjacency.of(oi) {
+                    push_own_pair_cover(input, r, o, j, &mut own);
+                }
+            }
+            Neighbours::Cells(slots) => {
+                let (x, y, rho) = (input.positions[oi].x, input.positions[oi].y, input.radii[oi] + r);
+                for row in grid.rows_around(input.positions[oi]) {
+                    for &(xj, yj, rho_j, j) in &slots[row] {
+                        if j != o && meets(x, y, rho, xj, yj, rho_j) {
+                            push_own_pair_cover(input, r, o, j, &mut own);
+                        }
+                    }
+                }
+            }
+        }
+        own.extend(mold_covers[mold_start[oi]..mold_start[oi + 1]].iter().map(|&(_, cv)| cv));
+        arrangement::exposed_circle(o, &mut own, &mut blocks, out);
     };
     let n_obstacles = n + container.len();
 
@@ -520,16 +486,10 @@ fn compute_with(
     let (pieces, loops, face, sky, marked) = match air {
         Some((a, marked)) => (a.pieces, a.loops, a.face, a.sky, marked),
         None => {
-            let pieces: Vec<Piece> = match &all_pieces {
-                Some((pieces, _)) => pieces.clone(),
-                None => {
-                    let mut pieces = Vec::new();
-                    for o in 0..n_obstacles as u32 {
-                        make(o, &mut pieces);
-                    }
-                    pieces
-                }
-            };
+            let mut pieces = Vec::new();
+            for o in 0..n_obstacles as u32 {
+                make(o, &mut pieces);
+            }
             let sky_piece = pieces
                 .iter()
                 .position(|p| p.obstacle == n32 + geometry::SKY_TOP)
@@ -867,6 +827,15 @@ impl Adjacency {
     }
 }
 
+/// Where a circle's touching neighbours come from.
+enum Neighbours {
+    /// The listed touching pairs.
+    Listed(Adjacency),
+    /// A scan of the 3 x 3 cells of the grid around the circle (its slots: centre, grown
+    /// radius, index), at low pressure where the pairs are not listed.
+    Cells(Vec<(f64, f64, f64, u32)>),
+}
+
 /// Offsets (n + 1) of the groups of a counting sort by owner (< n).
 fn owner_starts(n: usize, owners: impl Iterator<Item = u32>) -> Vec<usize> {
     let mut start = vec![0usize; n + 1];
@@ -877,22 +846,6 @@ fn owner_starts(n: usize, owners: impl Iterator<Item = u32>) -> Vec<usize> {
         start[i + 1] += start[i];
     }
     start
-}
-
-/// Range of every obstacle's pieces in a list stored obstacle by obstacle ((0, 0) for none).
-fn obstacle_ranges(pieces: &[Piece], n_obstacles: usize) -> Vec<(usize, usize)> {
-    let mut ranges = vec![(0, 0); n_obstacles];
-    let mut k = 0;
-    while k < pieces.len() {
-        let o = pieces[k].obstacle as usize;
-        let mut e = k + 1;
-        while e < pieces.len() && pieces[e].obstacle as usize == o {
-            e += 1;
-        }
-        ranges[o] = (k, e);
-        k = e;
-    }
-    ranges
 }
 
 /// Particles whose grown circle lies inside the union of the neighbours' grown disks (exact
@@ -915,8 +868,9 @@ fn covered_particles(input: &FrontInput, r: f64, neighbours: &Adjacency) -> Vec<
         .collect()
 }
 
-/// The cover of particle o by its touching neighbour j: the same bits as `push_pair_covers`
-/// gives o (the pair is decided in the order (lower, higher) index either way).
+/// The cover of particle o by its touching neighbour j. The pair is decided in the order
+/// (lower, higher) index, so both circles get their covers from the same decision (the same
+/// bits for the angle theta_ij, and theta_ji = theta_ij + pi).
 #[inline]
 fn push_own_pair_cover(input: &FrontInput, r: f64, o: u32, j: u32, out: &mut Vec<Cover>) {
     let (ii, jj) = (o.min(j), o.max(j));
@@ -942,29 +896,6 @@ fn push_own_pair_cover(input: &FrontInput, r: f64, o: u32, j: u32, out: &mut Vec
             } else {
                 let theta_ji = theta_ij + PI;
                 out.push(Cover { start: theta_ji - alpha_j, end: theta_ji + alpha_j, entry: (jj, ii), exit: (ii, jj) });
-            }
-        }
-    }
-}
-
-/// Both covers of a touching pair (ii < jj, the order of the pair loop), for the particles not
-/// culled.
-#[inline(always)]
-fn push_pair_covers(input: &FrontInput, r: f64, ii: u32, jj: u32, covered: &[bool], raw: &mut Vec<(u32, Cover)>) {
-    let (i, j) = (ii as usize, jj as usize);
-    let (ci, cj) = (input.positions[i], input.positions[j]);
-    let (ri, rj) = (input.radii[i] + r, input.radii[j] + r);
-    match geometry::pair_relation_for(ci, ri, ii, cj, rj, jj, [!covered[i], !covered[j]]) {
-        PairRelation::Disjoint => {}
-        PairRelation::IInsideJ => raw.push((ii, Cover { start: 0.0, end: TAU, entry: (ii, jj), exit: (jj, ii) })),
-        PairRelation::JInsideI => raw.push((jj, Cover { start: 0.0, end: TAU, entry: (jj, ii), exit: (ii, jj) })),
-        PairRelation::Crossing { theta_ij, alpha_i, alpha_j } => {
-            if !covered[i] {
-                raw.push((ii, Cover { start: theta_ij - alpha_i, end: theta_ij + alpha_i, entry: (ii, jj), exit: (jj, ii) }));
-            }
-            if !covered[j] {
-                let theta_ji = theta_ij + PI;
-                raw.push((jj, Cover { start: theta_ji - alpha_j, end: theta_ji + alpha_j, entry: (jj, ii), exit: (ii, jj) }));
             }
         }
     }
@@ -997,25 +928,14 @@ const CLIQUE_CELL: f64 = 1.4;
 /// Largest reach of the clique-cell stencil (cells), beyond which listing pairs is cheaper.
 const CLIQUE_STENCIL_MAX: i64 = 3;
 
-/// The clusters and the cull without listing every touching pair (low pressure): None where
-/// the cells would be too small (then every pair is listed).
+/// The clusters without listing every touching pair (low pressure): None where the cells
+/// would be too small (then every pair is listed).
 ///
-/// Clusters: in cells of side 1.4 r every two particles touch, so each cell is connected; two
-/// cells are joined by their first touching pair, looked for only while they are apart. The
-/// components are those of the touching pairs of `grid` (pairs in adjacent cells of it).
-///
-/// Cull: the certificate of `cull.rs`, with arcs fine enough for the grown circle's size, and
-/// as certifying sets the grown disks of the particles in the 3 x 3 cells of `grid` around
-/// (every disk that meets the circle is there) and the container's obstacles.
-fn cull_by_cells(
-    input: &FrontInput,
-    r: f64,
-    grid: &Grid,
-    container: &[(Prim, Region)],
-    y_top: f64,
-) -> Option<(UnionFind, Vec<bool>)> {
+/// In cells of side 1.4 r every two particles touch, so each cell is connected; two cells are
+/// joined by their first touching pair, looked for only while they are apart. The components
+/// are those of the touching pairs of `grid` (pairs in adjacent cells of it).
+fn clusters_by_cells(input: &FrontInput, r: f64, grid: &Grid) -> Option<UnionFind> {
     let n = input.positions.len();
-    let (w, h) = (input.width, input.height);
     let rho_max = input.radii.iter().cloned().fold(0.0, f64::max) + r;
     let side = CLIQUE_CELL * r;
     let reach_cells = (2.0 * rho_max / side).ceil();
@@ -1070,12 +990,28 @@ fn cull_by_cells(
             }
         }
     }
+    Some(uf)
+}
 
+/// The cull without the pair list (low pressure): the certificate of `cull.rs`, with arcs fine
+/// enough for the grown circle's size, and as certifying sets the grown disks of the particles
+/// in the 3 x 3 cells of `grid` around (every disk that meets the circle is there; `slots` are
+/// the grid's) and the container's obstacles.
+fn covered_by_cells(
+    input: &FrontInput,
+    r: f64,
+    grid: &Grid,
+    slots: &[(f64, f64, f64, u32)],
+    container: &[(Prim, Region)],
+    y_top: f64,
+) -> Vec<bool> {
+    let n = input.positions.len();
+    let (w, h) = (input.width, input.height);
+    let rho_max = input.radii.iter().cloned().fold(0.0, f64::max) + r;
     let r_min = input.radii.iter().cloned().fold(f64::INFINITY, f64::min);
     let certifier = cull::Certifier::with_arcs(cull::Certifier::arcs_for(rho_max, CULL_DETAIL * r_min));
-    let slots = grid.slots(input.positions, input.radii, r);
     let mut regions: Vec<&Region> = Vec::with_capacity(container.len());
-    let covered = (0..n)
+    (0..n)
         .map(|i| {
             let (c, rho) = (input.positions[i], input.radii[i] + r);
             regions.clear();
@@ -1121,8 +1057,7 @@ fn cull_by_cells(
                 found.is_some()
             })
         })
-        .collect();
-    Some((uf, covered))
+        .collect()
 }
 
 /// Largest height (as a fraction of the smallest radius) by which the certificate's arc apexes
