@@ -61,7 +61,9 @@ class Events:
     entries: list[dict[str, Any]] = dataclasses.field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        # Shallow (the values are plain dicts and lists already): `dataclasses.asdict` deep-copies
+        # every entry, which cost ~0.4 s of the standard run for the growing list of entries.
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "Events":

@@ -947,44 +947,55 @@ fn clusters_by_cells(input: &FrontInput, r: f64, grid: &Grid) -> Option<UnionFin
     if cells.cell != side {
         return None;
     }
-    let slot = |i: usize| (input.positions[i].x, input.positions[i].y, input.radii[i] + r);
-    let adjacent = |i: usize, j: usize| {
-        let (a, b) = (grid.cell_index(input.positions[i]), grid.cell_index(input.positions[j]));
-        a.0.abs_diff(b.0) <= 1 && a.1.abs_diff(b.1) <= 1
+    // Copies in the order of `cells` (read contiguously): centre, grown radius, the cell in
+    // `grid` (for the adjacency test, computed once per particle) and the index.
+    let slots: Vec<(f64, f64, f64, usize, usize, usize)> = cells
+        .items
+        .iter()
+        .map(|&i| {
+            let (gx, gy) = grid.cell_index(input.positions[i]);
+            (input.positions[i].x, input.positions[i].y, input.radii[i] + r, gx, gy, i)
+        })
+        .collect();
+    let cell_slots = |cx: i64, cy: i64| -> &[(f64, f64, f64, usize, usize, usize)] {
+        if cx < 0 || cy < 0 || cx >= cells.nx as i64 || cy >= cells.ny as i64 {
+            return &[];
+        }
+        let c = cy as usize * cells.nx + cx as usize;
+        &slots[cells.start[c]..cells.start[c + 1]]
     };
-    let touch = |i: usize, j: usize| {
-        let (a, b) = (slot(i), slot(j));
-        meets(a.0, a.1, a.2, b.0, b.1, b.2) && adjacent(i, j)
+    let touch = |a: &(f64, f64, f64, usize, usize, usize), b: &(f64, f64, f64, usize, usize, usize)| {
+        meets(a.0, a.1, a.2, b.0, b.1, b.2) && a.3.abs_diff(b.3) <= 1 && a.4.abs_diff(b.4) <= 1
     };
     let mut uf = UnionFind::new(n);
     for cy in 0..cells.ny as i64 {
         for cx in 0..cells.nx as i64 {
-            let here = cells.cell_items(cx, cy);
-            let Some(&first) = here.first() else { continue };
-            for &j in &here[1..] {
-                if !touch(first, j) {
+            let here = cell_slots(cx, cy);
+            let Some(first) = here.first() else { continue };
+            for b in &here[1..] {
+                if !touch(first, b) {
                     return None;
                 }
-                uf.union(first, j);
+                uf.union(first.5, b.5);
             }
         }
     }
     for cy in 0..cells.ny as i64 {
         for cx in 0..cells.nx as i64 {
-            let here = cells.cell_items(cx, cy);
-            let Some(&a0) = here.first() else { continue };
+            let here = cell_slots(cx, cy);
+            let Some(a0) = here.first() else { continue };
             for dy in 0..=q {
                 for dx in -q..=q {
                     if dy == 0 && dx <= 0 {
                         continue;
                     }
-                    let there = cells.cell_items(cx + dx, cy + dy);
-                    let Some(&b0) = there.first() else { continue };
-                    if uf.find(a0) == uf.find(b0) {
+                    let there = cell_slots(cx + dx, cy + dy);
+                    let Some(b0) = there.first() else { continue };
+                    if uf.find(a0.5) == uf.find(b0.5) {
                         continue;
                     }
-                    if here.iter().any(|&i| there.iter().any(|&j| touch(i, j))) {
-                        uf.union(a0, b0);
+                    if here.iter().any(|a| there.iter().any(|b| touch(a, b))) {
+                        uf.union(a0.5, b0.5);
                     }
                 }
             }
