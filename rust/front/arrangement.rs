@@ -337,6 +337,20 @@ impl<F: FnMut(u32, &mut Vec<Piece>)> OnDemand<F> {
         }
         let start = self.pieces.len();
         (self.make)(o, &mut self.pieces);
+        self.settle(o, start)
+    }
+
+    /// Takes obstacle `o`'s pieces computed elsewhere (what `make` would give), unless known.
+    pub fn preload(&mut self, o: u32, pieces: &[Piece]) {
+        if self.range.get(o as usize).is_some_and(|&(start, _)| start == usize::MAX) {
+            let start = self.pieces.len();
+            self.pieces.extend_from_slice(pieces);
+            self.settle(o, start);
+        }
+    }
+
+    /// Records obstacle `o`'s pieces, appended from `start` on, and checks them.
+    fn settle(&mut self, o: u32, start: usize) -> std::ops::Range<usize> {
         let end = self.pieces.len();
         let own = &self.pieces[start..end];
         for (a, p) in own.iter().enumerate() {

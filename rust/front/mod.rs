@@ -140,6 +140,67 @@ pub struct Front {
     dry_marks: Vec<(usize, f64)>,
     /// Ordered vertex keys (solid pairs) of the air menisci.
     air_keys: FastSet<(Solid, Solid)>,
+    /// The particles the air walk passed (computed up front by the next evaluation).
+    walked: WalkHint,
+}
+
+/// A speed hint carried from one evaluation to the next; it changes no result, so it is left
+/// out of the `Debug` text the tests compare.
+#[derive(Clone, Default)]
+struct WalkHint(Vec<u32>);
+
+impl std::fmt::Debug for WalkHint {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("WalkHint")
+    }
+}
+
+/// Everything a particle's pieces are computed from (shared by the walk and the parallel
+/// precomputation of the pieces the previous walk needed).
+struct PieceBuilder<'a, 'b> {
+    input: &'a FrontInput<'b>,
+    r: f64,
+    grid: &'a Grid,
+    neighbours: &'a Neighbours,
+    covered: &'a [bool],
+    mold_covers: &'a [(u32, Cover)],
+    mold_start: &'a [usize],
+    container_pieces: &'a [Vec<Piece>],
+}
+
+impl PieceBuilder<'_, '_> {
+    /// Appends the exposed pieces of obstacle o to `out` (`own`, `blocks`: scratch).
+    fn pieces(&self, o: u32, own: &mut Vec<Cover>, blocks: &mut Vec<Cover>, out: &mut Vec<Piece>) {
+        let (input, r, n) = (self.input, self.r, self.covered.len());
+        let oi = o as usize;
+        if oi >= n {
+            out.extend_from_slice(&self.container_pieces[oi - n]);
+            return;
+        }
+        if self.covered[oi] {
+            return;
+        }
+        own.clear();
+        match self.neighbours {
+            Neighbours::Listed(adjacency) => {
+                for &j in adjacency.of(oi) {
+                    push_own_pair_cover(input, r, o, j, own);
+                }
+            }
+            Neighbours::Cells(slots) => {
+                let (x, y, rho) = (input.positions[oi].x, input.positions[oi].y, input.radii[oi] + r);
+                for row in self.grid.rows_around(input.positions[oi]) {
+                    for &(xj, yj, rho_j, j) in &slots[row] {
+                        if j != o && meets(x, y, rho, xj, yj, rho_j) {
+                            push_own_pair_cover(input, r, o, j, own);
+                        }
+                    }
+                }
+            }
+        }
+        own.extend(self.mold_covers[self.mold_start[oi]..self.mold_start[oi + 1]].iter().map(|&(_, cv)| cv));
+        arrangement::exposed_circle(o, own, blocks, out);
+    }
 }
 
 impl Front {
@@ -380,38 +441,18 @@ fn compute_with(
     // The pieces of obstacle o, appended to `out`: a particle's covers are those by its
     // touching neighbours, then by the mold.
     let mold_start = owner_starts(n, mold_covers.iter().map(|&(o, _)| o));
-    let mut own: Vec<Cover> = Vec::new();
-    let mut blocks: Vec<Cover> = Vec::new();
-    let mut make = |o: u32, out: &mut Vec<Piece>| {
-        let oi = o as usize;
-        if oi >= n {
-            out.extend_from_slice(&container_pieces[oi - n]);
-            return;
-        }
-        if covered[oi] {
-            return;
-        }
-        own.clear();
-        match &neighbours {
-            Neighbours::Listed(adjacency) => {
-                for &j in adjacency.of(oi) {
-                    push_own_pair_cover(input, r, o, j, &mut own);
-                }
-            }
-            Neighbours::Cells(slots) => {
-                let (x, y, rho) = (input.positions[oi].x, input.positions[oi].y, input.radii[oi] + r);
-                for row in grid.rows_around(input.positions[oi]) {
-                    for &(xj, yj, rho_j, j) in &slots[row] {
-                        if j != o && meets(x, y, rho, xj, yj, rho_j) {
-                            push_own_pair_cover(input, r, o, j, &mut own);
-                        }
-                    }
-                }
-            }
-        }
-        own.extend(mold_covers[mold_start[oi]..mold_start[oi + 1]].iter().map(|&(_, cv)| cv));
-        arrangement::exposed_circle(o, &mut own, &mut blocks, out);
+    let builder = PieceBuilder {
+        input,
+        r,
+        grid: &grid,
+        neighbours: &neighbours,
+        covered: &covered,
+        mold_covers: &mold_covers,
+        mold_start: &mold_start,
+        container_pieces: &container_pieces,
     };
+    let (mut own, mut blocks) = (Vec::new(), Vec::new());
+    let mut make = |o: u32, out: &mut Vec<Piece>| builder.pieces(o, &mut own, &mut blocks, out);
     let n_obstacles = n + container.len();
 
     // Drainage marks of `previous` by particle (their faces stay air), and the clusters in
@@ -442,6 +483,30 @@ fn compute_with(
         Walk::All => None,
         Walk::Air => {
             let mut src = arrangement::OnDemand::new(n_obstacles, &mut make);
+            // The circles the previous walk passed (a drying run's next front passes nearly
+            // the same ones): their pieces computed up front, in parallel. Only where and when
+            // pieces are computed changes, not what they are.
+            if let Some(prev) = previous {
+                let hint: Vec<u32> = prev.walked.0.iter().copied().filter(|&o| (o as usize) < n).collect();
+                for (list, pieces) in ordered_parts(hint.len(), PRELOAD_CHUNK, |range| {
+                    let (mut own, mut blocks) = (Vec::new(), Vec::new());
+                    let mut pieces = Vec::with_capacity(4 * range.len());
+                    let mut list = Vec::with_capacity(range.len());
+                    for &o in &hint[range] {
+                        let from = pieces.len();
+                        builder.pieces(o, &mut own, &mut blocks, &mut pieces);
+                        list.push((o, from, pieces.len()));
+                    }
+                    vec![(list, pieces)]
+                })
+                .into_iter()
+                .flatten()
+                {
+                    for (o, from, to) in list {
+                        src.preload(o, &pieces[from..to]);
+                    }
+                }
+            }
             let sky_range = src.of(n32 + geometry::SKY_TOP);
             let sky_piece = sky_range.start;
             if sky_range.is_empty() {
@@ -483,6 +548,7 @@ fn compute_with(
             })
         }
     };
+    let air_walked = air.is_some();
     let (pieces, loops, face, sky, marked) = match air {
         Some((a, marked)) => (a.pieces, a.loops, a.face, a.sky, marked),
         None => {
@@ -503,6 +569,16 @@ fn compute_with(
     };
     #[cfg(test)]
     PIECES_BUILT.with(|c| c.set(pieces.len()));
+    // The particles on the walked loops, for the next evaluation's walk (none where every
+    // loop was built).
+    let mut walked: Vec<u32> = Vec::new();
+    if air_walked {
+        for (k, p) in pieces.iter().enumerate() {
+            if p.obstacle < n32 && loops.loop_of[k] != usize::MAX && walked.last() != Some(&p.obstacle) {
+                walked.push(p.obstacle);
+            }
+        }
+    }
     // Air faces: the sky face and every face that held air before (drainage only).
     let n_loops = loops.count();
     let mut air_face = vec![false; n_loops];
@@ -767,6 +843,7 @@ fn compute_with(
         air_paths,
         dry_marks,
         air_keys,
+        walked: WalkHint(walked),
     })
 }
 
@@ -782,6 +859,8 @@ const CULL_MIN_TOUCHING_PER_PARTICLE: usize = 4;
 /// Fewest particles per task of the parallel phases (a task must outweigh its scheduling),
 /// and tasks per thread (for balance). The results do not depend on either.
 const PARTICLE_CHUNK: usize = 256;
+/// Fewest circles per task of the parallel precomputation of the pieces.
+const PRELOAD_CHUNK: usize = 64;
 const TASKS_PER_THREAD: usize = 4;
 /// Fewest particles (about) per task of the touching-pair scan (whole rows of cells).
 const PAIR_ROW_ITEMS: usize = 512;
