@@ -10,13 +10,22 @@ fn v(x: f64, y: f64) -> V2 {
 }
 
 fn front(pos: &[V2], radii: &[f64], w: f64, h: f64, p: f64) -> Front {
-    let input = FrontInput { positions: pos, radii, width: w, height: h };
-    compute(&input, p, GAMMA, CapillaryModel::Full, None).expect("valid input")
+    evaluate(pos, radii, w, h, p, None)
 }
 
 fn front_after(pos: &[V2], radii: &[f64], w: f64, h: f64, p: f64, prev: &Front) -> Front {
+    evaluate(pos, radii, w, h, p, Some(prev))
+}
+
+/// The front, checked bit for bit against the reference construction (every circle and loop
+/// built, no cull): the degenerate cases of these tests (tangency, triple points, coincident
+/// circles, crossing menisci) must not make the walk on demand differ from it.
+fn evaluate(pos: &[V2], radii: &[f64], w: f64, h: f64, p: f64, prev: Option<&Front>) -> Front {
     let input = FrontInput { positions: pos, radii, width: w, height: h };
-    compute(&input, p, GAMMA, CapillaryModel::Full, Some(prev)).expect("valid input")
+    let f = compute(&input, p, GAMMA, CapillaryModel::Full, prev).expect("valid input");
+    let reference = compute_with(&input, p, GAMMA, CapillaryModel::Full, prev, Cull::Off, Walk::All).expect("valid input");
+    assert_eq!(format!("{f:?}"), format!("{reference:?}"), "walk on demand against the reference at {p} Pa");
+    f
 }
 
 fn close(a: f64, b: f64, rel: f64) -> bool {
@@ -114,6 +123,10 @@ fn exact_tangency_keeps_the_throat_closed() {
     let input = FrontInput { positions: &pos, radii: &radii, width: 1.5, height: 2.0 };
     let at = compute(&input, 1.0, 0.125, CapillaryModel::Full, None).unwrap();
     let past = compute(&input, 1.0 + 1e-12, 0.125, CapillaryModel::Full, None).unwrap();
+    for (f, p) in [(&at, 1.0), (&past, 1.0 + 1e-12)] {
+        let reference = compute_with(&input, p, 0.125, CapillaryModel::Full, None, Cull::Off, Walk::All).unwrap();
+        assert_eq!(format!("{f:?}"), format!("{reference:?}"), "walk on demand against the reference at {p} Pa");
+    }
     assert!(!at.reached_bottom);
     assert!(past.reached_bottom);
     assert!(at.air_area.is_finite() && at.water_area > 0.5);
