@@ -272,7 +272,8 @@ enum Cull {
     /// Never (the reference the tests compare against).
     #[cfg_attr(not(test), allow(dead_code))]
     Off,
-    /// Where the grown disks overlap many neighbours (low pressure).
+    /// Where every circle is built (`Walk::All`) and the grown disks overlap many neighbours
+    /// (low pressure); the air walk never reaches a covered circle.
     Auto,
     /// Always (tests).
     #[cfg_attr(not(test), allow(dead_code))]
@@ -341,7 +342,7 @@ fn compute_with(
     // sorts its own, and their entry keys differ).
     let use_cells = match cull {
         Cull::Off => false,
-        Cull::Auto => expected_neighbours(input, r) >= CULL_MIN_MEAN_NEIGHBOURS as f64,
+        Cull::Auto => expected_neighbours(input, r) >= CELLS_MIN_MEAN_NEIGHBOURS as f64,
         Cull::Always => true,
     };
     // The exact cull skips the covers of circles that have no exposed piece. It pays off only
@@ -847,9 +848,9 @@ fn compute_with(
     })
 }
 
-/// Mean number of overlapping grown neighbours per particle from which the cull by cells is
-/// tried.
-const CULL_MIN_MEAN_NEIGHBOURS: usize = 6;
+/// Mean number of overlapping grown neighbours per particle from which the pairs are not
+/// listed (clusters from clique cells, a reached circle's neighbours from a scan of its cells).
+const CELLS_MIN_MEAN_NEIGHBOURS: usize = 6;
 /// Touching pairs per particle (half the mean number of overlapping neighbours) from which the
 /// cull is tried where the pairs are listed. Measured on the drying run's specimen (3838
 /// particles, one core): at 3.1 pairs per particle (40 kPa) the cull costs 0.45 ms more than
