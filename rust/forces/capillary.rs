@@ -1,8 +1,16 @@
-//! Capillary force on a partly dry particle (model.md section 5, spherical assumption).
+//! Capillary force on a partly dry particle (model.md section 5).
 //!
-//! Each dry arc [phi1, phi2] of a particle of radius R becomes a spherical cap of half-angle
-//! psi = (phi2 - phi1) / 2 about the bisector n, which points from the centre into the air.
-//! With a zero wetting angle the water pulls the particle into the water (along -n).
+//! Each dry arc [phi1, phi2] of a particle of radius R has half-angle psi = (phi2 - phi1) / 2
+//! about the bisector n, which points from the centre into the air. With a zero wetting angle
+//! the water pulls the particle into the water (along -n).
+//!
+//! Two families of loads:
+//! - the per-arc spherical caps (`Full`, `PressureOnly`), the paper's spherical assumption;
+//!   applied per particle they do not sum to zero over a closed water body;
+//! - the balanced load (`Balanced`, the default): the 2D line-tension load of each arc
+//!   ([`dry_arc_line_load`]) times one depth per water body ([`body_depth`]). Every meniscus of
+//!   radius r = 2 gamma / p balances the pressure on its chord with a tension 2 gamma at its
+//!   ends, so these loads sum to zero over every closed water body (docs/model.md).
 
 use nalgebra::Vector2;
 
@@ -13,18 +21,31 @@ pub enum CapillaryModel {
     Full,
     /// Pressure over the contact circle only (what the paper may have used).
     PressureOnly,
+    /// The 2D line-tension load per arc, scaled by one depth per water body: Newton's third
+    /// law holds for every closed water body (the default).
+    Balanced,
 }
 
 impl CapillaryModel {
-    /// Parses "full" or "pressure_only".
+    /// Parses "balanced", "full" or "pressure_only".
     pub fn parse(name: &str) -> crate::Result<Self> {
         match name {
+            "balanced" => Ok(CapillaryModel::Balanced),
             "full" => Ok(CapillaryModel::Full),
             "pressure_only" => Ok(CapillaryModel::PressureOnly),
             other => Err(crate::Error::invalid(
                 "forces",
-                format!("must be \"full\" or \"pressure_only\", got {other:?}"),
+                format!("must be \"balanced\", \"full\" or \"pressure_only\", got {other:?}"),
             )),
+        }
+    }
+
+    /// The name `parse` reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            CapillaryModel::Balanced => "balanced",
+            CapillaryModel::Full => "full",
+            CapillaryModel::PressureOnly => "pressure_only",
         }
     }
 }
@@ -44,7 +65,9 @@ pub fn cap_force_pressure_only(pressure: f64, radius: f64, psi: f64) -> f64 {
 }
 
 /// Force vector (N) of one dry arc from angle `start` to `end` (rad, counter-clockwise,
-/// end >= start): the magnitude of the chosen model along -n, n the arc's bisector.
+/// end >= start) under a per-arc cap model (`Full` or `PressureOnly`): the cap magnitude along
+/// -n, n the arc's bisector. `Balanced` needs the arc's water body: see [`dry_arc_line_load`]
+/// and [`body_depth`]; here it is the cap magnitude of `Full`.
 pub fn dry_arc_force(
     model: CapillaryModel,
     pressure: f64,
@@ -60,10 +83,60 @@ pub fn dry_arc_force(
     let psi = 0.5 * (end - start);
     let mid = 0.5 * (start + end);
     let magnitude = match model {
-        CapillaryModel::Full => cap_force_full(pressure, gamma, radius, psi),
+        CapillaryModel::Full | CapillaryModel::Balanced => cap_force_full(pressure, gamma, radius, psi),
         CapillaryModel::PressureOnly => cap_force_pressure_only(pressure, radius, psi),
     };
     -magnitude * Vector2::new(mid.cos(), mid.sin())
+}
+
+/// The 2D load per unit depth (N/m) of one dry arc, docs/model.md "balanced capillary load":
+/// the water pressure on the wetted rest of the circle, p R (integral of n over the wetted
+/// arc) = -2 p R sin(psi) n, plus the meniscus tension 2 gamma (= p r, Eq. 1) pulling along the
+/// surface at both contact points, -4 gamma sin(psi) n:  f = -2 sin(psi) (p R + 2 gamma) n.
+pub fn dry_arc_line_load(pressure: f64, gamma: f64, radius: f64, start: f64, end: f64) -> Vector2<f64> {
+    if end - start >= std::f64::consts::TAU {
+        return Vector2::zeros();
+    }
+    let psi = 0.5 * (end - start);
+    let mid = 0.5 * (start + end);
+    -2.0 * psi.sin() * (pressure * radius + 2.0 * gamma) * Vector2::new(mid.cos(), mid.sin())
+}
+
+/// The depth (m) that turns an arc's line load into its spherical cap force:
+/// cap_force_full = arc_depth x |dry_arc_line_load|, arc_depth = (pi / 2) R sin(psi).
+pub fn arc_depth(radius: f64, start: f64, end: f64) -> f64 {
+    if end - start >= std::f64::consts::TAU {
+        return 0.0;
+    }
+    std::f64::consts::FRAC_PI_2 * radius * (0.5 * (end - start)).sin()
+}
+
+/// Accumulates the least-squares depth of one water body: with line loads f_a and arc depths
+/// d_a, the single depth L that brings L f_a closest to the caps d_a f_a minimises
+/// sum |d_a f_a - L f_a|^2, so L = sum d_a |f_a|^2 / sum |f_a|^2 (a load-weighted mean depth).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BodyDepth {
+    weighted: f64,
+    weight: f64,
+}
+
+impl BodyDepth {
+    /// Adds one arc: its line load (N/m) and its arc depth (m).
+    pub fn add(&mut self, line_load: Vector2<f64>, depth: f64) {
+        let w = line_load.norm_squared();
+        self.weighted += depth * w;
+        self.weight += w;
+    }
+
+    /// The body's depth, m (0 for a body without loaded arcs).
+    pub fn depth(&self) -> f64 {
+        body_depth(self.weighted, self.weight)
+    }
+}
+
+/// L = sum d_a |f_a|^2 / sum |f_a|^2 (see [`BodyDepth`]); 0 where no arc carries a load.
+pub fn body_depth(weighted: f64, weight: f64) -> f64 {
+    if weight > 0.0 { weighted / weight } else { 0.0 }
 }
 
 #[cfg(test)]
@@ -89,8 +162,32 @@ mod tests {
     }
 
     #[test]
+    fn line_load_times_arc_depth_is_the_cap_force() {
+        let (p, g, r) = (3.0e4, 0.07275, 7.0e-6);
+        for (s0, s1) in [(0.2, 1.1), (1.0, 1.0 + std::f64::consts::PI), (-0.5, 4.0)] {
+            let f = dry_arc_line_load(p, g, r, s0, s1) * arc_depth(r, s0, s1);
+            let cap = dry_arc_force(CapillaryModel::Full, p, g, r, s0, s1);
+            assert!((f - cap).norm() <= 1e-12 * cap.norm(), "{f} vs {cap}");
+        }
+    }
+
+    #[test]
+    fn body_depth_is_the_least_squares_depth() {
+        // Two arcs of depths 1 and 3 with loads of norms 1 and 2: L = (1 + 12) / 5.
+        let mut d = BodyDepth::default();
+        d.add(Vector2::new(1.0, 0.0), 1.0);
+        d.add(Vector2::new(0.0, -2.0), 3.0);
+        assert!((d.depth() - 13.0 / 5.0).abs() < 1e-15);
+        assert_eq!(BodyDepth::default().depth(), 0.0);
+    }
+
+    #[test]
     fn parse_rejects_unknown_models_naming_the_parameter() {
         assert_eq!(CapillaryModel::parse("full").ok(), Some(CapillaryModel::Full));
+        assert_eq!(CapillaryModel::parse("balanced").ok(), Some(CapillaryModel::Balanced));
+        for m in [CapillaryModel::Full, CapillaryModel::PressureOnly, CapillaryModel::Balanced] {
+            assert_eq!(CapillaryModel::parse(m.name()).ok(), Some(m));
+        }
         let err = CapillaryModel::parse("both").unwrap_err().to_string();
         assert!(err.starts_with("forces:"), "{err}");
     }

@@ -10,6 +10,7 @@
 //! the air region to the mold below the rim for free.
 
 mod arrangement;
+mod bodies;
 mod cull;
 mod fasthash;
 mod geometry;
@@ -21,7 +22,8 @@ use nalgebra::Vector2;
 use rayon::prelude::*;
 
 use crate::error::{require_positive, Error, Result};
-use crate::forces::capillary::{dry_arc_force, CapillaryModel};
+use crate::forces::capillary::CapillaryModel;
+pub use bodies::WaterBody;
 use arrangement::{angle_in, Piece};
 use geometry::{Cover, Key, PairRelation, Prim, Region, V2};
 
@@ -131,7 +133,10 @@ pub struct Front {
     pub pockets: Vec<Pocket>,
     /// Particle clusters surrounded by air (no contact with the mold through water).
     pub islands: Vec<Vec<usize>>,
-    /// Capillary force on each particle, N per particle (spherical assumption).
+    /// The water bodies that carry capillary loads: first the one in contact with the mold
+    /// (every particle not on an island), then one per island in the order of `islands`.
+    pub bodies: Vec<WaterBody>,
+    /// Capillary force on each particle, N per particle (the model chosen, `bodies.rs`).
     pub forces: Vec<Vector2<f64>>,
     pub entry_events: Vec<EntryEvent>,
     next_entry: Option<f64>,
@@ -763,11 +768,8 @@ fn compute_with(
     let air_area = air_area.max(0.0);
     let water_area = (w * h - air_area - solid_area).max(0.0);
 
-    // Capillary forces from the dry arcs (model.md section 5).
-    let mut forces = vec![V2::zeros(); n];
     let mut dry_marks = Vec::with_capacity(dry_arcs.len());
     for a in &dry_arcs {
-        forces[a.particle] += dry_arc_force(model, pressure, gamma, input.radii[a.particle], a.start_angle, a.end_angle);
         // Several samples per arc: a throat that closes later covers the arc's middle.
         for k in [1.0, 3.0, 5.0, 7.0] {
             dry_marks.push((a.particle, a.start_angle + k / 8.0 * (a.end_angle - a.start_angle)));
@@ -816,6 +818,23 @@ fn compute_with(
     islands.sort();
     pockets.sort_by(|a, b| a.particles.cmp(&b.particles));
 
+    // Capillary forces from the dry arcs (model.md section 5), and the water bodies they load.
+    let island_water: Vec<f64> = islands
+        .iter()
+        .map(|list| pockets.binary_search_by(|pk| pk.particles.cmp(list)).map_or(0.0, |k| pockets[k].water_area))
+        .collect();
+    let (forces, bodies) = bodies::capillary_loads(bodies::BodyInput {
+        model,
+        pressure,
+        gamma,
+        positions: input.positions,
+        radii: input.radii,
+        dry_arcs: &dry_arcs,
+        islands: &islands,
+        island_water: &island_water,
+        water_area,
+    });
+
     let geom = Geom { input, r };
     let entry_events = match previous {
         Some(prev) => entry_events(&geom, prev, pressure, gamma, &air_keys),
@@ -838,6 +857,7 @@ fn compute_with(
         reached_bottom,
         pockets,
         islands,
+        bodies,
         forces,
         entry_events,
         next_entry,

@@ -176,7 +176,8 @@ fn force_on_a_particle_between_the_faces_matches_the_closed_form() {
     let radii = vec![rad];
     let r = 2.0e-5;
     let p = 2.0 * GAMMA / r;
-    for (model, full) in [(CapillaryModel::Full, true), (CapillaryModel::PressureOnly, false)] {
+    // Balanced: the only loaded arc of its body sets the body's depth, so it gets the cap force.
+    for (model, full) in [(CapillaryModel::Full, true), (CapillaryModel::PressureOnly, false), (CapillaryModel::Balanced, true)] {
         let input = FrontInput { positions: &pos, radii: &radii, width: w, height: 4.0e-4 };
         let f = compute(&input, p, GAMMA, model, None).unwrap();
         assert_eq!(f.dry_arcs.len(), 1);
