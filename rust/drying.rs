@@ -8,7 +8,14 @@
 //! - crack initiation: the first air entry through a throat between two particles that were
 //!   bonded by the inter-particle force when drying began (gap below the interaction cutoff):
 //!   the breach has opened a bond, the separation the paper calls crack initiation;
-//! - end: air reaches the mold bottom, or the pressure reaches p_max.
+//! - end: air reaches the mold bottom, or the pressure reaches p_max;
+//! - refill: the geometric water deficit falls more than `REFILL_TOLERANCE` below the water
+//!   evaporated so far (the pressure programme cannot take water back; docs/drying.md);
+//! - left the mold: a particle's centre rises above the rim.
+//!
+//! Water accounting: the curve's water loss is the evaporated water, the largest geometric
+//! deficit seen so far, which can only grow; the geometric deficit of the current front is a
+//! column of its own.
 
 use nalgebra::Vector2;
 
@@ -81,12 +88,49 @@ impl DryingOptions {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CurveRow {
     pub pressure: f64,
+    /// Water evaporated so far per unit top area, kg/m^2: never decreases.
     pub water_loss: f64,
+    /// `water_loss` less the bleeding film, kg/m^2.
     pub water_loss_without_film: f64,
     pub pseudo_time: f64,
     pub steps: u64,
     pub max_unbalanced_force: f64,
     pub front_evaluations: u64,
+    /// The geometric water deficit of the current front (initial water less the water it
+    /// holds), kg/m^2; it falls where a rearrangement shrinks the air region (a refill).
+    pub water_deficit: f64,
+    /// Largest particle speed at this step, m/s.
+    pub max_speed: f64,
+    /// Particles whose centre is above the rim.
+    pub above_rim: u64,
+}
+
+/// Relative fall of the geometric water deficit below the evaporated water that is reported as
+/// a refill event.
+pub const REFILL_TOLERANCE: f64 = 0.005;
+
+/// The geometric deficit fell below the evaporated water (the pressure programme refilled pores).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Refill {
+    /// Pressure of the step, Pa.
+    pub pressure: f64,
+    pub step: u64,
+    /// Water evaporated and the geometric deficit, kg/m^2.
+    pub evaporated: f64,
+    pub deficit: f64,
+    /// Where: the centre (m) of the particle that moved most since the previous front.
+    pub position: V2,
+}
+
+/// A particle's centre rose above the rim.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Departure {
+    pub particle: usize,
+    /// Pressure of the step, Pa.
+    pub pressure: f64,
+    pub step: u64,
+    /// Its centre, m.
+    pub position: V2,
 }
 
 /// Air passed a throat during the run.
@@ -160,6 +204,15 @@ pub struct DryingRun {
     air_entry: Option<usize>,
     crack: Option<usize>,
     end: Option<End>,
+    /// Water evaporated so far, kg/m^2 (the largest geometric deficit seen).
+    evaporated: f64,
+    /// A refill is in progress (reported once until the deficit is back at `evaporated`).
+    refilling: bool,
+    refills: Vec<Refill>,
+    departed: Vec<bool>,
+    departures: Vec<Departure>,
+    /// Largest particle speed over the run, m/s.
+    max_speed: f64,
 }
 
 impl DryingRun {
@@ -175,6 +228,7 @@ impl DryingRun {
         let radii = engine.in_input_order(&engine.particles().radius);
         let start_time = engine.time();
         let start_steps = engine.stats().steps;
+        let n = radii.len();
         let mut run = DryingRun {
             cutoff: engine.law().cutoff(),
             engine,
@@ -198,6 +252,12 @@ impl DryingRun {
             air_entry: None,
             crack: None,
             end: None,
+            evaporated: 0.0,
+            refilling: false,
+            refills: Vec::new(),
+            departed: vec![false; n],
+            departures: Vec::new(),
+            max_speed: 0.0,
             options,
         };
         run.record_if_due(true);
@@ -225,6 +285,21 @@ impl DryingRun {
     }
     pub fn crack(&self) -> Option<&Entry> {
         self.crack.map(|i| &self.entries[i])
+    }
+    pub fn refills(&self) -> &[Refill] {
+        &self.refills
+    }
+    /// Particles whose centre rose above the rim, in the order it happened.
+    pub fn departures(&self) -> &[Departure] {
+        &self.departures
+    }
+    /// Largest particle speed over the run so far, m/s.
+    pub fn max_speed(&self) -> f64 {
+        self.max_speed
+    }
+    /// Water evaporated so far, kg/m^2.
+    pub fn evaporated(&self) -> f64 {
+        self.evaporated
     }
     /// Curve rows recorded since the last call.
     pub fn take_rows(&mut self) -> Vec<CurveRow> {
@@ -292,6 +367,7 @@ impl DryingRun {
         let front = front::compute(&input, pressure, self.gamma, self.options.capillary, self.front.as_ref())?;
         self.engine.set_external_forces(&front.forces)?;
         self.engine.record_front_evaluation();
+        self.account_water(&front, &positions, pressure);
         self.front_positions = positions;
         self.front_pressure = pressure;
         self.steps_since_front = 0;
@@ -300,6 +376,52 @@ impl DryingRun {
         }
         self.front = Some(front);
         Ok(())
+    }
+
+    /// Evaporated water never decreases; a deficit that falls below it is a refill.
+    fn account_water(&mut self, front: &Front, positions: &[V2], pressure: f64) {
+        let deficit = front.water_loss(self.density_water);
+        if deficit >= self.evaporated {
+            self.evaporated = deficit;
+            self.refilling = false;
+        } else if !self.refilling && deficit < (1.0 - REFILL_TOLERANCE) * self.evaporated {
+            self.refilling = true;
+            let moved = positions
+                .iter()
+                .zip(&self.front_positions)
+                .enumerate()
+                .max_by(|a, b| (a.1 .0 - a.1 .1).norm_squared().total_cmp(&(b.1 .0 - b.1 .1).norm_squared()))
+                .map_or(V2::zeros(), |(_, (p, _))| *p);
+            self.refills.push(Refill { pressure, step: self.steps(), evaporated: self.evaporated, deficit, position: moved });
+        }
+    }
+
+    /// Records the particles whose centre rose above the rim since the last call, and the
+    /// largest speed; returns (largest speed now, particles above the rim).
+    fn watch_particles(&mut self) -> (f64, u64) {
+        let p = self.engine.particles();
+        let height = self.options.height;
+        let mut speed2: f64 = 0.0;
+        let mut above = 0;
+        let mut newly = Vec::new();
+        for k in 0..p.len() {
+            speed2 = speed2.max(p.velocity[k].norm_squared());
+            if p.position[k].y > height {
+                above += 1;
+                let id = p.id[k] as usize;
+                if !self.departed[id] {
+                    newly.push((id, p.position[k]));
+                }
+            }
+        }
+        newly.sort_by_key(|&(id, _)| id);
+        for (id, position) in newly {
+            self.departed[id] = true;
+            self.departures.push(Departure { particle: id, pressure: self.pressure, step: self.steps(), position });
+        }
+        let speed = speed2.sqrt();
+        self.max_speed = self.max_speed.max(speed);
+        (speed, above)
     }
 
     fn note_entry(&mut self, event: EntryEvent, step_pressure: f64) {
@@ -342,6 +464,7 @@ impl DryingRun {
         }
         self.engine.step()?;
         self.steps_since_front += 1;
+        self.watch_particles();
         Ok(())
     }
 
@@ -372,18 +495,19 @@ impl DryingRun {
 
     fn push_row(&mut self) {
         self.last_row_step = Some(self.steps());
-        let (water_loss, without_film) = match &self.front {
-            Some(f) => (f.water_loss(self.density_water), f.water_loss_without_film(self.density_water, self.options.film)),
-            None => (0.0, -self.density_water * self.options.film),
-        };
+        let deficit = self.front.as_ref().map_or(0.0, |f| f.water_loss(self.density_water));
+        let (max_speed, above_rim) = self.watch_particles();
         self.rows.push(CurveRow {
             pressure: self.pressure,
-            water_loss,
-            water_loss_without_film: without_film,
+            water_loss: self.evaporated,
+            water_loss_without_film: self.evaporated - self.density_water * self.options.film,
             pseudo_time: self.pseudo_time(),
             steps: self.steps(),
             max_unbalanced_force: self.engine.max_unbalanced_force(),
             front_evaluations: self.engine.stats().front_evaluations,
+            water_deficit: deficit,
+            max_speed,
+            above_rim,
         });
     }
 

@@ -136,9 +136,7 @@ def test_unknown_effect_and_option_names() -> None:
         Simulation(good_specimen(), FLY_ASH, effects="faces")
     with pytest.raises(ValueError, match="front_update"):
         Scene.drying(good_specimen(), FLY_ASH, front_update="sometimes")
-    # The core names this parameter "forces" (its name in drysusp.front.compute); the allowed
-    # values are listed. Naming it "capillary_forces" needs a check in scene.py (reported).
-    with pytest.raises(ValueError, match='"full" or "pressure_only"'):
+    with pytest.raises(ValueError, match="capillary_forces: must be one of 'balanced', 'full', 'pressure_only'"):
         Scene.drying(good_specimen(), FLY_ASH, capillary_forces="magic")
     with pytest.raises(ValueError, match="time_step_rule"):
         Simulation(good_specimen(), FLY_ASH, time_step_rule="eq9")

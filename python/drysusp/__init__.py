@@ -12,13 +12,14 @@ from .results import Run, load
 from .scene import Scene
 from ._core import SimulationError
 from .materials import Material
-from .simulation import RelaxResult, Simulation
+from .simulation import EjectionRisk, EjectionWarning, RelaxResult, Simulation
 from .specimen import PSD, Specimen
 from .units import kPa, mm, nm, um
 
 __version__: str = _core.__version__
 
 __all__ = [
-    "Material", "PSD", "RelaxResult", "Run", "Scene", "SimulationError", "Simulation", "Specimen", "__version__",
+    "EjectionRisk", "EjectionWarning", "Material", "PSD", "RelaxResult", "Run", "Scene", "SimulationError",
+    "Simulation", "Specimen", "__version__",
     "forces", "front", "kPa", "load", "materials", "mm", "nm", "plot", "study", "um",
 ]

@@ -10,6 +10,8 @@ every particle (N). Solid codes in the records: a particle index >= 0, or -1 lef
 
 from __future__ import annotations
 
+import math
+
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
@@ -65,6 +67,30 @@ class Pocket(NamedTuple):
 
     particles: list[int]
     water_area: float
+
+
+class WaterBody(NamedTuple):
+    """Water connected through the pores and the capillary load on its particles.
+
+    ``touches_mold``: the body in contact with the mold (every particle not on an island), whose
+    residual the mold takes; otherwise an island, whose ``net_force`` is zero to round-off under
+    the "balanced" capillary forces. ``water_area`` m^2 per m depth; ``depth`` m (the depth that
+    scales the 2D line loads under "balanced", None for the cap models); ``net_force`` (N, N);
+    ``net_torque`` N m about the area-weighted centroid; ``load`` sum of |F| over the particles, N.
+    """
+
+    particles: list[int]
+    touches_mold: bool
+    water_area: float
+    depth: float | None
+    net_force: tuple[float, float]
+    net_torque: float
+    load: float
+
+    @property
+    def imbalance(self) -> float:
+        """|net force| / sum |F| (0 for an unloaded body)."""
+        return math.hypot(*self.net_force) / self.load if self.load > 0 else 0.0
 
 
 class Front:
@@ -182,6 +208,17 @@ class Front:
         """Water regions cut off from the bulk (held by islands)."""
         return [Pocket(p, a) for p, a in self._core.pockets()]
 
+    @property
+    def bodies(self) -> list[WaterBody]:
+        """The water bodies, the one in contact with the mold first, then one per island."""
+        return [WaterBody(p, t, a, d, (fx, fy), m, load) for p, t, a, d, fx, fy, m, load in self._core.bodies()]
+
+    @property
+    def mold_load(self) -> tuple[float, float]:
+        """The capillary load the mold takes, N: minus the net force on the body touching it."""
+        fx, fy = self.bodies[0].net_force
+        return (-fx, -fy)
+
     def next_entry_pressure(self) -> float | None:
         """For this frozen configuration, the next pressure (Pa) at which air passes a throat
         on the front (p = 4 gamma / gap of the widest closed throat), or None."""
@@ -231,14 +268,15 @@ def _array(name: str, value: Any, ndim: int) -> npt.NDArray[np.float64]:
 
 def compute(specimen: Any = None, *, positions: Any = None, radii: Any = None,
             width: float | None = None, height: float | None = None, pressure: float,
-            gamma: float = 0.07275, forces: str = "full", previous: Front | None = None,
+            gamma: float = 0.07275, forces: str = "balanced", previous: Front | None = None,
             density_water: float = 1000.0) -> Front:
     """The exact water front at capillary pressure ``pressure`` (Pa).
 
     Give a specimen (any object with ``positions`` (N, 2) m, ``radii`` (N,) m, ``width`` m,
     ``height`` m and optionally ``film`` m), or the four as keywords. ``gamma`` is the surface
-    tension (N/m), ``forces`` "full" (pressure plus surface tension, default) or
-    "pressure_only", ``previous`` the front of the previous evaluation (drainage only: air stays
+    tension (N/m), ``forces`` "balanced" (the 2D line loads scaled by one depth per water body,
+    so every closed water body balances; default), "full" (per-arc spherical caps: pressure plus
+    surface tension) or "pressure_only", ``previous`` the front of the previous evaluation (drainage only: air stays
     where it was; entry events are reported relative to it), ``density_water`` kg/m^3.
     """
     film = 0.0
@@ -255,7 +293,7 @@ def compute(specimen: Any = None, *, positions: Any = None, radii: Any = None,
     if previous is not None and not isinstance(previous, Front):
         raise TypeError(f"previous: expected a drysusp.front.Front or None, got {type(previous).__name__}")
     if not isinstance(forces, str):
-        raise TypeError(f"forces: expected \"full\" or \"pressure_only\", got {type(forces).__name__}")
+        raise TypeError(f"forces: expected \"balanced\", \"full\" or \"pressure_only\", got {type(forces).__name__}")
     for name, val in (("width", width), ("height", height), ("pressure", pressure), ("gamma", gamma),
                       ("density_water", density_water)):
         if isinstance(val, bool) or not isinstance(val, (int, float, np.floating, np.integer)):

@@ -33,6 +33,9 @@ CURVE_COLUMNS: tuple[tuple[str, str], ...] = (
     ("steps", "1"),
     ("max_unbalanced_force", "N"),
     ("front_evaluations", "1"),
+    ("water_deficit", "kg/m^2"),
+    ("max_speed", "m/s"),
+    ("above_rim", "1"),
 )
 CURVE_HEADER = [f"{name} [{unit}]" for name, unit in CURVE_COLUMNS]
 FORMAT_VERSION = 1

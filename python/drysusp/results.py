@@ -20,7 +20,12 @@ SNAPSHOT_REQUIRED = ("pressure", "positions", "radii")
 
 @dataclasses.dataclass
 class Curve:
-    """The pressure - water-loss curve; arrays in SI units (Pa, kg/m^2, s, N)."""
+    """The pressure - water-loss curve; arrays in SI units (Pa, kg/m^2, s, N, m/s).
+
+    ``water_loss`` is the water evaporated so far (it never decreases); ``water_deficit`` the
+    geometric deficit of the front at that row (it falls where pores refill); ``max_speed`` the
+    largest particle speed at the row; ``above_rim`` the particles whose centre is above the rim.
+    """
 
     pressure: np.ndarray
     water_loss: np.ndarray
@@ -29,6 +34,9 @@ class Curve:
     steps: np.ndarray
     max_unbalanced_force: np.ndarray
     front_evaluations: np.ndarray
+    water_deficit: np.ndarray
+    max_speed: np.ndarray
+    above_rim: np.ndarray
 
     @classmethod
     def from_columns(cls, columns: dict[str, np.ndarray]) -> "Curve":
@@ -59,6 +67,13 @@ class Events:
     crack: dict[str, Any] | None = None
     end: dict[str, Any] | None = None
     entries: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    #: The geometric deficit fell more than 0.5 % below the evaporated water (pressure, step,
+    #: evaporated and deficit kg/m^2, position m).
+    refills: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    #: Particles whose centre rose above the rim (particle, pressure, step, position m).
+    left_mold: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    #: Largest particle speed over the run, m/s.
+    max_speed: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         # Shallow (the values are plain dicts and lists already): `dataclasses.asdict` deep-copies

@@ -23,6 +23,7 @@ from .specimen import Specimen
 
 DEFAULT_RECORD_AT = (0.0, 4e3, 10e3, 15e3, 20e3, 25e3, 30e3, 35e3, 40e3, 45e3, 50e3, 54e3, 55e3, 56e3)
 FRONT_UPDATES = ("every_step", "every_k_steps", "displacement")
+CAPILLARY_FORCES = ("balanced", "full", "pressure_only")
 
 
 class Scene:
@@ -46,7 +47,7 @@ class Scene:
         *,
         front_every_k_steps: int = 10,
         front_displacement: float = 0.1e-6,
-        capillary_forces: str = "full",
+        capillary_forces: str = "balanced",
         curve_every: float = 250.0,
         beta: float = 0.1,
         damping: float = 1e5,
@@ -67,7 +68,9 @@ class Scene:
         pressures (Pa) for snapshots; ``front_update`` "every_step" (reference),
         "every_k_steps" (``front_every_k_steps``) or "displacement" (rebuild when a particle
         moved ``front_displacement`` m or the pressure rose 1 % since the last front);
-        ``capillary_forces`` "full" or "pressure_only"; ``curve_every`` Pa between curve rows;
+        ``capillary_forces`` "balanced" (2D line loads scaled by one depth per water body: every
+        closed water body balances; default), "full" or "pressure_only" (the per-arc spherical
+        caps, docs/model.md); ``curve_every`` Pa between curve rows;
         ``beta`` (Eq. 8), ``damping`` alpha 1/s (Eq. 9), ``threads`` (None = all cores);
         ``skin`` Verlet skin, m (None: 0.25 x the force cutoff in the relaxation, 0.5 x in the
         drying; it changes the work, never the numbers);
@@ -81,8 +84,8 @@ class Scene:
             raise TypeError(f"specimen: expected a drysusp.Specimen, got {type(specimen).__name__}")
         if not isinstance(material, Material):
             raise TypeError(f"material: expected a drysusp.Material, got {type(material).__name__}")
-        if capillary_forces not in ("full", "pressure_only"):
-            raise ValueError(f"capillary_forces: must be \"full\" or \"pressure_only\", got {capillary_forces!r}")
+        if capillary_forces not in CAPILLARY_FORCES:
+            raise ValueError(f"capillary_forces: must be one of {', '.join(map(repr, CAPILLARY_FORCES))}, got {capillary_forces!r}")
         if front_update not in FRONT_UPDATES:
             raise ValueError(f"front_update: must be one of {FRONT_UPDATES}, got {front_update!r}")
         record = np.asarray(record_at, dtype=np.float64).ravel()

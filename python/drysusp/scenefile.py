@@ -48,7 +48,7 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "front_update": (str, "every_k_steps", "", ("every_step", "every_k_steps", "displacement")),
         "front_every_k_steps": (int, 10, "steps", "count"),
         "front_displacement_m": (float, 0.1e-6, "m", "positive"),
-        "capillary_forces": (str, "full", "", ("full", "pressure_only")),
+        "capillary_forces": (str, "balanced", "", ("balanced", "full", "pressure_only")),
         "curve_every_Pa": (float, 250.0, "Pa", "positive"),
     },
 }
@@ -93,7 +93,7 @@ p_max_Pa = 100.0e3
 record_at_Pa = [0.0, 4.0e3, 10.0e3, 15.0e3, 20.0e3, 25.0e3, 30.0e3, 35.0e3, 40.0e3, 45.0e3, 50.0e3, 54.0e3, 55.0e3, 56.0e3]
 front_update = "every_k_steps"
 front_every_k_steps = 10
-capillary_forces = "full"
+capillary_forces = "balanced"
 curve_every_Pa = 250.0
 """
 

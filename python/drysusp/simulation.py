@@ -10,6 +10,7 @@ cleanly with the state of the last finished step (``KeyboardInterrupt`` is raise
 from __future__ import annotations
 
 import operator
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -20,7 +21,35 @@ import numpy.typing as npt
 from . import _core
 from ._core import Material
 
-__all__ = ["Simulation", "RelaxResult", "EFFECTS"]
+__all__ = ["Simulation", "RelaxResult", "EjectionRisk", "EjectionWarning", "EFFECTS"]
+
+EJECTION_CHECKS = ("warn", "raise", "ignore")
+
+
+class EjectionWarning(UserWarning):
+    """The stored contact energy of a state could throw particles above the rim."""
+
+
+@dataclass(frozen=True)
+class EjectionRisk:
+    """Whether the stored contact energy could carry particles above the rim.
+
+    Each particle's releasable energy (the Eq. 5 parabola's energy above the pair minimum,
+    shared between the two particles by momentum) gives a launch speed v; mass-proportional
+    damping stops a free particle after v / alpha. ``particles``: input indices whose reach
+    passes the rim; ``worst``: the one that would rise highest, ``height_above_rim`` (m) and
+    ``launch_speed`` (m/s) of it; ``safe_damping``: the damping (1/s) under which none would.
+    The bound ignores neighbours in the way, so it errs on the safe side.
+    """
+
+    particles: list[int]
+    worst: int | None
+    height_above_rim: float
+    launch_speed: float
+    safe_damping: float
+
+    def __bool__(self) -> bool:
+        return bool(self.particles)
 
 EFFECTS: tuple[str, ...] = ("interparticle", "faces", "gravity", "damping", "capillary")
 
@@ -92,6 +121,10 @@ class Simulation:
         Take at least 2 sqrt(f_p |F_i|) per particle as the stiffness of Eq. 8 (see docs/engine.md).
     travel_limit
         No particle moves more than this fraction of the transition distance per step (0: off).
+    ejection_check
+        What to do when the stored contact energy could throw particles above the rim at this
+        damping (:meth:`ejection_risk`): ``"warn"`` (an :class:`EjectionWarning`, default),
+        ``"raise"`` (``ValueError``) or ``"ignore"``.
     """
 
     def __init__(
@@ -108,6 +141,7 @@ class Simulation:
         max_time_step: float | None = None,
         stiffness_guard: bool = True,
         travel_limit: float = 0.1,
+        ejection_check: str = "warn",
     ) -> None:
         for attribute in ("positions", "radii", "width", "height"):
             if not hasattr(specimen, attribute):
@@ -152,6 +186,26 @@ class Simulation:
             travel_limit=float(travel_limit),
         )
         self.material = material
+        if ejection_check not in EJECTION_CHECKS:
+            raise ValueError(f"ejection_check: must be one of {', '.join(map(repr, EJECTION_CHECKS))}, got {ejection_check!r}")
+        if ejection_check != "ignore":
+            risk = self.ejection_risk()
+            if risk:
+                message = (
+                    f"damping: {len(risk.particles)} particles could be thrown above the rim by their stored "
+                    f"contact energy at damping {float(damping):.3g} 1/s (particle {risk.worst} up to "
+                    f"{risk.height_above_rim:.3g} m above it, launched at {risk.launch_speed:.3g} m/s); use "
+                    f"damping >= {risk.safe_damping:.3g} 1/s for a first relaxation, or generate the specimen "
+                    f"with a larger min_gap (m)"
+                )
+                if ejection_check == "raise":
+                    raise ValueError(message)
+                warnings.warn(message, EjectionWarning, stacklevel=2)
+
+    def ejection_risk(self) -> EjectionRisk:
+        """The :class:`EjectionRisk` of the current state at this engine's damping."""
+        particles, worst, above, speed, safe = self._core.ejection_risk()
+        return EjectionRisk(particles, worst, above, speed, safe)
 
     def step(self, n: int = 1) -> Simulation:
         """Runs ``n`` central-difference steps; returns ``self``."""

@@ -183,7 +183,7 @@ impl PyDryingRun {
         py.detach(|| run.advance(max_steps)).map_err(to_py_err)
     }
 
-    /// Curve rows recorded since the last call, (K, 7) float64 in the column order of
+    /// Curve rows recorded since the last call, (K, 10) float64 in the column order of
     /// ``drysusp.io.CURVE_COLUMNS``.
     fn take_rows<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let rows = match &mut self.stage {
@@ -193,10 +193,21 @@ impl PyDryingRun {
         let flat: Vec<f64> = rows
             .iter()
             .flat_map(|r| {
-                [r.pressure, r.water_loss, r.water_loss_without_film, r.pseudo_time, r.steps as f64, r.max_unbalanced_force, r.front_evaluations as f64]
+                [
+                    r.pressure,
+                    r.water_loss,
+                    r.water_loss_without_film,
+                    r.pseudo_time,
+                    r.steps as f64,
+                    r.max_unbalanced_force,
+                    r.front_evaluations as f64,
+                    r.water_deficit,
+                    r.max_speed,
+                    r.above_rim as f64,
+                ]
             })
             .collect();
-        Ok(numpy::PyArray1::from_vec(py, flat).reshape([rows.len(), 7])?)
+        Ok(numpy::PyArray1::from_vec(py, flat).reshape([rows.len(), 10])?)
     }
 
     /// Snapshots taken since the last call, each a dict of arrays (SI units).
@@ -228,12 +239,43 @@ impl PyDryingRun {
                 d.set_item("end", end)?;
                 let entries: PyResult<Vec<_>> = run.entries().iter().map(|e| entry_dict(py, e)).collect();
                 d.set_item("entries", entries?)?;
+                let refills: PyResult<Vec<_>> = run
+                    .refills()
+                    .iter()
+                    .map(|r| {
+                        let e = PyDict::new(py);
+                        e.set_item("pressure", r.pressure)?;
+                        e.set_item("step", r.step)?;
+                        e.set_item("evaporated", r.evaporated)?;
+                        e.set_item("deficit", r.deficit)?;
+                        e.set_item("position", (r.position.x, r.position.y))?;
+                        Ok(e)
+                    })
+                    .collect();
+                d.set_item("refills", refills?)?;
+                let left: PyResult<Vec<_>> = run
+                    .departures()
+                    .iter()
+                    .map(|l| {
+                        let e = PyDict::new(py);
+                        e.set_item("particle", l.particle)?;
+                        e.set_item("pressure", l.pressure)?;
+                        e.set_item("step", l.step)?;
+                        e.set_item("position", (l.position.x, l.position.y))?;
+                        Ok(e)
+                    })
+                    .collect();
+                d.set_item("left_mold", left?)?;
+                d.set_item("max_speed", run.max_speed())?;
             }
             _ => {
                 d.set_item("air_entry", py.None())?;
                 d.set_item("crack", py.None())?;
                 d.set_item("end", py.None())?;
                 d.set_item("entries", Vec::<i64>::new())?;
+                d.set_item("refills", Vec::<i64>::new())?;
+                d.set_item("left_mold", Vec::<i64>::new())?;
+                d.set_item("max_speed", 0.0)?;
             }
         }
         Ok(d)

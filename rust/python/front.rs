@@ -148,6 +148,18 @@ impl PyFrontResult {
         self.inner.islands.clone()
     }
 
+    /// The water bodies that carry capillary loads, the one in contact with the mold first:
+    /// (particle indices, touches the mold, water area m^2 per m, depth m or None, net force
+    /// x and y N, net torque about the centroid N m, sum of the force magnitudes N).
+    #[allow(clippy::type_complexity)]
+    fn bodies(&self) -> Vec<(Vec<usize>, bool, f64, Option<f64>, f64, f64, f64, f64)> {
+        self.inner
+            .bodies
+            .iter()
+            .map(|b| (b.particles.clone(), b.touches_mold, b.water_area, b.depth, b.net_force.x, b.net_force.y, b.net_torque, b.load))
+            .collect()
+    }
+
     /// Water cut off from the bulk: (particle indices, water area in m^2 per m depth).
     fn pockets(&self) -> Vec<(Vec<usize>, f64)> {
         self.inner.pockets.iter().map(|p| (p.particles.clone(), p.water_area)).collect()
@@ -183,9 +195,10 @@ impl PyFrontResult {
 
 /// The water front for particles `positions` (N, 2) and `radii` (N,) (float64, m) in a mold
 /// `width` x `height` (m) at capillary pressure `pressure` (Pa) with surface tension `gamma`
-/// (N/m); `forces` is "full" or "pressure_only"; `previous` carries the drainage markers.
+/// (N/m); `forces` is "balanced", "full" or "pressure_only"; `previous` carries the drainage
+/// markers.
 #[pyfunction]
-#[pyo3(signature = (positions, radii, width, height, pressure, gamma = 0.07275, forces = "full", previous = None))]
+#[pyo3(signature = (positions, radii, width, height, pressure, gamma = 0.07275, forces = "balanced", previous = None))]
 #[allow(clippy::too_many_arguments)]
 fn front_compute(
     py: Python<'_>,

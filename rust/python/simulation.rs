@@ -191,6 +191,14 @@ impl PySimulation {
     fn height(&self) -> f64 {
         self.height
     }
+    /// Whether the stored contact energy could throw particles above the rim at this damping:
+    /// (input indices at risk, worst particle or None, its height above the rim m, its launch
+    /// speed m/s, the damping 1/s under which none would pass the rim).
+    fn ejection_risk(&self) -> (Vec<usize>, Option<usize>, f64, f64, f64) {
+        let risk = crate::solver::ejection::ejection_risk(&self.engine, self.height);
+        let (worst, above, speed) = risk.worst.map_or((None, 0.0, 0.0), |(k, h, v)| (Some(k), h, v));
+        (risk.particles, worst, above, speed, risk.safe_damping)
+    }
     #[getter]
     fn effects(&self) -> Vec<&'static str> {
         self.engine.options().effects.names()

@@ -1,5 +1,6 @@
 //! Solvers (paper 2.3): explicit DEM with central differences and relaxation.
 
+pub mod ejection;
 pub mod explicit;
 pub mod relax;
 pub mod scenes;
