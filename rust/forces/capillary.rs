@@ -111,9 +111,11 @@ pub fn arc_depth(radius: f64, start: f64, end: f64) -> f64 {
     std::f64::consts::FRAC_PI_2 * radius * (0.5 * (end - start)).sin()
 }
 
-/// Accumulates the least-squares depth of one water body: with line loads f_a and arc depths
-/// d_a, the single depth L that brings L f_a closest to the caps d_a f_a minimises
-/// sum |d_a f_a - L f_a|^2, so L = sum d_a |f_a|^2 / sum |f_a|^2 (a load-weighted mean depth).
+/// Accumulates the depth of one water body: with line loads f_a and arc depths d_a (the caps are
+/// d_a |f_a|), the single depth L that gives the body the caps' total magnitude,
+/// L sum |f_a| = sum d_a |f_a|, so L = sum d_a |f_a| / sum |f_a| (a load-weighted mean depth).
+/// The total pull on a body (what consolidates it) is the paper's; its distribution obeys the
+/// balance (the least-squares depth, weights |f_a|^2, is the alternative measured in docs/model.md).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct BodyDepth {
     weighted: f64,
@@ -123,7 +125,7 @@ pub struct BodyDepth {
 impl BodyDepth {
     /// Adds one arc: its line load (N/m) and its arc depth (m).
     pub fn add(&mut self, line_load: Vector2<f64>, depth: f64) {
-        let w = line_load.norm_squared();
+        let w = line_load.norm();
         self.weighted += depth * w;
         self.weight += w;
     }
@@ -134,7 +136,7 @@ impl BodyDepth {
     }
 }
 
-/// L = sum d_a |f_a|^2 / sum |f_a|^2 (see [`BodyDepth`]); 0 where no arc carries a load.
+/// L = sum d_a |f_a| / sum |f_a| (see [`BodyDepth`]); 0 where no arc carries a load.
 pub fn body_depth(weighted: f64, weight: f64) -> f64 {
     if weight > 0.0 { weighted / weight } else { 0.0 }
 }
@@ -172,12 +174,13 @@ mod tests {
     }
 
     #[test]
-    fn body_depth_is_the_least_squares_depth() {
-        // Two arcs of depths 1 and 3 with loads of norms 1 and 2: L = (1 + 12) / 5.
+    fn body_depth_gives_the_caps_total_magnitude() {
+        // Two arcs of depths 1 and 3 with loads of norms 1 and 2: L = (1 + 6) / 3, and
+        // L (1 + 2) = 1 x 1 + 3 x 2, the caps' total.
         let mut d = BodyDepth::default();
         d.add(Vector2::new(1.0, 0.0), 1.0);
         d.add(Vector2::new(0.0, -2.0), 3.0);
-        assert!((d.depth() - 13.0 / 5.0).abs() < 1e-15);
+        assert!((d.depth() - 7.0 / 3.0).abs() < 1e-15);
         assert_eq!(BodyDepth::default().depth(), 0.0);
     }
 

@@ -103,7 +103,8 @@ fn islands_of_random_sparse_packings_balance_to_round_off() {
 
 #[test]
 fn balanced_loads_of_a_connected_body_scale_the_line_loads_by_one_depth() {
-    // Every particle of the mold body gets depth x its line loads, with the least-squares depth.
+    // Every particle of the mold body gets depth x its line loads; the depth gives the body the
+    // caps' total magnitude.
     let pk = random_packing(120e-6, 60e-6, 10e-6, 2e-6, 6e-6, 0.35, 0.3e-6, 3).expect("packing");
     let f = front(&pk.positions, &pk.radii, pk.width, pk.height, 3e4, CapillaryModel::Balanced);
     let depth = f.bodies[0].depth.unwrap();
@@ -118,6 +119,20 @@ fn balanced_loads_of_a_connected_body_scale_the_line_loads_by_one_depth() {
     for &i in &f.bodies[0].particles {
         assert!((f.forces[i] - depth * line[i]).norm() <= 1e-12 * f.forces[i].norm().max(1e-30));
     }
+    // Summed arc by arc, the balanced magnitudes equal the caps' (each arc's load is parallel
+    // to its cap).
+    let caps: f64 = f
+        .dry_arcs
+        .iter()
+        .map(|a| dry_arc_force(CapillaryModel::Full, 3e4, GAMMA, pk.radii[a.particle], a.start_angle, a.end_angle).norm())
+        .sum();
+    let balanced: f64 = f
+        .dry_arcs
+        .iter()
+        .map(|a| depth * dry_arc_line_load(3e4, GAMMA, pk.radii[a.particle], a.start_angle, a.end_angle).norm())
+        .sum();
+    assert!(f.islands.is_empty());
+    assert!((balanced - caps).abs() <= 1e-12 * caps, "{balanced} vs {caps}");
     // A particle with a dry arc is in a body; the solids the menisci touch include the faces.
     assert!(f.menisci.iter().any(|m| m.solids.contains(&Solid::LeftFace) || m.solids.contains(&Solid::LeftRim)));
 }
