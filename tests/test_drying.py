@@ -60,7 +60,11 @@ def test_air_enters_the_wide_throat_at_4_gamma_over_its_gap():
     assert run.events.end["step"] == entry["step"]
     p = run.snapshots[-1]["positions"]
     gap = np.linalg.norm(p[3] - p[2]) - 40 * um
-    assert entry["pressure"] == pytest.approx(4 * GAMMA / gap, rel=1e-3, abs=0)
+    # The entry is seen in the step in which the throat has opened (its pressure clamped to that
+    # step's interval), so it matches 4 gamma / gap to within the pressure of about one step.
+    per_step = run.curve.pressure[-1] / run.curve.steps[-1]
+    assert abs(entry["pressure"] - 4 * GAMMA / gap) <= 2 * per_step
+    assert per_step < 1e-2 * entry["pressure"]
     # The capillary forces opened the throat before the air passed it.
     assert gap > 6.5 * um
 
@@ -85,10 +89,11 @@ def test_water_loss_grows_with_pressure(small_run):
     assert np.all(np.diff(c.pressure) > 0)
     assert c.water_loss[0] == 0.0
     assert c.water_loss[-1] > 0.01
-    # Rearranging particles at constant pressure can refill a meniscus slightly (docs/drying.md):
-    # allowed dips stay below 1 % of the loss reached.
-    dips = np.minimum.accumulate(c.water_loss[::-1])[::-1] - np.maximum.accumulate(c.water_loss)
-    assert dips.min() > -0.01 * c.water_loss.max()
+    # The evaporated water never decreases; the geometric deficit may dip where a rearrangement
+    # refills a meniscus (docs/drying.md), and never exceeds the evaporated water.
+    assert np.all(np.diff(c.water_loss) >= 0.0)
+    assert np.all(c.water_deficit <= c.water_loss)
+    assert c.water_deficit[-1] > 0.01
 
 
 def test_without_film_column_is_total_minus_film(small_run):
