@@ -20,6 +20,8 @@
 use nalgebra::Vector2;
 
 use crate::error::{require_non_negative, require_positive, Error, Result};
+pub use crate::evaporation::{Control, Curing};
+use crate::evaporation::pressure_for_deficit;
 use crate::forces::capillary::CapillaryModel;
 use crate::front::{self, EntryEvent, Front, FrontInput, Solid};
 use crate::material::Material;
@@ -58,6 +60,50 @@ pub struct DryingOptions {
     pub height: f64,
     /// Bleeding-film thickness, m (only for the water loss without film).
     pub film: f64,
+    /// What drives the drying, the time scales, curing.
+    pub programme: Programme,
+}
+
+/// The loading programme beyond the pressure ramp: evaporation control, the real time scale and
+/// controlled curing (docs/drying.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Programme {
+    pub control: Control,
+    /// Real seconds per second of pseudo time (> 0): real time = pseudo time x this. Under
+    /// evaporation control the water leaves at rate x this per pseudo second.
+    pub time_acceleration: f64,
+    /// Rewet the surface at a threshold pressure (evaporation control only).
+    pub curing: Option<Curing>,
+    /// End the run at this real time, s (`None`: no limit; needed with curing).
+    pub time_max: Option<f64>,
+}
+
+impl Default for Programme {
+    fn default() -> Self {
+        Programme { control: Control::Pressure, time_acceleration: 1.0, curing: None, time_max: None }
+    }
+}
+
+/// Water between two curve rows under evaporation control, kg/m^2 (rows also come every
+/// `curve_every` Pa of pressure rise).
+pub const CURVE_EVERY_WATER: f64 = 1e-4;
+/// Lowest pressure the evaporation control searches, Pa.
+pub const EVAPORATION_P_MIN: f64 = 1e-3;
+
+/// A rewetting of the surface (controlled curing).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rewet {
+    /// Step at which the rewetting ended.
+    pub step: u64,
+    /// Real time at which it began, s.
+    pub time: f64,
+    /// How long it took, real s.
+    pub duration: f64,
+    /// Pressure before and after, Pa.
+    pub pressure_before: f64,
+    pub pressure_after: f64,
+    /// Water added, kg/m^2.
+    pub water_added: f64,
 }
 
 impl DryingOptions {
@@ -79,6 +125,28 @@ impl DryingOptions {
         }
         for &p in &self.record_at {
             require_non_negative("record_at", p, "Pa")?;
+        }
+        let g = &self.programme;
+        require_positive("time_acceleration", g.time_acceleration, "real s per pseudo s")?;
+        if let Control::Evaporation { rate } = g.control {
+            require_positive("evaporation_rate", rate, "kg/m^2/s")?;
+        }
+        if let Some(t) = g.time_max {
+            require_positive("time_max", t, "s")?;
+        }
+        if let Some(c) = g.curing {
+            if g.control == Control::Pressure {
+                return Err(Error::invalid("curing", "needs control = \"evaporation\" (under pressure control the pressure cannot fall)"));
+            }
+            require_positive("curing.threshold", c.threshold, "Pa")?;
+            require_positive("curing.rewet_to", c.rewet_to, "Pa")?;
+            require_positive("curing.rewet_rate", c.rewet_rate, "kg/m^2/s")?;
+            if c.rewet_to >= c.threshold {
+                return Err(Error::invalid("curing.rewet_to", format!("must lie below the threshold {} Pa, got {} Pa", c.threshold, c.rewet_to)));
+            }
+            if g.time_max.is_none() {
+                return Err(Error::invalid("time_max", "is needed with curing (a cured specimen dries for ever)"));
+            }
         }
         Ok(())
     }
@@ -103,6 +171,8 @@ pub struct CurveRow {
     pub max_speed: f64,
     /// Particles whose centre is above the rim.
     pub above_rim: u64,
+    /// Real time, s (pseudo time x the time acceleration).
+    pub real_time: f64,
 }
 
 /// Relative fall of the geometric water deficit below the evaporated water that is reported as
@@ -148,6 +218,7 @@ pub struct Entry {
 pub enum EndReason {
     AirReachedBottom,
     MaxPressure,
+    TimeLimit,
 }
 
 impl EndReason {
@@ -155,6 +226,7 @@ impl EndReason {
         match self {
             EndReason::AirReachedBottom => "air_reached_bottom",
             EndReason::MaxPressure => "p_max",
+            EndReason::TimeLimit => "time_max",
         }
     }
 }
@@ -213,6 +285,18 @@ pub struct DryingRun {
     departures: Vec<Departure>,
     /// Largest particle speed over the run, m/s.
     max_speed: f64,
+    /// Evaporation control: the target deficit is `schedule.1 + schedule.2 x (t - schedule.0)`
+    /// (real time t s, kg/m^2, kg/m^2/s): evaporation, or water added while rewetting.
+    schedule: (f64, f64, f64),
+    /// A rewetting in progress: (real time it began s, pressure then Pa, deficit then kg/m^2).
+    rewetting: Option<(f64, f64, f64)>,
+    /// The deficit of the last row (curve rows every `CURVE_EVERY_WATER`).
+    next_curve_water: f64,
+    /// The deficit the last front was solved for, kg/m^2.
+    front_target: f64,
+    rewets: Vec<Rewet>,
+    /// Deficit jumps (Haines jumps) resolved by the evaporation control: (pressure Pa, step).
+    jumps: Vec<(f64, u64)>,
 }
 
 impl DryingRun {
@@ -258,6 +342,15 @@ impl DryingRun {
             departed: vec![false; n],
             departures: Vec::new(),
             max_speed: 0.0,
+            schedule: (0.0, 0.0, match options.programme.control {
+                Control::Evaporation { rate } => rate,
+                Control::Pressure => 0.0,
+            }),
+            rewetting: None,
+            next_curve_water: 0.0,
+            front_target: 0.0,
+            rewets: Vec::new(),
+            jumps: Vec::new(),
             options,
         };
         run.record_if_due(true);
@@ -297,9 +390,30 @@ impl DryingRun {
     pub fn max_speed(&self) -> f64 {
         self.max_speed
     }
-    /// Water evaporated so far, kg/m^2.
+    /// Water evaporated so far, kg/m^2 (under evaporation control: net of the water added).
     pub fn evaporated(&self) -> f64 {
         self.evaporated
+    }
+    pub fn rewets(&self) -> &[Rewet] {
+        &self.rewets
+    }
+    /// Deficit jumps resolved by the evaporation control: (pressure Pa, step).
+    pub fn jumps(&self) -> &[(f64, u64)] {
+        &self.jumps
+    }
+    /// Real time since drying began, s.
+    pub fn real_time(&self) -> f64 {
+        self.pseudo_time() * self.options.programme.time_acceleration
+    }
+    /// Under evaporation control, the water deficit the control asks for now, kg/m^2.
+    fn target_deficit(&self) -> Option<f64> {
+        match self.options.programme.control {
+            Control::Pressure => None,
+            Control::Evaporation { .. } => {
+                let (t0, d0, slope) = self.schedule;
+                Some(d0 + slope * (self.real_time() - t0))
+            }
+        }
     }
     /// Curve rows recorded since the last call.
     pub fn take_rows(&mut self) -> Vec<CurveRow> {
@@ -345,8 +459,11 @@ impl DryingRun {
             FrontUpdate::EveryStep => true,
             FrontUpdate::EveryKSteps(k) => self.steps_since_front >= k,
             FrontUpdate::Displacement(tol) => {
-                pressure > self.front_pressure * (1.0 + FRONT_PRESSURE_TOLERANCE)
-                    || max_displacement(&self.current_positions(), &self.front_positions) > tol
+                let risen = match self.target_deficit() {
+                    Some(target) => target > self.front_target * (1.0 + FRONT_PRESSURE_TOLERANCE),
+                    None => pressure > self.front_pressure * (1.0 + FRONT_PRESSURE_TOLERANCE),
+                };
+                risen || max_displacement(&self.current_positions(), &self.front_positions) > tol
             }
         }
     }
@@ -365,16 +482,92 @@ impl DryingRun {
             height: self.options.height,
         };
         let front = front::compute(&input, pressure, self.gamma, self.options.capillary, self.front.as_ref())?;
+        self.account_water(&front, &positions, pressure);
+        let entries = front.entry_events.clone();
+        self.accept_front(front, positions, pressure, &entries)
+    }
+
+    /// Makes `front` the current one: its forces act, its entries are noted.
+    fn accept_front(&mut self, front: Front, positions: Vec<V2>, pressure: f64, entries: &[EntryEvent]) -> Result<()> {
         self.engine.set_external_forces(&front.forces)?;
         self.engine.record_front_evaluation();
-        self.account_water(&front, &positions, pressure);
         self.front_positions = positions;
         self.front_pressure = pressure;
         self.steps_since_front = 0;
-        for event in &front.entry_events {
+        for event in entries {
             self.note_entry(*event, pressure);
         }
         self.front = Some(front);
+        Ok(())
+    }
+
+    /// Evaporation control: the pressure whose front holds the water that is left (`target` the
+    /// deficit, kg/m^2); false if even p_max holds more water than that.
+    fn solve_front(&mut self, target: f64) -> Result<bool> {
+        let positions = self.current_positions();
+        let input = FrontInput {
+            positions: &positions,
+            radii: &self.radii,
+            width: self.engine.width(),
+            height: self.options.height,
+        };
+        let (gamma, model, rho) = (self.gamma, self.options.capillary, self.density_water);
+        let mut evaluate = |p: f64, prev: Option<&Front>| front::compute(&input, p, gamma, model, prev);
+        let deficit = |f: &Front| f.water_loss(rho);
+        let guess = if self.pressure > 0.0 { self.pressure } else { EVAPORATION_P_MIN };
+        let found = pressure_for_deficit(&mut evaluate, &deficit, target, guess, self.front.as_ref(), EVAPORATION_P_MIN, self.options.p_max)?;
+        let Some(found) = found else { return Ok(false) };
+        for &p in &found.jumps {
+            self.jumps.push((p, self.steps()));
+        }
+        self.pressure = found.pressure;
+        self.evaporated = target;
+        self.front_target = target;
+        self.accept_front(found.front, positions, found.pressure, &found.entry_events)?;
+        if let Some(curing) = self.options.programme.curing {
+            self.cure(curing)?;
+        }
+        Ok(true)
+    }
+
+    /// Controlled curing: rewetting starts when the pressure reaches the threshold and ends when
+    /// it has fallen to `rewet_to`. While it lasts, water is added at the surface at
+    /// `curing.rewet_rate` instead of evaporating. The refilling rule: the drainage marks are
+    /// cleared when it starts, so every pore the front leaves to water refills.
+    fn cure(&mut self, curing: Curing) -> Result<()> {
+        let now = self.real_time();
+        match self.rewetting {
+            None if self.pressure >= curing.threshold => {
+                self.rewetting = Some((now, self.pressure, self.evaporated));
+                self.schedule = (now, self.evaporated, -curing.rewet_rate);
+                self.push_row();
+                let positions = self.current_positions();
+                let input = FrontInput {
+                    positions: &positions,
+                    radii: &self.radii,
+                    width: self.engine.width(),
+                    height: self.options.height,
+                };
+                let front = front::compute(&input, self.pressure, self.gamma, self.options.capillary, None)?;
+                let p = self.pressure;
+                self.accept_front(front, positions, p, &[])?;
+            }
+            Some((start, before, deficit)) if self.pressure <= curing.rewet_to => {
+                self.rewetting = None;
+                let Control::Evaporation { rate } = self.options.programme.control else { return Ok(()) };
+                self.schedule = (now, self.evaporated, rate);
+                self.rewets.push(Rewet {
+                    step: self.steps(),
+                    time: start,
+                    duration: now - start,
+                    pressure_before: before,
+                    pressure_after: self.pressure,
+                    water_added: (deficit - self.evaporated).max(0.0),
+                });
+                self.push_row();
+            }
+            _ => {}
+        }
         Ok(())
     }
 
@@ -444,6 +637,9 @@ impl DryingRun {
     }
 
     fn step(&mut self) -> Result<()> {
+        if let Some(target) = self.target_deficit() {
+            return self.step_evaporation(target);
+        }
         let pressure = self.options.rate * self.pseudo_time();
         self.pressure = pressure;
         let row_due = pressure >= self.next_curve_pressure;
@@ -468,6 +664,29 @@ impl DryingRun {
         Ok(())
     }
 
+    fn step_evaporation(&mut self, target: f64) -> Result<()> {
+        let row_due = target >= self.next_curve_water;
+        let snapshot_due = self.record_queue.last().is_some_and(|&p| self.pressure >= p);
+        if target > 0.0 && self.front_due(self.pressure, row_due || snapshot_due) && !self.solve_front(target)? {
+            self.pressure = self.options.p_max;
+            self.finish(EndReason::MaxPressure);
+            return Ok(());
+        }
+        self.record_if_due(false);
+        if self.front.as_ref().is_some_and(|f| f.reached_bottom) {
+            self.finish(EndReason::AirReachedBottom);
+            return Ok(());
+        }
+        if self.options.programme.time_max.is_some_and(|t| self.real_time() >= t) {
+            self.finish(EndReason::TimeLimit);
+            return Ok(());
+        }
+        self.engine.step()?;
+        self.steps_since_front += 1;
+        self.watch_particles();
+        Ok(())
+    }
+
     fn finish(&mut self, reason: EndReason) {
         self.end = Some(End { reason, pressure: self.pressure, step: self.steps() });
         if self.last_row_step != Some(self.steps()) {
@@ -479,10 +698,12 @@ impl DryingRun {
     }
 
     fn record_if_due(&mut self, initial: bool) {
-        if initial || self.pressure >= self.next_curve_pressure {
+        let water_due = self.target_deficit().is_some() && self.evaporated >= self.next_curve_water;
+        if initial || self.pressure >= self.next_curve_pressure || water_due {
             self.push_row();
             let every = self.options.curve_every;
             self.next_curve_pressure = ((self.pressure / every).floor() + 1.0) * every;
+            self.next_curve_water = ((self.evaporated / CURVE_EVERY_WATER).floor() + 1.0) * CURVE_EVERY_WATER;
         }
         while let Some(&requested) = self.record_queue.last() {
             if self.pressure < requested {
@@ -508,6 +729,7 @@ impl DryingRun {
             water_deficit: deficit,
             max_speed,
             above_rim,
+            real_time: self.real_time(),
         });
     }
 

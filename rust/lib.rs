@@ -11,6 +11,7 @@ pub mod specimen;
 pub mod front;
 pub mod solver;
 pub mod drying;
+pub mod evaporation;
 pub mod particles;
 pub mod neighbors;
 

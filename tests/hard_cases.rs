@@ -293,6 +293,7 @@ fn drying_curve(threads: usize) -> (Vec<[f64; 3]>, Vec<V2>) {
         record_at: vec![],
         height: p.height,
         film: 20e-6,
+        programme: Default::default(),
     };
     let mut run = DryingRun::new(engine, &m, options).unwrap();
     while !run.advance(200).unwrap() {}

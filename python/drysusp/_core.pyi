@@ -317,6 +317,11 @@ class DryingRun:
         capillary_forces: str,
         curve_every: float,
         record_at: list[float],
+        control: str = "pressure",
+        evaporation_rate: float = 0.0,
+        time_acceleration: float = 1.0,
+        curing: tuple[float, float, float] | None = None,
+        time_max: float | None = None,
     ) -> DryingRun: ...
     def relax(
         self, max_steps: int, displacement_tolerance: float, force_tolerance: float, force_reference: str

@@ -36,6 +36,7 @@ CURVE_COLUMNS: tuple[tuple[str, str], ...] = (
     ("water_deficit", "kg/m^2"),
     ("max_speed", "m/s"),
     ("above_rim", "1"),
+    ("real_time", "s"),
 )
 CURVE_HEADER = [f"{name} [{unit}]" for name, unit in CURVE_COLUMNS]
 FORMAT_VERSION = 1

@@ -24,7 +24,9 @@ class Curve:
 
     ``water_loss`` is the water evaporated so far (it never decreases); ``water_deficit`` the
     geometric deficit of the front at that row (it falls where pores refill); ``max_speed`` the
-    largest particle speed at the row; ``above_rim`` the particles whose centre is above the rim.
+    largest particle speed at the row; ``above_rim`` the particles whose centre is above the rim;
+    ``real_time`` s (pseudo time x the scene's time acceleration). Under evaporation control the
+    water loss is the control (net of rewetting) and the pressure may fall.
     """
 
     pressure: np.ndarray
@@ -37,6 +39,7 @@ class Curve:
     water_deficit: np.ndarray
     max_speed: np.ndarray
     above_rim: np.ndarray
+    real_time: np.ndarray
 
     @classmethod
     def from_columns(cls, columns: dict[str, np.ndarray]) -> "Curve":
@@ -74,6 +77,11 @@ class Events:
     left_mold: list[dict[str, Any]] = dataclasses.field(default_factory=list)
     #: Largest particle speed over the run, m/s.
     max_speed: float = 0.0
+    #: Controlled curing: each rewetting (step it ended, real time it began s, duration s,
+    #: pressure before and after Pa, water added kg/m^2).
+    rewets: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    #: Evaporation control: the deficit jumps (a pore drained at once) with pressure and step.
+    jumps: list[dict[str, Any]] = dataclasses.field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         # Shallow (the values are plain dicts and lists already): `dataclasses.asdict` deep-copies
@@ -248,6 +256,28 @@ class RunPlots:
     def curve(self, ax: Any = None, label: str | None = None, without_film: bool = False) -> Any:
         """Capillary pressure (kPa) against water loss (kg/m^2), like the paper's Fig. 7."""
         return plot_curves([self.run], ax=ax, labels=[label] if label else None, without_film=without_film)
+
+    def pressure_time(self, ax: Any = None, unit: str = "h") -> Any:
+        """Capillary pressure (kPa) against real time, like the paper's Fig. 3; rewettings of
+        controlled curing are marked. ``unit`` "s", "min" or "h". Returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        scale = {"s": 1.0, "min": 60.0, "h": 3600.0}
+        if unit not in scale:
+            raise ValueError(f"unit: must be 's', 'min' or 'h', got {unit!r}")
+        if ax is None:
+            _, ax = plt.subplots(figsize=(5.0, 3.5))
+        c = self.run.curve
+        ax.plot(c.real_time / scale[unit], c.pressure / 1e3, color="black", lw=1.0)
+        for i, e in enumerate(self.run.events.rewets):
+            ax.axvline(e["time"] / scale[unit], color="tab:blue", lw=0.6, ls=":", label="rewetting" if i == 0 else None)
+        ax.set_xlabel(f"time [{unit}]")
+        ax.set_ylabel("capillary pressure [kPa]")
+        ax.set_xlim(left=0.0)
+        ax.set_ylim(bottom=0.0)
+        if self.run.events.rewets:
+            ax.legend(frameon=False)
+        return ax
 
     def arrangement(self, pressure: float, ax: Any = None) -> Any:
         """Particles, water and front of the snapshot nearest ``pressure`` (Pa), like Fig. 4."""

@@ -24,6 +24,11 @@ from .specimen import Specimen
 DEFAULT_RECORD_AT = (0.0, 4e3, 10e3, 15e3, 20e3, 25e3, 30e3, 35e3, 40e3, 45e3, 50e3, 54e3, 55e3, 56e3)
 FRONT_UPDATES = ("every_step", "every_k_steps", "displacement")
 CAPILLARY_FORCES = ("balanced", "full", "pressure_only")
+CONTROLS = ("pressure", "evaporation")
+#: 0.5 kg/m^2/h in kg/m^2/s, a typical laboratory drying rate.
+DEFAULT_EVAPORATION_RATE = 0.5 / 3600.0
+#: Water added while rewetting, kg/m^2/s (fogging: a few seconds bring the pressure down).
+DEFAULT_REWET_RATE = 1e-4
 
 
 class Scene:
@@ -61,6 +66,11 @@ class Scene:
         relax_displacement_tolerance: float = 1e-9,
         relax_force_tolerance: float = 1e-3,
         relax_force_reference: str = "initial",
+        control: str = "pressure",
+        evaporation_rate: float = DEFAULT_EVAPORATION_RATE,
+        time_acceleration: float = 1.0,
+        curing: dict[str, float] | None = None,
+        time_max: float | None = None,
     ) -> "Scene":
         """The drying simulation of the paper.
 
@@ -79,7 +89,22 @@ class Scene:
         its Eq. 8 beta (0.2: the overdamped relaxation takes half the steps of 0.1), tolerances:
         displacement per step (m) and unbalanced / largest pair force,
         the latter taken "initial" (at the start of relaxation) or "current".
+        Programme: ``control`` "pressure" (the ramp, the paper's scheme) or "evaporation" (water
+        leaves at ``evaporation_rate`` kg/m^2 per real second and the pressure is whatever the
+        front needs to hold the rest; ``rate`` is then unused); ``time_acceleration`` real seconds
+        per pseudo second (real time = pseudo time x it; under evaporation the water leaves at
+        evaporation_rate x it per pseudo second); ``curing`` ``{"threshold": Pa, "rewet_to": Pa}``
+        (and optionally ``"rewet_rate"`` kg/m^2/s, default 1e-4) rewets the surface whenever the
+        pressure reaches the threshold, adding water at that rate until the pressure is down to
+        ``rewet_to`` (evaporation control, needs ``time_max``); ``time_max`` real seconds after which the run ends.
         """
+        if control not in CONTROLS:
+            raise ValueError(f"control: must be one of {', '.join(map(repr, CONTROLS))}, got {control!r}")
+        if curing is not None:
+            if not isinstance(curing, dict) or not {"threshold", "rewet_to"} <= set(curing) <= {"threshold", "rewet_to", "rewet_rate"}:
+                raise ValueError(f"curing: expected a dict with keys 'threshold', 'rewet_to' (Pa) and optionally "
+                                 f"'rewet_rate' (kg/m^2/s), got {curing!r}")
+            curing = {"rewet_rate": DEFAULT_REWET_RATE, **{k: float(v) for k, v in curing.items()}}
         if not isinstance(specimen, Specimen):
             raise TypeError(f"specimen: expected a drysusp.Specimen, got {type(specimen).__name__}")
         if not isinstance(material, Material):
@@ -106,6 +131,8 @@ class Scene:
             relax_beta=float(relax_beta),
             relax_displacement_tolerance=float(relax_displacement_tolerance),
             relax_force_tolerance=float(relax_force_tolerance), relax_force_reference=relax_force_reference,
+            control=control, evaporation_rate=float(evaporation_rate), time_acceleration=float(time_acceleration),
+            curing=curing, time_max=None if time_max is None else float(time_max),
         )
         scene = cls(specimen, material, options)
         scene._core_run()  # validates every option in the core before any work starts
@@ -131,6 +158,10 @@ class Scene:
             relax_beta=relax["beta"],
             relax_displacement_tolerance=relax["displacement_tolerance_m"],
             relax_force_tolerance=relax["force_tolerance"],
+            control=dry["control"], evaporation_rate=dry["evaporation_rate_kg_per_m2_s"],
+            time_acceleration=dry["time_acceleration"], time_max=dry["time_max_s"] or None,
+            curing=({"threshold": config["curing"]["threshold_Pa"], "rewet_to": config["curing"]["rewet_to_Pa"],
+                     "rewet_rate": config["curing"]["rewet_rate_kg_per_m2_s"]} if config["curing"]["enabled"] else None),
         )
         scene.config = config
         return scene
@@ -155,7 +186,10 @@ class Scene:
             relax_damping=o["relax_damping"], relax_beta=o["relax_beta"], rate=o["rate"],
             p_max=o["p_max"], front_update=o["front_update"], front_every_k_steps=o["front_every_k_steps"],
             front_displacement=o["front_displacement"], capillary_forces=o["capillary_forces"],
-            curve_every=o["curve_every"], record_at=o["record_at"],
+            curve_every=o["curve_every"], record_at=o["record_at"], control=o["control"],
+            evaporation_rate=o["evaporation_rate"], time_acceleration=o["time_acceleration"],
+            curing=None if o["curing"] is None else (o["curing"]["threshold"], o["curing"]["rewet_to"], o["curing"]["rewet_rate"]),
+            time_max=o["time_max"],
         )
 
     def metadata(self) -> dict[str, Any]:
@@ -173,7 +207,8 @@ class Scene:
             },
             "scene": dict(self.options),
             "scene_file": self.config,
-            "units": {"length": "m", "pressure": "Pa", "rate": "Pa/s", "time": "s", "water_loss": "kg/m^2"},
+            "units": {"length": "m", "pressure": "Pa", "rate": "Pa/s", "time": "s", "water_loss": "kg/m^2",
+                      "evaporation_rate": "kg/m^2/s", "time_acceleration": "real s per pseudo s"},
         }
 
     def run(self, progress: bool = True, out: str | None = None, chunk_steps: int = 500) -> Run:

@@ -50,6 +50,16 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "front_displacement_m": (float, 0.1e-6, "m", "positive"),
         "capillary_forces": (str, "balanced", "", ("balanced", "full", "pressure_only")),
         "curve_every_Pa": (float, 250.0, "Pa", "positive"),
+        "control": (str, "pressure", "", ("pressure", "evaporation")),
+        "evaporation_rate_kg_per_m2_s": (float, 0.5 / 3600.0, "kg/m^2/s", "positive"),
+        "time_acceleration": (float, 1.0, "real s per pseudo s", "positive"),
+        "time_max_s": (float, 0.0, "s (0 = none)", "non_negative"),
+    },
+    "curing": {
+        "enabled": (bool, False, "", None),
+        "threshold_Pa": (float, 40e3, "Pa", "positive"),
+        "rewet_to_Pa": (float, 20e3, "Pa", "positive"),
+        "rewet_rate_kg_per_m2_s": (float, 1e-4, "kg/m^2/s", "positive"),
     },
 }
 

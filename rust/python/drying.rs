@@ -8,7 +8,9 @@ use pyo3::types::PyDict;
 
 use super::material::PyMaterial;
 use super::to_py_err;
-use crate::drying::{drying_engine, relaxation_engine_options, DryingOptions, DryingRun, Entry, FrontUpdate, Snapshot};
+use crate::drying::{
+    drying_engine, relaxation_engine_options, Control, Curing, DryingOptions, DryingRun, Entry, FrontUpdate, Programme, Snapshot,
+};
 use crate::forces::capillary::CapillaryModel;
 use crate::solver::explicit::{Effects, Engine, EngineOptions, TimeStepRule};
 use crate::solver::relax::{ForceReference, RelaxOptions, Relaxation};
@@ -57,7 +59,8 @@ impl PyDryingRun {
     #[new]
     #[pyo3(signature = (positions, radii, width, height, film, material, *, effects, beta, damping, threads,
         skin, time_step_rule, relax_damping, relax_beta, rate, p_max, front_update, front_every_k_steps, front_displacement,
-        capillary_forces, curve_every, record_at))]
+        capillary_forces, curve_every, record_at, control = "pressure", evaporation_rate = 0.0, time_acceleration = 1.0,
+        curing = None, time_max = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         positions: PyReadonlyArray2<'_, f64>,
@@ -82,6 +85,11 @@ impl PyDryingRun {
         capillary_forces: &str,
         curve_every: f64,
         record_at: Vec<f64>,
+        control: &str,
+        evaporation_rate: f64,
+        time_acceleration: f64,
+        curing: Option<(f64, f64, f64)>,
+        time_max: Option<f64>,
     ) -> PyResult<Self> {
         let positions = vectors(&positions, "positions")?;
         let radii: Vec<f64> = radii.as_array().to_vec();
@@ -104,6 +112,20 @@ impl PyDryingRun {
             record_at,
             height,
             film,
+            programme: Programme {
+                control: match control {
+                    "pressure" => Control::Pressure,
+                    "evaporation" => Control::Evaporation { rate: evaporation_rate },
+                    other => {
+                        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                            "control: must be \"pressure\" or \"evaporation\", got {other:?}"
+                        )))
+                    }
+                },
+                time_acceleration,
+                curing: curing.map(|(threshold, rewet_to, rewet_rate)| Curing { threshold, rewet_to, rewet_rate }),
+                time_max,
+            },
         };
         options.validate().map_err(to_py_err)?;
         let engine_options = EngineOptions {
@@ -183,7 +205,7 @@ impl PyDryingRun {
         py.detach(|| run.advance(max_steps)).map_err(to_py_err)
     }
 
-    /// Curve rows recorded since the last call, (K, 10) float64 in the column order of
+    /// Curve rows recorded since the last call, (K, 11) float64 in the column order of
     /// ``drysusp.io.CURVE_COLUMNS``.
     fn take_rows<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let rows = match &mut self.stage {
@@ -204,10 +226,11 @@ impl PyDryingRun {
                     r.water_deficit,
                     r.max_speed,
                     r.above_rim as f64,
+                    r.real_time,
                 ]
             })
             .collect();
-        Ok(numpy::PyArray1::from_vec(py, flat).reshape([rows.len(), 10])?)
+        Ok(numpy::PyArray1::from_vec(py, flat).reshape([rows.len(), 11])?)
     }
 
     /// Snapshots taken since the last call, each a dict of arrays (SI units).
@@ -267,6 +290,32 @@ impl PyDryingRun {
                     .collect();
                 d.set_item("left_mold", left?)?;
                 d.set_item("max_speed", run.max_speed())?;
+                let rewets: PyResult<Vec<_>> = run
+                    .rewets()
+                    .iter()
+                    .map(|r| {
+                        let e = PyDict::new(py);
+                        e.set_item("step", r.step)?;
+                        e.set_item("time", r.time)?;
+                        e.set_item("duration", r.duration)?;
+                        e.set_item("pressure_before", r.pressure_before)?;
+                        e.set_item("pressure_after", r.pressure_after)?;
+                        e.set_item("water_added", r.water_added)?;
+                        Ok(e)
+                    })
+                    .collect();
+                d.set_item("rewets", rewets?)?;
+                let jumps: PyResult<Vec<_>> = run
+                    .jumps()
+                    .iter()
+                    .map(|&(p, step)| {
+                        let e = PyDict::new(py);
+                        e.set_item("pressure", p)?;
+                        e.set_item("step", step)?;
+                        Ok(e)
+                    })
+                    .collect();
+                d.set_item("jumps", jumps?)?;
             }
             _ => {
                 d.set_item("air_entry", py.None())?;
@@ -276,6 +325,8 @@ impl PyDryingRun {
                 d.set_item("refills", Vec::<i64>::new())?;
                 d.set_item("left_mold", Vec::<i64>::new())?;
                 d.set_item("max_speed", 0.0)?;
+                d.set_item("rewets", Vec::<i64>::new())?;
+                d.set_item("jumps", Vec::<i64>::new())?;
             }
         }
         Ok(d)

@@ -1,0 +1,104 @@
+"""Drying driven by evaporation and controlled curing (the paper's section 1, Fig. 3), through the
+installed package."""
+
+from __future__ import annotations
+
+import pathlib
+
+import numpy as np
+import pytest
+
+import drysusp as ds
+from drysusp import kPa
+
+RATE = 0.5 / 3600.0  # kg/m^2/s: 0.5 kg/m^2/h
+ACCELERATION = 1e6
+
+
+def water_tolerance(target):
+    return np.maximum(1e-7, 1e-6 * np.abs(target))
+
+
+@pytest.fixture(scope="module")
+def quick():
+    base = ds.Scene.default(quick=True)
+    return base.specimen, base.material
+
+
+@pytest.fixture(scope="module")
+def evaporation_run(quick):
+    spec, material = quick
+    return ds.Scene.drying(spec, material, p_max=100 * kPa, record_at=[0], control="evaporation",
+                           evaporation_rate=RATE, time_acceleration=ACCELERATION).run(progress=False)
+
+
+def test_the_water_loss_is_the_evaporated_water_and_grows_strictly(evaporation_run):
+    c = evaporation_run.curve
+    assert len(c) > 100
+    body = slice(1, len(c) - 1)  # the last row is the end (the search gave up at p_max)
+    expected = RATE * ACCELERATION * c.pseudo_time[body]
+    assert np.all(np.abs(c.water_loss[body] - expected) <= water_tolerance(expected))
+    assert np.all(np.diff(c.water_loss[:-1]) > 0)
+    np.testing.assert_allclose(c.real_time, c.pseudo_time * ACCELERATION)
+    # The front holds exactly the water left, except while a pore drains at its entry pressure
+    # (then it still holds more water than is left: the deficit lies below the control).
+    miss = c.water_loss[body] - c.water_deficit[body]
+    off = np.abs(miss) > water_tolerance(c.water_loss[body])
+    assert np.all(miss[off] > 0)
+    assert off.sum() <= 0.05 * len(miss)
+
+
+def test_the_pressure_falls_where_air_enters_a_pore(evaporation_run):
+    c, events = evaporation_run.curve, evaporation_run.events
+    assert events.jumps, "no deficit jump: the check proves nothing"
+    assert np.any(np.diff(c.pressure) < 0)
+    assert events.air_entry is not None
+    assert evaporation_run.metadata["scene"]["control"] == "evaporation"
+
+
+def test_controlled_curing_keeps_the_pressure_below_the_entry_value(quick, evaporation_run):
+    spec, material = quick
+    entry = evaporation_run.events.air_entry["pressure"]
+    threshold, target = 0.8 * entry, 0.4 * entry
+    run = ds.Scene.drying(spec, material, p_max=100 * kPa, record_at=[0], control="evaporation",
+                          evaporation_rate=RATE, time_acceleration=ACCELERATION,
+                          curing={"threshold": threshold, "rewet_to": target}, time_max=400.0).run(progress=False)
+    rewets = run.events.rewets
+    assert len(rewets) >= 2
+    for e in rewets:
+        assert e["pressure_before"] >= threshold
+        # Water is added until the pressure found is at the target (within one front update).
+        assert 0.9 * target <= e["pressure_after"] <= target
+        assert e["water_added"] > 0 and e["duration"] > 0
+    assert run.events.air_entry is None, run.events.air_entry
+    assert run.events.end["reason"] == "time_max"
+    # The saw tooth: the curve's pressure stays below the threshold plus one front update's rise,
+    # and comes back down to the target after each rewetting.
+    c = run.curve
+    assert c.pressure.max() < 1.1 * threshold
+    assert np.sum(c.pressure <= target) >= len(rewets)
+    ax = run.plot.pressure_time(unit="s")
+    assert ax.get_xlabel() == "time [s]"
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(control="wind"), "control"),
+    (dict(control="evaporation", evaporation_rate=0.0), "evaporation_rate"),
+    (dict(control="evaporation", time_acceleration=-1.0), "time_acceleration"),
+    (dict(curing={"threshold": 4e4, "rewet_to": 2e4}, time_max=10.0), "curing"),
+    (dict(control="evaporation", curing={"threshold": 4e4, "rewet_to": 2e4}), "time_max"),
+    (dict(control="evaporation", curing={"threshold": 4e4, "rewet_to": 5e4}, time_max=10.0), "curing.rewet_to"),
+    (dict(control="evaporation", curing={"threshold": 4e4}, time_max=10.0), "curing"),
+])
+def test_bad_programme_options_name_the_parameter(quick, kwargs, name):
+    spec, material = quick
+    with pytest.raises(ValueError, match=f"^{name}"):
+        ds.Scene.drying(spec, material, **kwargs)
+
+
+def test_the_curing_scene_file_reads():
+    path = pathlib.Path(__file__).resolve().parents[1] / "benches" / "curing.toml"
+    scene = ds.Scene.from_file(str(path))
+    o = scene.options
+    assert o["control"] == "evaporation" and o["curing"]["rewet_to"] < o["curing"]["threshold"]
+    assert o["time_max"] > 0
