@@ -102,3 +102,16 @@ def test_the_curing_scene_file_reads():
     o = scene.options
     assert o["control"] == "evaporation" and o["curing"]["rewet_to"] < o["curing"]["threshold"]
     assert o["time_max"] > 0
+
+
+def test_water_loss_at_a_pressure_is_read_where_the_pressure_first_reaches_it():
+    from drysusp.results import Curve
+
+    columns = {name: np.zeros(5) for name in Curve.__dataclass_fields__}
+    columns["pressure"] = np.array([0.0, 30e3, 50e3, 20e3, 60e3])
+    columns["water_loss"] = np.array([0.0, 0.01, 0.02, 0.03, 0.04])
+    curve = Curve.from_columns(columns)
+    assert curve.water_loss_at(40e3) == pytest.approx(0.015)
+    assert curve.water_loss_at(55e3) == pytest.approx(0.03 + 35 / 40 * 0.01)
+    with pytest.raises(ValueError, match="pressure"):
+        curve.water_loss_at(70e3)

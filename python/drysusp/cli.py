@@ -51,7 +51,7 @@ def summary(run: Any) -> str:
     c = run.curve
     if len(c):
         lines.append(f"curve: {len(c)} rows, up to {c.pressure[-1] / 1e3:.2f} kPa, water loss {c.water_loss[-1]:.4f} kg/m^2")
-        if c.pressure[0] <= 40e3 <= c.pressure[-1]:
+        if c.pressure[0] <= 40e3 <= c.pressure.max():
             lines.append(f"water loss at 40 kPa: {c.water_loss_at(40e3):.4f} kg/m^2")
     ev = run.events
     for name, label in (("air_entry", "air entry"), ("crack", "crack initiation")):
@@ -63,12 +63,17 @@ def summary(run: Any) -> str:
             lines.append(f"{label}: none")
     if ev.end:
         lines.append(f"end: {ev.end['reason']} at {ev.end['pressure'] / 1e3:.2f} kPa after {ev.end['step']} steps")
+    lines.append(f"particles that left the mold: {len(ev.left_mold)}; largest speed {ev.max_speed:.3g} m/s; "
+                 f"refills: {len(ev.refills)}")
+    if ev.rewets:
+        lines.append(f"rewettings: {len(ev.rewets)} (controlled curing)")
     lines.append(f"status: {run.metadata.get('status')}, wall time {run.metadata.get('wall_time_s', float('nan')):.1f} s")
     return "\n".join(lines)
 
 
 def write_figures(run: Any, directory: pathlib.Path) -> list[pathlib.Path]:
-    """The Fig. 7-style curve and the Fig. 4-style panels as PNGs."""
+    """The Fig. 7-style curve, the Fig. 4-style panels and, for a run under evaporation control,
+    the Fig. 3-style pressure against real time, as PNGs."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -79,6 +84,13 @@ def write_figures(run: Any, directory: pathlib.Path) -> list[pathlib.Path]:
     if len(run.curve):
         ax = run.plot.curve()
         path = directory / "curve.png"
+        ax.figure.savefig(path, dpi=150, bbox_inches="tight")
+        plt.close(ax.figure)
+        written.append(path)
+    if len(run.curve) and run.metadata.get("scene", {}).get("control") == "evaporation":
+        span = float(run.curve.real_time[-1])
+        ax = run.plot.pressure_time(unit="h" if span > 7200 else "min" if span > 120 else "s")
+        path = directory / "pressure_time.png"
         ax.figure.savefig(path, dpi=150, bbox_inches="tight")
         plt.close(ax.figure)
         written.append(path)

@@ -53,13 +53,19 @@ class Curve:
         return len(self.pressure)
 
     def water_loss_at(self, pressure: float) -> float:
-        """Water loss (kg/m^2) at ``pressure`` (Pa), interpolated linearly along the curve."""
-        if len(self) == 0 or pressure > self.pressure[-1] or pressure < self.pressure[0]:
+        """Water loss (kg/m^2) when the pressure first reaches ``pressure`` (Pa), interpolated
+        linearly between the rows around it (under evaporation control the pressure may fall)."""
+        reached = np.nonzero(self.pressure >= pressure)[0] if len(self) else np.zeros(0, dtype=int)
+        if len(self) == 0 or pressure < self.pressure[0] or len(reached) == 0:
             raise ValueError(
                 f"pressure: {pressure} Pa lies outside the recorded range "
-                f"[{self.pressure[0] if len(self) else 'nan'}, {self.pressure[-1] if len(self) else 'nan'}] Pa"
+                f"[{self.pressure.min() if len(self) else 'nan'}, {self.pressure.max() if len(self) else 'nan'}] Pa"
             )
-        return float(np.interp(pressure, self.pressure, self.water_loss))
+        k = int(reached[0])
+        if k == 0 or self.pressure[k] == pressure:
+            return float(self.water_loss[k])
+        p0, p1 = self.pressure[k - 1], self.pressure[k]
+        return float(self.water_loss[k - 1] + (pressure - p0) / (p1 - p0) * (self.water_loss[k] - self.water_loss[k - 1]))
 
 
 @dataclasses.dataclass
