@@ -295,6 +295,8 @@ pub struct DryingRun {
     /// The deficit the last front was solved for, kg/m^2.
     front_target: f64,
     rewets: Vec<Rewet>,
+    /// Fronts built by the evaporation control's searches (accepted or not).
+    search_evaluations: u64,
     /// Deficit jumps (Haines jumps) resolved by the evaporation control: (pressure Pa, step).
     jumps: Vec<(f64, u64)>,
 }
@@ -347,6 +349,7 @@ impl DryingRun {
                 Control::Pressure => 0.0,
             }),
             rewetting: None,
+            search_evaluations: 0,
             next_curve_water: 0.0,
             front_target: 0.0,
             rewets: Vec::new(),
@@ -393,6 +396,10 @@ impl DryingRun {
     /// Water evaporated so far, kg/m^2 (under evaporation control: net of the water added).
     pub fn evaporated(&self) -> f64 {
         self.evaporated
+    }
+    /// Fronts built by the evaporation control's pressure searches.
+    pub fn search_evaluations(&self) -> u64 {
+        self.search_evaluations
     }
     pub fn rewets(&self) -> &[Rewet] {
         &self.rewets
@@ -517,6 +524,7 @@ impl DryingRun {
         let guess = if self.pressure > 0.0 { self.pressure } else { EVAPORATION_P_MIN };
         let found = pressure_for_deficit(&mut evaluate, &deficit, target, guess, self.front.as_ref(), EVAPORATION_P_MIN, self.options.p_max)?;
         let Some(found) = found else { return Ok(false) };
+        self.search_evaluations += found.evaluations as u64;
         for &p in &found.jumps {
             self.jumps.push((p, self.steps()));
         }

@@ -358,7 +358,11 @@ impl PyDryingRun {
             Stage::Drying(run) => run.engine(),
             Stage::Empty => return Err(PyRuntimeError::new_err("stats: run is in an invalid state")),
         };
-        super::simulation::stats_dict(py, &engine.stats())
+        let d = super::simulation::stats_dict(py, &engine.stats())?;
+        if let Stage::Drying(run) = &self.stage {
+            d.set_item("search_front_evaluations", run.search_evaluations())?;
+        }
+        Ok(d)
     }
 }
 
