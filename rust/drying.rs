@@ -480,14 +480,14 @@ impl DryingRun {
         self.engine.in_input_order(&self.engine.particles().position)
     }
 
+    /// The front's view of the mold and particles at `positions` (input order, m).
+    fn front_input<'a>(&'a self, positions: &'a [V2]) -> FrontInput<'a> {
+        FrontInput { positions, radii: &self.radii, width: self.engine.width(), height: self.options.height }
+    }
+
     fn rebuild_front(&mut self, pressure: f64) -> Result<()> {
         let positions = self.current_positions();
-        let input = FrontInput {
-            positions: &positions,
-            radii: &self.radii,
-            width: self.engine.width(),
-            height: self.options.height,
-        };
+        let input = self.front_input(&positions);
         let front = front::compute(&input, pressure, self.gamma, self.options.capillary, self.front.as_ref())?;
         self.account_water(&front, &positions, pressure);
         let entries = front.entry_events.clone();
@@ -512,12 +512,7 @@ impl DryingRun {
     /// deficit, kg/m^2); false if even p_max holds more water than that.
     fn solve_front(&mut self, target: f64) -> Result<bool> {
         let positions = self.current_positions();
-        let input = FrontInput {
-            positions: &positions,
-            radii: &self.radii,
-            width: self.engine.width(),
-            height: self.options.height,
-        };
+        let input = self.front_input(&positions);
         let (gamma, model, rho) = (self.gamma, self.options.capillary, self.density_water);
         let mut evaluate = |p: f64, prev: Option<&Front>| front::compute(&input, p, gamma, model, prev);
         let deficit = |f: &Front| f.water_loss(rho);
@@ -550,12 +545,7 @@ impl DryingRun {
                 self.schedule = (now, self.evaporated, -curing.rewet_rate);
                 self.push_row();
                 let positions = self.current_positions();
-                let input = FrontInput {
-                    positions: &positions,
-                    radii: &self.radii,
-                    width: self.engine.width(),
-                    height: self.options.height,
-                };
+                let input = self.front_input(&positions);
                 let front = front::compute(&input, self.pressure, self.gamma, self.options.capillary, None)?;
                 let p = self.pressure;
                 self.accept_front(front, positions, p, &[])?;
