@@ -147,7 +147,7 @@ class Scene:
         material = Material.preset(preset, **mat_cfg)
         specimen = Specimen.generate(
             spec_cfg["width_m"], spec_cfg["height_m"], spec_cfg["psd"], spec_cfg["content"],
-            spec_cfg["film_m"], spec_cfg["seed"],
+            spec_cfg["film_m"], spec_cfg["seed"], min_gap=spec_cfg["min_gap_m"],
         )
         scene = cls.drying(
             specimen, material, p_max=dry["p_max_Pa"], rate=dry["rate_Pa_per_s"], record_at=dry["record_at_Pa"],

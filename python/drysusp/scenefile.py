@@ -24,6 +24,7 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "content": (float, 0.5, "area fraction", "fraction"),
         "film_m": (float, 50e-6, "m", "non_negative"),
         "seed": (int, 1, "", "non_negative"),
+        "min_gap_m": (float, 0.0, "m", "non_negative"),
     },
     "material": {
         "preset": (str, "fly_ash", "", ("fly_ash", "cement_paste")),
