@@ -74,3 +74,33 @@ def test_load_reads_a_file(tmp_path):
     path.write_bytes(b"\xff\xfe")
     with pytest.raises(scenefile.SceneError, match="not UTF-8"):
         scenefile.load(str(path))
+
+
+def test_the_programme_and_the_generator_gap_come_from_the_scene_file():
+    import drysusp as ds
+
+    text = """
+[specimen]
+width_m = 0.2e-3
+height_m = 0.1e-3
+film_m = 25e-6
+content = 0.4
+min_gap_m = 0.5e-6
+[drying]
+control = "evaporation"
+time_acceleration = 5e5
+time_max_s = 100.0
+capillary_forces = "full"
+[curing]
+enabled = true
+threshold_Pa = 30e3
+rewet_to_Pa = 15e3
+"""
+    scene = ds.Scene.from_config(scenefile.parse(text))
+    assert scene.specimen.parameters["min_gap"] == 0.5e-6
+    o = scene.options
+    assert (o["control"], o["time_acceleration"], o["time_max"], o["capillary_forces"]) == ("evaporation", 5e5, 100.0, "full")
+    assert o["curing"] == {"threshold": 30e3, "rewet_to": 15e3, "rewet_rate": 1e-4}
+    assert scenefile.default()["drying"]["capillary_forces"] == "balanced"
+    with pytest.raises(scenefile.SceneError, match="drying.control"):
+        scenefile.parse('[drying]\ncontrol = "wind"\n')
