@@ -317,7 +317,12 @@ class DryingRun:
         record_at: list[float],
     ) -> DryingRun: ...
     def relax(
-        self, max_steps: int, displacement_tolerance: float, force_tolerance: float, force_reference: str
+        self,
+        max_steps: int,
+        displacement_tolerance: float,
+        force_tolerance: float,
+        force_reference: str,
+        method: str = "damped",
     ) -> dict[str, object]: ...
     def start_drying(self) -> None: ...
     def advance(self, max_steps: int) -> bool: ...

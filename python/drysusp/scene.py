@@ -23,6 +23,7 @@ from .specimen import Specimen
 
 DEFAULT_RECORD_AT = (0.0, 4e3, 10e3, 15e3, 20e3, 25e3, 30e3, 35e3, 40e3, 45e3, 50e3, 54e3, 55e3, 56e3)
 FRONT_UPDATES = ("every_step", "every_k_steps", "displacement")
+RELAX_METHODS = ("damped", "fire")
 
 
 class Scene:
@@ -60,6 +61,7 @@ class Scene:
         relax_displacement_tolerance: float = 1e-9,
         relax_force_tolerance: float = 1e-3,
         relax_force_reference: str = "initial",
+        relax_method: str = "damped",
     ) -> "Scene":
         """The drying simulation of the paper.
 
@@ -75,7 +77,8 @@ class Scene:
         damping so that touching particles of the generator do not fly apart), ``relax_beta``
         its Eq. 8 beta (0.2: the overdamped relaxation takes half the steps of 0.1), tolerances:
         displacement per step (m) and unbalanced / largest pair force,
-        the latter taken "initial" (at the start of relaxation) or "current".
+        the latter taken "initial" (at the start of relaxation) or "current"; ``relax_method``
+        "damped" (the damped dynamics) or "fire" (FIRE, docs/implicit.md), same criteria.
         """
         if not isinstance(specimen, Specimen):
             raise TypeError(f"specimen: expected a drysusp.Specimen, got {type(specimen).__name__}")
@@ -83,6 +86,8 @@ class Scene:
             raise TypeError(f"material: expected a drysusp.Material, got {type(material).__name__}")
         if capillary_forces not in ("full", "pressure_only"):
             raise ValueError(f"capillary_forces: must be \"full\" or \"pressure_only\", got {capillary_forces!r}")
+        if relax_method not in RELAX_METHODS:
+            raise ValueError(f"relax_method: must be one of {RELAX_METHODS}, got {relax_method!r}")
         if front_update not in FRONT_UPDATES:
             raise ValueError(f"front_update: must be one of {FRONT_UPDATES}, got {front_update!r}")
         record = np.asarray(record_at, dtype=np.float64).ravel()
@@ -103,6 +108,7 @@ class Scene:
             relax_beta=float(relax_beta),
             relax_displacement_tolerance=float(relax_displacement_tolerance),
             relax_force_tolerance=float(relax_force_tolerance), relax_force_reference=relax_force_reference,
+            relax_method=relax_method,
         )
         scene = cls(specimen, material, options)
         scene._core_run()  # validates every option in the core before any work starts
@@ -127,7 +133,7 @@ class Scene:
             threads=solver["threads"] or None, gravity=solver["gravity"], relax_max_steps=relax["max_steps"], relax_damping=relax["damping_per_s"],
             relax_beta=relax["beta"],
             relax_displacement_tolerance=relax["displacement_tolerance_m"],
-            relax_force_tolerance=relax["force_tolerance"],
+            relax_force_tolerance=relax["force_tolerance"], relax_method=relax["method"],
         )
         scene.config = config
         return scene
@@ -194,6 +200,7 @@ class Scene:
             relax_report = core.relax(
                 self.options["relax_max_steps"], self.options["relax_displacement_tolerance"],
                 self.options["relax_force_tolerance"], self.options["relax_force_reference"],
+                self.options["relax_method"],
             )
             bar.note(f"relaxation: {relax_report['outcome']} after {relax_report['steps']} steps")
             core.start_drying()

@@ -40,6 +40,7 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "beta": (float, 0.2, "", "beta"),
         "displacement_tolerance_m": (float, 1e-9, "m per step", "positive"),
         "force_tolerance": (float, 1e-3, "fraction of the largest pair force", "positive"),
+        "method": (str, "damped", "", ("damped", "fire")),
     },
     "drying": {
         "rate_Pa_per_s": (float, 1e8, "Pa/s", "positive"),

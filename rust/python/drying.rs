@@ -11,7 +11,7 @@ use super::to_py_err;
 use crate::drying::{drying_engine, relaxation_engine_options, DryingOptions, DryingRun, Entry, FrontUpdate, Snapshot};
 use crate::forces::capillary::CapillaryModel;
 use crate::solver::explicit::{Effects, Engine, EngineOptions, TimeStepRule};
-use crate::solver::relax::{ForceReference, RelaxOptions, Relaxation};
+use crate::solver::relax::{ForceReference, RelaxMethod, RelaxOptions, Relaxation};
 
 enum Stage {
     Relaxing(Engine),
@@ -127,7 +127,9 @@ impl PyDryingRun {
         Ok(PyDryingRun { stage: Stage::Relaxing(engine), engine_options, material: material.inner.clone(), options, radii })
     }
 
-    /// Relaxes at zero capillary pressure (paper 3.2); returns a report dict.
+    /// Relaxes at zero capillary pressure (paper 3.2); returns a report dict. `method`: "damped"
+    /// (the damped dynamics) or "fire" (solver::fire).
+    #[pyo3(signature = (max_steps, displacement_tolerance, force_tolerance, force_reference, method="damped"))]
     fn relax<'py>(
         &mut self,
         py: Python<'py>,
@@ -135,6 +137,7 @@ impl PyDryingRun {
         displacement_tolerance: f64,
         force_tolerance: f64,
         force_reference: &str,
+        method: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
         let Stage::Relaxing(engine) = &mut self.stage else {
             return Err(PyRuntimeError::new_err("relax: drying has already started"));
@@ -144,6 +147,7 @@ impl PyDryingRun {
             force_tolerance,
             max_steps,
             force_reference: ForceReference::parse(force_reference).map_err(to_py_err)?,
+            method: RelaxMethod::parse(method).map_err(to_py_err)?,
         })
             .map_err(to_py_err)?;
         let report = loop {
@@ -158,6 +162,7 @@ impl PyDryingRun {
         d.set_item("steps", report.steps)?;
         d.set_item("displacement", report.displacement)?;
         d.set_item("force_ratio", report.force_ratio)?;
+        d.set_item("method", method)?;
         Ok(d)
     }
 

@@ -117,7 +117,7 @@ impl PySimulation {
         force_reference: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
         let force_reference = ForceReference::parse(force_reference).map_err(to_py_err)?;
-        let options = RelaxOptions { displacement_tolerance, force_tolerance, max_steps, force_reference };
+        let options = RelaxOptions { displacement_tolerance, force_tolerance, max_steps, force_reference, ..Default::default() };
         let mut relaxation = Relaxation::new(options).map_err(to_py_err)?;
         let chunk = self.chunk_steps();
         let report = loop {

@@ -766,13 +766,18 @@ impl Engine {
     /// One central-difference step (Eqs. 7-9). On failure the state of the last finished step is
     /// kept and the error names the particle, the step and the quantity.
     pub fn step(&mut self) -> Result<()> {
-        let dt = self.dt;
+        let alpha = if self.options.effects.damping { self.options.damping } else { 0.0 };
+        self.step_with(self.dt, alpha)
+    }
+
+    /// [`Engine::step`] with a time step `dt` (s) and damping `alpha` (1/s) chosen by the caller
+    /// (the FIRE relaxation, `solver::fire`); the same guards apply.
+    pub(crate) fn step_with(&mut self, dt: f64, alpha: f64) -> Result<()> {
         // Velocities live at half steps; with a changing dt the kick spans the mean of both.
         let h = match self.dt_previous {
             Some(prev) => 0.5 * (prev + dt),
             None => 0.5 * dt,
         };
-        let alpha = if self.options.effects.damping { self.options.damping } else { 0.0 };
         let step_limit = 0.5 * self.neighbors.skin;
         let parallel = self.parallel;
         let pool = self.pool.clone();
@@ -901,6 +906,41 @@ impl Engine {
         self.external = Some(self.particles.id.iter().map(|&k| forces[k as usize]).collect());
         // The positions have not moved: the pair sums stand, only the totals change.
         self.sum_particle_forces();
+        Ok(())
+    }
+
+    /// The stored particles' velocities (spatial order, m/s), for FIRE's velocity mixing.
+    pub(crate) fn velocities_mut(&mut self) -> &mut [V2] {
+        &mut self.particles.velocity
+    }
+
+    /// Puts the particles at rest at `positions` (input order, m), at pseudo-time `time` (s),
+    /// counting `steps` more steps: the state a solver found by itself (the implicit scheme,
+    /// `solver::implicit`). Neighbours and forces follow the new positions; the external forces
+    /// are kept.
+    pub fn place(&mut self, positions: &[V2], time: f64, steps: u64) -> Result<()> {
+        if positions.len() != self.particles.len() {
+            return Err(Error::invalid(
+                "positions",
+                format!("must hold one position per particle: {} particles, {} positions", self.particles.len(), positions.len()),
+            ));
+        }
+        if let Some(i) = positions.iter().position(|p| !p.x.is_finite() || !p.y.is_finite()) {
+            return Err(Error::invalid("positions", format!("position of particle {i} is not finite (m)")));
+        }
+        for (k, &id) in self.particles.id.iter().enumerate() {
+            self.particles.position[k] = positions[id as usize];
+            self.particles.velocity[k] = V2::zeros();
+        }
+        self.time = time;
+        self.dt_previous = None;
+        self.speed_max = 0.0;
+        self.last_step_displacement = 0.0;
+        self.stats.steps += steps;
+        if self.options.effects.interparticle {
+            self.rebuild_neighbors();
+        }
+        self.compute_forces();
         Ok(())
     }
 

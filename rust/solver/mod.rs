@@ -1,11 +1,12 @@
 //! Solvers (paper 2.3): explicit DEM with central differences and relaxation.
 
 pub mod explicit;
+pub mod fire;
 pub mod relax;
 pub mod scenes;
 
 pub use explicit::{Effects, Energy, Engine, EngineOptions, Stats, TimeStepRule};
-pub use relax::{relax, ForceReference, RelaxOptions, RelaxOutcome, RelaxReport, Relaxation};
+pub use relax::{relax, ForceReference, RelaxMethod, RelaxOptions, RelaxOutcome, RelaxReport, Relaxation};
 
 #[cfg(test)]
 mod tests;

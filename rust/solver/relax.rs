@@ -9,6 +9,35 @@
 
 use crate::error::{require_positive, Error, Result};
 use crate::solver::explicit::Engine;
+use crate::solver::fire::{Fire, FireOptions};
+
+/// How the relaxation moves the particles.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum RelaxMethod {
+    /// The engine's damped dynamics (paper 3.2), with the relaxation's damping.
+    #[default]
+    Damped,
+    /// FIRE (`solver::fire`): undamped steps with velocity mixing and an adaptive time step.
+    Fire(FireOptions),
+}
+
+impl RelaxMethod {
+    /// "damped" or "fire" (FIRE with its default time-step bounds).
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "damped" => Ok(RelaxMethod::Damped),
+            "fire" => Ok(RelaxMethod::Fire(FireOptions::default())),
+            other => Err(Error::invalid("relax_method", format!("must be \"damped\" or \"fire\", got {other:?}"))),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            RelaxMethod::Damped => "damped",
+            RelaxMethod::Fire(_) => "fire",
+        }
+    }
+}
 
 /// What the unbalanced force is related to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -41,6 +70,7 @@ pub struct RelaxOptions {
     /// Steps after which the relaxation stops unconverged.
     pub max_steps: u64,
     pub force_reference: ForceReference,
+    pub method: RelaxMethod,
 }
 
 impl Default for RelaxOptions {
@@ -50,6 +80,7 @@ impl Default for RelaxOptions {
             force_tolerance: 1e-2,
             max_steps: 200_000,
             force_reference: ForceReference::Current,
+            method: RelaxMethod::Damped,
         }
     }
 }
@@ -60,6 +91,9 @@ impl RelaxOptions {
         require_positive("force_tolerance", self.force_tolerance, "(ratio)")?;
         if self.max_steps == 0 {
             return Err(Error::invalid("max_steps", "must be at least 1"));
+        }
+        if let RelaxMethod::Fire(fire) = self.method {
+            fire.validate()?;
         }
         Ok(())
     }
@@ -114,12 +148,18 @@ pub struct Relaxation {
     steps: u64,
     /// Largest pair force at the start, N (set on the first advance).
     initial_pair_force: Option<f64>,
+    /// FIRE's state, when the method is FIRE.
+    fire: Option<Fire>,
 }
 
 impl Relaxation {
     pub fn new(options: RelaxOptions) -> Result<Self> {
         options.validate()?;
-        Ok(Relaxation { options, steps: 0, initial_pair_force: None })
+        let fire = match options.method {
+            RelaxMethod::Fire(f) => Some(Fire::new(f)?),
+            RelaxMethod::Damped => None,
+        };
+        Ok(Relaxation { options, steps: 0, initial_pair_force: None, fire })
     }
 
     pub fn steps(&self) -> u64 {
@@ -139,7 +179,10 @@ impl Relaxation {
             if self.steps >= self.options.max_steps {
                 return Ok(Some(self.report(engine, RelaxOutcome::StepLimit)));
             }
-            engine.step()?;
+            match &mut self.fire {
+                Some(fire) => fire.step(engine)?,
+                None => engine.step()?,
+            }
             self.steps += 1;
             // The cheap criterion first; the force ratio may evaluate every pair again.
             if engine.last_step_displacement() < self.options.displacement_tolerance

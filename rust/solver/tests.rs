@@ -423,6 +423,7 @@ fn relaxation_of_a_packing_stops_at_the_step_limit_and_says_so() {
         force_tolerance: 1e-3,
         max_steps: 50_000,
         force_reference: crate::solver::relax::ForceReference::Initial,
+        ..Default::default()
     };
     let mut fresh = Engine::new(&positions, &radii, width, &m, options(&["interparticle", "faces", "damping"])).unwrap();
     let start = fresh.max_pair_force();
