@@ -160,6 +160,8 @@ pub struct DryingRun {
     air_entry: Option<usize>,
     crack: Option<usize>,
     end: Option<End>,
+    /// The implicit scheme's pressure programme (`solver::implicit`), when it drives the run.
+    implicit: Option<Box<crate::solver::implicit::ImplicitDriver>>,
 }
 
 impl DryingRun {
@@ -198,10 +200,69 @@ impl DryingRun {
             air_entry: None,
             crack: None,
             end: None,
+            implicit: None,
             options,
         };
         run.record_if_due(true);
         Ok(run)
+    }
+
+    /// As [`DryingRun::new`], with the implicit scheme (`solver::implicit`) instead of the
+    /// explicit ramp: pressure steps, each solved to equilibrium, recorded as the ramp's steps.
+    pub fn new_implicit(engine: Engine, material: &Material, options: DryingOptions, implicit: crate::solver::implicit::ImplicitOptions) -> Result<Self> {
+        use crate::solver::implicit::{ImplicitDriver, Truss};
+        let weights = match engine.options().effects.gravity {
+            true => engine.in_input_order(&engine.particles().radius).iter().map(|&r| crate::forces::gravity::buoyant_weight(material, r)).collect(),
+            false => Vec::new(),
+        };
+        let truss = Truss::new(engine.law().clone(), engine.in_input_order(&engine.particles().radius), engine.width(), options.height, material.surface_tension, options.capillary, weights);
+        let driver = ImplicitDriver::new(truss, implicit)?;
+        let mut run = DryingRun::new(engine, material, options)?;
+        run.implicit = Some(Box::new(driver));
+        Ok(run)
+    }
+
+    /// The implicit scheme's driver, when it drives the run.
+    pub fn implicit(&self) -> Option<&crate::solver::implicit::ImplicitDriver> {
+        self.implicit.as_deref()
+    }
+
+    /// Pressure at which the run stops, Pa.
+    pub fn p_max(&self) -> f64 {
+        self.options.p_max
+    }
+
+    /// The next requested snapshot pressure not yet reached, Pa.
+    pub fn next_record_pressure(&self) -> Option<f64> {
+        self.record_queue.last().copied()
+    }
+
+    /// Records an equilibrium that a solver found by itself at `pressure` (Pa): the particles at
+    /// rest at `positions` (input order, m), the front there and the air entries seen on the way,
+    /// `steps` counted as steps and `fronts` as front evaluations; then rows, snapshots and the
+    /// end as a step of the ramp records them.
+    pub(crate) fn settle(&mut self, pressure: f64, positions: &[V2], front: Option<Front>, entries: &[EntryEvent], steps: u64, fronts: u64) -> Result<()> {
+        self.engine.place(positions, pressure / self.options.rate, steps)?;
+        self.pressure = pressure;
+        for event in entries {
+            self.note_entry(*event, pressure);
+        }
+        if let Some(front) = front {
+            self.engine.set_external_forces(&front.forces)?;
+            for _ in 0..fronts {
+                self.engine.record_front_evaluation();
+            }
+            self.front_positions = positions.to_vec();
+            self.front_pressure = pressure;
+            self.front = Some(front);
+        }
+        self.record_if_due(false);
+        if self.front.as_ref().is_some_and(|f| f.reached_bottom) {
+            self.finish(EndReason::AirReachedBottom);
+        } else if pressure >= self.options.p_max {
+            self.finish(EndReason::MaxPressure);
+        }
+        Ok(())
     }
 
     /// Pressure of the current state, Pa.
@@ -253,6 +314,12 @@ impl DryingRun {
     }
 
     fn advance_here(&mut self, max_steps: u64) -> Result<bool> {
+        if let Some(mut driver) = self.implicit.take() {
+            // `max_steps` is the implicit scheme's iteration budget for this call.
+            let done = driver.advance(self, max_steps);
+            self.implicit = Some(driver);
+            return done;
+        }
         for _ in 0..max_steps {
             if self.end.is_some() {
                 return Ok(true);

@@ -315,6 +315,17 @@ class DryingRun:
         capillary_forces: str,
         curve_every: float,
         record_at: list[float],
+        solver: str = "explicit",
+        implicit_increment: float = 500.0,
+        implicit_adaptive: bool = True,
+        implicit_max_increment: float = 2000.0,
+        implicit_min_increment: float = 7.8125,
+        implicit_displacement_tolerance: float = 1e-3,
+        implicit_force_tolerance: float = 1e-3,
+        implicit_max_iterations: int = 200,
+        implicit_stiffness: str = "secant",
+        implicit_line_search: bool = True,
+        implicit_linear_solver: str = "cg",
     ) -> DryingRun: ...
     def relax(
         self,
@@ -331,6 +342,8 @@ class DryingRun:
     def events(self) -> dict[str, object]: ...
     @property
     def pressure(self) -> float: ...
+    @property
+    def implicit_iterations(self) -> list[int]: ...
     @property
     def steps(self) -> int: ...
     @property

@@ -24,6 +24,7 @@ from .specimen import Specimen
 DEFAULT_RECORD_AT = (0.0, 4e3, 10e3, 15e3, 20e3, 25e3, 30e3, 35e3, 40e3, 45e3, 50e3, 54e3, 55e3, 56e3)
 FRONT_UPDATES = ("every_step", "every_k_steps", "displacement")
 RELAX_METHODS = ("damped", "fire")
+SOLVERS = ("explicit", "implicit")
 
 
 class Scene:
@@ -62,6 +63,17 @@ class Scene:
         relax_force_tolerance: float = 1e-3,
         relax_force_reference: str = "initial",
         relax_method: str = "damped",
+        solver: str = "explicit",
+        implicit_increment: float = 500.0,
+        implicit_adaptive: bool = True,
+        implicit_max_increment: float = 2000.0,
+        implicit_min_increment: float = 7.8125,
+        implicit_displacement_tolerance: float = 1e-3,
+        implicit_force_tolerance: float = 1e-3,
+        implicit_max_iterations: int = 200,
+        implicit_stiffness: str = "secant",
+        implicit_line_search: bool = True,
+        implicit_linear_solver: str = "cg",
     ) -> "Scene":
         """The drying simulation of the paper.
 
@@ -79,6 +91,15 @@ class Scene:
         displacement per step (m) and unbalanced / largest pair force,
         the latter taken "initial" (at the start of relaxation) or "current"; ``relax_method``
         "damped" (the damped dynamics) or "fire" (FIRE, docs/implicit.md), same criteria.
+        ``solver`` "explicit" (the pressure ramp of the DEM engine) or "implicit" (pressure steps,
+        each solved to equilibrium by the secant truss of paper 2.3, docs/implicit.md):
+        ``implicit_increment`` Pa per step (the first one if ``implicit_adaptive``; adaptive steps
+        grow up to ``implicit_max_increment`` Pa and a failed step is retried with half the
+        increment down to ``implicit_min_increment`` Pa), the two convergence criteria
+        ``implicit_displacement_tolerance`` (last / first iteration's largest displacement) and
+        ``implicit_force_tolerance`` (largest unbalanced / largest member force),
+        ``implicit_max_iterations`` per attempt, ``implicit_stiffness`` "secant" or "tangent",
+        ``implicit_line_search``, ``implicit_linear_solver`` "cg" or "cholesky".
         """
         if not isinstance(specimen, Specimen):
             raise TypeError(f"specimen: expected a drysusp.Specimen, got {type(specimen).__name__}")
@@ -86,6 +107,8 @@ class Scene:
             raise TypeError(f"material: expected a drysusp.Material, got {type(material).__name__}")
         if capillary_forces not in ("full", "pressure_only"):
             raise ValueError(f"capillary_forces: must be \"full\" or \"pressure_only\", got {capillary_forces!r}")
+        if solver not in SOLVERS:
+            raise ValueError(f"solver: must be one of {SOLVERS}, got {solver!r}")
         if relax_method not in RELAX_METHODS:
             raise ValueError(f"relax_method: must be one of {RELAX_METHODS}, got {relax_method!r}")
         if front_update not in FRONT_UPDATES:
@@ -108,7 +131,13 @@ class Scene:
             relax_beta=float(relax_beta),
             relax_displacement_tolerance=float(relax_displacement_tolerance),
             relax_force_tolerance=float(relax_force_tolerance), relax_force_reference=relax_force_reference,
-            relax_method=relax_method,
+            relax_method=relax_method, solver=solver, implicit_increment=float(implicit_increment),
+            implicit_adaptive=bool(implicit_adaptive), implicit_max_increment=float(implicit_max_increment),
+            implicit_min_increment=float(implicit_min_increment),
+            implicit_displacement_tolerance=float(implicit_displacement_tolerance),
+            implicit_force_tolerance=float(implicit_force_tolerance), implicit_max_iterations=int(implicit_max_iterations),
+            implicit_stiffness=implicit_stiffness, implicit_line_search=bool(implicit_line_search),
+            implicit_linear_solver=implicit_linear_solver,
         )
         scene = cls(specimen, material, options)
         scene._core_run()  # validates every option in the core before any work starts
@@ -119,6 +148,7 @@ class Scene:
         """A scene from a validated scene table (see :mod:`drysusp.scenefile`)."""
         spec_cfg, mat_cfg = config["specimen"], dict(config["material"])
         solver, relax, dry = config["solver"], config["relaxation"], config["drying"]
+        implicit = config["implicit"]
         preset = mat_cfg.pop("preset")
         material = Material.preset(preset, **mat_cfg)
         specimen = Specimen.generate(
@@ -134,6 +164,12 @@ class Scene:
             relax_beta=relax["beta"],
             relax_displacement_tolerance=relax["displacement_tolerance_m"],
             relax_force_tolerance=relax["force_tolerance"], relax_method=relax["method"],
+            solver=solver["scheme"], implicit_increment=implicit["increment_Pa"], implicit_adaptive=implicit["adaptive"],
+            implicit_max_increment=implicit["max_increment_Pa"], implicit_min_increment=implicit["min_increment_Pa"],
+            implicit_displacement_tolerance=implicit["displacement_tolerance"],
+            implicit_force_tolerance=implicit["force_tolerance"], implicit_max_iterations=implicit["max_iterations"],
+            implicit_stiffness=implicit["stiffness"], implicit_line_search=implicit["line_search"],
+            implicit_linear_solver=implicit["linear_solver"],
         )
         scene.config = config
         return scene
@@ -158,7 +194,13 @@ class Scene:
             relax_damping=o["relax_damping"], relax_beta=o["relax_beta"], rate=o["rate"],
             p_max=o["p_max"], front_update=o["front_update"], front_every_k_steps=o["front_every_k_steps"],
             front_displacement=o["front_displacement"], capillary_forces=o["capillary_forces"],
-            curve_every=o["curve_every"], record_at=o["record_at"],
+            curve_every=o["curve_every"], record_at=o["record_at"], solver=o["solver"],
+            implicit_increment=o["implicit_increment"], implicit_adaptive=o["implicit_adaptive"],
+            implicit_max_increment=o["implicit_max_increment"], implicit_min_increment=o["implicit_min_increment"],
+            implicit_displacement_tolerance=o["implicit_displacement_tolerance"],
+            implicit_force_tolerance=o["implicit_force_tolerance"], implicit_max_iterations=o["implicit_max_iterations"],
+            implicit_stiffness=o["implicit_stiffness"], implicit_line_search=o["implicit_line_search"],
+            implicit_linear_solver=o["implicit_linear_solver"],
         )
 
     def metadata(self) -> dict[str, Any]:

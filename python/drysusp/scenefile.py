@@ -1,7 +1,7 @@
 """Scene files (TOML): every parameter of a drying run, with its unit in the key name.
 
-A scene file has the tables ``[specimen]``, ``[material]``, ``[solver]``, ``[relaxation]`` and
-``[drying]``. Unknown tables or keys, wrong types and out-of-range values are rejected with a
+A scene file has the tables ``[specimen]``, ``[material]``, ``[solver]``, ``[relaxation]``, ``[implicit]``
+(the implicit scheme's options) and ``[drying]``. Unknown tables or keys, wrong types and out-of-range values are rejected with a
 message that names the key. Missing keys take the defaults of :data:`DEFAULT_SCENE` (the paper's
 Fig. 4 case). ``[material]`` takes ``preset`` plus any :class:`drysusp.Material` parameter by
 name, in SI units (see ``drysusp.materials``).
@@ -33,6 +33,7 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "damping_per_s": (float, 1e5, "1/s", "non_negative"),
         "threads": (int, 0, "0 = all cores", "non_negative"),
         "gravity": (bool, False, "", None),
+        "scheme": (str, "explicit", "", ("explicit", "implicit")),
     },
     "relaxation": {
         "max_steps": (int, 200_000, "steps", "count"),
@@ -41,6 +42,19 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "displacement_tolerance_m": (float, 1e-9, "m per step", "positive"),
         "force_tolerance": (float, 1e-3, "fraction of the largest pair force", "positive"),
         "method": (str, "damped", "", ("damped", "fire")),
+    },
+    # The implicit scheme (solver.scheme = "implicit"; docs/implicit.md).
+    "implicit": {
+        "increment_Pa": (float, 500.0, "Pa", "positive"),
+        "adaptive": (bool, True, "", None),
+        "max_increment_Pa": (float, 2000.0, "Pa", "positive"),
+        "min_increment_Pa": (float, 7.8125, "Pa", "positive"),
+        "displacement_tolerance": (float, 1e-3, "last / first iteration's largest displacement", "positive"),
+        "force_tolerance": (float, 1e-3, "largest unbalanced / largest member force", "positive"),
+        "max_iterations": (int, 200, "iterations per attempt", "count"),
+        "stiffness": (str, "secant", "", ("secant", "tangent")),
+        "line_search": (bool, True, "", None),
+        "linear_solver": (str, "cg", "", ("cg", "cholesky")),
     },
     "drying": {
         "rate_Pa_per_s": (float, 1e8, "Pa/s", "positive"),

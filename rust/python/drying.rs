@@ -11,6 +11,7 @@ use super::to_py_err;
 use crate::drying::{drying_engine, relaxation_engine_options, DryingOptions, DryingRun, Entry, FrontUpdate, Snapshot};
 use crate::forces::capillary::CapillaryModel;
 use crate::solver::explicit::{Effects, Engine, EngineOptions, TimeStepRule};
+use crate::solver::implicit::{ImplicitOptions, LinearSolver, Stiffness};
 use crate::solver::relax::{ForceReference, RelaxMethod, RelaxOptions, Relaxation};
 
 enum Stage {
@@ -28,6 +29,8 @@ pub struct PyDryingRun {
     material: crate::material::Material,
     options: DryingOptions,
     radii: Vec<f64>,
+    /// The implicit scheme's options when `solver = "implicit"`.
+    implicit: Option<ImplicitOptions>,
 }
 
 /// Steps between two checks for Ctrl-C during relaxation.
@@ -57,7 +60,10 @@ impl PyDryingRun {
     #[new]
     #[pyo3(signature = (positions, radii, width, height, film, material, *, effects, beta, damping, threads,
         skin, time_step_rule, relax_damping, relax_beta, rate, p_max, front_update, front_every_k_steps, front_displacement,
-        capillary_forces, curve_every, record_at))]
+        capillary_forces, curve_every, record_at, solver="explicit", implicit_increment=500.0, implicit_adaptive=true,
+        implicit_max_increment=2000.0, implicit_min_increment=7.8125, implicit_displacement_tolerance=1e-3,
+        implicit_force_tolerance=1e-3, implicit_max_iterations=200, implicit_stiffness="secant", implicit_line_search=true,
+        implicit_linear_solver="cg"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         positions: PyReadonlyArray2<'_, f64>,
@@ -82,7 +88,42 @@ impl PyDryingRun {
         capillary_forces: &str,
         curve_every: f64,
         record_at: Vec<f64>,
+        solver: &str,
+        implicit_increment: f64,
+        implicit_adaptive: bool,
+        implicit_max_increment: f64,
+        implicit_min_increment: f64,
+        implicit_displacement_tolerance: f64,
+        implicit_force_tolerance: f64,
+        implicit_max_iterations: u32,
+        implicit_stiffness: &str,
+        implicit_line_search: bool,
+        implicit_linear_solver: &str,
     ) -> PyResult<Self> {
+        let implicit = match solver {
+            "explicit" => None,
+            "implicit" => {
+                let o = ImplicitOptions {
+                    increment: implicit_increment,
+                    adaptive: implicit_adaptive,
+                    max_increment: implicit_max_increment,
+                    min_increment: implicit_min_increment,
+                    displacement_tolerance: implicit_displacement_tolerance,
+                    force_tolerance: implicit_force_tolerance,
+                    max_iterations: implicit_max_iterations,
+                    stiffness: Stiffness::parse(implicit_stiffness).map_err(to_py_err)?,
+                    line_search: implicit_line_search,
+                    linear_solver: LinearSolver::parse(implicit_linear_solver).map_err(to_py_err)?,
+                };
+                o.validate().map_err(to_py_err)?;
+                Some(o)
+            }
+            other => {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "solver: must be \"explicit\" or \"implicit\", got {other:?}"
+                )))
+            }
+        };
         let positions = vectors(&positions, "positions")?;
         let radii: Vec<f64> = radii.as_array().to_vec();
         let front_update = match front_update {
@@ -124,7 +165,7 @@ impl PyDryingRun {
         if positions.is_empty() {
             return Err(to_py_err(crate::Error::invalid("specimen", "has no particles: there is nothing to dry")));
         }
-        Ok(PyDryingRun { stage: Stage::Relaxing(engine), engine_options, material: material.inner.clone(), options, radii })
+        Ok(PyDryingRun { stage: Stage::Relaxing(engine), engine_options, material: material.inner.clone(), options, radii, implicit })
     }
 
     /// Relaxes at zero capillary pressure (paper 3.2); returns a report dict. `method`: "damped"
@@ -171,7 +212,11 @@ impl PyDryingRun {
         match std::mem::replace(&mut self.stage, Stage::Empty) {
             Stage::Relaxing(relaxed) => {
                 let engine = drying_engine(&relaxed, &self.material, self.engine_options.clone()).map_err(to_py_err)?;
-                let run = DryingRun::new(engine, &self.material, self.options.clone()).map_err(to_py_err)?;
+                let run = match self.implicit {
+                    Some(implicit) => DryingRun::new_implicit(engine, &self.material, self.options.clone(), implicit),
+                    None => DryingRun::new(engine, &self.material, self.options.clone()),
+                }
+                .map_err(to_py_err)?;
                 self.stage = Stage::Drying(Box::new(run));
                 Ok(())
             }
@@ -182,7 +227,8 @@ impl PyDryingRun {
         }
     }
 
-    /// Advances at most `max_steps` steps with the interpreter lock released; True when ended.
+    /// Advances at most `max_steps` steps (the implicit scheme: pressure steps until `max_steps`
+    /// iterations are spent) with the interpreter lock released; True when ended.
     fn advance(&mut self, py: Python<'_>, max_steps: u64) -> PyResult<bool> {
         let run = self.drying()?;
         py.detach(|| run.advance(max_steps)).map_err(to_py_err)
@@ -250,6 +296,15 @@ impl PyDryingRun {
         match &self.stage {
             Stage::Drying(run) => run.pressure(),
             _ => 0.0,
+        }
+    }
+
+    /// Iterations of each converged pressure step of the implicit scheme (empty otherwise).
+    #[getter]
+    fn implicit_iterations(&self) -> Vec<u32> {
+        match &self.stage {
+            Stage::Drying(run) => run.implicit().map(|d| d.step_iterations().to_vec()).unwrap_or_default(),
+            _ => Vec::new(),
         }
     }
 

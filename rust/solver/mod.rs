@@ -2,11 +2,14 @@
 
 pub mod explicit;
 pub mod fire;
+pub mod implicit;
 pub mod relax;
 pub mod scenes;
 
 pub use explicit::{Effects, Energy, Engine, EngineOptions, Stats, TimeStepRule};
 pub use relax::{relax, ForceReference, RelaxMethod, RelaxOptions, RelaxOutcome, RelaxReport, Relaxation};
 
+#[cfg(test)]
+mod implicit_tests;
 #[cfg(test)]
 mod tests;

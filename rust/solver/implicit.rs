@@ -1,0 +1,705 @@
+//! The implicit quasi-static scheme (paper 2.3, Eq. 6): the capillary pressure rises in steps,
+//! and at each step the particles are moved to equilibrium by an iterative matrix stiffness
+//! method on an imaginary truss. The joints are the particle centres (2N unknowns), the members
+//! the pairs within the force cutoff and the particle-face contacts; the member stiffness is the
+//! secant slope of the force-distance curve (or, as an option, its tangent dF/da); the capillary
+//! forces of the water front at the current positions and, if enabled, the buoyant weights are the
+//! joint loads. In every iteration the connectivity and the water front are rebuilt.
+//!
+//! One iteration (docs/implicit.md):
+//! 1. the front at the current positions (air stays where the previous iteration's front had it);
+//! 2. the residual R = internal + face + capillary + gravity forces on each joint;
+//! 3. convergence: the largest |R_i| below `force_tolerance` x the largest member force, and the
+//!    largest displacement of the last iteration below `displacement_tolerance` x that of the
+//!    first iteration (the paper's two criteria);
+//! 4. the stiffness K (member stiffnesses, plus the geometric stiffness F / d of members in
+//!    tension), regularised by lambda (diag K + k_ref) (Levenberg-Marquardt), solved K d = R by a
+//!    Jacobi-preconditioned conjugate gradient or a sparse Cholesky factorisation;
+//! 5. each particle's displacement clipped to the trust radius, then a backtracking line search
+//!    on |R| (front held): the first of d, d/2, d/4, ... that does not raise |R|.
+//!
+//! A step that does not converge in `max_iterations` is retried from the last equilibrium with
+//! half the pressure increment; below `min_increment` the run ends with a `SimulationError` that
+//! names the pressure and the residual, and the results so far are kept.
+//!
+//! Determinism: everything runs on one thread in the fixed input order of the particles.
+
+use nalgebra::Vector2;
+use nalgebra_sparse::{factorization::CscCholesky, CooMatrix, CscMatrix, CsrMatrix};
+
+use crate::error::{require_positive, Error, Result};
+use crate::forces::capillary::CapillaryModel;
+use crate::forces::faces::face_gaps;
+use crate::forces::InterparticleLaw;
+use crate::front::{self, EntryEvent, Front, FrontInput};
+use crate::neighbors::NeighborList;
+
+type V2 = Vector2<f64>;
+
+/// Member stiffness of the truss.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Stiffness {
+    /// The paper's: the secant slope F(a) / (a - a_z) of the force-distance curve through its
+    /// zero a_z (always >= 0 for the model law).
+    #[default]
+    Secant,
+    /// The tangent dF/da where it is positive, the secant elsewhere (beyond the attraction
+    /// maximum, where the tangent would make K indefinite).
+    Tangent,
+}
+
+impl Stiffness {
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "secant" => Ok(Stiffness::Secant),
+            "tangent" => Ok(Stiffness::Tangent),
+            other => Err(Error::invalid("implicit_stiffness", format!("must be \"secant\" or \"tangent\", got {other:?}"))),
+        }
+    }
+}
+
+/// The sparse linear solver of one iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LinearSolver {
+    /// Jacobi-preconditioned conjugate gradient (the default, docs/implicit.md says why).
+    #[default]
+    Cg,
+    /// Sparse Cholesky factorisation (nalgebra-sparse).
+    Cholesky,
+}
+
+impl LinearSolver {
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "cg" => Ok(LinearSolver::Cg),
+            "cholesky" => Ok(LinearSolver::Cholesky),
+            other => Err(Error::invalid("implicit_linear_solver", format!("must be \"cg\" or \"cholesky\", got {other:?}"))),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImplicitOptions {
+    /// Pressure increment of a step, Pa (the first one when adaptive).
+    pub increment: f64,
+    /// Grow the increment after easy steps (up to `max_increment`), shrink it after hard ones.
+    pub adaptive: bool,
+    /// Largest increment when adaptive, Pa.
+    pub max_increment: f64,
+    /// Smallest increment the fallback halves down to before the run fails, Pa.
+    pub min_increment: f64,
+    /// Last iteration's largest displacement / the first iteration's.
+    pub displacement_tolerance: f64,
+    /// Largest unbalanced force / largest member force.
+    pub force_tolerance: f64,
+    /// Iterations per attempt at a step.
+    pub max_iterations: u32,
+    pub stiffness: Stiffness,
+    /// Backtracking line search on |R| (off: every clipped step is taken whole).
+    pub line_search: bool,
+    pub linear_solver: LinearSolver,
+}
+
+impl Default for ImplicitOptions {
+    fn default() -> Self {
+        ImplicitOptions {
+            increment: 500.0,
+            adaptive: true,
+            max_increment: 2000.0,
+            min_increment: 7.8125,
+            displacement_tolerance: 1e-3,
+            force_tolerance: 1e-3,
+            max_iterations: 200,
+            stiffness: Stiffness::Secant,
+            line_search: true,
+            linear_solver: LinearSolver::Cg,
+        }
+    }
+}
+
+impl ImplicitOptions {
+    pub fn validate(&self) -> Result<()> {
+        require_positive("implicit_increment", self.increment, "Pa")?;
+        require_positive("implicit_max_increment", self.max_increment, "Pa")?;
+        require_positive("implicit_min_increment", self.min_increment, "Pa")?;
+        if self.min_increment > self.increment {
+            return Err(Error::invalid(
+                "implicit_min_increment",
+                format!("must not exceed implicit_increment = {} Pa, got {} Pa", self.increment, self.min_increment),
+            ));
+        }
+        require_positive("implicit_displacement_tolerance", self.displacement_tolerance, "(ratio)")?;
+        require_positive("implicit_force_tolerance", self.force_tolerance, "(ratio)")?;
+        if self.max_iterations == 0 {
+            return Err(Error::invalid("implicit_max_iterations", "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// Largest trust radius, as a fraction of the smallest particle radius (as the explicit engine's
+/// step limit, `MAX_STEP_FRACTION_OF_RADIUS`): no particle passes through another.
+pub const TRUST_FRACTION_OF_RADIUS: f64 = 0.25;
+/// Halvings of the line search before the smallest step is taken anyway.
+const LINE_SEARCH_HALVINGS: u32 = 8;
+/// Bounds of the line search's step fraction.
+const MIN_FRACTION: f64 = 1.0 / 64.0;
+const MAX_FRACTION: f64 = 4.0;
+/// Relative residual of the conjugate gradient.
+const CG_TOLERANCE: f64 = 1e-10;
+
+/// The truss of one specimen: everything an equilibrium search needs besides the positions.
+#[derive(Debug, Clone)]
+pub struct Truss {
+    pub law: InterparticleLaw,
+    /// Radii in input order, m.
+    pub radii: Vec<f64>,
+    /// Mold width, m.
+    pub width: f64,
+    /// Rim height H, m.
+    pub height: f64,
+    /// Surface tension, N/m.
+    pub gamma: f64,
+    pub capillary: CapillaryModel,
+    /// Buoyant weight per particle, N (empty: no gravity).
+    pub weights: Vec<f64>,
+    /// The capillary loads off (a truss under `extra` loads only, for tests).
+    pub capillary_on: bool,
+    /// Zero a_z of the force law, m.
+    zero_gap: f64,
+    /// Stiffness scale of the regularisation, N/m.
+    reference_stiffness: f64,
+}
+
+/// The state a converged step leaves.
+#[derive(Debug, Clone)]
+pub struct Equilibrium {
+    /// Positions, input order, m.
+    pub positions: Vec<V2>,
+    /// The front at these positions (`None` without capillary loads).
+    pub front: Option<Front>,
+    /// The air entries of all the step's fronts.
+    pub entries: Vec<EntryEvent>,
+    pub iterations: u32,
+    /// Largest |R_i| / largest member force at the end.
+    pub force_ratio: f64,
+    /// Last displacement / first displacement.
+    pub displacement_ratio: f64,
+}
+
+/// An attempt that did not converge: the residual it reached.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NotConverged {
+    pub iterations: u32,
+    /// Largest |R_i|, N.
+    pub residual: f64,
+    pub force_ratio: f64,
+    pub displacement_ratio: f64,
+}
+
+/// Forces of the truss at one configuration.
+struct Evaluation {
+    residual: Vec<V2>,
+    /// Largest member force, N.
+    member_max: f64,
+}
+
+/// The zero of the force law between the repulsion and the attraction, m: bisection on F(a)
+/// between the parabola's vertex side (F < 0) and the attraction maximum side (F > 0).
+fn force_zero(law: &InterparticleLaw) -> f64 {
+    let f = |a: f64| law.force(a, 1.0).0;
+    let a0 = law.equilibrium_distance_2d();
+    let (mut lo, mut hi) = (a0, a0);
+    // Widen until the signs bracket the zero (the law is < 0 below it, > 0 above it).
+    let mut step = 0.01 * a0.max(1e-9);
+    for _ in 0..200 {
+        if f(lo) < 0.0 {
+            break;
+        }
+        lo -= step;
+        step *= 2.0;
+    }
+    let mut step = 0.01 * a0.max(1e-9);
+    for _ in 0..200 {
+        if f(hi) > 0.0 || hi >= law.cutoff() {
+            break;
+        }
+        hi = (hi + step).min(law.cutoff());
+        step *= 2.0;
+    }
+    if !(f(lo) < 0.0 && f(hi) > 0.0) {
+        return a0;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if f(mid) < 0.0 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Member stiffness (N/m) of a member at gap `a` (m) carrying force `f` (N, > 0 attraction) with
+/// tangent `df` (N/m): the secant through the zero a_z of the law, F / (a - a_z) (Eq. 6's member
+/// stiffness, paper 2.3), or the positive tangent.
+#[inline]
+pub fn member_stiffness(kind: Stiffness, a: f64, zero_gap: f64, f: f64, df: f64) -> f64 {
+    let secant = if (a - zero_gap).abs() > 1e-6 * zero_gap.abs().max(1e-12) { f / (a - zero_gap) } else { df };
+    let k = match kind {
+        Stiffness::Tangent if df > 0.0 => df,
+        _ => secant,
+    };
+    if k.is_finite() { k.max(0.0) } else { 0.0 }
+}
+
+impl Truss {
+    pub fn new(law: InterparticleLaw, radii: Vec<f64>, width: f64, height: f64, gamma: f64, capillary: CapillaryModel, weights: Vec<f64>) -> Self {
+        let zero_gap = force_zero(&law);
+        let r_min = radii.iter().copied().fold(f64::INFINITY, f64::min);
+        let k = law.force(zero_gap, r_min.max(1e-12)).1.abs();
+        let reference_stiffness = if k > 0.0 && k.is_finite() { k } else { law.f_p() * law.transition() };
+        Truss { law, radii, width, height, gamma, capillary, weights, capillary_on: true, zero_gap, reference_stiffness }
+    }
+
+    /// The zero of the force law used by the secant, m.
+    pub fn zero_gap(&self) -> f64 {
+        self.zero_gap
+    }
+
+    fn r_min(&self) -> f64 {
+        self.radii.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+
+    fn front_at(&self, x: &[V2], pressure: f64, previous: Option<&Front>) -> Result<Option<Front>> {
+        if !self.capillary_on || pressure <= 0.0 {
+            return Ok(None);
+        }
+        let input = FrontInput { positions: x, radii: &self.radii, width: self.width, height: self.height };
+        front::compute(&input, pressure, self.gamma, self.capillary, previous).map(Some)
+    }
+
+    fn neighbors(&self, x: &[V2], skin: f64) -> NeighborList {
+        let mut list = NeighborList::new(self.law.cutoff(), skin);
+        list.build(x, &self.radii, false);
+        list
+    }
+
+    /// Residual forces at `x` with the loads `loads` (N per particle) and the gravity loads.
+    fn evaluate(&self, x: &[V2], list: &NeighborList, loads: &[V2]) -> Evaluation {
+        let mut r: Vec<V2> = loads.to_vec();
+        let mut member_max = 0.0_f64;
+        let cutoff = self.law.cutoff();
+        for p in &list.pairs {
+            let (i, j) = (p.i as usize, p.j as usize);
+            let d = x[j] - x[i];
+            let dist = d.norm();
+            let a = dist - p.radius_sum;
+            if a >= cutoff {
+                continue;
+            }
+            let (f, _) = self.law.force(a, p.effective_radius);
+            let n = if dist > 0.0 { d / dist } else { V2::new(1.0, 0.0) };
+            r[i] += n * f;
+            r[j] -= n * f;
+            member_max = member_max.max(f.abs());
+        }
+        for (i, xi) in x.iter().enumerate() {
+            for (a, towards) in face_gaps(*xi, self.radii[i], self.width) {
+                if a < cutoff {
+                    let (f, _) = self.law.face(a, self.radii[i]);
+                    r[i] += towards * f;
+                    member_max = member_max.max(f.abs());
+                }
+            }
+            if let Some(w) = self.weights.get(i) {
+                r[i].y -= w;
+            }
+        }
+        Evaluation { residual: r, member_max }
+    }
+
+    /// The regularised stiffness matrix (2N x 2N, CSR) at `x`: the members' stiffness K plus, on
+    /// each joint's diagonal, lambda (K_ii + k_ref) (Levenberg-Marquardt) and |R_i| / `reach`,
+    /// which keeps the step of a joint without members (pushed by the front alone) near `reach`
+    /// and fades as R vanishes (so the equilibrium is that of K d = R).
+    fn stiffness(&self, x: &[V2], list: &NeighborList, kind: Stiffness, lambda: f64, residual: &[V2], reach: f64) -> CsrMatrix<f64> {
+        let n = x.len();
+        let mut coo = CooMatrix::new(2 * n, 2 * n);
+        let mut diagonal = vec![[0.0_f64; 3]; n]; // xx, xy, yy of each joint's block
+        let cutoff = self.law.cutoff();
+        let push_block = |coo: &mut CooMatrix<f64>, r: usize, c: usize, b: [f64; 3], sign: f64| {
+            coo.push(2 * r, 2 * c, sign * b[0]);
+            coo.push(2 * r, 2 * c + 1, sign * b[1]);
+            coo.push(2 * r + 1, 2 * c, sign * b[1]);
+            coo.push(2 * r + 1, 2 * c + 1, sign * b[2]);
+        };
+        for p in &list.pairs {
+            let (i, j) = (p.i as usize, p.j as usize);
+            let d = x[j] - x[i];
+            let dist = d.norm();
+            let a = dist - p.radius_sum;
+            if a >= cutoff {
+                continue;
+            }
+            let (f, df) = self.law.force(a, p.effective_radius);
+            let n = if dist > 0.0 { d / dist } else { V2::new(1.0, 0.0) };
+            let k = member_stiffness(kind, a, self.zero_gap, f, df);
+            // Geometric stiffness of a member in tension: F / d across the member.
+            let g = if f > 0.0 && dist > 0.0 { f / dist } else { 0.0 };
+            let b = [k * n.x * n.x + g * n.y * n.y, (k - g) * n.x * n.y, k * n.y * n.y + g * n.x * n.x];
+            for (slot, v) in diagonal[i].iter_mut().zip(b) {
+                *slot += v;
+            }
+            for (slot, v) in diagonal[j].iter_mut().zip(b) {
+                *slot += v;
+            }
+            push_block(&mut coo, i, j, b, -1.0);
+            push_block(&mut coo, j, i, b, -1.0);
+        }
+        for (i, xi) in x.iter().enumerate() {
+            for (a, t) in face_gaps(*xi, self.radii[i], self.width) {
+                if a < cutoff {
+                    let (f, df) = self.law.face(a, self.radii[i]);
+                    let k = member_stiffness(kind, a, self.zero_gap, f, df);
+                    diagonal[i][0] += k * t.x * t.x;
+                    diagonal[i][1] += k * t.x * t.y;
+                    diagonal[i][2] += k * t.y * t.y;
+                }
+            }
+        }
+        let floor = self.reference_stiffness;
+        for (i, b) in diagonal.iter().enumerate() {
+            let free = residual[i].norm() / reach;
+            let b = [b[0] + lambda * (b[0] + floor) + free, b[1], b[2] + lambda * (b[2] + floor) + free];
+            push_block(&mut coo, i, i, b, 1.0);
+        }
+        CsrMatrix::from(&coo)
+    }
+
+    /// Solves K d = R; `None` if the factorisation fails (K not positive definite).
+    fn solve_linear(&self, k: &CsrMatrix<f64>, rhs: &[f64], solver: LinearSolver) -> Option<Vec<f64>> {
+        match solver {
+            LinearSolver::Cg => Some(conjugate_gradient(k, rhs, CG_TOLERANCE, 4 * rhs.len() + 100)),
+            LinearSolver::Cholesky => {
+                let csc = CscMatrix::from(k);
+                let chol = CscCholesky::factor(&csc).ok()?;
+                let b = nalgebra::DMatrix::from_column_slice(rhs.len(), 1, rhs);
+                let x = chol.solve(&b);
+                Some(x.column(0).iter().copied().collect())
+            }
+        }
+    }
+
+    /// The line search on the residual along `step` from `x` (front held): the minimiser s* of
+    /// |R0 + s (R1 - R0)|^2 from the full step's residual R1 (exact where R is linear along the
+    /// step; it undoes the over- or undershoot of the secant), kept if it lowers |R| below both;
+    /// else the full step if it does not raise |R|; else halvings. Returns the step fraction.
+    fn line_search(&self, x: &[V2], step: &[V2], list: &NeighborList, loads: &[V2], r0: &[V2]) -> f64 {
+        let at = |s: f64| {
+            let trial: Vec<V2> = x.iter().zip(step).map(|(p, d)| p + d * s).collect();
+            self.evaluate(&trial, list, loads).residual
+        };
+        let norm0 = l2(r0);
+        let r1 = at(1.0);
+        let norm1 = l2(&r1);
+        let (mut num, mut den) = (0.0, 0.0);
+        for (a, b) in r0.iter().zip(&r1) {
+            let change = a - b;
+            num += a.dot(&change);
+            den += change.norm_squared();
+        }
+        if den > 0.0 {
+            let best = (num / den).clamp(MIN_FRACTION, MAX_FRACTION);
+            if (best - 1.0).abs() > 1e-3 && l2(&at(best)) < norm1.min(norm0) {
+                return best;
+            }
+        }
+        if norm1 <= norm0 {
+            return 1.0;
+        }
+        let mut s = 0.5;
+        for _ in 0..LINE_SEARCH_HALVINGS {
+            if l2(&at(s)) <= norm0 {
+                return s;
+            }
+            s *= 0.5;
+        }
+        s
+    }
+
+    /// Moves `start` (input order, m) to equilibrium at `pressure` (Pa), with `extra` loads (N)
+    /// besides the capillary ones and gravity; `previous` is the front of the last equilibrium.
+    pub fn equilibrium(
+        &self,
+        start: &[V2],
+        pressure: f64,
+        extra: Option<&[V2]>,
+        previous: Option<&Front>,
+        options: &ImplicitOptions,
+    ) -> Result<std::result::Result<Equilibrium, NotConverged>> {
+        let n = start.len();
+        let mut x = start.to_vec();
+        let trust_max = TRUST_FRACTION_OF_RADIUS * self.r_min();
+        let mut trust = trust_max;
+        let skin = 2.0 * trust_max;
+        let mut lambda = 1e-6;
+        let mut front: Option<Front> = None;
+        let mut entries = Vec::new();
+        let mut first_displacement = None;
+        let mut last_displacement = f64::INFINITY;
+        let mut report = NotConverged { iterations: 0, residual: f64::INFINITY, force_ratio: f64::INFINITY, displacement_ratio: f64::INFINITY };
+        for iteration in 1..=options.max_iterations {
+            let new_front = self.front_at(&x, pressure, front.as_ref().or(previous))?;
+            if let Some(f) = &new_front {
+                entries.extend(f.entry_events.iter().copied());
+            }
+            front = new_front;
+            let mut loads = match (&front, extra) {
+                (Some(f), _) => f.forces.clone(),
+                (None, _) => vec![V2::zeros(); n],
+            };
+            if let Some(extra) = extra {
+                for (l, e) in loads.iter_mut().zip(extra) {
+                    *l += e;
+                }
+            }
+            let list = self.neighbors(&x, skin);
+            let eval = self.evaluate(&x, &list, &loads);
+            let unbalanced = eval.residual.iter().map(|r| r.norm()).fold(0.0, f64::max);
+            let force_ratio = ratio(unbalanced, eval.member_max);
+            let displacement_ratio = match first_displacement {
+                Some(d0) => ratio(last_displacement, d0),
+                None => f64::INFINITY,
+            };
+            report = NotConverged { iterations: iteration - 1, residual: unbalanced, force_ratio, displacement_ratio };
+            let displaced_enough = first_displacement.is_none() || displacement_ratio <= options.displacement_tolerance;
+            if force_ratio <= options.force_tolerance && displaced_enough {
+                return Ok(Ok(Equilibrium {
+                    positions: x,
+                    front,
+                    entries,
+                    iterations: iteration - 1,
+                    force_ratio,
+                    displacement_ratio: if first_displacement.is_some() { displacement_ratio } else { 0.0 },
+                }));
+            }
+            if !unbalanced.is_finite() {
+                break;
+            }
+            let k = self.stiffness(&x, &list, options.stiffness, lambda, &eval.residual, trust_max);
+            let rhs: Vec<f64> = eval.residual.iter().flat_map(|r| [r.x, r.y]).collect();
+            let Some(d) = self.solve_linear(&k, &rhs, options.linear_solver) else {
+                lambda = (lambda * 10.0).min(1e6);
+                continue;
+            };
+            let mut step: Vec<V2> = (0..n).map(|i| V2::new(d[2 * i], d[2 * i + 1])).collect();
+            // The trust radius caps the largest displacement; the step keeps its direction.
+            let longest = step.iter().map(|s| s.norm()).fold(0.0, f64::max);
+            if !longest.is_finite() {
+                step.iter_mut().for_each(|s| *s = V2::zeros());
+            }
+            let clipped = longest > trust;
+            if clipped && longest.is_finite() {
+                let shrink = trust / longest;
+                step.iter_mut().for_each(|s| *s *= shrink);
+            }
+            let scale = if options.line_search { self.line_search(&x, &step, &list, &loads, &eval.residual) } else { 1.0 };
+            let trial: Vec<V2> = x.iter().zip(&step).map(|(p, s)| p + s * scale).collect();
+            // Trust region and regularisation follow the line search.
+            if scale >= 0.5 {
+                lambda = (lambda / 3.0).max(1e-9);
+                if clipped {
+                    trust = (trust * 2.0).min(trust_max);
+                }
+            } else {
+                lambda = (lambda * 4.0).min(1e6);
+                trust = (trust * 0.5).max(1e-4 * trust_max);
+            }
+            let moved = step.iter().map(|s| s.norm()).fold(0.0, f64::max) * scale;
+            if std::env::var_os("DRYSUSP_IMPLICIT_TRACE").is_some() && n < 4 {
+                eprintln!("  R {:?} step {:?} d {:?}", eval.residual, step, d);
+            }
+            if std::env::var_os("DRYSUSP_IMPLICIT_TRACE").is_some() {
+                eprintln!("p {pressure} it {iteration} |R|max {unbalanced:e} ratio {force_ratio:e} moved {moved:e} scale {scale} trust {trust:e} lambda {lambda:e} clipped {clipped}");
+            }
+            if first_displacement.is_none() {
+                first_displacement = Some(moved);
+            }
+            last_displacement = moved;
+            x = trial;
+        }
+        report.iterations = options.max_iterations;
+        Ok(Err(report))
+    }
+}
+
+fn ratio(a: f64, b: f64) -> f64 {
+    if a == 0.0 {
+        0.0
+    } else if b > 0.0 {
+        a / b
+    } else {
+        f64::INFINITY
+    }
+}
+
+fn l2(v: &[V2]) -> f64 {
+    v.iter().map(|r| r.norm_squared()).sum::<f64>().sqrt()
+}
+
+/// y = A x for a CSR matrix, row by row in order.
+fn mat_vec(a: &CsrMatrix<f64>, x: &[f64], y: &mut [f64]) {
+    for (row, out) in a.row_iter().zip(y.iter_mut()) {
+        *out = row.col_indices().iter().zip(row.values()).map(|(&c, &v)| v * x[c]).sum();
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Jacobi-preconditioned conjugate gradient for a symmetric positive definite `a`: x with
+/// |b - A x| <= `tolerance` |b|, or the best after `max_iterations`.
+pub fn conjugate_gradient(a: &CsrMatrix<f64>, b: &[f64], tolerance: f64, max_iterations: usize) -> Vec<f64> {
+    let n = b.len();
+    let mut inv_diag = vec![1.0; n];
+    for (i, row) in a.row_iter().enumerate() {
+        if let Some(p) = row.col_indices().iter().position(|&c| c == i) {
+            let d = row.values()[p];
+            if d > 0.0 {
+                inv_diag[i] = 1.0 / d;
+            }
+        }
+    }
+    let mut x = vec![0.0; n];
+    let mut r = b.to_vec();
+    let b_norm = dot(b, b).sqrt();
+    if b_norm == 0.0 {
+        return x;
+    }
+    let mut z: Vec<f64> = r.iter().zip(&inv_diag).map(|(r, d)| r * d).collect();
+    let mut p = z.clone();
+    let mut rz = dot(&r, &z);
+    let mut ap = vec![0.0; n];
+    for _ in 0..max_iterations {
+        mat_vec(a, &p, &mut ap);
+        let pap = dot(&p, &ap);
+        if !(pap > 0.0) {
+            break;
+        }
+        let alpha = rz / pap;
+        for i in 0..n {
+            x[i] += alpha * p[i];
+            r[i] -= alpha * ap[i];
+        }
+        if dot(&r, &r).sqrt() <= tolerance * b_norm {
+            break;
+        }
+        for i in 0..n {
+            z[i] = r[i] * inv_diag[i];
+        }
+        let rz_new = dot(&r, &z);
+        let beta = rz_new / rz;
+        rz = rz_new;
+        for i in 0..n {
+            p[i] = z[i] + beta * p[i];
+        }
+    }
+    x
+}
+
+/// The pressure programme of the implicit scheme: steps of the increment (landing on the
+/// snapshot pressures and p_max), each solved by [`Truss::equilibrium`] and recorded by the
+/// drying run as the explicit ramp records its steps.
+#[derive(Debug, Clone)]
+pub struct ImplicitDriver {
+    truss: Truss,
+    options: ImplicitOptions,
+    increment: f64,
+    /// Iterations of each converged step, for the report.
+    step_iterations: Vec<u32>,
+}
+
+/// Iterations below which an adaptive step grows the increment by `GROWTH`.
+const EASY_ITERATIONS: u32 = 10;
+const GROWTH: f64 = 1.5;
+
+impl ImplicitDriver {
+    pub fn new(truss: Truss, options: ImplicitOptions) -> Result<Self> {
+        options.validate()?;
+        Ok(ImplicitDriver { truss, increment: options.increment, options, step_iterations: Vec::new() })
+    }
+
+    pub fn truss(&self) -> &Truss {
+        &self.truss
+    }
+
+    /// Iterations of each converged pressure step so far.
+    pub fn step_iterations(&self) -> &[u32] {
+        &self.step_iterations
+    }
+
+    /// Pressure steps until at least `budget` iterations are spent or the run ends; true when it
+    /// has ended. A step that fails at the smallest increment is an error; the run keeps what it
+    /// recorded before.
+    pub fn advance(&mut self, run: &mut crate::drying::DryingRun, budget: u64) -> Result<bool> {
+        let mut used = 0u64;
+        while run.end().is_none() && used < budget {
+            let p0 = run.pressure();
+            let start = run.current_positions();
+            let previous = run.front().cloned();
+            let mut dp = self.increment;
+            loop {
+                let mut p = (p0 + dp).min(run.p_max());
+                if let Some(r) = run.next_record_pressure() {
+                    if r > p0 && r < p {
+                        p = r;
+                    }
+                }
+                match self.truss.equilibrium(&start, p, None, previous.as_ref(), &self.options)? {
+                    Ok(eq) => {
+                        used += eq.iterations as u64 + 1;
+                        self.step_iterations.push(eq.iterations);
+                        let fronts = if eq.front.is_some() { eq.iterations as u64 + 1 } else { 0 };
+                        run.settle(p, &eq.positions, eq.front, &eq.entries, eq.iterations as u64 + 1, fronts)?;
+                        if self.options.adaptive {
+                            self.increment = if eq.iterations < EASY_ITERATIONS {
+                                (dp * GROWTH).min(self.options.max_increment)
+                            } else {
+                                dp
+                            };
+                        }
+                        break;
+                    }
+                    Err(nc) => {
+                        used += nc.iterations as u64;
+                        if dp * 0.5 < self.options.min_increment {
+                            return Err(Error::simulation(
+                                "implicit equilibrium",
+                                None,
+                                Some(run.steps()),
+                                format!(
+                                    "no equilibrium at the capillary pressure {p} Pa (from {p0} Pa, increment {dp} Pa, \
+                                     the smallest allowed is {} Pa) after {} iterations: largest unbalanced force \
+                                     {:e} N = {:e} of the largest member force, displacement ratio {:e}; the results \
+                                     up to {p0} Pa are kept",
+                                    self.options.min_increment, nc.iterations, nc.residual, nc.force_ratio, nc.displacement_ratio
+                                ),
+                            ));
+                        }
+                        dp *= 0.5;
+                        if self.options.adaptive {
+                            self.increment = dp;
+                        }
+                    }
+                }
+            }
+        }
+        Ok(run.end().is_some())
+    }
+}

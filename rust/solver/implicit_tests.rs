@@ -1,0 +1,131 @@
+//! Tests of the implicit scheme (solver::implicit): analytic chains, agreement with the relaxed
+//! explicit engine, and a step that cannot converge.
+
+use nalgebra::Vector2;
+
+use crate::drying::{DryingOptions, DryingRun, FrontUpdate};
+use crate::error::Error;
+use crate::forces::capillary::CapillaryModel;
+use crate::forces::InterparticleLaw;
+use crate::material::Material;
+use crate::solver::explicit::{Effects, Engine, EngineOptions};
+use crate::solver::implicit::{ImplicitOptions, LinearSolver, Stiffness, Truss};
+use crate::solver::relax::{relax, RelaxOptions, RelaxOutcome};
+
+type V2 = Vector2<f64>;
+
+fn tight() -> ImplicitOptions {
+    ImplicitOptions { displacement_tolerance: 1e-9, force_tolerance: 1e-12, max_iterations: 200, ..Default::default() }
+}
+
+fn truss(m: &Material, radii: &[f64], width: f64) -> Truss {
+    let law = InterparticleLaw::new(m).unwrap();
+    let mut t = Truss::new(law, radii.to_vec(), width, 1e-3, m.surface_tension, CapillaryModel::Full, Vec::new());
+    t.capillary_on = false;
+    t
+}
+
+/// The gap (m) where the Eq. 5 parabola of effective radius `r_eff` (m) carries the compressive
+/// load `load` (N): -f_p (a - a_pS)^2 + F_pS = -load on the repulsive side.
+fn analytic_gap(law: &InterparticleLaw, r_eff: f64, load: f64) -> f64 {
+    let (a_ps, f_ps) = law.parabola_vertex(r_eff);
+    a_ps - ((f_ps + load) / law.f_p()).sqrt()
+}
+
+/// A vertical chain of `radii` standing on the mold bottom, the top one pressed down by `load`.
+fn chain_gaps(radii: &[f64], load: f64, stiffness: Stiffness, solver: LinearSolver) -> (Vec<f64>, InterparticleLaw) {
+    let m = Material::fly_ash();
+    let t = truss(&m, radii, 0.2e-3);
+    let mut y = radii[0] + 1.0e-6;
+    let mut x0 = vec![V2::new(0.1e-3, y)];
+    for k in 1..radii.len() {
+        y += radii[k - 1] + radii[k] + 1.0e-6;
+        x0.push(V2::new(0.1e-3, y));
+    }
+    let mut extra = vec![V2::zeros(); radii.len()];
+    *extra.last_mut().unwrap() = V2::new(0.0, -load);
+    let options = ImplicitOptions { stiffness, linear_solver: solver, ..tight() };
+    let eq = t.equilibrium(&x0, 0.0, Some(&extra), None, &options).unwrap().expect("converges");
+    let x = eq.positions;
+    let mut gaps = vec![x[0].y - radii[0]];
+    for k in 1..radii.len() {
+        gaps.push((x[k] - x[k - 1]).norm() - radii[k] - radii[k - 1]);
+    }
+    (gaps, t.law.clone())
+}
+
+#[test]
+fn two_and_three_particle_chains_settle_at_the_analytic_gaps() {
+    let load = 1e-7;
+    for (radii, stiffness, solver) in [
+        (vec![5e-6, 7e-6], Stiffness::Secant, LinearSolver::Cg),
+        (vec![5e-6, 7e-6, 4e-6], Stiffness::Secant, LinearSolver::Cg),
+        (vec![5e-6, 7e-6, 4e-6], Stiffness::Tangent, LinearSolver::Cholesky),
+    ] {
+        let (gaps, law) = chain_gaps(&radii, load, stiffness, solver);
+        // The bottom face acts with R = 2 r, each pair with its effective radius.
+        let mut expected = vec![analytic_gap(&law, 2.0 * radii[0], load)];
+        for k in 1..radii.len() {
+            expected.push(analytic_gap(&law, crate::forces::interparticle::effective_radius(radii[k - 1], radii[k]), load));
+        }
+        for (g, e) in gaps.iter().zip(&expected) {
+            assert!((g - e).abs() < 1e-13, "{radii:?} {stiffness:?}: gap {g:e} m vs analytic {e:e} m");
+        }
+    }
+}
+
+#[test]
+fn a_pressed_row_settles_where_the_relaxed_explicit_engine_does() {
+    let m = Material::fly_ash();
+    let radii = [5e-6, 6e-6, 4.5e-6, 5.5e-6];
+    let width = 2.0 * radii.iter().sum::<f64>() + 5.0 * 1.4e-6;
+    let mut x = radii[0] + 1.4e-6;
+    let mut positions = Vec::new();
+    for (k, &r) in radii.iter().enumerate() {
+        if k > 0 {
+            x += radii[k - 1] + r + 1.4e-6;
+        }
+        positions.push(V2::new(x, r + 1.2e-6));
+    }
+    let loads: Vec<V2> = radii.iter().map(|&r| V2::new(0.0, -0.02 * r)).collect(); // 1e-7 N scale
+    let opts = EngineOptions { effects: Effects { interparticle: true, faces: true, damping: true, ..Default::default() }, damping: 2e6, beta: 0.2, ..Default::default() };
+    let mut e = Engine::new(&positions, &radii, width, &m, opts).unwrap();
+    e.set_external_forces(&loads).unwrap();
+    let report = relax(&mut e, RelaxOptions { displacement_tolerance: 1e-16, force_tolerance: 1e-9, max_steps: 400_000, ..Default::default() }).unwrap();
+    assert_eq!(report.outcome, RelaxOutcome::Converged, "{report:?}");
+    let explicit = e.in_input_order(&e.particles().position);
+    let t = truss(&m, &radii, width);
+    let eq = t.equilibrium(&positions, 0.0, Some(&loads), None, &tight()).unwrap().expect("converges");
+    let apart = crate::drying::max_displacement(&explicit, &eq.positions);
+    let moved = crate::drying::max_displacement(&explicit, &positions);
+    assert!(moved > 1e-8, "the loads moved the row ({moved:e} m)");
+    assert!(apart < 1e-9, "implicit and relaxed explicit states {apart:e} m apart");
+}
+
+#[test]
+fn a_step_that_cannot_converge_names_the_pressure_and_keeps_the_results() {
+    let m = Material::fly_ash();
+    let p = crate::solver::scenes::random_packing(0.15e-3, 0.08e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 5).unwrap();
+    let options = EngineOptions { effects: Effects { interparticle: true, faces: true, damping: true, capillary: true, ..Default::default() }, ..Default::default() };
+    let engine = Engine::new(&p.positions, &p.radii, p.width, &m, options).unwrap();
+    let drying = DryingOptions {
+        rate: 1e8,
+        p_max: 100e3,
+        front_update: FrontUpdate::EveryKSteps(10),
+        capillary: CapillaryModel::Full,
+        curve_every: 250.0,
+        record_at: vec![0.0],
+        height: 0.08e-3,
+        film: 0.0,
+    };
+    // One iteration per attempt and no room to halve: the first step must fail.
+    let implicit = ImplicitOptions { max_iterations: 1, min_increment: 500.0, force_tolerance: 1e-14, ..Default::default() };
+    let mut run = DryingRun::new_implicit(engine, &m, drying, implicit).unwrap();
+    let err = run.advance(1000).unwrap_err();
+    let Error::Simulation { quantity, message, .. } = &err else { panic!("{err:?}") };
+    assert_eq!(quantity, "implicit equilibrium");
+    assert!(message.contains("500 Pa") && message.contains("unbalanced force"), "{message}");
+    assert_eq!(run.take_rows().len(), 1, "the p = 0 row is kept");
+    assert_eq!(run.take_snapshots().len(), 1, "the p = 0 snapshot is kept");
+    assert!(run.end().is_none());
+}
