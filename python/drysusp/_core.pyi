@@ -326,6 +326,8 @@ class DryingRun:
         implicit_stiffness: str = "secant",
         implicit_line_search: bool = True,
         implicit_linear_solver: str = "cg",
+        implicit_force_reference: str = "initial",
+        implicit_displacement_floor: float = 1e-8,
     ) -> DryingRun: ...
     def relax(
         self,

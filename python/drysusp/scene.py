@@ -74,6 +74,8 @@ class Scene:
         implicit_stiffness: str = "secant",
         implicit_line_search: bool = True,
         implicit_linear_solver: str = "cg",
+        implicit_force_reference: str = "initial",
+        implicit_displacement_floor: float = 1e-8,
     ) -> "Scene":
         """The drying simulation of the paper.
 
@@ -99,7 +101,10 @@ class Scene:
         ``implicit_displacement_tolerance`` (last / first iteration's largest displacement) and
         ``implicit_force_tolerance`` (largest unbalanced / largest member force),
         ``implicit_max_iterations`` per attempt, ``implicit_stiffness`` "secant" or "tangent",
-        ``implicit_line_search``, ``implicit_linear_solver`` "cg" or "cholesky".
+        ``implicit_line_search``, ``implicit_linear_solver`` "cg" or "cholesky",
+        ``implicit_force_reference`` "initial" (the largest member force at least that when
+        drying began) or "current" (the paper's), ``implicit_displacement_floor`` m (a last
+        displacement below it meets the displacement criterion too).
         """
         if not isinstance(specimen, Specimen):
             raise TypeError(f"specimen: expected a drysusp.Specimen, got {type(specimen).__name__}")
@@ -137,7 +142,8 @@ class Scene:
             implicit_displacement_tolerance=float(implicit_displacement_tolerance),
             implicit_force_tolerance=float(implicit_force_tolerance), implicit_max_iterations=int(implicit_max_iterations),
             implicit_stiffness=implicit_stiffness, implicit_line_search=bool(implicit_line_search),
-            implicit_linear_solver=implicit_linear_solver,
+            implicit_linear_solver=implicit_linear_solver, implicit_force_reference=implicit_force_reference,
+            implicit_displacement_floor=float(implicit_displacement_floor),
         )
         scene = cls(specimen, material, options)
         scene._core_run()  # validates every option in the core before any work starts
@@ -169,7 +175,8 @@ class Scene:
             implicit_displacement_tolerance=implicit["displacement_tolerance"],
             implicit_force_tolerance=implicit["force_tolerance"], implicit_max_iterations=implicit["max_iterations"],
             implicit_stiffness=implicit["stiffness"], implicit_line_search=implicit["line_search"],
-            implicit_linear_solver=implicit["linear_solver"],
+            implicit_linear_solver=implicit["linear_solver"], implicit_force_reference=implicit["force_reference"],
+            implicit_displacement_floor=implicit["displacement_floor_m"],
         )
         scene.config = config
         return scene
@@ -200,7 +207,8 @@ class Scene:
             implicit_displacement_tolerance=o["implicit_displacement_tolerance"],
             implicit_force_tolerance=o["implicit_force_tolerance"], implicit_max_iterations=o["implicit_max_iterations"],
             implicit_stiffness=o["implicit_stiffness"], implicit_line_search=o["implicit_line_search"],
-            implicit_linear_solver=o["implicit_linear_solver"],
+            implicit_linear_solver=o["implicit_linear_solver"], implicit_force_reference=o["implicit_force_reference"],
+            implicit_displacement_floor=o["implicit_displacement_floor"],
         )
 
     def metadata(self) -> dict[str, Any]:

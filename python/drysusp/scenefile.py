@@ -55,6 +55,8 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "stiffness": (str, "secant", "", ("secant", "tangent")),
         "line_search": (bool, True, "", None),
         "linear_solver": (str, "cg", "", ("cg", "cholesky")),
+        "force_reference": (str, "initial", "", ("initial", "current")),
+        "displacement_floor_m": (float, 1e-8, "m per iteration", "non_negative"),
     },
     "drying": {
         "rate_Pa_per_s": (float, 1e8, "Pa/s", "positive"),

@@ -63,7 +63,7 @@ impl PyDryingRun {
         capillary_forces, curve_every, record_at, solver="explicit", implicit_increment=500.0, implicit_adaptive=true,
         implicit_max_increment=2000.0, implicit_min_increment=7.8125, implicit_displacement_tolerance=1e-3,
         implicit_force_tolerance=1e-3, implicit_max_iterations=200, implicit_stiffness="secant", implicit_line_search=true,
-        implicit_linear_solver="cg"))]
+        implicit_linear_solver="cg", implicit_force_reference="initial", implicit_displacement_floor=1e-8))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         positions: PyReadonlyArray2<'_, f64>,
@@ -99,6 +99,8 @@ impl PyDryingRun {
         implicit_stiffness: &str,
         implicit_line_search: bool,
         implicit_linear_solver: &str,
+        implicit_force_reference: &str,
+        implicit_displacement_floor: f64,
     ) -> PyResult<Self> {
         let implicit = match solver {
             "explicit" => None,
@@ -109,7 +111,9 @@ impl PyDryingRun {
                     max_increment: implicit_max_increment,
                     min_increment: implicit_min_increment,
                     displacement_tolerance: implicit_displacement_tolerance,
+                    displacement_floor: implicit_displacement_floor,
                     force_tolerance: implicit_force_tolerance,
+                    force_reference: ForceReference::parse(implicit_force_reference).map_err(to_py_err)?,
                     max_iterations: implicit_max_iterations,
                     stiffness: Stiffness::parse(implicit_stiffness).map_err(to_py_err)?,
                     line_search: implicit_line_search,

@@ -9,7 +9,8 @@
 //! One iteration (docs/implicit.md):
 //! 1. the front at the current positions (air stays where the previous iteration's front had it);
 //! 2. the residual R = internal + face + capillary + gravity forces on each joint;
-//! 3. convergence: the largest |R_i| below `force_tolerance` x the largest member force, and the
+//! 3. convergence: the largest |R_i| below `force_tolerance` x the largest member force (with
+//!    `ForceReference::Initial`, at least the largest member force when drying began), and the
 //!    largest displacement of the last iteration below `displacement_tolerance` x that of the
 //!    first iteration (the paper's two criteria);
 //! 4. the stiffness K (member stiffnesses, plus the geometric stiffness F / d of members in
@@ -29,10 +30,11 @@ use nalgebra_sparse::{factorization::CscCholesky, CooMatrix, CscMatrix, CsrMatri
 
 use crate::error::{require_positive, Error, Result};
 use crate::forces::capillary::CapillaryModel;
-use crate::forces::faces::face_gaps;
+use crate::forces::faces::{face_gaps, face_potential};
 use crate::forces::InterparticleLaw;
 use crate::front::{self, EntryEvent, Front, FrontInput};
 use crate::neighbors::NeighborList;
+use crate::solver::relax::ForceReference;
 
 type V2 = Vector2<f64>;
 
@@ -90,8 +92,16 @@ pub struct ImplicitOptions {
     pub min_increment: f64,
     /// Last iteration's largest displacement / the first iteration's.
     pub displacement_tolerance: f64,
+    /// A last displacement below this (m) also meets the displacement criterion: a flocculating
+    /// packing creeps along its soft modes by about (unbalanced force) / k_ref per iteration
+    /// however small the load step was (docs/implicit.md); the relaxation's tolerance per step.
+    pub displacement_floor: f64,
     /// Largest unbalanced force / largest member force.
     pub force_tolerance: f64,
+    /// The largest member force now (the paper's), or at least the one when drying began: the
+    /// relaxed packing's pair forces are pN, of the order of the force step at the hard cutoff,
+    /// so relative to them alone the first steps rarely converge (docs/implicit.md).
+    pub force_reference: ForceReference,
     /// Iterations per attempt at a step.
     pub max_iterations: u32,
     pub stiffness: Stiffness,
@@ -108,7 +118,9 @@ impl Default for ImplicitOptions {
             max_increment: 2000.0,
             min_increment: 7.8125,
             displacement_tolerance: 1e-3,
+            displacement_floor: 1e-8,
             force_tolerance: 1e-3,
+            force_reference: ForceReference::Initial,
             max_iterations: 200,
             stiffness: Stiffness::Secant,
             line_search: true,
@@ -130,6 +142,7 @@ impl ImplicitOptions {
         }
         require_positive("implicit_displacement_tolerance", self.displacement_tolerance, "(ratio)")?;
         require_positive("implicit_force_tolerance", self.force_tolerance, "(ratio)")?;
+        crate::error::require_non_negative("implicit_displacement_floor", self.displacement_floor, "m")?;
         if self.max_iterations == 0 {
             return Err(Error::invalid("implicit_max_iterations", "must be at least 1"));
         }
@@ -142,6 +155,12 @@ impl ImplicitOptions {
 pub const TRUST_FRACTION_OF_RADIUS: f64 = 0.25;
 /// Halvings of the line search before the smallest step is taken anyway.
 const LINE_SEARCH_HALVINGS: u32 = 8;
+/// The force criterion's resolution in force steps of the hard cutoff: with a hard cutoff a joint
+/// whose members cross it has no equilibrium closer than the step (a few members can cross at one
+/// joint), so a tolerance below that is met by no iteration (docs/implicit.md).
+pub const CUTOFF_STEPS: f64 = 4.0;
+/// Armijo's share of the first-order decrease of Pi.
+const ARMIJO: f64 = 1e-4;
 /// Bounds of the line search's step fraction.
 const MIN_FRACTION: f64 = 1.0 / 64.0;
 const MAX_FRACTION: f64 = 4.0;
@@ -169,6 +188,9 @@ pub struct Truss {
     zero_gap: f64,
     /// Stiffness scale of the regularisation, N/m.
     reference_stiffness: f64,
+    /// The resolution of the force criterion, N: `CUTOFF_STEPS` x the force step of the hard
+    /// cutoff for the largest pair (0 with a tapered cutoff).
+    pub force_resolution: f64,
 }
 
 /// The state a converged step leaves.
@@ -263,7 +285,16 @@ impl Truss {
         let r_min = radii.iter().copied().fold(f64::INFINITY, f64::min);
         let k = law.force(zero_gap, r_min.max(1e-12)).1.abs();
         let reference_stiffness = if k > 0.0 && k.is_finite() { k } else { law.f_p() * law.transition() };
-        Truss { law, radii, width, height, gamma, capillary, weights, capillary_on: true, zero_gap, reference_stiffness }
+        let r_max = radii.iter().copied().fold(0.0, f64::max);
+        let below_cutoff = law.cutoff() * (1.0 - 1e-12);
+        let step = law.force(below_cutoff, r_max).0.abs();
+        let force_resolution = if step.is_finite() { CUTOFF_STEPS * step } else { 0.0 };
+        Truss { law, radii, width, height, gamma, capillary, weights, capillary_on: true, zero_gap, reference_stiffness, force_resolution }
+    }
+
+    /// The force criterion's resolution, N (see `CUTOFF_STEPS`).
+    pub fn force_resolution(&self) -> f64 {
+        self.force_resolution
     }
 
     /// The zero of the force law used by the secant, m.
@@ -324,7 +355,7 @@ impl Truss {
     }
 
     /// The regularised stiffness matrix (2N x 2N, CSR) at `x`: the members' stiffness K plus, on
-    /// each joint's diagonal, lambda (K_ii + k_ref) (Levenberg-Marquardt) and |R_i| / `reach`,
+    /// each joint's diagonal, lambda (K_ii + k_ref) (Levenberg-Marquardt), k_ref and |R_i| / `reach`,
     /// which keeps the step of a joint without members (pushed by the front alone) near `reach`
     /// and fades as R vanishes (so the equilibrium is that of K d = R).
     fn stiffness(&self, x: &[V2], list: &NeighborList, kind: Stiffness, lambda: f64, residual: &[V2], reach: f64) -> CsrMatrix<f64> {
@@ -375,7 +406,10 @@ impl Truss {
         let floor = self.reference_stiffness;
         for (i, b) in diagonal.iter().enumerate() {
             let free = residual[i].norm() / reach;
-            let b = [b[0] + lambda * (b[0] + floor) + free, b[1], b[2] + lambda * (b[2] + floor) + free];
+            // k_ref itself on every diagonal: the soft modes (mechanisms of the truss) move by
+            // about R / k_ref instead of the trust radius.
+            let soft = floor + free;
+            let b = [b[0] + lambda * (b[0] + floor) + soft, b[1], b[2] + lambda * (b[2] + floor) + soft];
             push_block(&mut coo, i, i, b, 1.0);
         }
         CsrMatrix::from(&coo)
@@ -395,36 +429,59 @@ impl Truss {
         }
     }
 
-    /// The line search on the residual along `step` from `x` (front held): the minimiser s* of
-    /// |R0 + s (R1 - R0)|^2 from the full step's residual R1 (exact where R is linear along the
-    /// step; it undoes the over- or undershoot of the secant), kept if it lowers |R| below both;
-    /// else the full step if it does not raise |R|; else halvings. Returns the step fraction.
-    fn line_search(&self, x: &[V2], step: &[V2], list: &NeighborList, loads: &[V2], r0: &[V2]) -> f64 {
-        let at = |s: f64| {
-            let trial: Vec<V2> = x.iter().zip(step).map(|(p, d)| p + d * s).collect();
-            self.evaluate(&trial, list, loads).residual
-        };
-        let norm0 = l2(r0);
-        let r1 = at(1.0);
-        let norm1 = l2(&r1);
-        let (mut num, mut den) = (0.0, 0.0);
-        for (a, b) in r0.iter().zip(&r1) {
-            let change = a - b;
-            num += a.dot(&change);
-            den += change.norm_squared();
+    /// Potential energy of the truss with the loads held, J: the members' and faces' potentials
+    /// and the weights' minus the work of `loads` (N) from the origin (Eq. 6's Pi = W_int - W_ext;
+    /// its gradient is -R).
+    fn potential(&self, x: &[V2], list: &NeighborList, loads: &[V2]) -> f64 {
+        let cutoff = self.law.cutoff();
+        let mut pi = 0.0;
+        for p in &list.pairs {
+            let a = (x[p.j as usize] - x[p.i as usize]).norm() - p.radius_sum;
+            if a < cutoff {
+                pi += self.law.potential(a, p.effective_radius);
+            }
         }
-        if den > 0.0 {
-            let best = (num / den).clamp(MIN_FRACTION, MAX_FRACTION);
-            if (best - 1.0).abs() > 1e-3 && l2(&at(best)) < norm1.min(norm0) {
+        for (i, xi) in x.iter().enumerate() {
+            pi += face_potential(&self.law, *xi, self.radii[i], self.width);
+            if let Some(w) = self.weights.get(i) {
+                pi += w * xi.y;
+            }
+            pi -= loads[i].dot(xi);
+        }
+        pi
+    }
+
+    /// The line search along `step` from `x` (front held) on the residual projected on the step,
+    /// g(s) = R(x + s d) . d, the slope of -Pi along the step: its secant zero
+    /// s* = g(0) / (g(0) - g(1)) (exact where R is linear along the step; it undoes the over- or
+    /// undershoot of the secant stiffness), kept if Pi falls by the Armijo amount; else the full
+    /// step, else halvings. `d` is a descent direction of Pi whenever K is positive definite
+    /// (g(0) = R^T K^-1 R > 0). Returns the step fraction.
+    fn line_search(&self, x: &[V2], step: &[V2], list: &NeighborList, loads: &[V2], r0: &[V2]) -> f64 {
+        let moved = |s: f64| -> Vec<V2> { x.iter().zip(step).map(|(p, d)| p + d * s).collect() };
+        let slope = |r: &[V2]| r.iter().zip(step).map(|(r, d)| r.dot(d)).sum::<f64>();
+        let g0 = slope(r0);
+        if !(g0 > 0.0) {
+            return 1.0;
+        }
+        let pi0 = self.potential(x, list, loads);
+        // Armijo: Pi falls by at least a small share of the first-order decrease; the tolerance
+        // covers rounding in Pi, which sums terms far larger than its change near equilibrium.
+        let slack = 1e-12 * (pi0.abs() + 1e-30);
+        let accepts = |s: f64| self.potential(&moved(s), list, loads) <= pi0 - ARMIJO * s * g0 + slack;
+        let g1 = slope(&self.evaluate(&moved(1.0), list, loads).residual);
+        if g0 - g1 > 0.0 {
+            let best = (g0 / (g0 - g1)).clamp(MIN_FRACTION, MAX_FRACTION);
+            if (best - 1.0).abs() > 1e-3 && accepts(best) {
                 return best;
             }
         }
-        if norm1 <= norm0 {
+        if accepts(1.0) {
             return 1.0;
         }
         let mut s = 0.5;
         for _ in 0..LINE_SEARCH_HALVINGS {
-            if l2(&at(s)) <= norm0 {
+            if accepts(s) {
                 return s;
             }
             s *= 0.5;
@@ -432,8 +489,16 @@ impl Truss {
         s
     }
 
+    /// Largest member force at `x` (input order, m), N.
+    pub fn largest_member_force(&self, x: &[V2]) -> f64 {
+        let list = self.neighbors(x, 0.0);
+        self.evaluate(x, &list, &vec![V2::zeros(); x.len()]).member_max
+    }
+
     /// Moves `start` (input order, m) to equilibrium at `pressure` (Pa), with `extra` loads (N)
-    /// besides the capillary ones and gravity; `previous` is the front of the last equilibrium.
+    /// besides the capillary ones and gravity; `previous` is the front of the last equilibrium;
+    /// the force criterion takes at least `reference_floor` (N) as the largest member force.
+    #[allow(clippy::too_many_arguments)]
     pub fn equilibrium(
         &self,
         start: &[V2],
@@ -441,6 +506,7 @@ impl Truss {
         extra: Option<&[V2]>,
         previous: Option<&Front>,
         options: &ImplicitOptions,
+        reference_floor: f64,
     ) -> Result<std::result::Result<Equilibrium, NotConverged>> {
         let n = start.len();
         let mut x = start.to_vec();
@@ -471,14 +537,17 @@ impl Truss {
             let list = self.neighbors(&x, skin);
             let eval = self.evaluate(&x, &list, &loads);
             let unbalanced = eval.residual.iter().map(|r| r.norm()).fold(0.0, f64::max);
-            let force_ratio = ratio(unbalanced, eval.member_max);
+            let force_ratio = ratio(unbalanced, eval.member_max.max(reference_floor));
             let displacement_ratio = match first_displacement {
                 Some(d0) => ratio(last_displacement, d0),
                 None => f64::INFINITY,
             };
             report = NotConverged { iterations: iteration - 1, residual: unbalanced, force_ratio, displacement_ratio };
-            let displaced_enough = first_displacement.is_none() || displacement_ratio <= options.displacement_tolerance;
-            if force_ratio <= options.force_tolerance && displaced_enough {
+            let displaced_enough = first_displacement.is_none()
+                || displacement_ratio <= options.displacement_tolerance
+                || last_displacement <= options.displacement_floor;
+            let balanced = force_ratio <= options.force_tolerance || unbalanced <= self.force_resolution;
+            if balanced && displaced_enough {
                 return Ok(Ok(Equilibrium {
                     positions: x,
                     front,
@@ -516,11 +585,21 @@ impl Truss {
                 if clipped {
                     trust = (trust * 2.0).min(trust_max);
                 }
+            } else if scale >= 0.25 {
+                // A shortened step: keep the trust radius.
             } else {
                 lambda = (lambda * 4.0).min(1e6);
                 trust = (trust * 0.5).max(1e-4 * trust_max);
             }
             let moved = step.iter().map(|s| s.norm()).fold(0.0, f64::max) * scale;
+            if std::env::var_os("DRYSUSP_IMPLICIT_TRACE").is_some() && iteration % 50 == 0 {
+                let (w, _) = eval.residual.iter().enumerate().map(|(i, r)| (i, r.norm())).fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+                let gaps: Vec<(f64, f64)> = list.pairs.iter().filter(|p| p.i as usize == w || p.j as usize == w).map(|p| {
+                    let a = (x[p.j as usize] - x[p.i as usize]).norm() - p.radius_sum;
+                    (a, self.law.force(a, p.effective_radius).0)
+                }).filter(|g| g.0 < self.law.cutoff()).collect();
+                eprintln!("  worst {w} R {:?} load {:?} r {:e} y {:e} members {gaps:?} cutoff {:e} jump {:e}", eval.residual[w], loads[w], self.radii[w], x[w].y, self.law.cutoff(), self.law.force(self.law.cutoff() * (1.0 - 1e-12), self.radii[w]).0);
+            }
             if std::env::var_os("DRYSUSP_IMPLICIT_TRACE").is_some() && n < 4 {
                 eprintln!("  R {:?} step {:?} d {:?}", eval.residual, step, d);
             }
@@ -621,6 +700,8 @@ pub struct ImplicitDriver {
     truss: Truss,
     options: ImplicitOptions,
     increment: f64,
+    /// The force criterion's floor, N (set at the first step).
+    reference_floor: Option<f64>,
     /// Iterations of each converged step, for the report.
     step_iterations: Vec<u32>,
 }
@@ -632,7 +713,7 @@ const GROWTH: f64 = 1.5;
 impl ImplicitDriver {
     pub fn new(truss: Truss, options: ImplicitOptions) -> Result<Self> {
         options.validate()?;
-        Ok(ImplicitDriver { truss, increment: options.increment, options, step_iterations: Vec::new() })
+        Ok(ImplicitDriver { truss, increment: options.increment, options, reference_floor: None, step_iterations: Vec::new() })
     }
 
     pub fn truss(&self) -> &Truss {
@@ -653,6 +734,10 @@ impl ImplicitDriver {
             let p0 = run.pressure();
             let start = run.current_positions();
             let previous = run.front().cloned();
+            let floor = *self.reference_floor.get_or_insert_with(|| match self.options.force_reference {
+                ForceReference::Initial => self.truss.largest_member_force(&start),
+                ForceReference::Current => 0.0,
+            });
             let mut dp = self.increment;
             loop {
                 let mut p = (p0 + dp).min(run.p_max());
@@ -661,7 +746,7 @@ impl ImplicitDriver {
                         p = r;
                     }
                 }
-                match self.truss.equilibrium(&start, p, None, previous.as_ref(), &self.options)? {
+                match self.truss.equilibrium(&start, p, None, previous.as_ref(), &self.options, floor)? {
                     Ok(eq) => {
                         used += eq.iterations as u64 + 1;
                         self.step_iterations.push(eq.iterations);

@@ -22,6 +22,7 @@ fn truss(m: &Material, radii: &[f64], width: f64) -> Truss {
     let law = InterparticleLaw::new(m).unwrap();
     let mut t = Truss::new(law, radii.to_vec(), width, 1e-3, m.surface_tension, CapillaryModel::Full, Vec::new());
     t.capillary_on = false;
+    t.force_resolution = 0.0; // the analytic cases resolve far below the cutoff step
     t
 }
 
@@ -45,7 +46,7 @@ fn chain_gaps(radii: &[f64], load: f64, stiffness: Stiffness, solver: LinearSolv
     let mut extra = vec![V2::zeros(); radii.len()];
     *extra.last_mut().unwrap() = V2::new(0.0, -load);
     let options = ImplicitOptions { stiffness, linear_solver: solver, ..tight() };
-    let eq = t.equilibrium(&x0, 0.0, Some(&extra), None, &options).unwrap().expect("converges");
+    let eq = t.equilibrium(&x0, 0.0, Some(&extra), None, &options, 0.0).unwrap().expect("converges");
     let x = eq.positions;
     let mut gaps = vec![x[0].y - radii[0]];
     for k in 1..radii.len() {
@@ -95,7 +96,7 @@ fn a_pressed_row_settles_where_the_relaxed_explicit_engine_does() {
     assert_eq!(report.outcome, RelaxOutcome::Converged, "{report:?}");
     let explicit = e.in_input_order(&e.particles().position);
     let t = truss(&m, &radii, width);
-    let eq = t.equilibrium(&positions, 0.0, Some(&loads), None, &tight()).unwrap().expect("converges");
+    let eq = t.equilibrium(&positions, 0.0, Some(&loads), None, &tight(), 0.0).unwrap().expect("converges");
     let apart = crate::drying::max_displacement(&explicit, &eq.positions);
     let moved = crate::drying::max_displacement(&explicit, &positions);
     assert!(moved > 1e-8, "the loads moved the row ({moved:e} m)");

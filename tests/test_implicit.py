@@ -1,0 +1,68 @@
+"""The implicit scheme and the FIRE relaxation from Python: options, scene files, failures."""
+
+import json
+import pathlib
+
+import numpy as np
+import pytest
+
+import drysusp as ds
+from drysusp import kPa, mm, scenefile, um
+from drysusp.results import load
+
+
+def tiny_scene(**options):
+    spec = ds.Specimen.generate(0.15 * mm, 0.08 * mm, "4-32", 0.45, 15 * um, 3)
+    defaults = dict(p_max=60 * kPa, record_at=[0, 10 * kPa], relax_max_steps=20_000)
+    defaults.update(options)
+    return ds.Scene.drying(spec, ds.materials.fly_ash(), **defaults)
+
+
+def test_fire_relaxation_converges_in_fewer_steps_than_the_damped_dynamics():
+    reports = {}
+    for method in ("damped", "fire"):
+        core = tiny_scene(relax_method=method)._core_run()
+        reports[method] = core.relax(20_000, 1e-9, 1e-3, "initial", method)
+        assert reports[method]["outcome"] == "converged", reports[method]
+        assert reports[method]["method"] == method
+    assert reports["fire"]["steps"] * 3 < reports["damped"]["steps"], reports
+
+
+def test_bad_solver_options_name_the_parameter():
+    with pytest.raises(ValueError, match="solver"):
+        tiny_scene(solver="newton")
+    with pytest.raises(ValueError, match="relax_method"):
+        tiny_scene(relax_method="verlet")
+    with pytest.raises(ValueError, match="implicit_stiffness"):
+        tiny_scene(solver="implicit", implicit_stiffness="chord")
+    with pytest.raises(ValueError, match="implicit_increment"):
+        tiny_scene(solver="implicit", implicit_increment=-1.0)
+    with pytest.raises(ValueError, match="implicit_min_increment"):
+        tiny_scene(solver="implicit", implicit_increment=100.0, implicit_min_increment=200.0)
+
+
+def test_scene_files_take_the_scheme_and_the_implicit_table():
+    cfg = scenefile.parse(
+        '[solver]\nscheme = "implicit"\n[relaxation]\nmethod = "fire"\n'
+        '[implicit]\nincrement_Pa = 250.0\nstiffness = "tangent"\nforce_tolerance = 1e-4\n'
+    )
+    assert cfg["solver"]["scheme"] == "implicit" and cfg["relaxation"]["method"] == "fire"
+    assert cfg["implicit"]["increment_Pa"] == 250.0 and cfg["implicit"]["linear_solver"] == "cg"
+    scene = ds.Scene.from_config(cfg)
+    assert scene.options["solver"] == "implicit" and scene.options["implicit_stiffness"] == "tangent"
+    assert scene.options["relax_method"] == "fire"
+    with pytest.raises(scenefile.SceneError, match="implicit.stiffness"):
+        scenefile.parse('[implicit]\nstiffness = "chord"\n')
+    with pytest.raises(scenefile.SceneError, match="solver.scheme"):
+        scenefile.parse('[solver]\nscheme = "newton"\n')
+
+
+def test_a_step_that_cannot_converge_raises_and_keeps_the_results(tmp_path):
+    scene = tiny_scene(solver="implicit", relax_method="fire", implicit_max_iterations=1, implicit_increment=500.0,
+                       implicit_min_increment=500.0, implicit_force_tolerance=1e-14, implicit_displacement_floor=0.0)
+    with pytest.raises(ds.SimulationError, match=r"capillary pressure 500(\.0)? Pa.*unbalanced force"):
+        scene.run(progress=False, out=str(tmp_path))
+    meta = json.loads((pathlib.Path(tmp_path) / "metadata.json").read_text())
+    assert meta["status"] == "failed"
+    curve = load(str(tmp_path)).curve
+    assert len(curve) >= 1 and curve.pressure[0] == 0.0
