@@ -592,20 +592,6 @@ impl Truss {
                 trust = (trust * 0.5).max(1e-4 * trust_max);
             }
             let moved = step.iter().map(|s| s.norm()).fold(0.0, f64::max) * scale;
-            if std::env::var_os("DRYSUSP_IMPLICIT_TRACE").is_some() && iteration % 50 == 0 {
-                let (w, _) = eval.residual.iter().enumerate().map(|(i, r)| (i, r.norm())).fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
-                let gaps: Vec<(f64, f64)> = list.pairs.iter().filter(|p| p.i as usize == w || p.j as usize == w).map(|p| {
-                    let a = (x[p.j as usize] - x[p.i as usize]).norm() - p.radius_sum;
-                    (a, self.law.force(a, p.effective_radius).0)
-                }).filter(|g| g.0 < self.law.cutoff()).collect();
-                eprintln!("  worst {w} R {:?} load {:?} r {:e} y {:e} members {gaps:?} cutoff {:e} jump {:e}", eval.residual[w], loads[w], self.radii[w], x[w].y, self.law.cutoff(), self.law.force(self.law.cutoff() * (1.0 - 1e-12), self.radii[w]).0);
-            }
-            if std::env::var_os("DRYSUSP_IMPLICIT_TRACE").is_some() && n < 4 {
-                eprintln!("  R {:?} step {:?} d {:?}", eval.residual, step, d);
-            }
-            if std::env::var_os("DRYSUSP_IMPLICIT_TRACE").is_some() {
-                eprintln!("p {pressure} it {iteration} |R|max {unbalanced:e} ratio {force_ratio:e} moved {moved:e} scale {scale} trust {trust:e} lambda {lambda:e} clipped {clipped}");
-            }
             if first_displacement.is_none() {
                 first_displacement = Some(moved);
             }
@@ -625,10 +611,6 @@ fn ratio(a: f64, b: f64) -> f64 {
     } else {
         f64::INFINITY
     }
-}
-
-fn l2(v: &[V2]) -> f64 {
-    v.iter().map(|r| r.norm_squared()).sum::<f64>().sqrt()
 }
 
 /// y = A x for a CSR matrix, row by row in order.
