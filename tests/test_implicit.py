@@ -63,6 +63,24 @@ def test_a_step_that_cannot_converge_raises_and_keeps_the_results(tmp_path):
     with pytest.raises(ds.SimulationError, match=r"capillary pressure 500(\.0)? Pa.*unbalanced force"):
         scene.run(progress=False, out=str(tmp_path))
     meta = json.loads((pathlib.Path(tmp_path) / "metadata.json").read_text())
-    assert meta["status"] == "failed"
+    assert meta["status"] == "failed" and meta["implicit_iterations"] == []
     curve = load(str(tmp_path)).curve
     assert len(curve) >= 1 and curve.pressure[0] == 0.0
+
+
+def test_an_implicit_run_is_an_ordinary_run(tmp_path):
+    """To 1 kPa on the tiny specimen: curve, snapshots on the requested pressures, the end event and
+    the same files as an explicit run."""
+    runs = {}
+    for solver in ("explicit", "implicit"):
+        out = tmp_path / solver
+        runs[solver] = tiny_scene(solver=solver, p_max=1 * kPa, record_at=[0, 500]).run(progress=False, out=str(out))
+    run = runs["implicit"]
+    assert run.events.end["reason"] == "p_max" and run.events.end["pressure"] == 1 * kPa
+    p = np.asarray(run.curve.pressure)
+    assert p[0] == 0.0 and p[-1] == 1 * kPa and np.all(np.diff(p) > 0)
+    assert [s["pressure"] for s in run.snapshots] == [0.0, 500.0, 1000.0]
+    assert run.metadata["implicit_iterations"] and run.metadata["status"] == "finished"
+    assert len(run.curve) >= 3 and np.all(np.isfinite(run.curve.water_loss))
+    names = {s: sorted(f.name for f in (tmp_path / s).rglob("*")) for s in runs}
+    assert names["implicit"] == names["explicit"]

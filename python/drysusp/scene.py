@@ -271,9 +271,12 @@ class Scene:
             bar.close()
             events = Events(**core.events())
             metadata.update(status=status, wall_time_s=time.perf_counter() - started, relaxation=relax_report, stats=core.stats)
+            # Iterations of each converged pressure step of the implicit scheme.
+            extra = {"implicit_iterations": core.implicit_iterations} if self.options["solver"] == "implicit" else {}
+            metadata.update(extra)
             if writer is not None:
                 writer.set_events(events)
-                writer.finish(status, wall_time_s=metadata["wall_time_s"], relaxation=relax_report, stats=core.stats)
+                writer.finish(status, wall_time_s=metadata["wall_time_s"], relaxation=relax_report, stats=core.stats, **extra)
         curve_rows = np.concatenate(rows) if rows else np.zeros((0, 7))
         curve = Curve.from_columns({name: curve_rows[:, i] for i, (name, _) in enumerate(_curve_columns())})
         return Run(curve, snapshots, events, metadata)

@@ -172,20 +172,26 @@ mod tests {
     }
 
     #[test]
-    fn fire_and_damped_dynamics_reach_the_same_relaxed_state() {
+    fn fire_meets_the_damped_relaxations_criteria_with_fewer_force_passes() {
         let m = Material::fly_ash();
         let p = random_packing(0.2e-3, 0.1e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 2).unwrap();
         let run = |method| {
             let mut e = Engine::new(&p.positions, &p.radii, p.width, &m, relaxation_options()).unwrap();
             let report = relax(&mut e, criteria(method)).unwrap();
             assert_eq!(report.outcome, RelaxOutcome::Converged, "{method:?}: {report:?}");
-            (e.in_input_order(&e.particles().position), report, e.stats().force_computations)
+            (e.in_input_order(&e.particles().position), report, e.stats().force_computations, e.energy().potential)
         };
-        let (damped, rd, fd) = run(RelaxMethod::Damped);
-        let (fire, rf, ff) = run(RelaxMethod::Fire(FireOptions::default()));
+        let (damped, rd, fd, ud) = run(RelaxMethod::Damped);
+        let (fire, rf, ff, uf) = run(RelaxMethod::Fire(FireOptions::default()));
+        // Both states meet the same criteria (converged above). The flocculating packing has no
+        // unique relaxed state within them: the two differ by about the relaxation's own
+        // displacements (measured: 2.1 um apart, 3.6 um moved), and FIRE's is the more relaxed one
+        // (lower potential energy, smaller unbalanced force).
         let moved = crate::drying::max_displacement(&damped, &p.positions);
         let apart = crate::drying::max_displacement(&damped, &fire);
-        eprintln!("damped {rd:?} ({fd} force passes), fire {rf:?} ({ff}); moved {moved:e} m, apart {apart:e} m");
+        assert!(apart < moved, "{apart:e} m apart, {moved:e} m moved");
+        assert!(uf <= ud, "potential energy FIRE {uf:e} J vs damped {ud:e} J");
+        assert!(rf.force_ratio <= rd.force_ratio, "{rf:?} vs {rd:?}");
         assert!(ff * 3 < fd, "FIRE {ff} force passes vs damped {fd}");
     }
 }
