@@ -56,7 +56,7 @@ macro_rules! dry {
         let base = EngineOptions { effects: Effects::relaxation(), beta: 0.1, damping: 1e5, threads: Some($threads), ..Default::default() };
         let ropts = EngineOptions { damping: DEFAULT_RELAX_DAMPING, beta: 0.2, ..base.clone() };
         let mut e = Engine::new(&s.positions, &s.radii, s.width, &m, ropts).unwrap();
-        let mut r = Relaxation::new(RelaxOptions { displacement_tolerance: 1e-9, force_tolerance: 1e-3, max_steps: 200_000, force_reference: ForceReference::Initial }).unwrap();
+        let mut r = Relaxation::new(RelaxOptions { displacement_tolerance: 1e-9, force_tolerance: 1e-3, max_steps: 200_000, force_reference: ForceReference::Initial, ..Default::default() }).unwrap();
         while r.advance(&mut e, 2000).unwrap().is_none() {}
         let mut opts = base.clone();
         opts.effects = Effects { capillary: true, ..Effects::relaxation() };
