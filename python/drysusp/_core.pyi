@@ -322,9 +322,27 @@ class DryingRun:
         time_acceleration: float = 1.0,
         curing: tuple[float, float, float] | None = None,
         time_max: float | None = None,
+        solver: str = "explicit",
+        implicit_increment: float = 500.0,
+        implicit_adaptive: bool = True,
+        implicit_max_increment: float = 2000.0,
+        implicit_min_increment: float = 7.8125,
+        implicit_displacement_tolerance: float = 1e-3,
+        implicit_force_tolerance: float = 1e-3,
+        implicit_max_iterations: int = 200,
+        implicit_stiffness: str = "secant",
+        implicit_line_search: bool = True,
+        implicit_linear_solver: str = "cg",
+        implicit_force_reference: str = "initial",
+        implicit_displacement_floor: float = 1e-8,
     ) -> DryingRun: ...
     def relax(
-        self, max_steps: int, displacement_tolerance: float, force_tolerance: float, force_reference: str
+        self,
+        max_steps: int,
+        displacement_tolerance: float,
+        force_tolerance: float,
+        force_reference: str,
+        method: str = "damped",
     ) -> dict[str, object]: ...
     def start_drying(self) -> None: ...
     def advance(self, max_steps: int) -> bool: ...
@@ -333,6 +351,8 @@ class DryingRun:
     def events(self) -> dict[str, object]: ...
     @property
     def pressure(self) -> float: ...
+    @property
+    def implicit_iterations(self) -> list[int]: ...
     @property
     def steps(self) -> int: ...
     @property

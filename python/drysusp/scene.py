@@ -29,6 +29,8 @@ CONTROLS = ("pressure", "evaporation")
 DEFAULT_EVAPORATION_RATE = 0.5 / 3600.0
 #: Water added while rewetting, kg/m^2/s (fogging: a few seconds bring the pressure down).
 DEFAULT_REWET_RATE = 1e-4
+RELAX_METHODS = ("damped", "fire")
+SOLVERS = ("explicit", "implicit")
 
 
 class Scene:
@@ -71,6 +73,20 @@ class Scene:
         time_acceleration: float = 1.0,
         curing: dict[str, float] | None = None,
         time_max: float | None = None,
+        relax_method: str = "damped",
+        solver: str = "explicit",
+        implicit_increment: float = 500.0,
+        implicit_adaptive: bool = True,
+        implicit_max_increment: float = 2000.0,
+        implicit_min_increment: float = 7.8125,
+        implicit_displacement_tolerance: float = 1e-3,
+        implicit_force_tolerance: float = 1e-3,
+        implicit_max_iterations: int = 200,
+        implicit_stiffness: str = "secant",
+        implicit_line_search: bool = True,
+        implicit_linear_solver: str = "cg",
+        implicit_force_reference: str = "initial",
+        implicit_displacement_floor: float = 1e-8,
     ) -> "Scene":
         """The drying simulation of the paper.
 
@@ -88,7 +104,20 @@ class Scene:
         damping so that touching particles of the generator do not fly apart), ``relax_beta``
         its Eq. 8 beta (0.2: the overdamped relaxation takes half the steps of 0.1), tolerances:
         displacement per step (m) and unbalanced / largest pair force,
-        the latter taken "initial" (at the start of relaxation) or "current".
+        the latter taken "initial" (at the start of relaxation) or "current"; ``relax_method``
+        "damped" (the damped dynamics) or "fire" (FIRE, docs/implicit.md), same criteria.
+        ``solver`` "explicit" (the pressure ramp of the DEM engine) or "implicit" (pressure steps,
+        each solved to equilibrium by the secant truss of paper 2.3, docs/implicit.md):
+        ``implicit_increment`` Pa per step (the first one if ``implicit_adaptive``; adaptive steps
+        grow up to ``implicit_max_increment`` Pa and a failed step is retried with half the
+        increment down to ``implicit_min_increment`` Pa), the two convergence criteria
+        ``implicit_displacement_tolerance`` (last / first iteration's largest displacement) and
+        ``implicit_force_tolerance`` (largest unbalanced / largest member force),
+        ``implicit_max_iterations`` per attempt, ``implicit_stiffness`` "secant" or "tangent",
+        ``implicit_line_search``, ``implicit_linear_solver`` "cg" or "cholesky",
+        ``implicit_force_reference`` "initial" (the largest member force at least that when
+        drying began) or "current" (the paper's), ``implicit_displacement_floor`` m (a last
+        displacement below it meets the displacement criterion too).
         Programme: ``control`` "pressure" (the ramp, the paper's scheme) or "evaporation" (water
         leaves at ``evaporation_rate`` kg/m^2 per real second and the pressure is whatever the
         front needs to hold the rest; ``rate`` is then unused); ``time_acceleration`` real seconds
@@ -111,6 +140,10 @@ class Scene:
             raise TypeError(f"material: expected a drysusp.Material, got {type(material).__name__}")
         if capillary_forces not in CAPILLARY_FORCES:
             raise ValueError(f"capillary_forces: must be one of {', '.join(map(repr, CAPILLARY_FORCES))}, got {capillary_forces!r}")
+        if solver not in SOLVERS:
+            raise ValueError(f"solver: must be one of {SOLVERS}, got {solver!r}")
+        if relax_method not in RELAX_METHODS:
+            raise ValueError(f"relax_method: must be one of {RELAX_METHODS}, got {relax_method!r}")
         if front_update not in FRONT_UPDATES:
             raise ValueError(f"front_update: must be one of {FRONT_UPDATES}, got {front_update!r}")
         record = np.asarray(record_at, dtype=np.float64).ravel()
@@ -133,6 +166,14 @@ class Scene:
             relax_force_tolerance=float(relax_force_tolerance), relax_force_reference=relax_force_reference,
             control=control, evaporation_rate=float(evaporation_rate), time_acceleration=float(time_acceleration),
             curing=curing, time_max=None if time_max is None else float(time_max),
+            relax_method=relax_method, solver=solver, implicit_increment=float(implicit_increment),
+            implicit_adaptive=bool(implicit_adaptive), implicit_max_increment=float(implicit_max_increment),
+            implicit_min_increment=float(implicit_min_increment),
+            implicit_displacement_tolerance=float(implicit_displacement_tolerance),
+            implicit_force_tolerance=float(implicit_force_tolerance), implicit_max_iterations=int(implicit_max_iterations),
+            implicit_stiffness=implicit_stiffness, implicit_line_search=bool(implicit_line_search),
+            implicit_linear_solver=implicit_linear_solver, implicit_force_reference=implicit_force_reference,
+            implicit_displacement_floor=float(implicit_displacement_floor),
         )
         scene = cls(specimen, material, options)
         scene._core_run()  # validates every option in the core before any work starts
@@ -143,6 +184,7 @@ class Scene:
         """A scene from a validated scene table (see :mod:`drysusp.scenefile`)."""
         spec_cfg, mat_cfg = config["specimen"], dict(config["material"])
         solver, relax, dry = config["solver"], config["relaxation"], config["drying"]
+        implicit = config["implicit"]
         preset = mat_cfg.pop("preset")
         material = Material.preset(preset, **mat_cfg)
         specimen = Specimen.generate(
@@ -162,6 +204,14 @@ class Scene:
             time_acceleration=dry["time_acceleration"], time_max=dry["time_max_s"] or None,
             curing=({"threshold": config["curing"]["threshold_Pa"], "rewet_to": config["curing"]["rewet_to_Pa"],
                      "rewet_rate": config["curing"]["rewet_rate_kg_per_m2_s"]} if config["curing"]["enabled"] else None),
+            relax_method=relax["method"],
+            solver=solver["scheme"], implicit_increment=implicit["increment_Pa"], implicit_adaptive=implicit["adaptive"],
+            implicit_max_increment=implicit["max_increment_Pa"], implicit_min_increment=implicit["min_increment_Pa"],
+            implicit_displacement_tolerance=implicit["displacement_tolerance"],
+            implicit_force_tolerance=implicit["force_tolerance"], implicit_max_iterations=implicit["max_iterations"],
+            implicit_stiffness=implicit["stiffness"], implicit_line_search=implicit["line_search"],
+            implicit_linear_solver=implicit["linear_solver"], implicit_force_reference=implicit["force_reference"],
+            implicit_displacement_floor=implicit["displacement_floor_m"],
         )
         scene.config = config
         return scene
@@ -189,7 +239,14 @@ class Scene:
             curve_every=o["curve_every"], record_at=o["record_at"], control=o["control"],
             evaporation_rate=o["evaporation_rate"], time_acceleration=o["time_acceleration"],
             curing=None if o["curing"] is None else (o["curing"]["threshold"], o["curing"]["rewet_to"], o["curing"]["rewet_rate"]),
-            time_max=o["time_max"],
+            time_max=o["time_max"], solver=o["solver"],
+            implicit_increment=o["implicit_increment"], implicit_adaptive=o["implicit_adaptive"],
+            implicit_max_increment=o["implicit_max_increment"], implicit_min_increment=o["implicit_min_increment"],
+            implicit_displacement_tolerance=o["implicit_displacement_tolerance"],
+            implicit_force_tolerance=o["implicit_force_tolerance"], implicit_max_iterations=o["implicit_max_iterations"],
+            implicit_stiffness=o["implicit_stiffness"], implicit_line_search=o["implicit_line_search"],
+            implicit_linear_solver=o["implicit_linear_solver"], implicit_force_reference=o["implicit_force_reference"],
+            implicit_displacement_floor=o["implicit_displacement_floor"],
         )
 
     def metadata(self) -> dict[str, Any]:
@@ -232,6 +289,7 @@ class Scene:
             relax_report = core.relax(
                 self.options["relax_max_steps"], self.options["relax_displacement_tolerance"],
                 self.options["relax_force_tolerance"], self.options["relax_force_reference"],
+                self.options["relax_method"],
             )
             bar.note(f"relaxation: {relax_report['outcome']} after {relax_report['steps']} steps")
             core.start_drying()
@@ -252,10 +310,15 @@ class Scene:
             bar.close()
             events = Events(**core.events())
             metadata.update(status=status, wall_time_s=time.perf_counter() - started, relaxation=relax_report, stats=core.stats)
+            # Iterations of each converged pressure step of the implicit scheme.
+            extra = {"implicit_iterations": core.implicit_iterations} if self.options["solver"] == "implicit" else {}
+            metadata.update(extra)
             if writer is not None:
                 writer.set_events(events)
                 writer.finish(status, wall_time_s=metadata["wall_time_s"], relaxation=relax_report, stats=core.stats)
         curve_rows = np.concatenate(rows) if rows else np.zeros((0, len(_curve_columns())))
+                writer.finish(status, wall_time_s=metadata["wall_time_s"], relaxation=relax_report, stats=core.stats, **extra)
+        curve_rows = np.concatenate(rows) if rows else np.zeros((0, 7))
         curve = Curve.from_columns({name: curve_rows[:, i] for i, (name, _) in enumerate(_curve_columns())})
         return Run(curve, snapshots, events, metadata)
 

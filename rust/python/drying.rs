@@ -13,7 +13,8 @@ use crate::drying::{
 };
 use crate::forces::capillary::CapillaryModel;
 use crate::solver::explicit::{Effects, Engine, EngineOptions, TimeStepRule};
-use crate::solver::relax::{ForceReference, RelaxOptions, Relaxation};
+use crate::solver::implicit::{ImplicitOptions, LinearSolver, Stiffness};
+use crate::solver::relax::{ForceReference, RelaxMethod, RelaxOptions, Relaxation};
 
 enum Stage {
     Relaxing(Engine),
@@ -30,6 +31,8 @@ pub struct PyDryingRun {
     material: crate::material::Material,
     options: DryingOptions,
     radii: Vec<f64>,
+    /// The implicit scheme's options when `solver = "implicit"`.
+    implicit: Option<ImplicitOptions>,
 }
 
 /// Steps between two checks for Ctrl-C during relaxation.
@@ -60,7 +63,10 @@ impl PyDryingRun {
     #[pyo3(signature = (positions, radii, width, height, film, material, *, effects, beta, damping, threads,
         skin, time_step_rule, relax_damping, relax_beta, rate, p_max, front_update, front_every_k_steps, front_displacement,
         capillary_forces, curve_every, record_at, control = "pressure", evaporation_rate = 0.0, time_acceleration = 1.0,
-        curing = None, time_max = None))]
+        curing = None, time_max = None, solver="explicit", implicit_increment=500.0, implicit_adaptive=true,
+        implicit_max_increment=2000.0, implicit_min_increment=7.8125, implicit_displacement_tolerance=1e-3,
+        implicit_force_tolerance=1e-3, implicit_max_iterations=200, implicit_stiffness="secant", implicit_line_search=true,
+        implicit_linear_solver="cg", implicit_force_reference="initial", implicit_displacement_floor=1e-8))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         positions: PyReadonlyArray2<'_, f64>,
@@ -90,7 +96,46 @@ impl PyDryingRun {
         time_acceleration: f64,
         curing: Option<(f64, f64, f64)>,
         time_max: Option<f64>,
+        solver: &str,
+        implicit_increment: f64,
+        implicit_adaptive: bool,
+        implicit_max_increment: f64,
+        implicit_min_increment: f64,
+        implicit_displacement_tolerance: f64,
+        implicit_force_tolerance: f64,
+        implicit_max_iterations: u32,
+        implicit_stiffness: &str,
+        implicit_line_search: bool,
+        implicit_linear_solver: &str,
+        implicit_force_reference: &str,
+        implicit_displacement_floor: f64,
     ) -> PyResult<Self> {
+        let implicit = match solver {
+            "explicit" => None,
+            "implicit" => {
+                let o = ImplicitOptions {
+                    increment: implicit_increment,
+                    adaptive: implicit_adaptive,
+                    max_increment: implicit_max_increment,
+                    min_increment: implicit_min_increment,
+                    displacement_tolerance: implicit_displacement_tolerance,
+                    displacement_floor: implicit_displacement_floor,
+                    force_tolerance: implicit_force_tolerance,
+                    force_reference: ForceReference::parse(implicit_force_reference).map_err(to_py_err)?,
+                    max_iterations: implicit_max_iterations,
+                    stiffness: Stiffness::parse(implicit_stiffness).map_err(to_py_err)?,
+                    line_search: implicit_line_search,
+                    linear_solver: LinearSolver::parse(implicit_linear_solver).map_err(to_py_err)?,
+                };
+                o.validate().map_err(to_py_err)?;
+                Some(o)
+            }
+            other => {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "solver: must be \"explicit\" or \"implicit\", got {other:?}"
+                )))
+            }
+        };
         let positions = vectors(&positions, "positions")?;
         let radii: Vec<f64> = radii.as_array().to_vec();
         let front_update = match front_update {
@@ -146,10 +191,12 @@ impl PyDryingRun {
         if positions.is_empty() {
             return Err(to_py_err(crate::Error::invalid("specimen", "has no particles: there is nothing to dry")));
         }
-        Ok(PyDryingRun { stage: Stage::Relaxing(engine), engine_options, material: material.inner.clone(), options, radii })
+        Ok(PyDryingRun { stage: Stage::Relaxing(engine), engine_options, material: material.inner.clone(), options, radii, implicit })
     }
 
-    /// Relaxes at zero capillary pressure (paper 3.2); returns a report dict.
+    /// Relaxes at zero capillary pressure (paper 3.2); returns a report dict. `method`: "damped"
+    /// (the damped dynamics) or "fire" (solver::fire).
+    #[pyo3(signature = (max_steps, displacement_tolerance, force_tolerance, force_reference, method="damped"))]
     fn relax<'py>(
         &mut self,
         py: Python<'py>,
@@ -157,6 +204,7 @@ impl PyDryingRun {
         displacement_tolerance: f64,
         force_tolerance: f64,
         force_reference: &str,
+        method: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
         let Stage::Relaxing(engine) = &mut self.stage else {
             return Err(PyRuntimeError::new_err("relax: drying has already started"));
@@ -166,6 +214,7 @@ impl PyDryingRun {
             force_tolerance,
             max_steps,
             force_reference: ForceReference::parse(force_reference).map_err(to_py_err)?,
+            method: RelaxMethod::parse(method).map_err(to_py_err)?,
         })
             .map_err(to_py_err)?;
         let report = loop {
@@ -180,6 +229,7 @@ impl PyDryingRun {
         d.set_item("steps", report.steps)?;
         d.set_item("displacement", report.displacement)?;
         d.set_item("force_ratio", report.force_ratio)?;
+        d.set_item("method", method)?;
         Ok(d)
     }
 
@@ -188,7 +238,11 @@ impl PyDryingRun {
         match std::mem::replace(&mut self.stage, Stage::Empty) {
             Stage::Relaxing(relaxed) => {
                 let engine = drying_engine(&relaxed, &self.material, self.engine_options.clone()).map_err(to_py_err)?;
-                let run = DryingRun::new(engine, &self.material, self.options.clone()).map_err(to_py_err)?;
+                let run = match self.implicit {
+                    Some(implicit) => DryingRun::new_implicit(engine, &self.material, self.options.clone(), implicit),
+                    None => DryingRun::new(engine, &self.material, self.options.clone()),
+                }
+                .map_err(to_py_err)?;
                 self.stage = Stage::Drying(Box::new(run));
                 Ok(())
             }
@@ -199,7 +253,8 @@ impl PyDryingRun {
         }
     }
 
-    /// Advances at most `max_steps` steps with the interpreter lock released; True when ended.
+    /// Advances at most `max_steps` steps (the implicit scheme: pressure steps until `max_steps`
+    /// iterations are spent) with the interpreter lock released; True when ended.
     fn advance(&mut self, py: Python<'_>, max_steps: u64) -> PyResult<bool> {
         let run = self.drying()?;
         py.detach(|| run.advance(max_steps)).map_err(to_py_err)
@@ -338,6 +393,15 @@ impl PyDryingRun {
         match &self.stage {
             Stage::Drying(run) => run.pressure(),
             _ => 0.0,
+        }
+    }
+
+    /// Iterations of each converged pressure step of the implicit scheme (empty otherwise).
+    #[getter]
+    fn implicit_iterations(&self) -> Vec<u32> {
+        match &self.stage {
+            Stage::Drying(run) => run.implicit().map(|d| d.step_iterations().to_vec()).unwrap_or_default(),
+            _ => Vec::new(),
         }
     }
 
