@@ -10,6 +10,8 @@ All numbers are SI (m, kg, s, N, Pa, J); ``um``, ``mm`` and ``kPa`` help writing
 from . import _core, forces, front, materials, plot, study
 from .results import Run, load
 from .scene import Scene
+from . import ensemble  # a callable module: drysusp.ensemble(...) runs one, drysusp.ensemble.load reads one
+from .ensemble import Ensemble
 from ._core import SimulationError
 from .materials import Material
 from .simulation import RelaxResult, Simulation
@@ -21,4 +23,5 @@ __version__: str = _core.__version__
 __all__ = [
     "Material", "PSD", "RelaxResult", "Run", "Scene", "SimulationError", "Simulation", "Specimen", "__version__",
     "forces", "front", "kPa", "load", "materials", "mm", "nm", "plot", "study", "um",
+    "Ensemble", "ensemble",
 ]

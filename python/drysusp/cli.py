@@ -31,7 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-plots", action="store_true", help="do not write the figures at the end")
 
     show = commands.add_parser("show", help="write the figures of a results directory")
-    show.add_argument("directory", help="results directory written by 'drysusp run'")
+    show.add_argument("directory", help="results directory written by 'drysusp run' (or an ensemble directory)")
     show.add_argument("--out", default=None, help="where to write the PNGs (default: the results directory)")
 
     try:
@@ -42,6 +42,9 @@ def build_parser() -> argparse.ArgumentParser:
             add_cli(commands)
     except ImportError:
         pass
+    from . import ensemble
+
+    ensemble.add_cli(commands)
     return parser
 
 
@@ -117,7 +120,11 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _show(args: argparse.Namespace) -> int:
+    from . import ensemble
     from .results import load
+
+    if ensemble.is_ensemble_directory(args.directory):
+        return ensemble.show_cli(args.directory, args.out)
 
     try:
         run = load(args.directory)
