@@ -52,6 +52,16 @@ def scene_file(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
+def cluster():
+    """A Dask cluster started here, as a user would start one, and passed by its address."""
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                      silence_logs=logging.ERROR) as local:
+        yield local
+
+
+@pytest.fixture(scope="module")
 def two_workers(scene_file, tmp_path_factory):
     out = tmp_path_factory.mktemp("ens") / "two"
     result = drysusp.ensemble(scene_file, seeds=SEEDS, out=out, workers=2, progress=False)
@@ -95,26 +105,22 @@ def test_members_are_results_directories_and_the_summary_holds_their_values(two_
 
 def test_one_worker_gives_the_same_summary_as_two(two_workers, scene_file, tmp_path):
     one = drysusp.ensemble(scene_file, seeds=SEEDS, out=tmp_path / "one", workers=1, progress=False, plots=False)
-    assert one.summary["threads_per_member"] == 2 or os.cpu_count() == 1
+    assert one.summary["threads_per_member"] == ens.available_cores()
     assert comparable(one.rows) == comparable(two_workers.rows)
     assert one.statistics == two_workers.statistics
     assert (tmp_path / "one" / "statistics.csv").read_bytes() == (two_workers.directory / "statistics.csv").read_bytes()
 
 
-def test_an_existing_cluster_passed_by_address(two_workers, scene_file, tmp_path):
-    from distributed import LocalCluster
-
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster:
-        result = drysusp.ensemble(scene_file, seeds="1,2", out=tmp_path / "addr", scheduler=cluster.scheduler_address,
-                                  progress=False, plots=False)
-        # The cluster is the caller's: it is still there afterwards.
-        assert cluster.scheduler_address in result.summary["where"]
-        assert len(cluster.workers) == 2
+def test_an_existing_cluster_passed_by_address(two_workers, cluster, scene_file, tmp_path):
+    result = drysusp.ensemble(scene_file, seeds="1,2", out=tmp_path / "addr", scheduler=cluster.scheduler_address,
+                              progress=False, plots=False)
+    assert result.summary["where"].startswith(f"scheduler {cluster.scheduler_address} (2 workers")
+    assert result.summary["threads_per_member"] == 1
+    assert len(cluster.workers) == 2  # the cluster is the caller's: still there afterwards
     assert comparable(result.rows) == comparable(two_workers.rows[:2])
 
 
-def test_a_killed_ensemble_resumes_and_ends_with_the_same_summary(two_workers, scene_file, tmp_path):
+def test_a_killed_ensemble_resumes_and_ends_with_the_same_summary(two_workers, cluster, scene_file, tmp_path):
     out = tmp_path / "killed"
     command = [sys.executable, "-m", "drysusp", "ensemble", str(scene_file), "--seeds", SEEDS, "--workers", "1",
                "--out", str(out), "--no-plots", "--no-progress"]
@@ -135,7 +141,8 @@ def test_a_killed_ensemble_resumes_and_ends_with_the_same_summary(two_workers, s
     with pytest.raises(ValueError, match="another scene, seeds or grid"):
         drysusp.ensemble(scene_file, seeds="1-5", out=out, workers=2, progress=False, resume=True)
     before = (out / "members" / markers[0] / "member.json").read_bytes()
-    resumed = drysusp.ensemble(scene_file, seeds=SEEDS, out=out, workers=2, progress=False, resume=True, plots=False)
+    resumed = drysusp.ensemble(scene_file, seeds=SEEDS, out=out, scheduler=cluster.scheduler_address, progress=False,
+                               resume=True, plots=False)
     assert resumed.summary["skipped"] == 1
     assert (out / "members" / markers[0] / "member.json").read_bytes() == before  # kept, not rerun
     assert comparable(resumed.rows) == comparable(two_workers.rows)
@@ -146,10 +153,10 @@ def test_a_killed_ensemble_resumes_and_ends_with_the_same_summary(two_workers, s
     assert comparable(again.rows) == comparable(two_workers.rows)
 
 
-def test_a_failing_member_is_reported_and_the_others_finish(two_workers, scene_file, tmp_path):
+def test_a_failing_member_is_reported_and_the_others_finish(two_workers, cluster, scene_file, tmp_path):
     # beta = 1 makes the time step too large: the engine raises SimulationError early in the run.
     result = drysusp.ensemble(scene_file, seeds="1", grid=["solver.beta=0.1,1.0"], out=tmp_path / "fail",
-                              workers=2, progress=False)
+                              scheduler=cluster.scheduler_address, progress=False)
     good, bad = result.rows
     assert good["id"] == "p0-s1" and good["solver.beta"] == 0.1 and good["status"] == "finished"
     assert bad["id"] == "p1-s1" and bad["solver.beta"] == 1.0 and bad["status"] == "failed"

@@ -342,6 +342,20 @@ def available_cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def _worker_start_method() -> Any:
+    """Dask config for starting the local workers: "forkserver" (half of "spawn"'s start-up time,
+    and as safe: the workers fork from a clean server process), unless the user chose a method
+    through DASK_DISTRIBUTED__WORKER__MULTIPROCESSING_METHOD."""
+    import multiprocessing
+
+    import dask
+
+    key = "distributed.worker.multiprocessing-method"
+    if os.environ.get("DASK_DISTRIBUTED__WORKER__MULTIPROCESSING_METHOD") or "forkserver" not in multiprocessing.get_all_start_methods():
+        return dask.config.set({})
+    return dask.config.set({key: "forkserver"})
+
+
 class _Cluster:
     """A Dask client: a new LocalCluster of worker processes, or an existing scheduler."""
 
@@ -363,10 +377,11 @@ class _Cluster:
         else:
             n = workers if workers is not None else max(1, min(cores, tasks))
             self.threads = threads_per_member or max(1, cores // n)
-            self.cluster = LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                silence_logs=logging.ERROR,
-            )
+            with _worker_start_method():
+                self.cluster = LocalCluster(
+                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                    silence_logs=logging.ERROR,
+                )
             self.client = Client(self.cluster)
             self.slots = n
             self.where = f"local cluster of {n} worker process{'es' if n != 1 else ''}, {self.threads} thread(s) per member"
