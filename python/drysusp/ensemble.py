@@ -342,18 +342,23 @@ def available_cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _worker_start_method() -> Any:
-    """Dask config for starting the local workers: "forkserver" (half of "spawn"'s start-up time,
-    and as safe: the workers fork from a clean server process), unless the user chose a method
-    through DASK_DISTRIBUTED__WORKER__MULTIPROCESSING_METHOD."""
+def _local_cluster_config() -> Any:
+    """Dask config for the local cluster's workers, as a context around its start.
+
+    Workers start through "forkserver" (half of "spawn"'s start-up time, and as safe: they fork
+    from a clean server process) unless DASK_DISTRIBUTED__WORKER__MULTIPROCESSING_METHOD says
+    otherwise; the worker's statistical profiler is off (it samples the member's Python stack
+    every 10 ms, which tells nothing about a run that spends its time in Rust, and its wake-ups
+    preempt the engine's threads on a machine whose cores they all use).
+    """
     import multiprocessing
 
     import dask
 
-    key = "distributed.worker.multiprocessing-method"
-    if os.environ.get("DASK_DISTRIBUTED__WORKER__MULTIPROCESSING_METHOD") or "forkserver" not in multiprocessing.get_all_start_methods():
-        return dask.config.set({})
-    return dask.config.set({key: "forkserver"})
+    config: dict[str, Any] = {"distributed.worker.profile.enabled": False}
+    if not os.environ.get("DASK_DISTRIBUTED__WORKER__MULTIPROCESSING_METHOD") and "forkserver" in multiprocessing.get_all_start_methods():
+        config["distributed.worker.multiprocessing-method"] = "forkserver"
+    return dask.config.set(config)
 
 
 class _Cluster:
@@ -377,7 +382,7 @@ class _Cluster:
         else:
             n = workers if workers is not None else max(1, min(cores, tasks))
             self.threads = threads_per_member or max(1, cores // n)
-            with _worker_start_method():
+            with _local_cluster_config():
                 self.cluster = LocalCluster(
                     n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                     silence_logs=logging.ERROR,
