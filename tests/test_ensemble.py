@@ -238,3 +238,25 @@ def test_ensemble_arguments_are_checked_before_any_work(tmp_path):
         drysusp.ensemble(out=tmp_path)
     assert not (tmp_path / "ensemble.json").exists()
     assert cli.main(["ensemble", "--seeds", "1", "--grid", "material.mapping=up", "--out", str(tmp_path)]) == 2
+
+
+def test_the_accuracy_study_runs_its_cases_on_the_same_runner(cluster):
+    from drysusp import study
+
+    plan = study.StudyPlan(
+        name="tiny", scene=study.StudyScene(width=0.12e-3, height=0.08e-3, film=20e-6, p_max=30e3),
+        reference=dict(beta=0.1, rate=4e8, front_update="every_k_steps:10", cutoff=None, skin=None, threads=None,
+                       width=0.12e-3, relax_max_steps=2000),
+        knobs={"threads": (2,), "width": (0.02e-3,)}, seeds=(1, 2),
+    )
+    table = study.accuracy(plan=plan, progress=False, scheduler=cluster.scheduler_address)
+    assert table.metadata["where"].startswith("scheduler ")
+    assert [r["knob"] for r in table.rows] == ["reference", "threads", "width", "seed"]
+    ref, threads, narrow, seed = table.rows
+    assert ref["status"] == "ok" and ref["steps"] > 0 and ref["end_pressure"] > 29e3
+    # The reference ran on the runner's 1 thread, the threads knob on 2: the same numbers.
+    assert threads["status"] == "ok" and threads["steps"] == ref["steps"] and threads["max_water_loss_difference"] == 0.0
+    assert threads["end_pressure_error"] == 0.0
+    # A 20 um wide mold holds no particle: the case fails, the study goes on.
+    assert narrow["status"] == "failed" and "does not fit the mold" in narrow["message"] and narrow["wall_time_s"] >= 0
+    assert seed["status"] == "ok" and seed["seed"] == 2 and seed["max_water_loss_difference"] > 0

@@ -301,6 +301,20 @@ def _run_setting(plan: StudyPlan, setting: dict[str, Any], seed: int) -> Outcome
     return Outcome.from_run(run, wall, cpu)
 
 
+def _run_case(plan: StudyPlan, setting: dict[str, Any], seed: int, threads: int) -> tuple[Outcome | None, str, float]:
+    """One case on a Dask worker (see :mod:`drysusp.ensemble`): (outcome, "", wall) or (None, message, wall).
+
+    A setting whose threads are None (all cores) runs on the ``threads`` the runner gives a task.
+    """
+    started = time.perf_counter()
+    if setting["threads"] is None:
+        setting = {**setting, "threads": int(threads)}
+    try:
+        return _run_setting(plan, setting, seed), "", time.perf_counter() - started
+    except (_core.SimulationError, ValueError) as exc:
+        return None, str(exc), time.perf_counter() - started
+
+
 def _describe(value: Any) -> str:
     if value is None:
         return "default"
@@ -530,6 +544,8 @@ def accuracy(
     progress: bool = True,
     plan: StudyPlan | None = None,
     width: float | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
 ) -> StudyTable:
     """Runs the accuracy-versus-cost study and returns its :class:`StudyTable`.
 
@@ -545,6 +561,10 @@ def accuracy(
         plan: a custom :class:`StudyPlan` (overrides ``quick``).
         width: a different specimen width, m (for a reduced-width standard study); the width
             knob then tries half of it.
+        workers, scheduler: run the cases as Dask tasks, on a local cluster of ``workers``
+            processes or on the existing cluster at ``scheduler``, like an ensemble
+            (:mod:`drysusp.ensemble`). Cases that run side by side share the machine, so their
+            wall times are those of a loaded machine. Default: one case after the other here.
 
     A run that fails numerically (``drysusp.SimulationError``) is kept as a row with status
     "failed" and the message. Ctrl-C stops after the current run with the table so far.
@@ -578,7 +598,8 @@ def accuracy(
         "command": "drysusp study accuracy" + (" --quick" if quick and plan.name.startswith("quick") else "")
         + (f" --width {width:g}" if width is not None else "")
         + (f" --seeds {' '.join(map(str, plan.seeds))}" if seeds is not None else "")
-        + (f" --knobs {','.join(names)}" if knobs is not None else "") + (f" --out {out}" if out else ""),
+        + (f" --knobs {','.join(names)}" if knobs is not None else "") + (f" --out {out}" if out else "")
+        + (f" --workers {workers}" if workers is not None else "") + (f" --scheduler {scheduler}" if scheduler else ""),
         "units": {"wall_time_s": "s", "water_loss": "kg/m^2", "pressure": "Pa"},
     }
     table = StudyTable(plan, [], metadata)
@@ -588,16 +609,35 @@ def accuracy(
     jobs += [("seed", seed, seed) for seed in plan.seeds[1:]]
     reference: Outcome | None = None
     seed_reference: Outcome | None = None
+    cluster = None
+    futures: list[Any] = []
+    if workers is not None or scheduler is not None:
+        from . import ensemble
+
+        cluster = ensemble._Cluster(workers, scheduler, len(jobs), None)
+        metadata["where"] = cluster.where
+        futures = [
+            cluster.client.submit(_run_case, plan, _setting(plan, None if knob in ("reference", "seed") else knob, value),
+                                  seed, cluster.threads, pure=False)
+            for knob, value, seed in jobs
+        ]
     try:
         for index, (knob, value, seed) in enumerate(jobs):
             setting = _setting(plan, None if knob in ("reference", "seed") else knob, value)
             t0 = time.perf_counter()
             try:
-                outcome = _run_setting(plan, setting, seed)
+                if cluster is None:
+                    outcome = _run_setting(plan, setting, seed)
+                else:
+                    result, message, wall = futures[index].result()
+                    if result is None:
+                        raise _core.SimulationError(message)
+                    outcome = result
             except (_core.SimulationError, ValueError) as exc:
                 if knob == "reference":
                     raise
-                table.rows.append(_row(knob, value, seed, None, None, "failed", str(exc), time.perf_counter() - t0))
+                wall = time.perf_counter() - t0 if cluster is None else wall
+                table.rows.append(_row(knob, value, seed, None, None, "failed", str(exc), wall))
             else:
                 if knob == "reference":
                     reference = seed_reference = outcome
@@ -616,6 +656,9 @@ def accuracy(
         metadata["status"] = "interrupted"
     else:
         metadata["status"] = "finished"
+    finally:
+        if cluster is not None:
+            cluster.close()
     metadata["total_wall_time_s"] = time.perf_counter() - started
     if out is not None and table.rows:
         table.write(out)
@@ -644,6 +687,9 @@ def add_cli(subparsers: Any) -> argparse.ArgumentParser:
     acc.add_argument("--width", type=float, default=None, help="specimen width in m (default: the scene's; 2e-3 standard)")
     acc.add_argument("--knobs", default=None, help=f"comma-separated subset of: {','.join(KNOBS)}")
     acc.add_argument("--no-progress", action="store_true", help="no line per run on stderr")
+    where = acc.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None, help="run the cases on a local Dask cluster of N worker processes")
+    where.add_argument("--scheduler", default=None, help="run the cases on the Dask cluster at this address (tcp://host:8786)")
     acc.set_defaults(func=_run_accuracy_cli)
     return acc
 
@@ -651,6 +697,6 @@ def add_cli(subparsers: Any) -> argparse.ArgumentParser:
 def _run_accuracy_cli(args: argparse.Namespace) -> int:
     knobs = None if args.knobs is None else [k.strip() for k in args.knobs.split(",") if k.strip()]
     table = accuracy(quick=args.quick, out=args.out, seeds=args.seeds, knobs=knobs, progress=not args.no_progress,
-                     width=args.width)
+                     width=args.width, workers=args.workers, scheduler=args.scheduler)
     print(f"{len(table)} runs written to {args.out}", file=sys.stderr)
     return 130 if table.metadata.get("status") == "interrupted" else 0
