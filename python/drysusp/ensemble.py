@@ -781,6 +781,7 @@ class Ensemble:
     def plot_events(self) -> Any:
         """Histograms of the water loss at 40 kPa and the air-entry, crack and end pressures, per grid point."""
         import matplotlib.pyplot as plt
+        from matplotlib.ticker import MaxNLocator
 
         fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(3.2 * len(QUANTITIES), 3.0))
         labels = {"water_loss_at_40kPa": "water loss at 40 kPa [kg/m$^2$]", "air_entry_pressure": "first air entry [kPa]",
@@ -798,6 +799,8 @@ class Ensemble:
                         ax.hist(g, bins=bins, color=f"C{p % 10}", alpha=0.5, label=self.point_label(p))
             ax.set_xlabel(labels[name])
             ax.set_ylabel("members")
+            ax.xaxis.set_major_locator(MaxNLocator(4))
+            ax.yaxis.set_major_locator(MaxNLocator(integer=True))
         if len(points) > 1:
             axes[0].legend(frameon=False, fontsize="x-small")
         fig.tight_layout()
