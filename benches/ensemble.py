@@ -21,6 +21,7 @@ import argparse
 import json
 import os
 import pathlib
+import resource
 import shutil
 import statistics
 import subprocess
@@ -34,10 +35,18 @@ def drysusp_command() -> list[str]:
     return [str(exe)] if exe.exists() else [sys.executable, "-m", "drysusp"]
 
 
-def timed(command: list[str]) -> float:
+CPU: dict[str, list[float]] = {}
+
+
+def timed(command: list[str], name: str) -> float:
+    """Wall time of the command, s; its CPU time (user + system, its children included) goes to CPU[name]."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     started = time.perf_counter()
     subprocess.run(command, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    return time.perf_counter() - started
+    wall = time.perf_counter() - started
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    CPU.setdefault(name, []).append(after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
+    return wall
 
 
 def main() -> int:
@@ -57,7 +66,7 @@ def main() -> int:
         out = work / f"ens{workers}"
         shutil.rmtree(out, ignore_errors=True)
         return timed(drysusp + ["ensemble", "--quick", "--seeds", f"1-{args.members}", "--workers", str(workers),
-                                "--out", str(out), "--no-plots", "--no-progress"])
+                                "--out", str(out), "--no-plots", "--no-progress"], f"ens{workers}")
 
     def plain() -> float:
         total = 0.0
@@ -65,14 +74,17 @@ def main() -> int:
             out = work / "plain" / str(seed)
             shutil.rmtree(out, ignore_errors=True)
             total += timed(drysusp + ["run", str(work / f"seed{seed}.toml"), "--quick", "--out", str(out),
-                                      "--no-plots", "--no-progress"])
+                                      "--no-plots", "--no-progress"], "plain-member")
         return total
 
     try:
         for round_ in range(args.rounds):
             for name, job in (("ens1", lambda: ensemble(1)), ("plain", plain), ("ens2", lambda: ensemble(2))):
                 times[name].append(job())
-                print(f"round {round_ + 1}: {name} {times[name][-1]:.2f} s", file=sys.stderr, flush=True)
+                if name == "plain":
+                    CPU.setdefault("plain", []).append(sum(CPU.pop("plain-member")))
+                print(f"round {round_ + 1}: {name} {times[name][-1]:.2f} s wall, {CPU[name][-1]:.2f} s CPU",
+                      file=sys.stderr, flush=True)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     med = {name: statistics.median(values) for name, values in times.items()}
@@ -80,6 +92,7 @@ def main() -> int:
     overhead = (med["ens1"] - med["plain"]) / n
     report = {
         "members": n, "rounds": args.rounds, "cores": os.cpu_count(), "times_s": times, "median_s": med,
+        "cpu_s": CPU, "median_cpu_s": {name: statistics.median(values) for name, values in CPU.items()},
         "overhead_per_member_s": overhead, "overhead_per_member_percent": 100 * overhead / (med["plain"] / n),
         "speed_up_2_workers": med["ens1"] / med["ens2"],
     }
@@ -88,6 +101,9 @@ def main() -> int:
     print(f"  ensemble, 2 workers: {med['ens2']:.2f} s  ({', '.join(f'{t:.2f}' for t in times['ens2'])})")
     print(f"  plain runs in a row: {med['plain']:.2f} s  ({', '.join(f'{t:.2f}' for t in times['plain'])})")
     print(f"  ensemble overhead per member: {overhead:+.3f} s = {report['overhead_per_member_percent']:+.1f} % of a plain run")
+    cpu = report["median_cpu_s"]
+    print(f"  CPU time (user + system, medians): ensemble 1 worker {cpu['ens1']:.2f} s, 2 workers {cpu['ens2']:.2f} s, "
+          f"plain {cpu['plain']:.2f} s")
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps(report, indent=2))
     return 0

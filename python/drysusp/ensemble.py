@@ -492,8 +492,6 @@ def ensemble(
             f"same ones (or none), or choose another directory"
         )
     io.check_writable_directory(directory)
-    (directory / "members").mkdir(exist_ok=True)
-    io.write_json(plan_path, plan)
 
     rows: dict[str, dict[str, Any]] = {}
     todo = []
@@ -507,8 +505,12 @@ def ensemble(
     info: dict[str, Any] = {"status": "running", "skipped": len(rows)}
     writer = _SummaryWriter(directory, members, grid_values, info)
     status = "finished"
-    if todo:
-        cluster = _Cluster(workers, scheduler, len(todo), threads_per_member)
+    # The plan is written once a cluster is there (a scheduler that cannot be reached leaves no
+    # ensemble behind that only --resume could reuse).
+    cluster = _Cluster(workers, scheduler, len(todo), threads_per_member) if todo else None
+    (directory / "members").mkdir(exist_ok=True)
+    io.write_json(plan_path, plan)
+    if cluster is not None:
         info.update(where=cluster.where, threads_per_member=cluster.threads, slots=cluster.slots)
         bar = _Progress(progress, len(members), len(rows), cluster.slots)
         bar.note(f"{len(members)} members ({len(rows)} already done) on {cluster.where}")
@@ -518,8 +520,9 @@ def ensemble(
         futures: dict[Any, dict[str, Any]] = {}
         try:
             for member in todo:
+                # An absolute path: a worker's working directory is not the client's.
                 future = cluster.client.submit(
-                    run_member, member, str(directory / "members" / member["id"]), cluster.threads,
+                    run_member, member, str((directory / "members" / member["id"]).resolve()), cluster.threads,
                     key=f"drysusp-member-{token}-{member['id']}", pure=False,
                 )
                 futures[future] = member
