@@ -348,8 +348,7 @@ def _local_cluster_config() -> Any:
     Workers start through "forkserver" (half of "spawn"'s start-up time, and as safe: they fork
     from a clean server process) unless DASK_DISTRIBUTED__WORKER__MULTIPROCESSING_METHOD says
     otherwise; the worker's statistical profiler is off (it samples the member's Python stack
-    every 10 ms, which tells nothing about a run that spends its time in Rust, and its wake-ups
-    preempt the engine's threads on a machine whose cores they all use).
+    every 10 ms, which tells nothing about a run that spends its time in Rust).
     """
     import multiprocessing
 
