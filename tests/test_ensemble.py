@@ -153,10 +153,14 @@ def test_a_killed_ensemble_resumes_and_ends_with_the_same_summary(two_workers, c
     assert comparable(again.rows) == comparable(two_workers.rows)
 
 
-def test_a_failing_member_is_reported_and_the_others_finish(two_workers, cluster, scene_file, tmp_path):
+def test_a_failing_member_is_reported_and_the_others_finish(two_workers, cluster, scene_file, tmp_path, capsys):
     # beta = 1 makes the time step too large: the engine raises SimulationError early in the run.
     result = drysusp.ensemble(scene_file, seeds="1", grid=["solver.beta=0.1,1.0"], out=tmp_path / "fail",
-                              scheduler=cluster.scheduler_address, progress=False)
+                              scheduler=cluster.scheduler_address, progress=True)
+    progress = capsys.readouterr().err.splitlines()
+    assert progress[0].startswith("ensemble: 2 members (0 already done) on scheduler ")
+    assert any("p1-s1 failed in" in line and "SimulationError" in line for line in progress)
+    assert "2/2 done, 1 failed, 0 running, 0 waiting" in progress[-1] and "s left" in progress[-1]
     good, bad = result.rows
     assert good["id"] == "p0-s1" and good["solver.beta"] == 0.1 and good["status"] == "finished"
     assert bad["id"] == "p1-s1" and bad["solver.beta"] == 1.0 and bad["status"] == "failed"

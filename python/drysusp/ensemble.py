@@ -851,11 +851,12 @@ def add_cli(subparsers: Any) -> argparse.ArgumentParser:
     cmd.add_argument("--seeds", default=None, help="specimen seeds: 1-8, 1,3,5 or 1-4,10 (with --resume: default the stored ones)")
     cmd.add_argument("--grid", action="append", default=None, metavar="KEY=V1,V2",
                      help="a scene-file key and its values, e.g. material.mapping=scale,shift (repeatable: every combination runs)")
-    cmd.add_argument("--out", required=True, help="ensemble directory")
+    cmd.add_argument("--out", required=True, metavar="DIR", help="ensemble directory")
     where = cmd.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=None, help="worker processes of the local cluster (default: one per core)")
-    where.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler, e.g. tcp://host:8786")
-    cmd.add_argument("--threads-per-member", type=int, default=None,
+    where.add_argument("--workers", type=int, default=None, metavar="N",
+                       help="worker processes of the local cluster (default: one per core, at most one per member)")
+    where.add_argument("--scheduler", default=None, metavar="ADDRESS", help="address of an existing Dask scheduler, e.g. tcp://host:8786")
+    cmd.add_argument("--threads-per-member", type=int, default=None, metavar="N",
                      help="engine threads of each member (default: cores // workers locally, 1 on a scheduler)")
     cmd.add_argument("--resume", action="store_true", help="continue the ensemble in --out: finished members are kept")
     cmd.add_argument("--quick", action="store_true", help="the small quick version of the scene")
