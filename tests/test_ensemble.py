@@ -153,6 +153,29 @@ def test_a_killed_ensemble_resumes_and_ends_with_the_same_summary(two_workers, c
     assert comparable(again.rows) == comparable(two_workers.rows)
 
 
+def test_ctrl_c_stops_the_ensemble_and_keeps_the_finished_members(scene_file, tmp_path):
+    out = tmp_path / "stopped"
+    command = [sys.executable, "-m", "drysusp", "ensemble", str(scene_file), "--seeds", SEEDS, "--workers", "1",
+               "--out", str(out), "--no-plots"]
+    # SIGINT at its default in the child even where this test runs with it ignored (a background job).
+    proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    deadline = time.monotonic() + 120
+    while not list(out.glob("members/*/member.json")):
+        assert proc.poll() is None and time.monotonic() < deadline
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)  # the client only, as Ctrl-C in a terminal reaches it
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "interrupted: the finished members are kept" in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted"
+    statuses = {r["id"]: r["status"] for r in summary["members"]}
+    marked = {p.parent.name for p in out.glob("members/*/member.json")}
+    assert {i for i, s in statuses.items() if s == "finished"} == marked and len(marked) >= 1
+    assert set(statuses.values()) == {"finished", "not_run"} and "not_run" in statuses.values()
+
+
 def test_a_failing_member_is_reported_and_the_others_finish(two_workers, cluster, scene_file, tmp_path, capsys):
     # beta = 1 makes the time step too large: the engine raises SimulationError early in the run.
     result = drysusp.ensemble(scene_file, seeds="1", grid=["solver.beta=0.1,1.0"], out=tmp_path / "fail",

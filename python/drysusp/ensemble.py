@@ -543,6 +543,11 @@ def ensemble(
             bar.note("interrupted: the finished members are kept; resume continues with the others")
         finally:
             cluster.close()
+        for member in todo:  # members that finished while their result was on its way
+            if member["id"] not in rows:
+                done = _read_marker(directory / "members" / member["id"], member)
+                if done is not None:
+                    rows[member["id"]] = done
     info.update(status=status, wall_time_s=time.perf_counter() - started)
     writer.write(rows)
     result = Ensemble.load(directory)
