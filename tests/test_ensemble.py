@@ -64,8 +64,8 @@ def cluster():
 @pytest.fixture(scope="module")
 def two_workers(scene_file, tmp_path_factory):
     out = tmp_path_factory.mktemp("ens") / "two"
-    result = drysusp.ensemble(scene_file, seeds=SEEDS, out=out, workers=2, progress=False)
-    return result
+    # The figures are drawn by test_show_redraws_an_ensemble_directory (and by the failing-member ensemble).
+    return drysusp.ensemble(scene_file, seeds=SEEDS, out=out, workers=2, progress=False, plots=False)
 
 
 def test_members_are_results_directories_and_the_summary_holds_their_values(two_workers):
@@ -99,7 +99,7 @@ def test_members_are_results_directories_and_the_summary_holds_their_values(two_
     header = (two_workers.directory / "summary.csv").read_text().splitlines()[0]
     assert "end_pressure [Pa]" in header and "water_loss_at_40kPa [kg/m^2]" in header
     assert len((two_workers.directory / "summary.csv").read_text().splitlines()) == 5
-    for name in ("curves.png", "events.png", "statistics.csv", "summary.json", "ensemble.json"):
+    for name in ("statistics.csv", "summary.json", "ensemble.json"):
         assert (two_workers.directory / name).stat().st_size > 0
 
 
@@ -195,6 +195,7 @@ def test_a_failing_member_is_reported_and_the_others_finish(two_workers, cluster
     assert all(s["failed"] == 1 and s["n"] == 0 and math.isnan(s["median"]) for s in stats)
     # The failed member's partial record is a results directory too, marked failed.
     assert drysusp.load(tmp_path / "fail" / "members" / "p1-s1").metadata["status"] == "failed"
+    assert (tmp_path / "fail" / "curves.png").stat().st_size > 0 and (tmp_path / "fail" / "events.png").stat().st_size > 0
     summary = json.loads((tmp_path / "fail" / "summary.json").read_text())
     # What the run reached before it failed is kept (same specimen as the good member); it has no end.
     failed = summary["members"][1]
