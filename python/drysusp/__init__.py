@@ -10,6 +10,8 @@ All numbers are SI (m, kg, s, N, Pa, J); ``um``, ``mm`` and ``kPa`` help writing
 from . import _core, forces, front, materials, plot, study
 from .results import Run, load
 from .scene import Scene
+from . import ensemble  # a callable module: drysusp.ensemble(...) runs one, drysusp.ensemble.load reads one
+from .ensemble import Ensemble
 from ._core import SimulationError
 from .materials import Material
 from .simulation import EjectionRisk, EjectionWarning, RelaxResult, Simulation
@@ -22,4 +24,5 @@ __all__ = [
     "EjectionRisk", "EjectionWarning", "Material", "PSD", "RelaxResult", "Run", "Scene", "SimulationError",
     "Simulation", "Specimen", "__version__",
     "forces", "front", "kPa", "load", "materials", "mm", "nm", "plot", "study", "um",
+    "Ensemble", "ensemble",
 ]
