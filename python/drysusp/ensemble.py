@@ -243,7 +243,8 @@ def _blank_row(member: Mapping[str, Any]) -> dict[str, Any]:
     row.update(member["parameters"])
     row.update(status="not_run", particles=None)
     row.update({name: math.nan for name, _ in QUANTITIES})
-    row.update(air_entry_x=math.nan, end_reason="", relax_steps=None, steps=None, wall_time_s=math.nan, message="")
+    row.update(air_entry_x=math.nan, end_reason="", left_mold=None, max_speed=math.nan, relax_steps=None, steps=None,
+               wall_time_s=math.nan, message="")
     return row
 
 
@@ -261,6 +262,8 @@ def _fill_from_run(row: dict[str, Any], run: Any) -> None:
     if ev.end:
         row["end_pressure"] = float(ev.end["pressure"])
         row["end_reason"] = str(ev.end["reason"])
+    row["left_mold"] = len(ev.left_mold)
+    row["max_speed"] = float(ev.max_speed)
     if len(c):
         row["steps"] = int(c.steps[-1])
     spec = run.metadata.get("specimen") or {}
@@ -575,7 +578,7 @@ def columns(grid: Mapping[str, Sequence[Any]]) -> list[tuple[str, str]]:
     cols += [(key, _key_type(key)[1]) for key in grid]
     cols += [("status", ""), ("particles", "1")]
     cols += list(QUANTITIES)
-    cols += [("air_entry_x", "m"), ("end_reason", ""), ("relax_steps", "1"), ("steps", "1"), ("wall_time_s", "s"), ("message", "")]
+    cols += [("air_entry_x", "m"), ("end_reason", ""), ("left_mold", "1"), ("max_speed", "m/s"), ("relax_steps", "1"), ("steps", "1"), ("wall_time_s", "s"), ("message", "")]
     return cols
 
 
