@@ -315,10 +315,8 @@ class Scene:
             metadata.update(extra)
             if writer is not None:
                 writer.set_events(events)
-                writer.finish(status, wall_time_s=metadata["wall_time_s"], relaxation=relax_report, stats=core.stats)
-        curve_rows = np.concatenate(rows) if rows else np.zeros((0, len(_curve_columns())))
                 writer.finish(status, wall_time_s=metadata["wall_time_s"], relaxation=relax_report, stats=core.stats, **extra)
-        curve_rows = np.concatenate(rows) if rows else np.zeros((0, 7))
+        curve_rows = np.concatenate(rows) if rows else np.zeros((0, len(_curve_columns())))
         curve = Curve.from_columns({name: curve_rows[:, i] for i, (name, _) in enumerate(_curve_columns())})
         return Run(curve, snapshots, events, metadata)
 
