@@ -1,0 +1,124 @@
+//! What a drying run records: curve rows, air entries, refills, departures, rewettings, the end
+//! and snapshots (SI units; docs/drying.md).
+
+use nalgebra::Vector2;
+
+use crate::front::{EntryEvent, Front};
+
+type V2 = Vector2<f64>;
+
+/// A rewetting of the surface (controlled curing).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rewet {
+    /// Step at which the rewetting ended.
+    pub step: u64,
+    /// Real time at which it began, s.
+    pub time: f64,
+    /// How long it took, real s.
+    pub duration: f64,
+    /// Pressure before and after, Pa.
+    pub pressure_before: f64,
+    pub pressure_after: f64,
+    /// Water added, kg/m^2.
+    pub water_added: f64,
+}
+
+/// One row of the curve (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurveRow {
+    pub pressure: f64,
+    /// Water evaporated so far per unit top area, kg/m^2: never decreases.
+    pub water_loss: f64,
+    /// `water_loss` less the bleeding film, kg/m^2.
+    pub water_loss_without_film: f64,
+    pub pseudo_time: f64,
+    pub steps: u64,
+    pub max_unbalanced_force: f64,
+    pub front_evaluations: u64,
+    /// The geometric water deficit of the current front (initial water less the water it
+    /// holds), kg/m^2; it falls where a rearrangement shrinks the air region (a refill).
+    pub water_deficit: f64,
+    /// Largest particle speed at this step, m/s.
+    pub max_speed: f64,
+    /// Particles whose centre is above the rim.
+    pub above_rim: u64,
+    /// Real time, s (pseudo time x the time acceleration).
+    pub real_time: f64,
+}
+
+/// Relative fall of the geometric water deficit below the evaporated water that is reported as
+/// a refill event.
+pub const REFILL_TOLERANCE: f64 = 0.005;
+
+/// The geometric deficit fell below the evaporated water (the pressure programme refilled pores).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Refill {
+    /// Pressure of the step, Pa.
+    pub pressure: f64,
+    pub step: u64,
+    /// Water evaporated and the geometric deficit, kg/m^2.
+    pub evaporated: f64,
+    pub deficit: f64,
+    /// Where: the centre (m) of the particle that moved most since the previous front.
+    pub position: V2,
+}
+
+/// A particle's centre rose above the rim.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Departure {
+    pub particle: usize,
+    /// Pressure of the step, Pa.
+    pub pressure: f64,
+    pub step: u64,
+    /// Its centre, m.
+    pub position: V2,
+}
+
+/// Air passed a throat during the run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Entry {
+    pub event: EntryEvent,
+    /// Pressure of the step in which it was seen, Pa.
+    pub step_pressure: f64,
+    pub step: u64,
+    /// Gap of the throat when drying began, m (`None` for a face or rim throat).
+    pub initial_gap: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EndReason {
+    AirReachedBottom,
+    MaxPressure,
+    TimeLimit,
+}
+
+impl EndReason {
+    pub fn name(self) -> &'static str {
+        match self {
+            EndReason::AirReachedBottom => "air_reached_bottom",
+            EndReason::MaxPressure => "p_max",
+            EndReason::TimeLimit => "time_max",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct End {
+    pub reason: EndReason,
+    pub pressure: f64,
+    pub step: u64,
+}
+
+/// The state at one of the requested pressures.
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    /// The requested pressure, Pa.
+    pub requested: f64,
+    /// The pressure of the step taken, Pa.
+    pub pressure: f64,
+    pub positions: Vec<V2>,
+    /// Capillary forces applied, N (zero at p = 0).
+    pub forces: Vec<V2>,
+    /// The front, `None` at p = 0 (flat water at the rim).
+    pub front: Option<Front>,
+}
