@@ -317,3 +317,11 @@ def test_a_killed_run_leaves_a_readable_partial_record(tmp_path):
     partial = ds.load(out2)
     assert partial.metadata["status"] == "running"
     assert len(partial.curve) >= 3
+
+
+def test_the_relaxation_reports_its_progress_between_chunks():
+    core = small_scene(relax_max_steps=7000)._core_run()
+    seen = []
+    report = core.relax(7000, 1e-30, 1e-30, "initial", progress=seen.append)  # runs to the step limit
+    assert report["outcome"] == "step_limit" and report["steps"] == 7000
+    assert seen == [2000, 4000, 6000]

@@ -1,6 +1,7 @@
 # Typed stubs for the compiled extension drysusp._core (checked with mypy.stubtest in CI).
 # One section per concern; keep each section's names in the order of its binding file.
 
+from collections.abc import Callable
 from typing import final
 
 import numpy as np
@@ -343,6 +344,7 @@ class DryingRun:
         force_tolerance: float,
         force_reference: str,
         method: str = "damped",
+        progress: Callable[[int], object] | None = None,
     ) -> dict[str, object]: ...
     def start_drying(self) -> None: ...
     def advance(self, max_steps: int) -> bool: ...

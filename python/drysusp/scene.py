@@ -290,6 +290,7 @@ class Scene:
                 self.options["relax_max_steps"], self.options["relax_displacement_tolerance"],
                 self.options["relax_force_tolerance"], self.options["relax_force_reference"],
                 self.options["relax_method"],
+                progress=lambda steps: bar.relaxing(steps, self.options["relax_max_steps"], time.perf_counter() - started),
             )
             bar.note(f"relaxation: {relax_report['outcome']} after {relax_report['steps']} steps")
             core.start_drying()
@@ -353,7 +354,17 @@ class _Progress:
 
     def note(self, text: str) -> None:
         if self.enabled:
-            print(text, file=sys.stderr, flush=True)
+            # After a redrawn line, on a line of its own; the next stage's timer starts afresh.
+            print(("\n" if self._tty and self._last > 0 else "") + text, file=sys.stderr, flush=True)
+            self._last = 0.0
+
+    def relaxing(self, steps: int, max_steps: int, elapsed: float) -> None:
+        if not self.enabled or elapsed - self._last < self._every:
+            return
+        self._last = elapsed
+        sys.stderr.write(f"{chr(13) if self._tty else ''}relaxing: {steps:9d} of at most {max_steps} steps   "
+                         f"{elapsed:6.1f} s{'' if self._tty else chr(10)}")
+        sys.stderr.flush()
 
     def update(self, pressure: float, water_loss: float, steps: int, elapsed: float) -> None:
         if not self.enabled or elapsed - self._last < self._every:

@@ -195,8 +195,9 @@ impl PyDryingRun {
     }
 
     /// Relaxes at zero capillary pressure (paper 3.2); returns a report dict. `method`: "damped"
-    /// (the damped dynamics) or "fire" (solver::fire).
-    #[pyo3(signature = (max_steps, displacement_tolerance, force_tolerance, force_reference, method="damped"))]
+    /// (the damped dynamics) or "fire" (solver::fire). `progress(steps)` is called between
+    /// chunks of steps, with the interpreter lock held.
+    #[pyo3(signature = (max_steps, displacement_tolerance, force_tolerance, force_reference, method="damped", progress=None))]
     fn relax<'py>(
         &mut self,
         py: Python<'py>,
@@ -205,6 +206,7 @@ impl PyDryingRun {
         force_tolerance: f64,
         force_reference: &str,
         method: &str,
+        progress: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let Stage::Relaxing(engine) = &mut self.stage else {
             return Err(PyRuntimeError::new_err("relax: drying has already started"));
@@ -223,6 +225,9 @@ impl PyDryingRun {
                 break report;
             }
             py.check_signals()?;
+            if let Some(callback) = &progress {
+                callback.call1((relaxation.steps(),))?;
+            }
         };
         let d = PyDict::new(py);
         d.set_item("outcome", report.outcome.name())?;

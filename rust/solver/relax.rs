@@ -162,6 +162,7 @@ impl Relaxation {
         Ok(Relaxation { options, steps: 0, initial_pair_force: None, fire })
     }
 
+    /// Steps taken so far.
     pub fn steps(&self) -> u64 {
         self.steps
     }
