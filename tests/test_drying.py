@@ -325,3 +325,9 @@ def test_the_relaxation_reports_its_progress_between_chunks():
     report = core.relax(7000, 1e-30, 1e-30, "initial", progress=seen.append)  # runs to the step limit
     assert report["outcome"] == "step_limit" and report["steps"] == 7000
     assert seen == [2000, 4000, 6000]
+
+
+def test_the_events_repr_is_one_short_line(small_run):
+    run, _ = small_run
+    text = repr(run.events)
+    assert "\n" not in text and len(text) < 200 and text.startswith("Events(air_entry=")

@@ -89,6 +89,14 @@ class Events:
     #: Evaporation control: the deficit jumps (a pore drained at once) with pressure and step.
     jumps: list[dict[str, Any]] = dataclasses.field(default_factory=list)
 
+    def __repr__(self) -> str:
+        def kpa(e: dict[str, Any] | None) -> str:
+            return "none" if not e else f"{e['pressure'] / 1e3:.3g} kPa"
+
+        end = "none" if not self.end else f"{self.end['reason']} at {self.end['pressure'] / 1e3:.3g} kPa"
+        return (f"Events(air_entry={kpa(self.air_entry)}, crack={kpa(self.crack)}, end={end}; {len(self.entries)} entries, "
+                f"{len(self.refills)} refills, {len(self.left_mold)} left the mold, {len(self.rewets)} rewettings)")
+
     def to_dict(self) -> dict[str, Any]:
         # Shallow (the values are plain dicts and lists already): `dataclasses.asdict` deep-copies
         # every entry, which cost ~0.4 s of the standard run for the growing list of entries.
