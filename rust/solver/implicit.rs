@@ -266,6 +266,20 @@ fn force_zero(law: &InterparticleLaw) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// A listed pair as a truss member at positions `x` (m): (i, j, surface gap m, unit vector from
+/// i to j, centre distance m), or `None` beyond the force cutoff (coincident centres: along x).
+fn member(p: &crate::neighbors::Pair, x: &[V2], cutoff: f64) -> Option<(usize, usize, f64, V2, f64)> {
+    let (i, j) = (p.i as usize, p.j as usize);
+    let d = x[j] - x[i];
+    let dist = d.norm();
+    let a = dist - p.radius_sum;
+    if a >= cutoff {
+        return None;
+    }
+    let n = if dist > 0.0 { d / dist } else { V2::new(1.0, 0.0) };
+    Some((i, j, a, n, dist))
+}
+
 /// Member stiffness (N/m) of a member at gap `a` (m) carrying force `f` (N, > 0 attraction) with
 /// tangent `df` (N/m): the secant through the zero a_z of the law, F / (a - a_z) (Eq. 6's member
 /// stiffness, paper 2.3), or the positive tangent.
@@ -326,15 +340,8 @@ impl Truss {
         let mut member_max = 0.0_f64;
         let cutoff = self.law.cutoff();
         for p in &list.pairs {
-            let (i, j) = (p.i as usize, p.j as usize);
-            let d = x[j] - x[i];
-            let dist = d.norm();
-            let a = dist - p.radius_sum;
-            if a >= cutoff {
-                continue;
-            }
+            let Some((i, j, a, n, _)) = member(p, x, cutoff) else { continue };
             let (f, _) = self.law.force(a, p.effective_radius);
-            let n = if dist > 0.0 { d / dist } else { V2::new(1.0, 0.0) };
             r[i] += n * f;
             r[j] -= n * f;
             member_max = member_max.max(f.abs());
@@ -370,15 +377,8 @@ impl Truss {
             coo.push(2 * r + 1, 2 * c + 1, sign * b[2]);
         };
         for p in &list.pairs {
-            let (i, j) = (p.i as usize, p.j as usize);
-            let d = x[j] - x[i];
-            let dist = d.norm();
-            let a = dist - p.radius_sum;
-            if a >= cutoff {
-                continue;
-            }
+            let Some((i, j, a, n, dist)) = member(p, x, cutoff) else { continue };
             let (f, df) = self.law.force(a, p.effective_radius);
-            let n = if dist > 0.0 { d / dist } else { V2::new(1.0, 0.0) };
             let k = member_stiffness(kind, a, self.zero_gap, f, df);
             // Geometric stiffness of a member in tension: F / d across the member.
             let g = if f > 0.0 && dist > 0.0 { f / dist } else { 0.0 };
