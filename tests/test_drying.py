@@ -287,8 +287,11 @@ def test_a_killed_run_leaves_a_readable_partial_record(tmp_path):
     scene = tmp_path / "slow_quick.toml"
     scene.write_text('[drying]\nfront_update = "every_step"\n')
     out = tmp_path / "out"
+    # Ctrl-C as from a terminal: the child gets the default SIGINT disposition even where this
+    # test runs in a background job (whose SIGINT a non-interactive shell sets to ignored).
     proc = subprocess.Popen([sys.executable, "-m", "drysusp", "run", str(scene), "--quick", "--no-progress", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         deadline = time.time() + 300
         while time.time() < deadline:
