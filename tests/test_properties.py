@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
 import drysusp
@@ -29,6 +29,9 @@ any_float = st.one_of(
 @FAST
 @given(width=any_float, height=any_float, content=st.floats(-0.5, 1.5), film_fraction=st.floats(-0.5, 1.5),
        seed=st.integers(0, 2**64 - 1))
+# Found by this test: a mold of extreme aspect ratio once asked the cell grid for 1e147 cells.
+@example(width=2.8901873547906324e-274, height=6.936390164661866e16, content=2.5953800629048022e-136,
+         film_fraction=1.1125369292536007e-308, seed=11001)
 def test_generate_gives_a_valid_specimen_or_a_value_error(width: float, height: float, content: float,
                                                           film_fraction: float, seed: int) -> None:
     assume(not (math.isfinite(width) and math.isfinite(height)) or abs(width * height) < 0.06e-6)

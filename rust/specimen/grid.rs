@@ -24,7 +24,9 @@ impl CellGrid {
     pub fn new(width: f64, height: f64, cell: f64) -> Self {
         let mut cell = cell;
         if (width / cell).ceil() * (height / cell).ceil() > MAX_CELLS {
-            cell = (width * height / MAX_CELLS).sqrt() * 1.01;
+            // Square cells for the area, and no more than MAX_CELLS along the longer side (a
+            // mold of extreme aspect ratio would otherwise ask for more cells than memory holds).
+            cell = (width * height / MAX_CELLS).sqrt().max(width.max(height) / MAX_CELLS) * 1.01;
         }
         let nx = ((width / cell).ceil() as usize).max(1);
         let ny = ((height / cell).ceil() as usize).max(1);
@@ -71,6 +73,20 @@ impl CellGrid {
                     }
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_extreme_aspect_ratio_keeps_the_grid_within_its_cell_budget() {
+        // Found by the property test: width 2.9e-274 m, height 6.9e16 m.
+        for (w, h) in [(2.89e-274, 6.94e16), (6.94e16, 2.89e-274), (1e-3, 2e-4), (1e6, 1e6)] {
+            let g = CellGrid::new(w, h, 8e-6);
+            assert!(g.nx >= 1 && g.ny >= 1 && (g.nx * g.ny) as f64 <= MAX_CELLS * 1.01, "{w} x {h}: {} x {}", g.nx, g.ny);
         }
     }
 }
