@@ -16,7 +16,11 @@ from drysusp import study
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="accuracy_study", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="accuracy_study",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     subparsers = parser.add_subparsers(dest="command", required=True)
     study.add_cli(subparsers)
     args = parser.parse_args(["study", "accuracy", *(sys.argv[1:] if argv is None else argv)])

@@ -75,14 +75,32 @@ def main() -> None:
     parser.add_argument("--json", default=None, help="write the rows to this file")
     args = parser.parse_args()
     rows = []
-    keys = ("model", "seed", "particles", "loss_40kPa", "air_entry_kPa", "crack_kPa", "end_kPa",
-            "above_rim_before_end", "above_rim_at_end", "max_speed", "refills", "max_refill", "wall_s")
+    keys = (
+        "model",
+        "seed",
+        "particles",
+        "loss_40kPa",
+        "air_entry_kPa",
+        "crack_kPa",
+        "end_kPa",
+        "above_rim_before_end",
+        "above_rim_at_end",
+        "max_speed",
+        "refills",
+        "max_refill",
+        "wall_s",
+    )
     print(" ".join(keys), flush=True)
     for seed in args.seeds:
         for model in args.models:  # interleaved: the machine's speed drifts
             row = measure(scene_config(args.quick, model, seed, args.set))
             rows.append(row)
-            print(" ".join(f"{row[k]:.4g}" if isinstance(row[k], float) else str(row[k]) for k in keys), flush=True)
+            print(
+                " ".join(
+                    f"{row[k]:.4g}" if isinstance(row[k], float) else str(row[k]) for k in keys
+                ),
+                flush=True,
+            )
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=1)

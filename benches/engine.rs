@@ -22,11 +22,19 @@ use drysusp::specimen::{Psd, Specimen};
 const STEPS: u64 = 10;
 
 fn engine_for(p: &Packing, threads: usize) -> Engine {
-    engine_with(p, EngineOptions { effects: Effects::relaxation(), threads: Some(threads), ..Default::default() })
+    engine_with(
+        p,
+        EngineOptions {
+            effects: Effects::relaxation(),
+            threads: Some(threads),
+            ..Default::default()
+        },
+    )
 }
 
 fn engine_with(p: &Packing, options: EngineOptions) -> Engine {
-    let mut e = Engine::new(&p.positions, &p.radii, p.width, &Material::fly_ash(), options).expect("valid scene");
+    let mut e = Engine::new(&p.positions, &p.radii, p.width, &Material::fly_ash(), options)
+        .expect("valid scene");
     // Past the first transient, as in a running relaxation.
     e.step_n(200).expect("stable");
     e
@@ -37,7 +45,10 @@ fn relaxation_step(c: &mut Criterion) {
     let n = packing.positions.len() as u64;
     let mut group = c.benchmark_group("relaxation_step_paper_specimen");
     group.throughput(Throughput::Elements(STEPS * n));
-    group.warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(4)).sample_size(30);
+    group
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(4))
+        .sample_size(30);
     for threads in [1usize, 2] {
         let mut e = engine_for(&packing, threads);
         group.bench_with_input(BenchmarkId::new("threads", threads), &threads, |b, _| {
@@ -50,7 +61,8 @@ fn relaxation_step(c: &mut Criterion) {
 /// The default scene's specimen: 2 mm x 0.2 mm, 4-32 um (Table 2), 50 %, 50 um film, seed 1.
 fn standard_specimen() -> Packing {
     let psd = Psd::preset("4-32").expect("preset");
-    let s = Specimen::generate(2e-3, 0.2e-3, &psd, 0.5, 50e-6, 1, &GeneratorOptions::default()).expect("specimen");
+    let s = Specimen::generate(2e-3, 0.2e-3, &psd, 0.5, 50e-6, 1, &GeneratorOptions::default())
+        .expect("specimen");
     Packing { width: s.width, height: s.height, positions: s.positions, radii: s.radii }
 }
 
@@ -60,7 +72,10 @@ fn relaxation_step_standard(c: &mut Criterion) {
     let n = packing.positions.len() as u64;
     let mut group = c.benchmark_group("relaxation_step_standard_specimen");
     group.throughput(Throughput::Elements(LONG * n));
-    group.warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(5)).sample_size(20);
+    group
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(5))
+        .sample_size(20);
     for threads in [1usize, 2] {
         // The relaxation's own damping and beta, as `drysusp run` relaxes this specimen.
         let mut e = engine_with(
@@ -82,13 +97,18 @@ fn relaxation_step_standard(c: &mut Criterion) {
 
 fn scaling(c: &mut Criterion) {
     let mut group = c.benchmark_group("relaxation_step_scaling_1_thread");
-    group.warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(4)).sample_size(10);
+    group
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(4))
+        .sample_size(10);
     for target in [1_000usize, 10_000, 100_000] {
         let packing = specimen_with_about(target, 1).expect("packing");
         let n = packing.positions.len() as u64;
         group.throughput(Throughput::Elements(STEPS * n));
         let mut e = engine_for(&packing, 1);
-        group.bench_with_input(BenchmarkId::new("particles", n), &n, |b, _| b.iter(|| e.step_n(STEPS).expect("stable")));
+        group.bench_with_input(BenchmarkId::new("particles", n), &n, |b, _| {
+            b.iter(|| e.step_n(STEPS).expect("stable"))
+        });
     }
     group.finish();
 }

@@ -19,7 +19,9 @@ import numpy as np
 import drysusp
 
 
-def random_packing(width: float, height: float, d_min: float, d_max: float, content: float, gap: float, seed: int) -> SimpleNamespace:
+def random_packing(
+    width: float, height: float, d_min: float, d_max: float, content: float, gap: float, seed: int
+) -> SimpleNamespace:
     """Largest first, random positions, rejected when closer than `gap` (m) to a disk or a face."""
     rng = np.random.default_rng(seed)
     a, b = d_min**-2, d_max**-2
@@ -33,7 +35,12 @@ def random_packing(width: float, height: float, d_min: float, d_max: float, cont
     placed = np.empty((len(radii), 2))
     for k, r in enumerate(radii):
         for _ in range(100_000):
-            p = np.array([r + gap + rng.random() * (width - 2 * (r + gap)), r + gap + rng.random() * (height - 2 * r - gap)])
+            p = np.array(
+                [
+                    r + gap + rng.random() * (width - 2 * (r + gap)),
+                    r + gap + rng.random() * (height - 2 * r - gap),
+                ]
+            )
             if k == 0 or np.all(np.hypot(*(placed[:k] - p).T) >= radii[:k] + r + gap):
                 placed[k] = p
                 break

@@ -45,7 +45,9 @@ def timed(command: list[str], name: str) -> float:
     subprocess.run(command, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     wall = time.perf_counter() - started
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    CPU.setdefault(name, []).append(after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
+    CPU.setdefault(name, []).append(
+        after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
+    )
     return wall
 
 
@@ -65,45 +67,93 @@ def main() -> int:
     def ensemble(workers: int) -> float:
         out = work / f"ens{workers}"
         shutil.rmtree(out, ignore_errors=True)
-        return timed(drysusp + ["ensemble", "--quick", "--seeds", f"1-{args.members}", "--workers", str(workers),
-                                "--out", str(out), "--no-plots", "--no-progress"], f"ens{workers}")
+        return timed(
+            drysusp
+            + [
+                "ensemble",
+                "--quick",
+                "--seeds",
+                f"1-{args.members}",
+                "--workers",
+                str(workers),
+                "--out",
+                str(out),
+                "--no-plots",
+                "--no-progress",
+            ],
+            f"ens{workers}",
+        )
 
     def plain() -> float:
         total = 0.0
         for seed in seeds:
             out = work / "plain" / str(seed)
             shutil.rmtree(out, ignore_errors=True)
-            total += timed(drysusp + ["run", str(work / f"seed{seed}.toml"), "--quick", "--out", str(out),
-                                      "--no-plots", "--no-progress"], "plain-member")
+            total += timed(
+                drysusp
+                + [
+                    "run",
+                    str(work / f"seed{seed}.toml"),
+                    "--quick",
+                    "--out",
+                    str(out),
+                    "--no-plots",
+                    "--no-progress",
+                ],
+                "plain-member",
+            )
         return total
 
     try:
         for round_ in range(args.rounds):
-            for name, job in (("ens1", lambda: ensemble(1)), ("plain", plain), ("ens2", lambda: ensemble(2))):
+            for name, job in (
+                ("ens1", lambda: ensemble(1)),
+                ("plain", plain),
+                ("ens2", lambda: ensemble(2)),
+            ):
                 times[name].append(job())
                 if name == "plain":
                     CPU.setdefault("plain", []).append(sum(CPU.pop("plain-member")))
-                print(f"round {round_ + 1}: {name} {times[name][-1]:.2f} s wall, {CPU[name][-1]:.2f} s CPU",
-                      file=sys.stderr, flush=True)
+                print(
+                    f"round {round_ + 1}: {name} {times[name][-1]:.2f} s wall, {CPU[name][-1]:.2f} s CPU",
+                    file=sys.stderr,
+                    flush=True,
+                )
     finally:
         shutil.rmtree(work, ignore_errors=True)
     med = {name: statistics.median(values) for name, values in times.items()}
     n = args.members
     overhead = (med["ens1"] - med["plain"]) / n
     report = {
-        "members": n, "rounds": args.rounds, "cores": os.cpu_count(), "times_s": times, "median_s": med,
-        "cpu_s": CPU, "median_cpu_s": {name: statistics.median(values) for name, values in CPU.items()},
-        "overhead_per_member_s": overhead, "overhead_per_member_percent": 100 * overhead / (med["plain"] / n),
+        "members": n,
+        "rounds": args.rounds,
+        "cores": os.cpu_count(),
+        "times_s": times,
+        "median_s": med,
+        "cpu_s": CPU,
+        "median_cpu_s": {name: statistics.median(values) for name, values in CPU.items()},
+        "overhead_per_member_s": overhead,
+        "overhead_per_member_percent": 100 * overhead / (med["plain"] / n),
         "speed_up_2_workers": med["ens1"] / med["ens2"],
     }
     print(f"{n} quick members, {args.rounds} interleaved rounds, medians:")
-    print(f"  ensemble, 1 worker:  {med['ens1']:.2f} s  ({', '.join(f'{t:.2f}' for t in times['ens1'])})")
-    print(f"  ensemble, 2 workers: {med['ens2']:.2f} s  ({', '.join(f'{t:.2f}' for t in times['ens2'])})")
-    print(f"  plain runs in a row: {med['plain']:.2f} s  ({', '.join(f'{t:.2f}' for t in times['plain'])})")
-    print(f"  ensemble overhead per member: {overhead:+.3f} s = {report['overhead_per_member_percent']:+.1f} % of a plain run")
+    print(
+        f"  ensemble, 1 worker:  {med['ens1']:.2f} s  ({', '.join(f'{t:.2f}' for t in times['ens1'])})"
+    )
+    print(
+        f"  ensemble, 2 workers: {med['ens2']:.2f} s  ({', '.join(f'{t:.2f}' for t in times['ens2'])})"
+    )
+    print(
+        f"  plain runs in a row: {med['plain']:.2f} s  ({', '.join(f'{t:.2f}' for t in times['plain'])})"
+    )
+    print(
+        f"  ensemble overhead per member: {overhead:+.3f} s = {report['overhead_per_member_percent']:+.1f} % of a plain run"
+    )
     cpu = report["median_cpu_s"]
-    print(f"  CPU time (user + system, medians): ensemble 1 worker {cpu['ens1']:.2f} s, 2 workers {cpu['ens2']:.2f} s, "
-          f"plain {cpu['plain']:.2f} s")
+    print(
+        f"  CPU time (user + system, medians): ensemble 1 worker {cpu['ens1']:.2f} s, 2 workers {cpu['ens2']:.2f} s, "
+        f"plain {cpu['plain']:.2f} s"
+    )
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps(report, indent=2))
     return 0

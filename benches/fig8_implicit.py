@@ -29,13 +29,26 @@ from drysusp.scene import Scene
 COMPARE_AT_PA = (35e3, 40e3, 45e3, 50e3)
 
 
-def scene_for(width: float, height: float, film: float, seed: int, scheme: str, damping: float, args: argparse.Namespace) -> Scene:
+def scene_for(
+    width: float,
+    height: float,
+    film: float,
+    seed: int,
+    scheme: str,
+    damping: float,
+    args: argparse.Namespace,
+) -> Scene:
     cfg = scenefile.default()
     cfg["specimen"].update(width_m=width, height_m=height, film_m=film, seed=seed)
     cfg["solver"].update(scheme=scheme, damping_per_s=damping, threads=args.threads)
     cfg["relaxation"]["method"] = args.relax_method
-    cfg["implicit"].update(increment_Pa=args.increment, stiffness=args.stiffness, max_iterations=args.max_iterations,
-                           force_tolerance=args.force_tolerance, adaptive=not args.fixed_increment)
+    cfg["implicit"].update(
+        increment_Pa=args.increment,
+        stiffness=args.stiffness,
+        max_iterations=args.max_iterations,
+        force_tolerance=args.force_tolerance,
+        adaptive=not args.fixed_increment,
+    )
     return Scene.from_config(cfg)
 
 
@@ -51,24 +64,41 @@ def one_run(scene: Scene) -> dict[str, Any]:
     wall = time.perf_counter() - started
     out: dict[str, Any] = {"wall_time_s": wall, "error": error}
     if curve is not None:
-        out.update(pressure_Pa=np.asarray(curve.pressure).tolist(), water_loss_kg_m2=np.asarray(curve.water_loss).tolist(),
-                   end=end, water_loss_at={f"{p:.0f}": (curve.water_loss_at(p) if p <= curve.pressure[-1] else None) for p in COMPARE_AT_PA})
+        out.update(
+            pressure_Pa=np.asarray(curve.pressure).tolist(),
+            water_loss_kg_m2=np.asarray(curve.water_loss).tolist(),
+            end=end,
+            water_loss_at={
+                f"{p:.0f}": (curve.water_loss_at(p) if p <= curve.pressure[-1] else None)
+                for p in COMPARE_AT_PA
+            },
+        )
     return out
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="fig8_implicit", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="fig8_implicit",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("--out", default="target/fig8", help="output folder")
     parser.add_argument("--seeds", type=int, nargs="+", default=[1])
-    parser.add_argument("--quick", action="store_true", help="0.2 mm x 0.1 mm instead of 1 mm x 0.2 mm")
-    parser.add_argument("--increment", type=float, default=500.0, help="implicit pressure increment, Pa")
+    parser.add_argument(
+        "--quick", action="store_true", help="0.2 mm x 0.1 mm instead of 1 mm x 0.2 mm"
+    )
+    parser.add_argument(
+        "--increment", type=float, default=500.0, help="implicit pressure increment, Pa"
+    )
     parser.add_argument("--fixed-increment", action="store_true", help="no adaptive increment")
     parser.add_argument("--stiffness", default="secant", choices=("secant", "tangent"))
     parser.add_argument("--max-iterations", type=int, default=200)
     parser.add_argument("--force-tolerance", type=float, default=1e-3)
     parser.add_argument("--relax-method", default="damped", choices=("damped", "fire"))
     parser.add_argument("--threads", type=int, default=0, help="0 = all cores")
-    parser.add_argument("--schemes", nargs="+", default=["explicit-1e5", "explicit-2e5", "implicit"])
+    parser.add_argument(
+        "--schemes", nargs="+", default=["explicit-1e5", "explicit-2e5", "implicit"]
+    )
     args = parser.parse_args(argv)
     width, height, film = (0.2e-3, 0.1e-3, 25e-6) if args.quick else (1e-3, 0.2e-3, 50e-6)
     out = pathlib.Path(args.out)
@@ -76,12 +106,17 @@ def main(argv: list[str] | None = None) -> int:
     results: dict[str, dict[str, Any]] = {}
     for seed in args.seeds:
         for name in args.schemes:
-            scheme, damping = ("implicit", 1e5) if name == "implicit" else ("explicit", float(name.split("-")[1]))
+            scheme, damping = (
+                ("implicit", 1e5) if name == "implicit" else ("explicit", float(name.split("-")[1]))
+            )
             r = one_run(scene_for(width, height, film, seed, scheme, damping, args))
             results[f"{name}/seed{seed}"] = r
             at40 = (r.get("water_loss_at") or {}).get("40000")
-            print(f"{name:13s} seed {seed}: wall {r['wall_time_s']:7.1f} s, water loss at 40 kPa "
-                  f"{'-' if at40 is None else f'{at40:.4f} kg/m^2'}{'  FAILED: ' + r['error'] if r['error'] else ''}", flush=True)
+            print(
+                f"{name:13s} seed {seed}: wall {r['wall_time_s']:7.1f} s, water loss at 40 kPa "
+                f"{'-' if at40 is None else f'{at40:.4f} kg/m^2'}{'  FAILED: ' + r['error'] if r['error'] else ''}",
+                flush=True,
+            )
     # Differences to the explicit alpha = 1e5 1/s run of the same seed, above the knee.
     for key, r in results.items():
         name, seed = key.split("/")
@@ -89,12 +124,27 @@ def main(argv: list[str] | None = None) -> int:
         if ref is None or name == "explicit-1e5" or not r.get("water_loss_at"):
             continue
         r["relative_difference_to_explicit_1e5"] = {
-            p: (None if v is None or ref["water_loss_at"].get(p) is None else v / ref["water_loss_at"][p] - 1.0)
+            p: (
+                None
+                if v is None or ref["water_loss_at"].get(p) is None
+                else v / ref["water_loss_at"][p] - 1.0
+            )
             for p, v in r["water_loss_at"].items()
         }
-        print(f"{key}: water loss / explicit alpha 1e5 - 1 at {', '.join(p[:-3] + ' kPa' for p in r['water_loss_at'])}: "
-              + ", ".join("-" if d is None else f"{100 * d:+.2f} %" for d in r["relative_difference_to_explicit_1e5"].values()))
-    summary = {"width_m": width, "height_m": height, "film_m": film, "options": vars(args), "runs": results}
+        print(
+            f"{key}: water loss / explicit alpha 1e5 - 1 at {', '.join(p[:-3] + ' kPa' for p in r['water_loss_at'])}: "
+            + ", ".join(
+                "-" if d is None else f"{100 * d:+.2f} %"
+                for d in r["relative_difference_to_explicit_1e5"].values()
+            )
+        )
+    summary = {
+        "width_m": width,
+        "height_m": height,
+        "film_m": film,
+        "options": vars(args),
+        "runs": results,
+    }
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     try:
         import matplotlib
@@ -109,7 +159,12 @@ def main(argv: list[str] | None = None) -> int:
     for key, r in results.items():
         if "pressure_Pa" in r:
             name = key.split("/")[0]
-            ax.plot(r["water_loss_kg_m2"], np.asarray(r["pressure_Pa"]) / 1e3, styles.get(name, "-"), label=f"{key} ({r['wall_time_s']:.0f} s)")
+            ax.plot(
+                r["water_loss_kg_m2"],
+                np.asarray(r["pressure_Pa"]) / 1e3,
+                styles.get(name, "-"),
+                label=f"{key} ({r['wall_time_s']:.0f} s)",
+            )
     ax.set_xlabel("water loss (kg/m$^2$)")
     ax.set_ylabel("capillary pressure (kPa)")
     ax.set_title(f"Fig. 8: {width * 1e3:g} mm x {height * 1e3:g} mm, explicit and implicit")

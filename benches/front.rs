@@ -50,7 +50,10 @@ fn packing(width: f64, height: f64, content: f64, seed: u64) -> (Vec<Vector2<f64
     let mut placed_r: Vec<f64> = Vec::new();
     for &r in &radii {
         for _ in 0..20_000 {
-            let c = Vector2::new(r + rng.next() * (width - 2.0 * r), r + rng.next() * (height - 2.0 * r));
+            let c = Vector2::new(
+                r + rng.next() * (width - 2.0 * r),
+                r + rng.next() * (height - 2.0 * r),
+            );
             let (ix, iy) = ((c.x / cell) as usize, (c.y / cell) as usize);
             let mut ok = true;
             'scan: for gy in iy.saturating_sub(1)..(iy + 2).min(ny) {
@@ -87,9 +90,18 @@ fn bench_front(c: &mut Criterion) {
     let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
     let mut group = c.benchmark_group("front_2mm");
     for kpa in [4.0, 10.0, 40.0, 56.0] {
-        group.bench_with_input(BenchmarkId::from_parameter(format!("{kpa}kPa")), &kpa, |b, &kpa| {
-            one.install(|| b.iter(|| compute(black_box(&input), kpa * 1e3, GAMMA, CapillaryModel::Full, None).map(|f| f.air_area)))
-        });
+        group.bench_with_input(
+            BenchmarkId::from_parameter(format!("{kpa}kPa")),
+            &kpa,
+            |b, &kpa| {
+                one.install(|| {
+                    b.iter(|| {
+                        compute(black_box(&input), kpa * 1e3, GAMMA, CapillaryModel::Full, None)
+                            .map(|f| f.air_area)
+                    })
+                })
+            },
+        );
     }
     group.finish();
 
@@ -99,7 +111,12 @@ fn bench_front(c: &mut Criterion) {
         let (pos, radii) = packing(w, h, 0.5, 2);
         let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
         group.bench_with_input(BenchmarkId::from_parameter(radii.len()), &radii.len(), |b, _| {
-            one.install(|| b.iter(|| compute(black_box(&input), 40.0e3, GAMMA, CapillaryModel::Full, None).map(|f| f.air_area)))
+            one.install(|| {
+                b.iter(|| {
+                    compute(black_box(&input), 40.0e3, GAMMA, CapillaryModel::Full, None)
+                        .map(|f| f.air_area)
+                })
+            })
         });
     }
     group.finish();
@@ -111,10 +128,16 @@ fn bench_front(c: &mut Criterion) {
     // (the time per front in the run is the sweep's time / 50).
     let spec = paper_specimen(1).expect("paper specimen");
     eprintln!("paper specimen: {} particles", spec.radii.len());
-    let input = FrontInput { positions: &spec.positions, radii: &spec.radii, width: spec.width, height: spec.height };
+    let input = FrontInput {
+        positions: &spec.positions,
+        radii: &spec.radii,
+        width: spec.width,
+        height: spec.height,
+    };
     let step = 100.0e3 / 7390.0;
     let with_previous = |p: f64| -> (f64, Front) {
-        let prev = compute(&input, p - step, GAMMA, CapillaryModel::Full, None).expect("previous front");
+        let prev =
+            compute(&input, p - step, GAMMA, CapillaryModel::Full, None).expect("previous front");
         (p, prev)
     };
     let two = pool(2);
@@ -127,16 +150,25 @@ fn bench_front(c: &mut Criterion) {
         for &kpa in pressures {
             group.bench_function(BenchmarkId::from_parameter(format!("{kpa}kPa")), |b| {
                 let (p, prev) = with_previous(kpa * 1e3);
-                threads.install(|| b.iter(|| compute(black_box(&input), p, GAMMA, CapillaryModel::Full, Some(&prev)).map(|f| f.air_area)))
+                threads.install(|| {
+                    b.iter(|| {
+                        compute(black_box(&input), p, GAMMA, CapillaryModel::Full, Some(&prev))
+                            .map(|f| f.air_area)
+                    })
+                })
             });
         }
         group.bench_function("sweep_50_fronts", |b| {
-            let sweep: Vec<(f64, Front)> = (0..50).map(|k| with_previous(100.0e3 * (k as f64 + 0.5) / 50.0)).collect();
+            let sweep: Vec<(f64, Front)> =
+                (0..50).map(|k| with_previous(100.0e3 * (k as f64 + 0.5) / 50.0)).collect();
             threads.install(|| {
                 b.iter(|| {
                     sweep
                         .iter()
-                        .map(|(p, prev)| compute(black_box(&input), *p, GAMMA, CapillaryModel::Full, Some(prev)).map_or(0.0, |f| f.air_area))
+                        .map(|(p, prev)| {
+                            compute(black_box(&input), *p, GAMMA, CapillaryModel::Full, Some(prev))
+                                .map_or(0.0, |f| f.air_area)
+                        })
                         .sum::<f64>()
                 })
             })

@@ -4,11 +4,13 @@ loss at 1 kPa (docs/implicit.md).
 
     python benches/implicit_solvers.py
 """
+
 import time
 
 import drysusp as ds
 from drysusp import scenefile
 from drysusp.scene import Scene
+
 cfg = scenefile.default(quick=True)
 cfg["solver"]["scheme"] = "implicit"
 cfg["drying"]["p_max_Pa"] = 1000.0
@@ -21,7 +23,11 @@ for rep in range(2):
         t = time.perf_counter()
         try:
             run = sc.run(progress=False)
-            out = (round(time.perf_counter() - t, 2), run.metadata["implicit_iterations"], run.curve.water_loss_at(1000.0))
+            out = (
+                round(time.perf_counter() - t, 2),
+                run.metadata["implicit_iterations"],
+                run.curve.water_loss_at(1000.0),
+            )
         except ds.SimulationError as e:
             out = (round(time.perf_counter() - t, 2), "failed", str(e)[:120])
         print(rep, solver, stiff, out, flush=True)

@@ -18,14 +18,24 @@ import drysusp as ds
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--betas", type=float, nargs="+", default=[0.1, 0.2, 0.3])
-    parser.add_argument("--relax-damping", type=float, default=ds._core.DEFAULT_RELAX_DAMPING, help="1/s")
+    parser.add_argument(
+        "--relax-damping", type=float, default=ds._core.DEFAULT_RELAX_DAMPING, help="1/s"
+    )
     args = parser.parse_args()
     base = ds.Scene.default()
     reference = None
-    print("relax_beta  relax_damping(1/s)  relaxation_steps  water_loss_40kPa(kg/m^2)  change  wall(s)")
+    print(
+        "relax_beta  relax_damping(1/s)  relaxation_steps  water_loss_40kPa(kg/m^2)  change  wall(s)"
+    )
     for beta in args.betas:
-        scene = ds.Scene.drying(base.specimen, base.material, p_max=41e3, record_at=[0.0],
-                                relax_beta=beta, relax_damping=args.relax_damping)
+        scene = ds.Scene.drying(
+            base.specimen,
+            base.material,
+            p_max=41e3,
+            record_at=[0.0],
+            relax_beta=beta,
+            relax_damping=args.relax_damping,
+        )
         start = time.perf_counter()
         run = scene.run(progress=False)
         wall = time.perf_counter() - start
@@ -33,8 +43,10 @@ def main() -> None:
         loss = float(run.curve.water_loss[at])
         reference = loss if reference is None else reference
         steps = run.metadata["relaxation"]["steps"]
-        print(f"{beta:10.2f}  {args.relax_damping:18.3g}  {steps:16d}  {loss:24.5f}  "
-              f"{100 * (loss / reference - 1):+6.2f} %  {wall:7.1f}")
+        print(
+            f"{beta:10.2f}  {args.relax_damping:18.3g}  {steps:16d}  {loss:24.5f}  "
+            f"{100 * (loss / reference - 1):+6.2f} %  {wall:7.1f}"
+        )
 
 
 if __name__ == "__main__":

@@ -26,14 +26,23 @@ def main() -> None:
         spec = ds.Specimen.generate(0.2e-3, 0.1e-3, "4-32", 0.5, 25e-6, seed)
         for acc in args.accelerations:
             start = time.perf_counter()
-            run = ds.Scene.drying(spec, material, p_max=100e3, record_at=[0], control="evaporation",
-                                  time_acceleration=acc).run(progress=False)
+            run = ds.Scene.drying(
+                spec,
+                material,
+                p_max=100e3,
+                record_at=[0],
+                control="evaporation",
+                time_acceleration=acc,
+            ).run(progress=False)
             wall = time.perf_counter() - start
             c = run.curve
             loss80 = f"{c.water_loss_at(80e3):.5f}" if c.pressure.max() >= 80e3 else "-"
             entry = f"{run.events.air_entry['pressure'] / 1e3:.1f}" if run.events.air_entry else "-"
-            print(f"{seed} {acc:.3g} {c.water_loss_at(40e3):.5f} {loss80} {entry} {int(c.steps[-1])} "
-                  f"{run.metadata['stats']['search_front_evaluations']} {int(c.front_evaluations[-1])} {wall:.1f}", flush=True)
+            print(
+                f"{seed} {acc:.3g} {c.water_loss_at(40e3):.5f} {loss80} {entry} {int(c.steps[-1])} "
+                f"{run.metadata['stats']['search_front_evaluations']} {int(c.front_evaluations[-1])} {wall:.1f}",
+                flush=True,
+            )
 
 
 if __name__ == "__main__":

@@ -20,8 +20,8 @@
 use nalgebra::Vector2;
 
 use crate::error::{Error, Result};
-pub use crate::evaporation::{Control, Curing};
 use crate::evaporation::pressure_for_deficit;
+pub use crate::evaporation::{Control, Curing};
 use crate::front::{self, EntryEvent, Front, FrontInput, Solid};
 use crate::material::Material;
 use crate::solver::explicit::Engine;
@@ -131,10 +131,14 @@ impl DryingRun {
             departed: vec![false; n],
             departures: Vec::new(),
             max_speed: 0.0,
-            schedule: (0.0, 0.0, match options.programme.control {
-                Control::Evaporation { rate } => rate,
-                Control::Pressure => 0.0,
-            }),
+            schedule: (
+                0.0,
+                0.0,
+                match options.programme.control {
+                    Control::Evaporation { rate } => rate,
+                    Control::Pressure => 0.0,
+                },
+            ),
             rewetting: None,
             search_evaluations: 0,
             next_curve_water: 0.0,
@@ -150,16 +154,36 @@ impl DryingRun {
 
     /// As [`DryingRun::new`], with the implicit scheme (`solver::implicit`) instead of the
     /// explicit ramp: pressure steps, each solved to equilibrium, recorded as the ramp's steps.
-    pub fn new_implicit(engine: Engine, material: &Material, options: DryingOptions, implicit: crate::solver::implicit::ImplicitOptions) -> Result<Self> {
+    pub fn new_implicit(
+        engine: Engine,
+        material: &Material,
+        options: DryingOptions,
+        implicit: crate::solver::implicit::ImplicitOptions,
+    ) -> Result<Self> {
         use crate::solver::implicit::{ImplicitDriver, Truss};
         if options.programme.control != Control::Pressure {
-            return Err(Error::invalid("solver", "the implicit scheme steps the pressure: it needs control = \"pressure\""));
+            return Err(Error::invalid(
+                "solver",
+                "the implicit scheme steps the pressure: it needs control = \"pressure\"",
+            ));
         }
         let weights = match engine.options().effects.gravity {
-            true => engine.in_input_order(&engine.particles().radius).iter().map(|&r| crate::forces::gravity::buoyant_weight(material, r)).collect(),
+            true => engine
+                .in_input_order(&engine.particles().radius)
+                .iter()
+                .map(|&r| crate::forces::gravity::buoyant_weight(material, r))
+                .collect(),
             false => Vec::new(),
         };
-        let truss = Truss::new(engine.law().clone(), engine.in_input_order(&engine.particles().radius), engine.width(), options.height, material.surface_tension, options.capillary, weights);
+        let truss = Truss::new(
+            engine.law().clone(),
+            engine.in_input_order(&engine.particles().radius),
+            engine.width(),
+            options.height,
+            material.surface_tension,
+            options.capillary,
+            weights,
+        );
         let driver = ImplicitDriver::new(truss, implicit)?;
         let mut run = DryingRun::new(engine, material, options)?;
         run.implicit = Some(Box::new(driver));
@@ -185,7 +209,15 @@ impl DryingRun {
     /// rest at `positions` (input order, m), the front there and the air entries seen on the way,
     /// `steps` counted as steps and `fronts` as front evaluations; then rows, snapshots and the
     /// end as a step of the ramp records them.
-    pub(crate) fn settle(&mut self, pressure: f64, positions: &[V2], front: Option<Front>, entries: &[EntryEvent], steps: u64, fronts: u64) -> Result<()> {
+    pub(crate) fn settle(
+        &mut self,
+        pressure: f64,
+        positions: &[V2],
+        front: Option<Front>,
+        entries: &[EntryEvent],
+        steps: u64,
+        fronts: u64,
+    ) -> Result<()> {
         self.engine.place(positions, pressure / self.options.rate, steps)?;
         self.pressure = pressure;
         for event in entries {
@@ -338,20 +370,37 @@ impl DryingRun {
 
     /// The front's view of the mold and particles at `positions` (input order, m).
     fn front_input<'a>(&'a self, positions: &'a [V2]) -> FrontInput<'a> {
-        FrontInput { positions, radii: &self.radii, width: self.engine.width(), height: self.options.height }
+        FrontInput {
+            positions,
+            radii: &self.radii,
+            width: self.engine.width(),
+            height: self.options.height,
+        }
     }
 
     fn rebuild_front(&mut self, pressure: f64) -> Result<()> {
         let positions = self.current_positions();
         let input = self.front_input(&positions);
-        let front = front::compute(&input, pressure, self.gamma, self.options.capillary, self.front.as_ref())?;
+        let front = front::compute(
+            &input,
+            pressure,
+            self.gamma,
+            self.options.capillary,
+            self.front.as_ref(),
+        )?;
         self.account_water(&front, &positions, pressure);
         let entries = front.entry_events.clone();
         self.accept_front(front, positions, pressure, &entries)
     }
 
     /// Makes `front` the current one: its forces act, its entries are noted.
-    fn accept_front(&mut self, front: Front, positions: Vec<V2>, pressure: f64, entries: &[EntryEvent]) -> Result<()> {
+    fn accept_front(
+        &mut self,
+        front: Front,
+        positions: Vec<V2>,
+        pressure: f64,
+        entries: &[EntryEvent],
+    ) -> Result<()> {
         self.engine.set_external_forces(&front.forces)?;
         self.engine.record_front_evaluation();
         self.front_positions = positions;
@@ -370,10 +419,19 @@ impl DryingRun {
         let positions = self.current_positions();
         let input = self.front_input(&positions);
         let (gamma, model, rho) = (self.gamma, self.options.capillary, self.density_water);
-        let mut evaluate = |p: f64, prev: Option<&Front>| front::compute(&input, p, gamma, model, prev);
+        let mut evaluate =
+            |p: f64, prev: Option<&Front>| front::compute(&input, p, gamma, model, prev);
         let deficit = |f: &Front| f.water_loss(rho);
         let guess = if self.pressure > 0.0 { self.pressure } else { EVAPORATION_P_MIN };
-        let found = pressure_for_deficit(&mut evaluate, &deficit, target, guess, self.front.as_ref(), EVAPORATION_P_MIN, self.options.p_max)?;
+        let found = pressure_for_deficit(
+            &mut evaluate,
+            &deficit,
+            target,
+            guess,
+            self.front.as_ref(),
+            EVAPORATION_P_MIN,
+            self.options.p_max,
+        )?;
         let Some(found) = found else { return Ok(false) };
         self.search_evaluations += found.evaluations as u64;
         for &p in &found.jumps {
@@ -402,13 +460,21 @@ impl DryingRun {
                 self.push_row();
                 let positions = self.current_positions();
                 let input = self.front_input(&positions);
-                let front = front::compute(&input, self.pressure, self.gamma, self.options.capillary, None)?;
+                let front = front::compute(
+                    &input,
+                    self.pressure,
+                    self.gamma,
+                    self.options.capillary,
+                    None,
+                )?;
                 let p = self.pressure;
                 self.accept_front(front, positions, p, &[])?;
             }
             Some((start, before, deficit)) if self.pressure <= curing.rewet_to => {
                 self.rewetting = None;
-                let Control::Evaporation { rate } = self.options.programme.control else { return Ok(()) };
+                let Control::Evaporation { rate } = self.options.programme.control else {
+                    return Ok(());
+                };
                 self.schedule = (now, self.evaporated, rate);
                 self.rewets.push(Rewet {
                     step: self.steps(),
@@ -437,9 +503,17 @@ impl DryingRun {
                 .iter()
                 .zip(&self.front_positions)
                 .enumerate()
-                .max_by(|a, b| (a.1 .0 - a.1 .1).norm_squared().total_cmp(&(b.1 .0 - b.1 .1).norm_squared()))
+                .max_by(|a, b| {
+                    (a.1 .0 - a.1 .1).norm_squared().total_cmp(&(b.1 .0 - b.1 .1).norm_squared())
+                })
                 .map_or(V2::zeros(), |(_, (p, _))| *p);
-            self.refills.push(Refill { pressure, step: self.steps(), evaporated: self.evaporated, deficit, position: moved });
+            self.refills.push(Refill {
+                pressure,
+                step: self.steps(),
+                evaporated: self.evaporated,
+                deficit,
+                position: moved,
+            });
         }
     }
 
@@ -464,7 +538,12 @@ impl DryingRun {
         newly.sort_by_key(|&(id, _)| id);
         for (id, position) in newly {
             self.departed[id] = true;
-            self.departures.push(Departure { particle: id, pressure: self.pressure, step: self.steps(), position });
+            self.departures.push(Departure {
+                particle: id,
+                pressure: self.pressure,
+                step: self.steps(),
+                position,
+            });
         }
         let speed = speed2.sqrt();
         self.max_speed = self.max_speed.max(speed);
@@ -474,7 +553,9 @@ impl DryingRun {
     fn note_entry(&mut self, event: EntryEvent, step_pressure: f64) {
         let initial_gap = match event.throat {
             [Solid::Particle(i), Solid::Particle(j)] => Some(
-                (self.initial_positions[i] - self.initial_positions[j]).norm() - self.radii[i] - self.radii[j],
+                (self.initial_positions[i] - self.initial_positions[j]).norm()
+                    - self.radii[i]
+                    - self.radii[j],
             ),
             _ => None,
         };
@@ -521,7 +602,10 @@ impl DryingRun {
     fn step_evaporation(&mut self, target: f64) -> Result<()> {
         let row_due = target >= self.next_curve_water;
         let snapshot_due = self.record_queue.last().is_some_and(|&p| self.pressure >= p);
-        if target > 0.0 && self.front_due(self.pressure, row_due || snapshot_due) && !self.solve_front(target)? {
+        if target > 0.0
+            && self.front_due(self.pressure, row_due || snapshot_due)
+            && !self.solve_front(target)?
+        {
             self.pressure = self.options.p_max;
             self.finish(EndReason::MaxPressure);
             return Ok(());
@@ -557,7 +641,8 @@ impl DryingRun {
             self.push_row();
             let every = self.options.curve_every;
             self.next_curve_pressure = ((self.pressure / every).floor() + 1.0) * every;
-            self.next_curve_water = ((self.evaporated / CURVE_EVERY_WATER).floor() + 1.0) * CURVE_EVERY_WATER;
+            self.next_curve_water =
+                ((self.evaporated / CURVE_EVERY_WATER).floor() + 1.0) * CURVE_EVERY_WATER;
         }
         while let Some(&requested) = self.record_queue.last() {
             if self.pressure < requested {
@@ -601,4 +686,3 @@ impl DryingRun {
         });
     }
 }
-

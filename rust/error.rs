@@ -7,12 +7,7 @@ pub enum Error {
     /// Bad user input, detected before any work starts. Becomes `ValueError` in Python.
     InvalidInput { parameter: String, message: String },
     /// A numerical failure during a run. Becomes `drysusp.SimulationError` in Python.
-    Simulation {
-        quantity: String,
-        particle: Option<usize>,
-        step: Option<u64>,
-        message: String,
-    },
+    Simulation { quantity: String, particle: Option<usize>, step: Option<u64>, message: String },
     /// The run was stopped from outside (Ctrl-C); the state of the last finished step is kept.
     Interrupted { step: u64 },
 }
@@ -58,7 +53,10 @@ impl std::error::Error for Error {}
 /// Checks that `value` is finite and strictly positive.
 pub fn require_positive(parameter: &str, value: f64, unit: &str) -> Result<()> {
     if !value.is_finite() || value <= 0.0 {
-        return Err(Error::invalid(parameter, format!("must be a finite value > 0 {unit}, got {value}")));
+        return Err(Error::invalid(
+            parameter,
+            format!("must be a finite value > 0 {unit}, got {value}"),
+        ));
     }
     Ok(())
 }
@@ -66,7 +64,10 @@ pub fn require_positive(parameter: &str, value: f64, unit: &str) -> Result<()> {
 /// Checks that `value` is finite and not negative.
 pub fn require_non_negative(parameter: &str, value: f64, unit: &str) -> Result<()> {
     if !value.is_finite() || value < 0.0 {
-        return Err(Error::invalid(parameter, format!("must be a finite value >= 0 {unit}, got {value}")));
+        return Err(Error::invalid(
+            parameter,
+            format!("must be a finite value >= 0 {unit}, got {value}"),
+        ));
     }
     Ok(())
 }

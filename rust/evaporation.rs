@@ -80,7 +80,10 @@ pub fn pressure_for_deficit(
     p_max: f64,
 ) -> Result<Option<Found>> {
     if !(p_min > 0.0 && p_max > p_min && target.is_finite()) {
-        return Err(Error::invalid("target", format!("no search in [{p_min}, {p_max}] Pa for a deficit of {target} kg/m^2")));
+        return Err(Error::invalid(
+            "target",
+            format!("no search in [{p_min}, {p_max}] Pa for a deficit of {target} kg/m^2"),
+        ));
     }
     let tol = water_tolerance(target);
     let mut evaluations = 0;
@@ -207,7 +210,12 @@ pub fn pressure_for_deficit(
         guess = p_jump;
         invaded = Some(hi.front);
     }
-    Err(Error::simulation("pressure", None, None, format!("more than {MAX_JUMPS} deficit jumps in one search")))
+    Err(Error::simulation(
+        "pressure",
+        None,
+        None,
+        format!("more than {MAX_JUMPS} deficit jumps in one search"),
+    ))
 }
 
 #[cfg(test)]
@@ -222,7 +230,7 @@ mod tests {
     /// Five 20 um disks on the bottom across the mold, gaps 1.5 um except one of `gap`.
     fn row(gap: f64) -> (Vec<Vector2<f64>>, Vec<f64>, f64, f64) {
         let (r, a0) = (20e-6, 1.5e-6);
-        let mut gaps = vec![a0; 6];
+        let mut gaps = [a0; 6];
         gaps[3] = gap;
         let (mut x, mut pos) = (gaps[0], Vec::new());
         for g in &gaps[1..] {
@@ -232,13 +240,23 @@ mod tests {
         (pos, vec![r; 5], x, 2.0 * r + a0 + 10e-6)
     }
 
-    fn solve(pos: &[Vector2<f64>], radii: &[f64], w: f64, h: f64, target: f64, guess: f64) -> Option<Found> {
+    fn solve(
+        pos: &[Vector2<f64>],
+        radii: &[f64],
+        w: f64,
+        h: f64,
+        target: f64,
+        guess: f64,
+    ) -> Option<Found> {
         let input = FrontInput { positions: pos, radii, width: w, height: h };
         // The previous front, at the guess (drainage marks and entry events are relative to it).
         let previous = compute(&input, guess, GAMMA, CapillaryModel::Balanced, None).unwrap();
-        let mut evaluate = |p: f64, prev: Option<&Front>| compute(&input, p, GAMMA, CapillaryModel::Balanced, prev);
+        let mut evaluate = |p: f64, prev: Option<&Front>| {
+            compute(&input, p, GAMMA, CapillaryModel::Balanced, prev)
+        };
         let deficit = |f: &Front| f.water_loss(1000.0);
-        pressure_for_deficit(&mut evaluate, &deficit, target, guess, Some(&previous), 1e-3, 1e6).expect("search")
+        pressure_for_deficit(&mut evaluate, &deficit, target, guess, Some(&previous), 1e-3, 1e6)
+            .expect("search")
     }
 
     #[test]
@@ -246,9 +264,12 @@ mod tests {
         let (pos, radii, w, h) = row(1.5e-6);
         let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
         for p0 in [2e3, 2e4, 6e4] {
-            let target = compute(&input, p0, GAMMA, CapillaryModel::Balanced, None).unwrap().water_loss(1000.0);
+            let target = compute(&input, p0, GAMMA, CapillaryModel::Balanced, None)
+                .unwrap()
+                .water_loss(1000.0);
             for guess in [p0 / 7.0, p0 / 2.0] {
-                let found = solve(&pos, &radii, w, h, target, guess).expect("a pressure below 1 MPa");
+                let found =
+                    solve(&pos, &radii, w, h, target, guess).expect("a pressure below 1 MPa");
                 assert!((found.front.water_loss(1000.0) - target).abs() <= water_tolerance(target));
                 assert!((found.pressure / p0 - 1.0).abs() < 1e-3, "{} vs {p0}", found.pressure);
                 assert!(found.jumps.is_empty());
@@ -266,8 +287,12 @@ mod tests {
         let (pos, radii, w, h) = row(gap);
         let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
         let p_e = 4.0 * GAMMA / gap;
-        let before = compute(&input, p_e * (1.0 - 1e-6), GAMMA, CapillaryModel::Balanced, None).unwrap().water_loss(1000.0);
-        let after = compute(&input, p_e * (1.0 + 1e-6), GAMMA, CapillaryModel::Balanced, None).unwrap().water_loss(1000.0);
+        let before = compute(&input, p_e * (1.0 - 1e-6), GAMMA, CapillaryModel::Balanced, None)
+            .unwrap()
+            .water_loss(1000.0);
+        let after = compute(&input, p_e * (1.0 + 1e-6), GAMMA, CapillaryModel::Balanced, None)
+            .unwrap()
+            .water_loss(1000.0);
         assert!(after > before * 1.01, "a jump: {before} -> {after}");
         let target = before + 0.5 * (after - before);
         let found = solve(&pos, &radii, w, h, target, 0.5 * p_e).expect("found");
@@ -275,6 +300,10 @@ mod tests {
         assert!((found.jumps[0] / p_e - 1.0).abs() < 1e-6, "{} vs {p_e}", found.jumps[0]);
         assert!(found.pressure < p_e * (1.0 - 1e-3), "{} not below {p_e}", found.pressure);
         assert!((found.front.water_loss(1000.0) - target).abs() <= water_tolerance(target));
-        assert!(found.entry_events.iter().any(|e| e.throat == [crate::front::Solid::Particle(2), crate::front::Solid::Particle(3)]));
+        assert!(found
+            .entry_events
+            .iter()
+            .any(|e| e.throat
+                == [crate::front::Solid::Particle(2), crate::front::Solid::Particle(3)]));
     }
 }

@@ -4,16 +4,21 @@
 //! One module per concern; the Python bindings live behind the `python` feature and hold no
 //! physics.
 
-pub mod error;
-pub mod material;
-pub mod forces;
-pub mod specimen;
-pub mod front;
-pub mod solver;
+// `!(x > 0.0)` is how this crate says "not positive, or NaN": a NaN must take the safe branch.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Index loops over parallel per-particle arrays read like the equations they implement.
+#![allow(clippy::needless_range_loop)]
+
 pub mod drying;
+pub mod error;
 pub mod evaporation;
-pub mod particles;
+pub mod forces;
+pub mod front;
+pub mod material;
 pub mod neighbors;
+pub mod particles;
+pub mod solver;
+pub mod specimen;
 
 #[cfg(feature = "python")]
 mod python;

@@ -23,7 +23,10 @@ impl Mapping {
         match name {
             "scale" => Ok(Mapping::Scale),
             "shift" => Ok(Mapping::Shift),
-            other => Err(Error::invalid("mapping", format!("must be \"scale\" or \"shift\", got {other:?}"))),
+            other => Err(Error::invalid(
+                "mapping",
+                format!("must be \"scale\" or \"shift\", got {other:?}"),
+            )),
         }
     }
 
@@ -120,7 +123,10 @@ impl Material {
         if !self.zeta.is_finite() || self.zeta == 0.0 {
             return Err(Error::invalid(
                 "zeta",
-                format!("must be a finite, non-zero potential in V (either sign), got {}", self.zeta),
+                format!(
+                    "must be a finite, non-zero potential in V (either sign), got {}",
+                    self.zeta
+                ),
             ));
         }
         require_positive("electrolyte_concentration", self.electrolyte_concentration, "mol/m^3")?;

@@ -87,7 +87,10 @@ impl NeighborList {
                                     i: i as u32,
                                     j: j as u32,
                                     radius_sum: radii[i] + radii[j],
-                                    effective_radius: crate::forces::interparticle::effective_radius(radii[i], radii[j]),
+                                    effective_radius:
+                                        crate::forces::interparticle::effective_radius(
+                                            radii[i], radii[j],
+                                        ),
                                 });
                             }
                         }
@@ -97,9 +100,13 @@ impl NeighborList {
             }
             found
         };
-        let ranges: Vec<std::ops::Range<usize>> = (0..n).step_by(BUILD_CHUNK).map(|s| s..(s + BUILD_CHUNK).min(n)).collect();
-        let lists: Vec<Vec<Pair>> =
-            if parallel { ranges.into_par_iter().map(scan).collect() } else { ranges.into_iter().map(scan).collect() };
+        let ranges: Vec<std::ops::Range<usize>> =
+            (0..n).step_by(BUILD_CHUNK).map(|s| s..(s + BUILD_CHUNK).min(n)).collect();
+        let lists: Vec<Vec<Pair>> = if parallel {
+            ranges.into_par_iter().map(scan).collect()
+        } else {
+            ranges.into_iter().map(scan).collect()
+        };
         for list in lists {
             self.pairs.extend(list);
         }
@@ -172,7 +179,14 @@ impl CellGrid {
         }
         let nx = (extent.x / size).floor() as usize + 1;
         let ny = (extent.y / size).floor() as usize + 1;
-        let mut grid = CellGrid { origin: lo, size, nx, ny, start: vec![0; nx * ny + 1], members: vec![0; positions.len()] };
+        let mut grid = CellGrid {
+            origin: lo,
+            size,
+            nx,
+            ny,
+            start: vec![0; nx * ny + 1],
+            members: vec![0; positions.len()],
+        };
         let cells: Vec<usize> = positions
             .iter()
             .map(|&p| {

@@ -30,17 +30,27 @@ impl Particles {
         if positions.len() != radii.len() {
             return Err(Error::invalid(
                 "radii",
-                format!("must have one radius per position: {} positions, {} radii", positions.len(), radii.len()),
+                format!(
+                    "must have one radius per position: {} positions, {} radii",
+                    positions.len(),
+                    radii.len()
+                ),
             ));
         }
         for (i, p) in positions.iter().enumerate() {
             if !p.x.is_finite() || !p.y.is_finite() {
-                return Err(Error::invalid("positions", format!("particle {i} has a non-finite centre ({}, {}) m", p.x, p.y)));
+                return Err(Error::invalid(
+                    "positions",
+                    format!("particle {i} has a non-finite centre ({}, {}) m", p.x, p.y),
+                ));
             }
         }
         for (i, &r) in radii.iter().enumerate() {
             if !r.is_finite() || r <= 0.0 {
-                return Err(Error::invalid("radii", format!("particle {i}: radius must be a finite value > 0 m, got {r}")));
+                return Err(Error::invalid(
+                    "radii",
+                    format!("particle {i}: radius must be a finite value > 0 m, got {r}"),
+                ));
             }
         }
         let mass: Vec<f64> = radii.iter().map(|&r| material.particle_mass(r)).collect();
@@ -85,7 +95,9 @@ mod tests {
     #[test]
     fn masses_are_spheres_and_ids_follow_input_order() {
         let m = Material::fly_ash();
-        let p = Particles::new(&[Vector2::new(0.0, 0.0), Vector2::new(1e-5, 0.0)], &[1e-6, 2e-6], &m).unwrap();
+        let p =
+            Particles::new(&[Vector2::new(0.0, 0.0), Vector2::new(1e-5, 0.0)], &[1e-6, 2e-6], &m)
+                .unwrap();
         assert_eq!(p.id, vec![0, 1]);
         let expected = 2300.0 * 4.0 / 3.0 * std::f64::consts::PI * 1e-18;
         assert!((p.mass[0] - expected).abs() < 1e-12 * expected);
@@ -96,8 +108,14 @@ mod tests {
     #[test]
     fn rejects_bad_radii_and_mismatched_lengths() {
         let m = Material::fly_ash();
-        assert!(matches!(Particles::new(&[Vector2::zeros()], &[0.0], &m), Err(Error::InvalidInput { .. })));
-        assert!(matches!(Particles::new(&[Vector2::zeros()], &[], &m), Err(Error::InvalidInput { .. })));
+        assert!(matches!(
+            Particles::new(&[Vector2::zeros()], &[0.0], &m),
+            Err(Error::InvalidInput { .. })
+        ));
+        assert!(matches!(
+            Particles::new(&[Vector2::zeros()], &[], &m),
+            Err(Error::InvalidInput { .. })
+        ));
         assert!(matches!(
             Particles::new(&[Vector2::new(f64::NAN, 0.0)], &[1e-6], &m),
             Err(Error::InvalidInput { .. })

@@ -25,10 +25,19 @@ def main() -> None:
     parser.add_argument("--out", default="docs/img/evaporation_curves.png")
     args = parser.parse_args()
     fig, ax = plt.subplots(figsize=(5.5, 4.0))
-    for path, label, style in ((args.pressure_run, "pressure control (1e5 kPa/s)", "-"),
-                               (args.evaporation_run, "evaporation control (0.5 kg/m²/h x 1e6)", "--")):
+    for path, label, style in (
+        (args.pressure_run, "pressure control (1e5 kPa/s)", "-"),
+        (args.evaporation_run, "evaporation control (0.5 kg/m²/h x 1e6)", "--"),
+    ):
         run = ds.load(path)
-        ax.plot(run.curve.water_loss, run.curve.pressure / 1e3, style, color="black", lw=1.0, label=label)
+        ax.plot(
+            run.curve.water_loss,
+            run.curve.pressure / 1e3,
+            style,
+            color="black",
+            lw=1.0,
+            label=label,
+        )
     ax.set_xlabel("water loss [kg/m$^2$]")
     ax.set_ylabel("capillary pressure [kPa]")
     ax.set_xlim(left=0.0)

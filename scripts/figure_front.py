@@ -12,7 +12,9 @@ from pathlib import Path
 import numpy as np
 
 
-def packing(seed: int, width: float, height: float, content: float) -> tuple[np.ndarray, np.ndarray]:
+def packing(
+    seed: int, width: float, height: float, content: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Random sequential placement, largest first, radii 4-32 um diameter (log-uniform area)."""
     rng = np.random.default_rng(seed)
     d_min, d_max = 4e-6, 32e-6
@@ -29,7 +31,10 @@ def packing(seed: int, width: float, height: float, content: float) -> tuple[np.
     for r in radii:
         for _ in range(3000):
             c = (r + rng.random() * (width - 2 * r), r + rng.random() * (height - 2 * r))
-            if all((c[0] - q[0]) ** 2 + (c[1] - q[1]) ** 2 >= (r + rq) ** 2 for q, rq in zip(pos, placed)):
+            if all(
+                (c[0] - q[0]) ** 2 + (c[1] - q[1]) ** 2 >= (r + rq) ** 2
+                for q, rq in zip(pos, placed)
+            ):
                 pos.append(c)
                 placed.append(r)
                 break
@@ -44,14 +49,20 @@ def main() -> None:
 
     from drysusp import front
 
-    out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parents[1] / "docs" / "img" / "front.png"
+    out = (
+        Path(sys.argv[1])
+        if len(sys.argv) > 1
+        else Path(__file__).resolve().parents[1] / "docs" / "img" / "front.png"
+    )
     width, height, film = 0.5e-3, 0.2e-3, 0.03e-3
     pos, radii = packing(4, width, height - film, 0.5)
     pressures = [4e3, 20e3, 56e3]
     fig, axes = plt.subplots(len(pressures), 1, figsize=(7.0, 3.1 * len(pressures)))
     previous = None
     for ax, p in zip(axes, pressures):
-        f = front.compute(positions=pos, radii=radii, width=width, height=height, pressure=p, previous=previous)
+        f = front.compute(
+            positions=pos, radii=radii, width=width, height=height, pressure=p, previous=previous
+        )
         f.plot(ax)
         previous = f
     fig.tight_layout()

@@ -25,8 +25,11 @@ def main(directory: str) -> None:
     out = pathlib.Path(__file__).resolve().parent.parent / "docs" / "img"
     out.mkdir(parents=True, exist_ok=True)
     ax = run.plot.curve()
-    ax.set_title(f"{ds.__version__}: {run.metadata['specimen']['particles']} particles, seed "
-                 f"{run.metadata['specimen']['seed']}", fontsize="small")
+    ax.set_title(
+        f"{ds.__version__}: {run.metadata['specimen']['particles']} particles, seed "
+        f"{run.metadata['specimen']['seed']}",
+        fontsize="small",
+    )
     ax.figure.savefig(out / "run_curve.png", dpi=110, bbox_inches="tight")
     plt.close(ax.figure)
     end = run.events.end["pressure"] if run.events.end else float(run.snapshots.pressures.max())

@@ -1,13 +1,21 @@
 #!/usr/bin/env bash
 # Every test, the way a new user runs them: build the release wheel with maturin, install it into
 # a fresh virtual environment with the test extra, run the Rust tests, compile the benches, check
-# the typed stubs against the compiled module, and run pytest against the installed wheel.
+# the typed stubs against the compiled module, and run pytest against the installed wheel. The
+# lints come first: formatting and clippy on the Rust (with and without the binding), ruff on the
+# Python.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 venv="${DRYSUSP_TEST_VENV:-.venv-test}"
 python3 -m venv --clear "$venv"
-"$venv/bin/python" -m pip install --quiet "maturin>=1.9,<2.0"
+"$venv/bin/python" -m pip install --quiet "maturin>=1.9,<2.0" "ruff>=0.6,<1"
+
+cargo fmt --check
+PYO3_PYTHON="$venv/bin/python" cargo clippy --release --all-targets --features python -- -D warnings
+cargo clippy --release --all-targets -- -D warnings
+"$venv/bin/ruff" check python tests benches scripts
+"$venv/bin/ruff" format --check python tests benches scripts
 
 rm -rf dist
 "$venv/bin/maturin" build --release --out dist --interpreter "$venv/bin/python"

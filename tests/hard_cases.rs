@@ -18,7 +18,11 @@ type V2 = Vector2<f64>;
 /// One thread: these systems are tiny, and the pool's dispatch per step costs more than the step
 /// (measured 58 us per step for 3 particles on the default pool, 0.4 us on one thread).
 fn options(effects: &[&str]) -> EngineOptions {
-    EngineOptions { effects: Effects::from_names(effects).unwrap(), threads: Some(1), ..Default::default() }
+    EngineOptions {
+        effects: Effects::from_names(effects).unwrap(),
+        threads: Some(1),
+        ..Default::default()
+    }
 }
 
 /// kinetic + potential + dissipated - external work, J.
@@ -60,7 +64,14 @@ fn overlap_of_half_the_smaller_radius_separates_with_the_energy_accounted_for() 
     let (r1, r2) = (10e-6, 5e-6);
     let overlap = 0.5 * r2;
     let positions = [V2::new(50e-6, 30e-6), V2::new(50e-6 + r1 + r2 - overlap, 30e-6)];
-    let mut e = Engine::new(&positions, &[r1, r2], 100e-6, &m, options(&["interparticle", "faces", "damping"])).unwrap();
+    let mut e = Engine::new(
+        &positions,
+        &[r1, r2],
+        100e-6,
+        &m,
+        options(&["interparticle", "faces", "damping"]),
+    )
+    .unwrap();
     let initial = balance(&e);
     assert!(initial > 0.0, "the overlap stores repulsive energy");
     let largest_step = run_and_track(&mut e, 20_000);
@@ -69,7 +80,11 @@ fn overlap_of_half_the_smaller_radius_separates_with_the_energy_accounted_for() 
     let drift = (balance(&e) - initial).abs() / initial;
     assert!(drift < 1e-2, "energy balance off by {drift}");
     assert!(e.energy().dissipated > 0.9 * initial, "the released energy is dissipated");
-    assert!(largest_step <= 2.0 * e.max_travel(), "one step moved {largest_step} m > 2 x {} m", e.max_travel());
+    assert!(
+        largest_step <= 2.0 * e.max_travel(),
+        "one step moved {largest_step} m > 2 x {} m",
+        e.max_travel()
+    );
 }
 
 /// Case 1b: coincident centres. The law picks a deterministic direction; the particles separate
@@ -82,7 +97,14 @@ fn coincident_centres_separate_deterministically() {
     let positions = [V2::new(50e-6, 30e-6), V2::new(50e-6, 30e-6)];
     let radii = [10e-6, 5e-6];
     let run = || {
-        let mut e = Engine::new(&positions, &radii, 100e-6, &m, options(&["interparticle", "faces", "damping"])).unwrap();
+        let mut e = Engine::new(
+            &positions,
+            &radii,
+            100e-6,
+            &m,
+            options(&["interparticle", "faces", "damping"]),
+        )
+        .unwrap();
         let initial = balance(&e);
         let largest_step = run_and_track(&mut e, 20_000);
         (e, initial, largest_step)
@@ -142,9 +164,23 @@ fn stiff_law_shrinks_dt_and_settles_at_the_analytic_gap() {
 fn stiff_law_on_a_packing_stays_stable() {
     let p = random_packing(0.15e-3, 0.08e-3, 0.0, 4e-6, 32e-6, 0.45, 0.5e-6, 3).unwrap();
     let m = Material { f_p: 1e9, ..Material::fly_ash() };
-    let mut e = Engine::new(&p.positions, &p.radii, p.width, &m, options(&["interparticle", "faces", "damping"])).unwrap();
+    let mut e = Engine::new(
+        &p.positions,
+        &p.radii,
+        p.width,
+        &m,
+        options(&["interparticle", "faces", "damping"]),
+    )
+    .unwrap();
     let initial = balance(&e);
-    let soft = Engine::new(&p.positions, &p.radii, p.width, &Material::fly_ash(), options(&["interparticle", "faces", "damping"])).unwrap();
+    let soft = Engine::new(
+        &p.positions,
+        &p.radii,
+        p.width,
+        &Material::fly_ash(),
+        options(&["interparticle", "faces", "damping"]),
+    )
+    .unwrap();
     let largest_step = run_and_track(&mut e, 3000);
     assert!(all_finite(&e));
     assert!(e.dt() < soft.dt(), "the stiff law takes shorter steps");
@@ -186,7 +222,11 @@ fn without_damping_energy_is_conserved() {
     assert!(kinetic > 0.0);
     assert!(coarse < 2e-2 * kinetic, "energy error {coarse} J vs largest kinetic {kinetic} J");
     let ratio = (coarse / kinetic) / (fine / kinetic_fine);
-    println!("undamped: error {:.3e} (beta 0.1), {:.3e} (beta 0.05) of the largest kinetic energy", coarse / kinetic, fine / kinetic_fine);
+    println!(
+        "undamped: error {:.3e} (beta 0.1), {:.3e} (beta 0.05) of the largest kinetic energy",
+        coarse / kinetic,
+        fine / kinetic_fine
+    );
     assert!(ratio > 2.5 && ratio < 6.0, "error ratio for beta 0.1 / 0.05: {ratio} (dt^2 gives 4)");
 }
 
@@ -237,7 +277,8 @@ fn long_run_has_no_energy_drift() {
         V2::new(40e-6 + 2.0 * r + a0, 30e-6),
         V2::new(40e-6 + r + 0.5 * a0, 30e-6 + (3.0f64).sqrt() * (r + 0.5 * a0) + 0.2e-6),
     ];
-    let mut e = Engine::new(&positions, &[r, r, r], 100e-6, &m, options(&["interparticle"])).unwrap();
+    let mut e =
+        Engine::new(&positions, &[r, r, r], 100e-6, &m, options(&["interparticle"])).unwrap();
     let initial = balance(&e);
     let tenth = steps / 10;
     let (mut first, mut last, mut kinetic_max) = (0.0f64, 0.0f64, 0.0f64);
@@ -254,7 +295,10 @@ fn long_run_has_no_energy_drift() {
     assert!(all_finite(&e));
     println!("long run, {steps} steps: error band first tenth {:.3e}, last tenth {:.3e} of the largest kinetic energy", first / kinetic_max, last / kinetic_max);
     assert!(last < 2e-2 * kinetic_max, "error {last} J vs kinetic {kinetic_max} J");
-    assert!(last <= 2.0 * first + 1e-6 * kinetic_max, "drift: first tenth {first} J, last tenth {last} J");
+    assert!(
+        last <= 2.0 * first + 1e-6 * kinetic_max,
+        "drift: first tenth {first} J, last tenth {last} J"
+    );
 }
 
 /// A runaway step is refused with an error that names the quantity, the particle and the step,
@@ -262,7 +306,11 @@ fn long_run_has_no_energy_drift() {
 #[test]
 fn runaway_stops_with_a_named_simulation_error() {
     let m = Material::fly_ash();
-    let opts = EngineOptions { stiffness_guard: false, travel_limit: 0.0, ..options(&["interparticle", "faces"]) };
+    let opts = EngineOptions {
+        stiffness_guard: false,
+        travel_limit: 0.0,
+        ..options(&["interparticle", "faces"])
+    };
     let positions = [V2::new(30e-6, 30e-6), V2::new(60e-6, 30e-6)];
     let mut e = Engine::new(&positions, &[5e-6, 5e-6], 100e-6, &m, opts).unwrap();
     e.set_external_forces(&[V2::zeros(), V2::new(1.0, 0.0)]).unwrap();
@@ -283,7 +331,14 @@ fn drying_curve(threads: usize) -> (Vec<[f64; 3]>, Vec<V2>) {
     let p = random_packing(0.12e-3, 0.08e-3, 20e-6, 4e-6, 24e-6, 0.4, 0.5e-6, 7).unwrap();
     let m = Material::fly_ash();
     let effects = Effects::from_names(&["interparticle", "faces", "damping", "capillary"]).unwrap();
-    let engine = Engine::new(&p.positions, &p.radii, p.width, &m, EngineOptions { effects, threads: Some(threads), ..Default::default() }).unwrap();
+    let engine = Engine::new(
+        &p.positions,
+        &p.radii,
+        p.width,
+        &m,
+        EngineOptions { effects, threads: Some(threads), ..Default::default() },
+    )
+    .unwrap();
     let options = DryingOptions {
         rate: 1e10,
         p_max: 60e3,
@@ -297,7 +352,11 @@ fn drying_curve(threads: usize) -> (Vec<[f64; 3]>, Vec<V2>) {
     };
     let mut run = DryingRun::new(engine, &m, options).unwrap();
     while !run.advance(200).unwrap() {}
-    let rows = run.take_rows().iter().map(|r| [r.pressure, r.water_loss, r.max_unbalanced_force]).collect();
+    let rows = run
+        .take_rows()
+        .iter()
+        .map(|r| [r.pressure, r.water_loss, r.max_unbalanced_force])
+        .collect();
     (rows, run.current_positions())
 }
 
@@ -322,7 +381,11 @@ fn packing() -> impl Strategy<Value = (Vec<V2>, Vec<f64>, f64, f64)> {
             let (mut positions, mut radii): (Vec<V2>, Vec<f64>) = (Vec::new(), Vec::new());
             for &(u, v, r) in &disks {
                 let c = V2::new(r + u * (w - 2.0 * r), r + v * (h - 2.0 * r));
-                if positions.iter().zip(&radii).all(|(q, &rq): (&V2, &f64)| (c - q).norm() >= r + rq) {
+                if positions
+                    .iter()
+                    .zip(&radii)
+                    .all(|(q, &rq): (&V2, &f64)| (c - q).norm() >= r + rq)
+                {
                     positions.push(c);
                     radii.push(r);
                 }
@@ -332,7 +395,14 @@ fn packing() -> impl Strategy<Value = (Vec<V2>, Vec<f64>, f64, f64)> {
     })
 }
 
-fn front_at(positions: &[V2], radii: &[f64], w: f64, h: f64, p: f64, previous: Option<&front::Front>) -> front::Front {
+fn front_at(
+    positions: &[V2],
+    radii: &[f64],
+    w: f64,
+    h: f64,
+    p: f64,
+    previous: Option<&front::Front>,
+) -> front::Front {
     let input = FrontInput { positions, radii, width: w, height: h };
     front::compute(&input, p, 0.07275, CapillaryModel::Full, previous).unwrap()
 }

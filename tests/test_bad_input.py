@@ -74,7 +74,9 @@ def test_unknown_psd_and_bad_seed() -> None:
         (np.array([[5e-6, 20e-6], [60e-6, 20e-6]]), GOOD_RADII, "face|mold|inside|x"),
     ],
 )
-def test_from_arrays_rejects_wrong_shapes_lengths_and_values(positions: np.ndarray, radii: np.ndarray, match: str) -> None:
+def test_from_arrays_rejects_wrong_shapes_lengths_and_values(
+    positions: np.ndarray, radii: np.ndarray, match: str
+) -> None:
     with pytest.raises(ValueError, match=match):
         Specimen.from_arrays(positions, radii, 100e-6, 60e-6)
 
@@ -89,17 +91,28 @@ def test_from_arrays_rejects_wrong_shapes_lengths_and_values(positions: np.ndarr
         (GOOD_POSITIONS, GOOD_RADII.astype(np.bool_)),
     ],
 )
-def test_from_arrays_rejects_unsafe_dtypes_with_type_error(positions: np.ndarray, radii: np.ndarray) -> None:
+def test_from_arrays_rejects_unsafe_dtypes_with_type_error(
+    positions: np.ndarray, radii: np.ndarray
+) -> None:
     with pytest.raises(TypeError, match="positions|radii"):
         Specimen.from_arrays(positions, radii, 100e-6, 60e-6)
 
 
 def test_from_arrays_converts_int_float32_and_any_layout_exactly() -> None:
     reference = Specimen.from_arrays(GOOD_POSITIONS * 1e6, GOOD_RADII * 1e6, 100.0, 60.0)
-    integers = Specimen.from_arrays((GOOD_POSITIONS * 1e6).round().astype(np.int64), (GOOD_RADII * 1e6).astype(np.int32), 100, 60)
+    integers = Specimen.from_arrays(
+        (GOOD_POSITIONS * 1e6).round().astype(np.int64),
+        (GOOD_RADII * 1e6).astype(np.int32),
+        100,
+        60,
+    )
     np.testing.assert_array_equal(integers.positions, reference.positions)
-    single = Specimen.from_arrays(GOOD_POSITIONS.astype(np.float32), GOOD_RADII.astype(np.float32), 100e-6, 60e-6)
-    np.testing.assert_array_equal(single.positions, GOOD_POSITIONS.astype(np.float32).astype(np.float64))
+    single = Specimen.from_arrays(
+        GOOD_POSITIONS.astype(np.float32), GOOD_RADII.astype(np.float32), 100e-6, 60e-6
+    )
+    np.testing.assert_array_equal(
+        single.positions, GOOD_POSITIONS.astype(np.float32).astype(np.float64)
+    )
     fortran = np.asfortranarray(GOOD_POSITIONS)
     strided = np.column_stack([GOOD_POSITIONS, GOOD_POSITIONS]).reshape(2, 2, 2)[:, 0, :]
     for layout in (fortran, strided, GOOD_POSITIONS[::-1][::-1]):
@@ -136,7 +149,9 @@ def test_unknown_effect_and_option_names() -> None:
         Simulation(good_specimen(), FLY_ASH, effects="faces")
     with pytest.raises(ValueError, match="front_update"):
         Scene.drying(good_specimen(), FLY_ASH, front_update="sometimes")
-    with pytest.raises(ValueError, match="capillary_forces: must be one of 'balanced', 'full', 'pressure_only'"):
+    with pytest.raises(
+        ValueError, match="capillary_forces: must be one of 'balanced', 'full', 'pressure_only'"
+    ):
         Scene.drying(good_specimen(), FLY_ASH, capillary_forces="magic")
     with pytest.raises(ValueError, match="time_step_rule"):
         Simulation(good_specimen(), FLY_ASH, time_step_rule="eq9")
@@ -190,23 +205,25 @@ def test_external_forces_of_the_wrong_shape() -> None:
 SCENE_CASES = [
     ("[specimen]\nwidht_m = 1e-3\n", "widht_m"),
     ("[specimens]\n", "specimens"),
-    ("[specimen]\nwidth_m = \"wide\"\n", "width_m"),
+    ('[specimen]\nwidth_m = "wide"\n', "width_m"),
     ("[specimen]\nwidth_m = -1.0\n", "width_m"),
     ("[specimen]\ncontent = 1.2\n", "content"),
     ("[specimen]\nheight_m = 1e-4\nfilm_m = 2e-4\n", "film_m"),
     ("[solver]\nbeta = 1.5\n", "beta"),
     ("[solver]\ndamping_per_s = -1.0\n", "damping_per_s"),
     ("[drying]\nrate_Pa_per_s = 0.0\n", "rate_Pa_per_s"),
-    ("[drying]\nfront_update = \"often\"\n", "front_update"),
+    ('[drying]\nfront_update = "often"\n', "front_update"),
     ("[relaxation]\nmax_steps = 1.5\n", "max_steps"),
     ("[relaxation]\nbeta = 0.0\n", "relaxation.beta"),
     ("[specimen]\nwidth_m =\n", "TOML"),
-    ("[material]\npreset = \"fly_ash\"\nzeta = \"high\"\n", "zeta"),
+    ('[material]\npreset = "fly_ash"\nzeta = "high"\n', "zeta"),
 ]
 
 
 @pytest.mark.parametrize("text, match", SCENE_CASES)
-def test_scene_files_with_unknown_keys_wrong_types_or_missing_values(tmp_path: pathlib.Path, text: str, match: str) -> None:
+def test_scene_files_with_unknown_keys_wrong_types_or_missing_values(
+    tmp_path: pathlib.Path, text: str, match: str
+) -> None:
     path = tmp_path / "scene.toml"
     path.write_text(text)
     with pytest.raises(ValueError, match=match):
@@ -221,10 +238,14 @@ def test_missing_scene_file_is_an_os_error(tmp_path: pathlib.Path) -> None:
 
 @pytest.fixture(scope="module")
 def tiny_scene() -> Scene:
-    return Scene.drying(good_specimen(), FLY_ASH, p_max=20e3, rate=1e9, record_at=(0.0, 1e3), relax_max_steps=100)
+    return Scene.drying(
+        good_specimen(), FLY_ASH, p_max=20e3, rate=1e9, record_at=(0.0, 1e3), relax_max_steps=100
+    )
 
 
-def test_unwritable_output_directory_fails_before_any_work(tmp_path: pathlib.Path, tiny_scene: Scene) -> None:
+def test_unwritable_output_directory_fails_before_any_work(
+    tmp_path: pathlib.Path, tiny_scene: Scene
+) -> None:
     blocker = tmp_path / "a_file"
     blocker.write_text("not a directory")
     with pytest.raises(OSError, match="out"):
@@ -232,7 +253,9 @@ def test_unwritable_output_directory_fails_before_any_work(tmp_path: pathlib.Pat
     assert blocker.read_text() == "not a directory"
 
 
-def test_corrupt_results_directories_are_rejected(tmp_path: pathlib.Path, tiny_scene: Scene) -> None:
+def test_corrupt_results_directories_are_rejected(
+    tmp_path: pathlib.Path, tiny_scene: Scene
+) -> None:
     good = tmp_path / "good"
     run = tiny_scene.run(progress=False, out=str(good))
     assert len(drysusp.load(good).curve) == len(run.curve)
@@ -256,16 +279,21 @@ def test_corrupt_results_directories_are_rejected(tmp_path: pathlib.Path, tiny_s
         "wrong_format": lambda d: (d / "metadata.json").write_text('{"format_version": 99}'),
         "bad_header": lambda d: (d / "curve.csv").write_text("a,b,c\n1,2,3\n"),
         "bad_row": lambda d: (d / "curve.csv").write_text(
-            (d / "curve.csv").read_text().splitlines()[0] + "\nnan,x,1,2,3,4,5\n1,2,3,4,5,6,7\n"),
+            (d / "curve.csv").read_text().splitlines()[0] + "\nnan,x,1,2,3,4,5\n1,2,3,4,5,6,7\n"
+        ),
         "bad_events": lambda d: (d / "events.json").write_text("[1, 2"),
-        "bad_snapshot": lambda d: next((d / "snapshots").glob("*.npz")).write_bytes(b"PK\x03\x04 truncated"),
+        "bad_snapshot": lambda d: next((d / "snapshots").glob("*.npz")).write_bytes(
+            b"PK\x03\x04 truncated"
+        ),
     }
     for name, mutate in cases.items():
         with pytest.raises(ValueError):
             drysusp.load(corrupted(name, mutate))
 
 
-def test_a_failed_save_leaves_no_half_written_file(tmp_path: pathlib.Path, tiny_scene: Scene, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_failed_save_leaves_no_half_written_file(
+    tmp_path: pathlib.Path, tiny_scene: Scene, monkeypatch: pytest.MonkeyPatch
+) -> None:
     """A write that fails after the bytes went out (fsync raising: disk full) leaves neither the
     target nor its temporary file; ``load`` never sees a torn file."""
     run = tiny_scene.run(progress=False)

@@ -17,8 +17,14 @@ GAMMA = 0.07275
 
 
 def compute(pos, radii, w, h, p, **kw):
-    return fr.compute(positions=np.asarray(pos, dtype=float).reshape(-1, 2), radii=np.asarray(radii, dtype=float),
-                      width=w, height=h, pressure=p, **kw)
+    return fr.compute(
+        positions=np.asarray(pos, dtype=float).reshape(-1, 2),
+        radii=np.asarray(radii, dtype=float),
+        width=w,
+        height=h,
+        pressure=p,
+        **kw,
+    )
 
 
 def ring(radii, gap, centre):
@@ -111,8 +117,14 @@ def test_a_particle_alone_in_its_body_gets_the_spherical_cap_force():
 
 def quick_run(model):
     scene = ds.Scene.default(quick=True)
-    scene = ds.Scene.drying(scene.specimen, scene.material, p_max=100 * kPa, record_at=[0],
-                            capillary_forces=model, relax_max_steps=50_000)
+    scene = ds.Scene.drying(
+        scene.specimen,
+        scene.material,
+        p_max=100 * kPa,
+        record_at=[0],
+        capillary_forces=model,
+        relax_max_steps=50_000,
+    )
     return scene.run(progress=False)
 
 
@@ -127,7 +139,9 @@ def test_the_water_loss_never_decreases_and_refills_match_the_geometric_deficit(
         c, refills = run.curve, run.events.refills
         assert np.all(np.diff(c.water_loss) >= 0.0)
         assert np.all(c.water_deficit <= c.water_loss + 1e-15)
-        np.testing.assert_allclose(c.water_loss - c.water_loss_without_film, 1000 * run.metadata["specimen"]["film"])
+        np.testing.assert_allclose(
+            c.water_loss - c.water_loss_without_film, 1000 * run.metadata["specimen"]["film"]
+        )
         for e in refills:
             assert e["deficit"] < (1 - 0.005) * e["evaporated"]
         # Every row whose deficit lies more than 0.5 % below the evaporated water comes after a
@@ -142,7 +156,9 @@ def test_the_water_loss_never_decreases_and_refills_match_the_geometric_deficit(
 def test_balanced_loads_keep_every_particle_in_the_mold_where_the_caps_throw_them_out(quick_runs):
     balanced, full = quick_runs["balanced"], quick_runs["full"]
     end = balanced.events.end["pressure"]
-    assert balanced.events.left_mold == [] and balanced.curve.above_rim.max() == 0, balanced.events.end
+    assert balanced.events.left_mold == [] and balanced.curve.above_rim.max() == 0, (
+        balanced.events.end
+    )
     assert balanced.events.max_speed > 0
     # The per-arc caps (the former default) throw particles out of this scene; each departure is
     # reported once with the particle's centre above the rim.
@@ -162,11 +178,15 @@ def test_a_touching_generated_specimen_warns_and_one_with_equilibrium_gaps_is_sa
     risk = sim.ejection_risk()
     assert risk and risk.safe_damping > 1e5 and risk.worst in risk.particles
     sim.step(3000)
-    assert (sim.positions[:, 1] > touching.height).any(), "the warning was right: particles do leave"
+    assert (sim.positions[:, 1] > touching.height).any(), (
+        "the warning was right: particles do leave"
+    )
     with pytest.raises(ValueError, match="damping"):
         ds.Simulation(touching, material, ejection_check="raise")
 
-    spaced = ds.Specimen.generate(0.5 * mm, 0.2 * mm, "4-32", 0.4, 50 * um, seed=1, min_gap=1.5 * um)
+    spaced = ds.Specimen.generate(
+        0.5 * mm, 0.2 * mm, "4-32", 0.4, 50 * um, seed=1, min_gap=1.5 * um
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("error", ds.EjectionWarning)
         sim = ds.Simulation(spaced, material)
@@ -174,4 +194,6 @@ def test_a_touching_generated_specimen_warns_and_one_with_equilibrium_gaps_is_sa
     sim.step(5000)
     y, r = sim.positions[:, 1], sim.radii
     assert np.all(y < spaced.height), "a particle left the mold"
-    assert np.all(sim.positions[:, 0] - r > -1e-6) and np.all(sim.positions[:, 0] + r < spaced.width + 1e-6)
+    assert np.all(sim.positions[:, 0] - r > -1e-6) and np.all(
+        sim.positions[:, 0] + r < spaced.width + 1e-6
+    )

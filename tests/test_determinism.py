@@ -33,13 +33,20 @@ def test_generation_is_bitwise_repeatable() -> None:
 
 
 def _engine_state(specimen: Specimen, threads: int) -> dict[str, bytes]:
-    sim = Simulation(specimen, FLY_ASH, effects=("interparticle", "faces", "damping", "gravity", "capillary"), threads=threads)
+    sim = Simulation(
+        specimen,
+        FLY_ASH,
+        effects=("interparticle", "faces", "damping", "gravity", "capillary"),
+        threads=threads,
+    )
     sim.step(300)
     pull = np.zeros((len(specimen), 2))
     pull[:, 1] = -1e-9 * np.linspace(0.5, 1.5, len(specimen))
     sim.set_external_forces(pull)
     sim.step(300)
-    energy = np.array([sim.energy[k] for k in ("kinetic", "potential", "dissipated", "external_work")])
+    energy = np.array(
+        [sim.energy[k] for k in ("kinetic", "potential", "dissipated", "external_work")]
+    )
     return {
         "positions": sim.positions.tobytes(),
         "velocities": sim.velocities.tobytes(),
@@ -56,17 +63,41 @@ def test_engine_is_bitwise_equal_on_one_and_two_threads(specimen: Specimen) -> N
 
 
 def _drying_record(specimen: Specimen, threads: int) -> dict[str, Any]:
-    scene = Scene.drying(specimen, FLY_ASH, p_max=200e3, rate=1e10, record_at=(0.0, 10e3, 30e3),
-                         threads=threads, relax_max_steps=1500, front_update="every_k_steps", front_every_k_steps=5)
+    scene = Scene.drying(
+        specimen,
+        FLY_ASH,
+        p_max=200e3,
+        rate=1e10,
+        record_at=(0.0, 10e3, 30e3),
+        threads=threads,
+        relax_max_steps=1500,
+        front_update="every_k_steps",
+        front_every_k_steps=5,
+    )
     run = scene.run(progress=False)
-    curve = np.column_stack([run.curve.pressure, run.curve.water_loss, run.curve.water_loss_without_film,
-                             run.curve.pseudo_time, run.curve.steps, run.curve.max_unbalanced_force])
+    curve = np.column_stack(
+        [
+            run.curve.pressure,
+            run.curve.water_loss,
+            run.curve.water_loss_without_film,
+            run.curve.pseudo_time,
+            run.curve.steps,
+            run.curve.max_unbalanced_force,
+        ]
+    )
     snapshots = [{k: np.asarray(v).tobytes() for k, v in sorted(s.items())} for s in run.snapshots]
-    return {"curve": curve.tobytes(), "snapshots": snapshots, "events": run.events.to_dict(),
-            "relaxation": run.metadata["relaxation"], "rows": len(run.curve)}
+    return {
+        "curve": curve.tobytes(),
+        "snapshots": snapshots,
+        "events": run.events.to_dict(),
+        "relaxation": run.metadata["relaxation"],
+        "rows": len(run.curve),
+    }
 
 
-def test_drying_run_is_bitwise_equal_on_one_and_two_threads_and_repeated(specimen: Specimen) -> None:
+def test_drying_run_is_bitwise_equal_on_one_and_two_threads_and_repeated(
+    specimen: Specimen,
+) -> None:
     one = _drying_record(specimen, 1)
     assert one["rows"] > 5 and one["events"]["end"] is not None
     two = _drying_record(specimen, 2)

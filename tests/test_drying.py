@@ -2,7 +2,6 @@
 
 import json
 import os
-import pathlib
 import signal
 import subprocess
 import sys
@@ -20,8 +19,13 @@ GAMMA = 0.07275
 
 def small_scene(seed=3, **options):
     spec = ds.Specimen.generate(0.15 * mm, 0.08 * mm, "4-32", 0.45, 15 * um, seed)
-    defaults = dict(p_max=60 * kPa, record_at=[0, 10 * kPa, 30 * kPa], front_update="every_k_steps",
-                    front_every_k_steps=4, relax_max_steps=20_000)
+    defaults = dict(
+        p_max=60 * kPa,
+        record_at=[0, 10 * kPa, 30 * kPa],
+        front_update="every_k_steps",
+        front_every_k_steps=4,
+        relax_max_steps=20_000,
+    )
     defaults.update(options)
     return ds.Scene.drying(spec, ds.materials.fly_ash(), **defaults)
 
@@ -46,8 +50,14 @@ def row_of_particles(gap, radius=20 * um, n=5, a0=1.5 * um):
 
 
 def run_row(gap):
-    scene = ds.Scene.drying(row_of_particles(gap), ds.materials.fly_ash(), p_max=100 * kPa, record_at=[0],
-                            front_update="every_step", relax_max_steps=1)
+    scene = ds.Scene.drying(
+        row_of_particles(gap),
+        ds.materials.fly_ash(),
+        p_max=100 * kPa,
+        record_at=[0],
+        front_update="every_step",
+        relax_max_steps=1,
+    )
     return scene.run(progress=False)
 
 
@@ -100,8 +110,9 @@ def test_without_film_column_is_total_minus_film(small_run):
     run, _ = small_run
     film = run.metadata["specimen"]["film"]
     rho_w = run.metadata["material"]["density_water"]
-    np.testing.assert_allclose(run.curve.water_loss_without_film, run.curve.water_loss - rho_w * film,
-                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(
+        run.curve.water_loss_without_film, run.curve.water_loss - rho_w * film, rtol=0, atol=1e-15
+    )
 
 
 def test_run_ends_at_the_bottom_or_at_p_max(small_run):
@@ -143,7 +154,9 @@ def test_same_seed_same_curve_any_thread_count():
     np.testing.assert_array_equal(a.curve.pressure, b.curve.pressure)
     np.testing.assert_array_equal(a.curve.water_loss, b.curve.water_loss)
     c = small_scene(seed=4).run(progress=False)
-    assert not np.array_equal(a.curve.water_loss[: len(c.curve)], c.curve.water_loss[: len(a.curve)])
+    assert not np.array_equal(
+        a.curve.water_loss[: len(c.curve)], c.curve.water_loss[: len(a.curve)]
+    )
 
 
 def test_files_round_trip(small_run):
@@ -222,7 +235,9 @@ def test_the_drying_skin_changes_the_work_not_the_curve():
     default = small_scene(p_max=30 * kPa).run(progress=False)  # 0.5 x cutoff while drying
     assert thin.curve.water_loss.tobytes() == default.curve.water_loss.tobytes()
     assert thin.curve.pressure.tobytes() == default.curve.pressure.tobytes()
-    assert default.metadata["stats"]["neighbor_rebuilds"] < thin.metadata["stats"]["neighbor_rebuilds"]
+    assert (
+        default.metadata["stats"]["neighbor_rebuilds"] < thin.metadata["stats"]["neighbor_rebuilds"]
+    )
 
 
 def test_bad_scene_options_are_rejected_before_any_work():
@@ -248,7 +263,9 @@ def test_bad_scene_options_are_rejected_before_any_work():
 
 
 def _cli(*args, **kwargs):
-    return subprocess.run([sys.executable, "-m", "drysusp", *args], capture_output=True, text=True, **kwargs)
+    return subprocess.run(
+        [sys.executable, "-m", "drysusp", *args], capture_output=True, text=True, **kwargs
+    )
 
 
 def test_cli_run_with_a_scene_file_and_show(tmp_path):
@@ -256,7 +273,7 @@ def test_cli_run_with_a_scene_file_and_show(tmp_path):
     scene.write_text(
         "[specimen]\nwidth_m = 0.12e-3\nheight_m = 0.07e-3\ncontent = 0.45\nfilm_m = 12e-6\nseed = 2\n"
         "[relaxation]\nmax_steps = 20000\n"
-        "[drying]\np_max_Pa = 40e3\nrecord_at_Pa = [0.0, 20e3]\nfront_update = \"every_k_steps\"\n"
+        '[drying]\np_max_Pa = 40e3\nrecord_at_Pa = [0.0, 20e3]\nfront_update = "every_k_steps"\n'
     )
     out = tmp_path / "out"
     done = _cli("run", str(scene), "--out", str(out), "--no-progress", timeout=600)
@@ -289,13 +306,28 @@ def test_a_killed_run_leaves_a_readable_partial_record(tmp_path):
     out = tmp_path / "out"
     # Ctrl-C as from a terminal: the child gets the default SIGINT disposition even where this
     # test runs in a background job (whose SIGINT a non-interactive shell sets to ignored).
-    proc = subprocess.Popen([sys.executable, "-m", "drysusp", "run", str(scene), "--quick", "--no-progress", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "drysusp",
+            "run",
+            str(scene),
+            "--quick",
+            "--no-progress",
+            "--out",
+            str(out),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     try:
         deadline = time.time() + 300
         while time.time() < deadline:
-            if (out / "curve.csv").exists() and len((out / "curve.csv").read_text().splitlines()) > 3:
+            if (out / "curve.csv").exists() and len(
+                (out / "curve.csv").read_text().splitlines()
+            ) > 3:
                 break
             time.sleep(0.2)
         proc.send_signal(signal.SIGINT)
@@ -310,10 +342,25 @@ def test_a_killed_run_leaves_a_readable_partial_record(tmp_path):
     assert b"status: interrupted" in stdout
     # A hard kill (no chance to clean up) still leaves a readable record.
     out2 = tmp_path / "out2"
-    proc = subprocess.Popen([sys.executable, "-m", "drysusp", "run", str(scene), "--quick", "--no-progress", "--out", str(out2)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "drysusp",
+            "run",
+            str(scene),
+            "--quick",
+            "--no-progress",
+            "--out",
+            str(out2),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     deadline = time.time() + 300
-    while time.time() < deadline and not ((out2 / "curve.csv").exists() and len((out2 / "curve.csv").read_text().splitlines()) > 3):
+    while time.time() < deadline and not (
+        (out2 / "curve.csv").exists() and len((out2 / "curve.csv").read_text().splitlines()) > 3
+    ):
         time.sleep(0.2)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
@@ -325,7 +372,9 @@ def test_a_killed_run_leaves_a_readable_partial_record(tmp_path):
 def test_the_relaxation_reports_its_progress_between_chunks():
     core = small_scene(relax_max_steps=7000)._core_run()
     seen = []
-    report = core.relax(7000, 1e-30, 1e-30, "initial", progress=seen.append)  # runs to the step limit
+    report = core.relax(
+        7000, 1e-30, 1e-30, "initial", progress=seen.append
+    )  # runs to the step limit
     assert report["outcome"] == "step_limit" and report["steps"] == 7000
     assert seen == [2000, 4000, 6000]
 

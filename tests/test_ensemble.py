@@ -11,7 +11,6 @@ import json
 import logging
 import math
 import os
-import pathlib
 import signal
 import subprocess
 import sys
@@ -24,7 +23,8 @@ matplotlib.use("Agg")
 import pytest
 
 import drysusp
-from drysusp import cli, ensemble as ens
+from drysusp import cli
+from drysusp import ensemble as ens
 
 TINY_SCENE = """\
 [specimen]
@@ -56,8 +56,13 @@ def cluster():
     """A Dask cluster started here, as a user would start one, and passed by its address."""
     from distributed import LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as local:
+    with LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
+    ) as local:
         yield local
 
 
@@ -65,7 +70,9 @@ def cluster():
 def two_workers(scene_file, tmp_path_factory):
     out = tmp_path_factory.mktemp("ens") / "two"
     # The figures are drawn by test_show_redraws_an_ensemble_directory (and by the failing-member ensemble).
-    return drysusp.ensemble(scene_file, seeds=SEEDS, out=out, workers=2, progress=False, plots=False)
+    return drysusp.ensemble(
+        scene_file, seeds=SEEDS, out=out, workers=2, progress=False, plots=False
+    )
 
 
 def test_members_are_results_directories_and_the_summary_holds_their_values(two_workers):
@@ -94,7 +101,9 @@ def test_members_are_results_directories_and_the_summary_holds_their_values(two_
     assert end["median"] == pytest.approx((values[1] + values[2]) / 2, rel=1e-12)
     mean = sum(values) / 4
     sd = math.sqrt(sum((v - mean) ** 2 for v in values) / 3)
-    assert end["mean"] == pytest.approx(mean, rel=1e-12) and end["cv"] == pytest.approx(sd / mean, rel=1e-9)
+    assert end["mean"] == pytest.approx(mean, rel=1e-12) and end["cv"] == pytest.approx(
+        sd / mean, rel=1e-9
+    )
     # The files: CSV with units in the header, JSON, figures.
     header = (two_workers.directory / "summary.csv").read_text().splitlines()[0]
     assert "end_pressure [Pa]" in header and "water_loss_at_40kPa [kg/m^2]" in header
@@ -104,27 +113,54 @@ def test_members_are_results_directories_and_the_summary_holds_their_values(two_
 
 
 def test_one_worker_gives_the_same_summary_as_two(two_workers, scene_file, tmp_path):
-    one = drysusp.ensemble(scene_file, seeds=SEEDS, out=tmp_path / "one", workers=1, progress=False, plots=False)
+    one = drysusp.ensemble(
+        scene_file, seeds=SEEDS, out=tmp_path / "one", workers=1, progress=False, plots=False
+    )
     assert one.summary["threads_per_member"] == ens.available_cores()
     assert comparable(one.rows) == comparable(two_workers.rows)
     assert one.statistics == two_workers.statistics
-    assert (tmp_path / "one" / "statistics.csv").read_bytes() == (two_workers.directory / "statistics.csv").read_bytes()
+    assert (tmp_path / "one" / "statistics.csv").read_bytes() == (
+        two_workers.directory / "statistics.csv"
+    ).read_bytes()
 
 
 def test_an_existing_cluster_passed_by_address(two_workers, cluster, scene_file, tmp_path):
-    result = drysusp.ensemble(scene_file, seeds="1,2", out=tmp_path / "addr", scheduler=cluster.scheduler_address,
-                              progress=False, plots=False)
+    result = drysusp.ensemble(
+        scene_file,
+        seeds="1,2",
+        out=tmp_path / "addr",
+        scheduler=cluster.scheduler_address,
+        progress=False,
+        plots=False,
+    )
     assert result.summary["where"].startswith(f"scheduler {cluster.scheduler_address} (2 workers")
     assert result.summary["threads_per_member"] == 1
     assert len(cluster.workers) == 2  # the cluster is the caller's: still there afterwards
     assert comparable(result.rows) == comparable(two_workers.rows[:2])
 
 
-def test_a_killed_ensemble_resumes_and_ends_with_the_same_summary(two_workers, cluster, scene_file, tmp_path):
+def test_a_killed_ensemble_resumes_and_ends_with_the_same_summary(
+    two_workers, cluster, scene_file, tmp_path
+):
     out = tmp_path / "killed"
-    command = [sys.executable, "-m", "drysusp", "ensemble", str(scene_file), "--seeds", SEEDS, "--workers", "1",
-               "--out", str(out), "--no-plots", "--no-progress"]
-    proc = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    command = [
+        sys.executable,
+        "-m",
+        "drysusp",
+        "ensemble",
+        str(scene_file),
+        "--seeds",
+        SEEDS,
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+        "--no-plots",
+        "--no-progress",
+    ]
+    proc = subprocess.Popen(
+        command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+    )
     try:
         deadline = time.monotonic() + 120
         while not list(out.glob("members/*/member.json")):
@@ -141,8 +177,15 @@ def test_a_killed_ensemble_resumes_and_ends_with_the_same_summary(two_workers, c
     with pytest.raises(ValueError, match="another scene, seeds or grid"):
         drysusp.ensemble(scene_file, seeds="1-5", out=out, workers=2, progress=False, resume=True)
     before = (out / "members" / markers[0] / "member.json").read_bytes()
-    resumed = drysusp.ensemble(scene_file, seeds=SEEDS, out=out, scheduler=cluster.scheduler_address, progress=False,
-                               resume=True, plots=False)
+    resumed = drysusp.ensemble(
+        scene_file,
+        seeds=SEEDS,
+        out=out,
+        scheduler=cluster.scheduler_address,
+        progress=False,
+        resume=True,
+        plots=False,
+    )
     assert resumed.summary["skipped"] == 1
     assert (out / "members" / markers[0] / "member.json").read_bytes() == before  # kept, not rerun
     assert comparable(resumed.rows) == comparable(two_workers.rows)
@@ -155,11 +198,28 @@ def test_a_killed_ensemble_resumes_and_ends_with_the_same_summary(two_workers, c
 
 def test_ctrl_c_stops_the_ensemble_and_keeps_the_finished_members(scene_file, tmp_path):
     out = tmp_path / "stopped"
-    command = [sys.executable, "-m", "drysusp", "ensemble", str(scene_file), "--seeds", SEEDS, "--workers", "1",
-               "--out", str(out), "--no-plots"]
+    command = [
+        sys.executable,
+        "-m",
+        "drysusp",
+        "ensemble",
+        str(scene_file),
+        "--seeds",
+        SEEDS,
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+        "--no-plots",
+    ]
     # SIGINT at its default in the child even where this test runs with it ignored (a background job).
-    proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = subprocess.Popen(
+        command,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.monotonic() + 120
     while not list(out.glob("members/*/member.json")):
         assert proc.poll() is None and time.monotonic() < deadline
@@ -176,10 +236,18 @@ def test_ctrl_c_stops_the_ensemble_and_keeps_the_finished_members(scene_file, tm
     assert set(statuses.values()) == {"finished", "not_run"} and "not_run" in statuses.values()
 
 
-def test_a_failing_member_is_reported_and_the_others_finish(two_workers, cluster, scene_file, tmp_path, capsys):
+def test_a_failing_member_is_reported_and_the_others_finish(
+    two_workers, cluster, scene_file, tmp_path, capsys
+):
     # beta = 1 makes the time step too large: the engine raises SimulationError early in the run.
-    result = drysusp.ensemble(scene_file, seeds="1", grid=["solver.beta=0.1,1.0"], out=tmp_path / "fail",
-                              scheduler=cluster.scheduler_address, progress=True)
+    result = drysusp.ensemble(
+        scene_file,
+        seeds="1",
+        grid=["solver.beta=0.1,1.0"],
+        out=tmp_path / "fail",
+        scheduler=cluster.scheduler_address,
+        progress=True,
+    )
     progress = capsys.readouterr().err.splitlines()
     assert progress[0].startswith("ensemble: 2 members (0 already done) on scheduler ")
     assert any("p1-s1 failed in" in line and "SimulationError" in line for line in progress)
@@ -195,11 +263,17 @@ def test_a_failing_member_is_reported_and_the_others_finish(two_workers, cluster
     assert all(s["failed"] == 1 and s["n"] == 0 and math.isnan(s["median"]) for s in stats)
     # The failed member's partial record is a results directory too, marked failed.
     assert drysusp.load(tmp_path / "fail" / "members" / "p1-s1").metadata["status"] == "failed"
-    assert (tmp_path / "fail" / "curves.png").stat().st_size > 0 and (tmp_path / "fail" / "events.png").stat().st_size > 0
+    assert (tmp_path / "fail" / "curves.png").stat().st_size > 0 and (
+        tmp_path / "fail" / "events.png"
+    ).stat().st_size > 0
     summary = json.loads((tmp_path / "fail" / "summary.json").read_text())
     # What the run reached before it failed is kept (same specimen as the good member); it has no end.
     failed = summary["members"][1]
-    assert failed["status"] == "failed" and failed["end_pressure"] is None and failed["end_reason"] == ""
+    assert (
+        failed["status"] == "failed"
+        and failed["end_pressure"] is None
+        and failed["end_reason"] == ""
+    )
     assert failed["particles"] == good["particles"] and failed["steps"] > 0
     csv_row = (tmp_path / "fail" / "summary.csv").read_text().splitlines()[2]
     assert csv_row.startswith("p1-s1,1,1,1.0,failed,")
@@ -207,7 +281,9 @@ def test_a_failing_member_is_reported_and_the_others_finish(two_workers, cluster
 
 def test_show_redraws_an_ensemble_directory(two_workers, tmp_path, capsys):
     assert cli.main(["show", str(two_workers.directory), "--out", str(tmp_path)]) == 0
-    assert (tmp_path / "curves.png").stat().st_size > 0 and (tmp_path / "events.png").stat().st_size > 0
+    assert (tmp_path / "curves.png").stat().st_size > 0 and (
+        tmp_path / "events.png"
+    ).stat().st_size > 0
     text = capsys.readouterr().out
     assert "4 members: 4 finished" in text and "end_pressure (kPa)" in text
     assert repr(ens.load(two_workers.directory)).startswith("Ensemble(4 members: 4 finished")
@@ -220,21 +296,33 @@ def test_seeds_parse_ranges_and_lists():
     assert ens.parse_seeds("1-4,10") == [1, 2, 3, 4, 10]
     assert ens.parse_seeds([3, 1]) == [1, 3]
     assert ens.parse_seeds(7) == [7]
-    for bad, match in (("", "no seed"), ("1-x", "not an integer"), ("4-1", "backwards"), ("1,1", "given twice"),
-                       ([-1], ">= 0"), (True, ">= 0")):
+    for bad, match in (
+        ("", "no seed"),
+        ("1-x", "not an integer"),
+        ("4-1", "backwards"),
+        ("1,1", "given twice"),
+        ([-1], ">= 0"),
+        (True, ">= 0"),
+    ):
         with pytest.raises(ens.EnsembleError, match=match):
             ens.parse_seeds(bad)
 
 
 def test_grid_values_are_typed_and_checked_by_the_scene_schema():
     assert ens.parse_grid(["material.mapping=scale,shift", "drying.rate_Pa_per_s=1e8,2e8"]) == {
-        "material.mapping": ["scale", "shift"], "drying.rate_Pa_per_s": [1e8, 2e8]}
-    assert ens.parse_grid({"solver.gravity": ["true", False], "drying.front_every_k_steps": ["5"]}) == {
-        "solver.gravity": [True, False], "drying.front_every_k_steps": [5]}
+        "material.mapping": ["scale", "shift"],
+        "drying.rate_Pa_per_s": [1e8, 2e8],
+    }
+    assert ens.parse_grid(
+        {"solver.gravity": ["true", False], "drying.front_every_k_steps": ["5"]}
+    ) == {"solver.gravity": [True, False], "drying.front_every_k_steps": [5]}
     cases = [
         (["nosuch.key=1"], "grid nosuch.key: unknown table"),
         (["drying.rate=1"], "grid drying.rate: unknown key of \\[drying\\]"),
-        (["drying.rate_Pa_per_s=fast"], "grid drying.rate_Pa_per_s: 'fast' is not a number \\(Pa/s\\)"),
+        (
+            ["drying.rate_Pa_per_s=fast"],
+            "grid drying.rate_Pa_per_s: 'fast' is not a number \\(Pa/s\\)",
+        ),
         (["specimen.seed=1,2"], "grid specimen.seed: not a grid key"),
         (["solver.threads=1"], "grid solver.threads: not a grid key"),
         (["drying.record_at_Pa=1"], "list-valued"),
@@ -245,14 +333,21 @@ def test_grid_values_are_typed_and_checked_by_the_scene_schema():
         with pytest.raises(ens.EnsembleError, match=match):
             ens.parse_grid(grid)
     config = ens._base_config(None, quick=True)
-    for grid, match in ((["material.mapping=scale,sideways"], "material.mapping: must be one of"),
-                        (["solver.beta=0.1,2"], "solver.beta: must lie in"),
-                        (["drying.capillary_forces=full,none"], "drying.capillary_forces: must be one of")):
+    for grid, match in (
+        (["material.mapping=scale,sideways"], "material.mapping: must be one of"),
+        (["solver.beta=0.1,2"], "solver.beta: must lie in"),
+        (["drying.capillary_forces=full,none"], "drying.capillary_forces: must be one of"),
+    ):
         with pytest.raises(ens.EnsembleError, match=match):
             ens.plan_members(config, [1], ens.parse_grid(grid))
     members = ens.plan_members(config, [1, 2], ens.parse_grid(["material.mapping=scale,shift"]))
     assert [m["id"] for m in members] == ["p0-s1", "p0-s2", "p1-s1", "p1-s2"]
-    assert [m["config"]["material"]["mapping"] for m in members] == ["scale", "scale", "shift", "shift"]
+    assert [m["config"]["material"]["mapping"] for m in members] == [
+        "scale",
+        "scale",
+        "shift",
+        "shift",
+    ]
     assert [m["config"]["specimen"]["seed"] for m in members] == [1, 2, 1, 2]
     assert members[0]["config"]["specimen"]["width_m"] == 0.2e-3  # --quick applied before the grid
 
@@ -265,17 +360,32 @@ def test_ensemble_arguments_are_checked_before_any_work(tmp_path):
     with pytest.raises(ValueError, match="seeds: give the seeds"):
         drysusp.ensemble(out=tmp_path)
     assert not (tmp_path / "ensemble.json").exists()
-    assert cli.main(["ensemble", "--seeds", "1", "--grid", "material.mapping=up", "--out", str(tmp_path)]) == 2
+    assert (
+        cli.main(
+            ["ensemble", "--seeds", "1", "--grid", "material.mapping=up", "--out", str(tmp_path)]
+        )
+        == 2
+    )
 
 
 def test_the_accuracy_study_runs_its_cases_on_the_same_runner(cluster):
     from drysusp import study
 
     plan = study.StudyPlan(
-        name="tiny", scene=study.StudyScene(width=0.12e-3, height=0.08e-3, film=20e-6, p_max=30e3),
-        reference=dict(beta=0.1, rate=4e8, front_update="every_k_steps:10", cutoff=None, skin=None, threads=None,
-                       width=0.12e-3, relax_max_steps=2000),
-        knobs={"threads": (2,), "width": (0.02e-3,)}, seeds=(1, 2),
+        name="tiny",
+        scene=study.StudyScene(width=0.12e-3, height=0.08e-3, film=20e-6, p_max=30e3),
+        reference=dict(
+            beta=0.1,
+            rate=4e8,
+            front_update="every_k_steps:10",
+            cutoff=None,
+            skin=None,
+            threads=None,
+            width=0.12e-3,
+            relax_max_steps=2000,
+        ),
+        knobs={"threads": (2,), "width": (0.02e-3,)},
+        seeds=(1, 2),
     )
     table = study.accuracy(plan=plan, progress=False, scheduler=cluster.scheduler_address)
     assert table.metadata["where"].startswith("scheduler ")
@@ -283,8 +393,16 @@ def test_the_accuracy_study_runs_its_cases_on_the_same_runner(cluster):
     ref, threads, narrow, seed = table.rows
     assert ref["status"] == "ok" and ref["steps"] > 0 and ref["end_pressure"] > 29e3
     # The reference ran on the runner's 1 thread, the threads knob on 2: the same numbers.
-    assert threads["status"] == "ok" and threads["steps"] == ref["steps"] and threads["max_water_loss_difference"] == 0.0
+    assert (
+        threads["status"] == "ok"
+        and threads["steps"] == ref["steps"]
+        and threads["max_water_loss_difference"] == 0.0
+    )
     assert threads["end_pressure_error"] == 0.0
     # A 20 um wide mold holds no particle: the case fails, the study goes on.
-    assert narrow["status"] == "failed" and "does not fit the mold" in narrow["message"] and narrow["wall_time_s"] >= 0
+    assert (
+        narrow["status"] == "failed"
+        and "does not fit the mold" in narrow["message"]
+        and narrow["wall_time_s"] >= 0
+    )
     assert seed["status"] == "ok" and seed["seed"] == 2 and seed["max_water_loss_difference"] > 0

@@ -28,8 +28,15 @@ def quick():
 @pytest.fixture(scope="module")
 def evaporation_run(quick):
     spec, material = quick
-    return ds.Scene.drying(spec, material, p_max=100 * kPa, record_at=[0], control="evaporation",
-                           evaporation_rate=RATE, time_acceleration=ACCELERATION).run(progress=False)
+    return ds.Scene.drying(
+        spec,
+        material,
+        p_max=100 * kPa,
+        record_at=[0],
+        control="evaporation",
+        evaporation_rate=RATE,
+        time_acceleration=ACCELERATION,
+    ).run(progress=False)
 
 
 def test_the_water_loss_is_the_evaporated_water_and_grows_strictly(evaporation_run):
@@ -60,9 +67,17 @@ def test_controlled_curing_keeps_the_pressure_below_the_entry_value(quick, evapo
     spec, material = quick
     entry = evaporation_run.events.air_entry["pressure"]
     threshold, target = 0.8 * entry, 0.4 * entry
-    run = ds.Scene.drying(spec, material, p_max=100 * kPa, record_at=[0], control="evaporation",
-                          evaporation_rate=RATE, time_acceleration=ACCELERATION,
-                          curing={"threshold": threshold, "rewet_to": target}, time_max=400.0).run(progress=False)
+    run = ds.Scene.drying(
+        spec,
+        material,
+        p_max=100 * kPa,
+        record_at=[0],
+        control="evaporation",
+        evaporation_rate=RATE,
+        time_acceleration=ACCELERATION,
+        curing={"threshold": threshold, "rewet_to": target},
+        time_max=400.0,
+    ).run(progress=False)
     rewets = run.events.rewets
     assert len(rewets) >= 2
     for e in rewets:
@@ -81,15 +96,21 @@ def test_controlled_curing_keeps_the_pressure_below_the_entry_value(quick, evapo
     assert ax.get_xlabel() == "time [s]"
 
 
-@pytest.mark.parametrize("kwargs, name", [
-    (dict(control="wind"), "control"),
-    (dict(control="evaporation", evaporation_rate=0.0), "evaporation_rate"),
-    (dict(control="evaporation", time_acceleration=-1.0), "time_acceleration"),
-    (dict(curing={"threshold": 4e4, "rewet_to": 2e4}, time_max=10.0), "curing"),
-    (dict(control="evaporation", curing={"threshold": 4e4, "rewet_to": 2e4}), "time_max"),
-    (dict(control="evaporation", curing={"threshold": 4e4, "rewet_to": 5e4}, time_max=10.0), "curing.rewet_to"),
-    (dict(control="evaporation", curing={"threshold": 4e4}, time_max=10.0), "curing"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(control="wind"), "control"),
+        (dict(control="evaporation", evaporation_rate=0.0), "evaporation_rate"),
+        (dict(control="evaporation", time_acceleration=-1.0), "time_acceleration"),
+        (dict(curing={"threshold": 4e4, "rewet_to": 2e4}, time_max=10.0), "curing"),
+        (dict(control="evaporation", curing={"threshold": 4e4, "rewet_to": 2e4}), "time_max"),
+        (
+            dict(control="evaporation", curing={"threshold": 4e4, "rewet_to": 5e4}, time_max=10.0),
+            "curing.rewet_to",
+        ),
+        (dict(control="evaporation", curing={"threshold": 4e4}, time_max=10.0), "curing"),
+    ],
+)
 def test_bad_programme_options_name_the_parameter(quick, kwargs, name):
     spec, material = quick
     with pytest.raises(ValueError, match=f"^{name}"):

@@ -38,17 +38,23 @@ def test_eq2_and_eq3_match_independent_formulas(m):
     a = np.geomspace(0.3e-9, 200e-9, 50)
     r1, r2 = 3e-6, np.linspace(1e-6, 3e-5, 50)
     np.testing.assert_allclose(forces.vdw(a, r1, r2, m), eq2_reference(a, r1, r2, m), rtol=1e-13)
-    np.testing.assert_allclose(forces.electrostatic(a, r1, r2, m), eq3_reference(a, r1, r2, m), rtol=1e-11)
+    np.testing.assert_allclose(
+        forces.electrostatic(a, r1, r2, m), eq3_reference(a, r1, r2, m), rtol=1e-11
+    )
 
 
 def test_hand_computed_values():
     m = materials.fly_ash()
     # A_H R / (12 a^2) = 1e-20 * 1e-6 / (12 * 1e-16)
-    assert float(forces.vdw(1e-8, 1e-6, 1e-6, m)) == pytest.approx(1e-20 * 1e-6 / 1.2e-15, rel=1e-14, abs=0)
+    assert float(forces.vdw(1e-8, 1e-6, 1e-6, m)) == pytest.approx(
+        1e-20 * 1e-6 / 1.2e-15, rel=1e-14, abs=0
+    )
     # at a = delta ln 3, x/(1+x) = 1/4: F = -C R / 4
     d = m.debye_length
     c = 2 * math.pi * constants.epsilon_0 * 80.2 * 0.025**2 / d
-    assert float(forces.electrostatic(d * math.log(3), 2e-6, 2e-6, m)) == pytest.approx(-c * 2e-6 / 4, rel=1e-12, abs=0)
+    assert float(forces.electrostatic(d * math.log(3), 2e-6, 2e-6, m)) == pytest.approx(
+        -c * 2e-6 / 4, rel=1e-12, abs=0
+    )
 
 
 def test_signs_attraction_positive_repulsion_negative():
@@ -84,7 +90,10 @@ def test_scale_and_shift_mappings_follow_their_definitions():
     np.testing.assert_allclose(f, law_3d(a - shift, big_r, m), rtol=1e-11)
 
 
-@pytest.mark.parametrize("m", PRESETS + [materials.fly_ash(transition_distance=1.8 * um), materials.fly_ash(mapping="shift")])
+@pytest.mark.parametrize(
+    "m",
+    PRESETS + [materials.fly_ash(transition_distance=1.8 * um), materials.fly_ash(mapping="shift")],
+)
 def test_value_and_slope_continuous_at_the_transition(m):
     t = m.transition_distance
     r = np.array([1e-6, 1e-5, 6e-5])
@@ -104,7 +113,9 @@ def test_short_range_branch_is_the_eq5_parabola(m):
     f_ps = f_t + df_t**2 / (4 * m.f_p)
     a = np.linspace(-2 * r, t, 200, endpoint=False)
     f, df = forces.interparticle(a, r, r, m)
-    np.testing.assert_allclose(f, -m.f_p * (a - a_ps) ** 2 + f_ps, rtol=1e-9, atol=1e-9 * abs(df_t) * t)
+    np.testing.assert_allclose(
+        f, -m.f_p * (a - a_ps) ** 2 + f_ps, rtol=1e-9, atol=1e-9 * abs(df_t) * t
+    )
     np.testing.assert_allclose(df, -2 * m.f_p * (a - a_ps), rtol=1e-9, atol=1e-9 * abs(df_t))
 
 
@@ -128,7 +139,13 @@ def check_slope(m, r1, r2, a):
 
 
 @pytest.mark.parametrize(
-    "m", PRESETS + [materials.fly_ash(mapping="shift"), materials.fly_ash(cutoff_taper=2 * um), materials.cement_paste(f_p=1e9)]
+    "m",
+    PRESETS
+    + [
+        materials.fly_ash(mapping="shift"),
+        materials.fly_ash(cutoff_taper=2 * um),
+        materials.cement_paste(f_p=1e9),
+    ],
 )
 def test_slope_matches_finite_differences_including_overlap(m):
     for r in [1e-6, 1e-5, 5e-5]:
@@ -156,7 +173,9 @@ def test_potential_derivative_is_the_force(m):
     away = np.all([np.abs(a - k) > 2 * h for k in kinks], axis=0)
     du = (forces.potential(a + h, r, r, m) - forces.potential(a - h, r, r, m)) / (2 * h)
     f, df = forces.interparticle(a, r, r, m)
-    tol = 1e-5 * np.maximum(np.abs(f), float(forces.interparticle(m.transition_distance, r, r, m)[1]) * h)
+    tol = 1e-5 * np.maximum(
+        np.abs(f), float(forces.interparticle(m.transition_distance, r, r, m)[1]) * h
+    )
     assert np.all(np.abs(du - f)[away] <= tol[away])
     assert float(forces.potential(m.cutoff, r, r, m)) == 0.0
 
@@ -185,7 +204,9 @@ def test_zero_at_and_beyond_the_cutoff_and_taper_is_continuous():
     f, _ = forces.interparticle(np.nextafter(soft.cutoff, 0), 1e-5, 1e-5, soft)
     assert abs(float(f)) < 1e-20
     a = np.linspace(-1 * um, soft.cutoff - soft.cutoff_taper, 50)
-    assert np.array_equal(forces.interparticle(a, 1e-5, 1e-5, soft)[0], forces.interparticle(a, 1e-5, 1e-5, m)[0])
+    assert np.array_equal(
+        forces.interparticle(a, 1e-5, 1e-5, soft)[0], forces.interparticle(a, 1e-5, 1e-5, m)[0]
+    )
 
 
 def test_overlap_and_coincident_centres_are_finite_and_repulsive():
@@ -216,15 +237,27 @@ def test_broadcasting_shapes_and_scalars():
 @pytest.mark.parametrize(
     "call, message",
     [
-        (lambda m: forces.interparticle(1e-6, -1e-6, 1e-6, m), "r1: must be finite and > 0 m, got -0.000001"),
-        (lambda m: forces.interparticle(1e-6, 1e-6, [1e-6, 0.0], m), "r2: must be finite and > 0 m, got 0 at index 1"),
+        (
+            lambda m: forces.interparticle(1e-6, -1e-6, 1e-6, m),
+            "r1: must be finite and > 0 m, got -0.000001",
+        ),
+        (
+            lambda m: forces.interparticle(1e-6, 1e-6, [1e-6, 0.0], m),
+            "r2: must be finite and > 0 m, got 0 at index 1",
+        ),
         (lambda m: forces.interparticle(np.nan, 1e-6, 1e-6, m), "a: must be finite m, got NaN"),
         (lambda m: forces.interparticle(np.inf, 1e-6, 1e-6, m), "a: must be finite m, got inf"),
         (lambda m: forces.face(1e-6, np.nan, m), "r: must be finite and > 0 m"),
-        (lambda m: forces.vdw(0.0, 1e-6, 1e-6, m), "a: must be finite and > 0 m (the physical 3D terms"),
+        (
+            lambda m: forces.vdw(0.0, 1e-6, 1e-6, m),
+            "a: must be finite and > 0 m (the physical 3D terms",
+        ),
         (lambda m: forces.electrostatic(-1e-9, 1e-6, 1e-6, m), "a: must be finite and > 0 m"),
         (lambda m: forces.potential(1e-6, 1e-6, -2.0, m), "r2: must be finite and > 0 m"),
-        (lambda m: forces.interparticle([1e-6, 2e-6], 1e-6, [1e-6, 1e-6, 1e-6], m), "a: shapes do not broadcast"),
+        (
+            lambda m: forces.interparticle([1e-6, 2e-6], 1e-6, [1e-6, 1e-6, 1e-6], m),
+            "a: shapes do not broadcast",
+        ),
     ],
 )
 def test_bad_arrays_raise_value_error_naming_the_argument(call, message):
@@ -260,7 +293,12 @@ def test_force_law_plot_like_fig6():
     assert np.max(parabola.get_xdata()) == pytest.approx(m.transition_distance * 1e6, abs=0)
     assert np.all(np.diff(parabola.get_ydata()) > 0)
     fig, own = plt.subplots()
-    assert drysusp.plot.force_law(materials.cement_paste(transition_distance=1.6 * um), ax=own, symlog=False) is own
+    assert (
+        drysusp.plot.force_law(
+            materials.cement_paste(transition_distance=1.6 * um), ax=own, symlog=False
+        )
+        is own
+    )
     with pytest.raises(ValueError, match="radius: must be a finite value > 0 m"):
         drysusp.plot.force_law(m, radius=-1.0)
     plt.close("all")

@@ -15,8 +15,14 @@ GAMMA = 0.07275
 
 
 def compute(pos, radii, w, h, p, **kw):
-    return fr.compute(positions=np.asarray(pos, dtype=float).reshape(-1, 2), radii=np.asarray(radii, dtype=float),
-                      width=w, height=h, pressure=p, **kw)
+    return fr.compute(
+        positions=np.asarray(pos, dtype=float).reshape(-1, 2),
+        radii=np.asarray(radii, dtype=float),
+        width=w,
+        height=h,
+        pressure=p,
+        **kw,
+    )
 
 
 def corner_water(r: float) -> float:
@@ -52,7 +58,9 @@ def test_rim_limit_single_arc_through_both_rim_corners():
     sag = r - math.sqrt(r * r - w * w / 4)
     assert m.centre[1] - m.radius == pytest.approx(h - sag, rel=1e-12)
     alpha = math.asin(w / (2 * r))
-    assert f.air_area == pytest.approx(r * r * (alpha - math.sin(alpha) * math.cos(alpha)), rel=1e-10)
+    assert f.air_area == pytest.approx(
+        r * r * (alpha - math.sin(alpha) * math.cos(alpha)), rel=1e-10
+    )
     assert not f.reached_bottom
 
 
@@ -97,7 +105,11 @@ def test_force_on_a_particle_held_by_both_faces_matches_the_closed_form(model):
     p = 2 * GAMMA / r
     f = compute([[rad, 1e-4]], [rad], 2 * rad, 4e-4, p, forces=model)
     s = (rad - r) / (rad + r)
-    expected = math.pi * rad * s * s * (p * rad + 2 * GAMMA) if model == "full" else p * math.pi * rad * rad * s * s
+    expected = (
+        math.pi * rad * s * s * (p * rad + 2 * GAMMA)
+        if model == "full"
+        else p * math.pi * rad * rad * s * s
+    )
     assert f.forces.shape == (1, 2)
     assert f.forces[0, 1] == pytest.approx(-expected, rel=1e-10)
     assert abs(f.forces[0, 0]) < 1e-12 * expected
@@ -115,12 +127,18 @@ def test_mirror_permutation_and_raising_leave_the_front_unchanged(p):
     mirrored[:, 0] = w - mirrored[:, 0]
     m = compute(mirrored, radii, w, h, p)
     assert m.air_area == pytest.approx(f.air_area, rel=1e-9)
-    np.testing.assert_allclose(m.forces[:, 0], -f.forces[:, 0], rtol=1e-8, atol=1e-9 * np.abs(f.forces).max())
-    np.testing.assert_allclose(m.forces[:, 1], f.forces[:, 1], rtol=1e-8, atol=1e-9 * np.abs(f.forces).max())
+    np.testing.assert_allclose(
+        m.forces[:, 0], -f.forces[:, 0], rtol=1e-8, atol=1e-9 * np.abs(f.forces).max()
+    )
+    np.testing.assert_allclose(
+        m.forces[:, 1], f.forces[:, 1], rtol=1e-8, atol=1e-9 * np.abs(f.forces).max()
+    )
     order = np.random.default_rng(0).permutation(len(radii))
     q = compute(pos[order], radii[order], w, h, p)
     assert q.air_area == pytest.approx(f.air_area, rel=1e-12)
-    np.testing.assert_allclose(q.forces, f.forces[order], rtol=1e-9, atol=1e-12 * np.abs(f.forces).max())
+    np.testing.assert_allclose(
+        q.forces, f.forces[order], rtol=1e-9, atol=1e-12 * np.abs(f.forces).max()
+    )
     if not f.reached_bottom:
         raised = compute(pos + [0.0, 1e-4], radii, w, h + 1e-4, p)
         assert raised.air_area == pytest.approx(f.air_area, rel=1e-9)
@@ -165,7 +183,11 @@ def test_specimen_like_input_and_water_loss_with_and_without_film():
         ({"pressure": 1e3, "positions": np.zeros((2, 3))}, ValueError, "positions"),
         ({"pressure": 1e3, "radii": np.array([1e-5])}, ValueError, "radii"),
         ({"pressure": 1e3, "radii": np.array([1e-5, -1.0])}, ValueError, "radii"),
-        ({"pressure": 1e3, "positions": np.array([[5e-3, 1e-4], [2e-4, 1e-4]])}, ValueError, "positions"),
+        (
+            {"pressure": 1e3, "positions": np.array([[5e-3, 1e-4], [2e-4, 1e-4]])},
+            ValueError,
+            "positions",
+        ),
         ({"pressure": "1e3"}, TypeError, "pressure"),
         ({"pressure": 1e3, "positions": "abc"}, TypeError, "positions"),
         ({"pressure": 1e3, "previous": 3}, TypeError, "previous"),
@@ -173,8 +195,12 @@ def test_specimen_like_input_and_water_loss_with_and_without_film():
     ],
 )
 def test_bad_input_names_the_parameter(kwargs, exc, word):
-    args = {"positions": np.array([[2e-4, 1e-4], [5e-4, 1e-4]]), "radii": np.array([5e-5, 5e-5]),
-            "width": 1e-3, "height": 3e-4}
+    args = {
+        "positions": np.array([[2e-4, 1e-4], [5e-4, 1e-4]]),
+        "radii": np.array([5e-5, 5e-5]),
+        "width": 1e-3,
+        "height": 3e-4,
+    }
     args.update(kwargs)
     with pytest.raises(exc, match=word):
         fr.compute(**args)
@@ -206,8 +232,12 @@ def test_plot_draws_particles_water_and_front():
     # The first meniscus is drawn from its start angle to its end angle (mm axes).
     cx, cy, r, a0, a1 = np.asarray(f._core.menisci())[0]
     first = arcs[0].get_segments()[0]
-    np.testing.assert_allclose(first[0], [1e3 * (cx + r * np.cos(a0)), 1e3 * (cy + r * np.sin(a0))], rtol=1e-9)
-    np.testing.assert_allclose(first[-1], [1e3 * (cx + r * np.cos(a1)), 1e3 * (cy + r * np.sin(a1))], rtol=1e-9)
+    np.testing.assert_allclose(
+        first[0], [1e3 * (cx + r * np.cos(a0)), 1e3 * (cy + r * np.sin(a0))], rtol=1e-9
+    )
+    np.testing.assert_allclose(
+        first[-1], [1e3 * (cx + r * np.cos(a1)), 1e3 * (cy + r * np.sin(a1))], rtol=1e-9
+    )
     loops = f.air_boundary()
     assert loops and all(p.ndim == 2 and p.shape[1] == 2 for p in loops)
     plt.close("all")

@@ -35,7 +35,9 @@ def random_packing(seed: int, n: int, w: float, h: float) -> tuple[np.ndarray, n
     return np.array(pos), np.array(rad)
 
 
-def pixel_air_area(pos: np.ndarray, rad: np.ndarray, w: float, h: float, r: float, step: float) -> float:
+def pixel_air_area(
+    pos: np.ndarray, rad: np.ndarray, w: float, h: float, r: float, step: float
+) -> float:
     """Air area below the rim (m^2 per m) by erosion / sky component / dilation on pixels."""
     pad = r + 4 * step
     top = max(h, float((pos[:, 1] + rad).max()) if len(rad) else h) + 2 * r + 4 * step

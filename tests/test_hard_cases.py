@@ -64,12 +64,16 @@ def test_size_ratio_32_at_high_content_relaxes_stably(fly_ash: drysusp.Material)
     assert largest <= 0.2 * fly_ash.transition_distance
 
 
-def test_runaway_raises_simulation_error_naming_particle_step_and_quantity(fly_ash: drysusp.Material) -> None:
+def test_runaway_raises_simulation_error_naming_particle_step_and_quantity(
+    fly_ash: drysusp.Material,
+) -> None:
     s = Specimen.from_arrays([[30e-6, 30e-6], [60e-6, 30e-6]], [5e-6, 5e-6], 100e-6, 60e-6)
     sim = Simulation(s, fly_ash, stiffness_guard=False, travel_limit=0.0)
     sim.set_external_forces(np.array([[0.0, 0.0], [1.0, 0.0]]))
     before = sim.positions
-    with pytest.raises(drysusp.SimulationError, match=r"displacement failed at particle 1 in step 1"):
+    with pytest.raises(
+        drysusp.SimulationError, match=r"displacement failed at particle 1 in step 1"
+    ):
         sim.step(1)
     np.testing.assert_array_equal(sim.positions, before)
     assert_finite(sim)
@@ -78,7 +82,9 @@ def test_runaway_raises_simulation_error_naming_particle_step_and_quantity(fly_a
 def test_overlapping_start_through_python(fly_ash: drysusp.Material) -> None:
     """Overlap of half the smaller radius: the pair separates, the released energy is dissipated."""
     r1, r2 = 10e-6, 5e-6
-    s = Specimen.from_arrays([[50e-6, 30e-6], [50e-6 + r1 + r2 - 0.5 * r2, 30e-6]], [r1, r2], 100e-6, 60e-6)
+    s = Specimen.from_arrays(
+        [[50e-6, 30e-6], [50e-6 + r1 + r2 - 0.5 * r2, 30e-6]], [r1, r2], 100e-6, 60e-6
+    )
     sim = Simulation(s, fly_ash)
     initial = balance(sim)
     sim.step(20_000)
@@ -110,7 +116,9 @@ def _sag(radius: float, chord: float) -> float:
 
 
 @pytest.mark.parametrize("pressure", [1e-3, 1.0, 10.0, 100.0])
-def test_tiny_pressures_give_the_analytic_first_meniscus(small_specimen: Specimen, pressure: float) -> None:
+def test_tiny_pressures_give_the_analytic_first_meniscus(
+    small_specimen: Specimen, pressure: float
+) -> None:
     """Case 7 on the front itself: meniscus radius up to 1e5 m (1e-3 Pa), 5e8 specimen widths:
     the air is the segment under the arc through both rim corners, to 1e-6 relative."""
     f = drysusp.front.compute(small_specimen, pressure=pressure)
@@ -122,13 +130,24 @@ def test_tiny_pressures_give_the_analytic_first_meniscus(small_specimen: Specime
 
 
 @pytest.mark.parametrize("rate", [1e6, 1e8, 1e10])
-def test_first_increments_drain_the_film_by_the_analytic_meniscus(small_specimen: Specimen, fly_ash: drysusp.Material, rate: float) -> None:
+def test_first_increments_drain_the_film_by_the_analytic_meniscus(
+    small_specimen: Specimen, fly_ash: drysusp.Material, rate: float
+) -> None:
     """Cases 5 and 7: at the first pressures the meniscus radius 2 gamma / p is much larger than
     the specimen; the water loss is the circular segment through both rim corners,
     rho_w x segment / W, for every ramp from 1e3 to 1e7 kPa/s."""
     p_max = 1e3 if rate < 1e7 else 20e3
-    run = Scene.drying(small_specimen, fly_ash, p_max=p_max, rate=rate, record_at=(0.0,), relax_max_steps=2000,
-                       front_update="every_k_steps", front_every_k_steps=10, curve_every=20.0).run(progress=False)
+    run = Scene.drying(
+        small_specimen,
+        fly_ash,
+        p_max=p_max,
+        rate=rate,
+        record_at=(0.0,),
+        relax_max_steps=2000,
+        front_update="every_k_steps",
+        front_every_k_steps=10,
+        curve_every=20.0,
+    ).run(progress=False)
     c = run.curve
     start = run.snapshots[0]
     clearance = small_specimen.height - float(np.max(start["positions"][:, 1] + start["radii"]))
@@ -149,23 +168,39 @@ def test_first_increments_drain_the_film_by_the_analytic_meniscus(small_specimen
     # above covers its first increments.
     assert checked >= (1 if rate < 1e9 else 0)
     # Drainage only; moving particles may nudge the air area by a hair (measured 1e-4 relative).
-    assert np.all(np.diff(c.water_loss) >= -1e-3 * c.water_loss[-1]), "the water loss does not fall back"
+    assert np.all(np.diff(c.water_loss) >= -1e-3 * c.water_loss[-1]), (
+        "the water loss does not fall back"
+    )
 
 
-def test_fast_ramp_runs_to_the_end_event(small_specimen: Specimen, fly_ash: drysusp.Material) -> None:
+def test_fast_ramp_runs_to_the_end_event(
+    small_specimen: Specimen, fly_ash: drysusp.Material
+) -> None:
     """Case 5, fastest ramp (1e7 kPa/s): the run stays finite and ends when air reaches the bottom."""
-    run = Scene.drying(small_specimen, fly_ash, p_max=500e3, rate=1e10, record_at=(0.0,), relax_max_steps=2000).run(progress=False)
+    run = Scene.drying(
+        small_specimen, fly_ash, p_max=500e3, rate=1e10, record_at=(0.0,), relax_max_steps=2000
+    ).run(progress=False)
     assert run.events.end["reason"] == "air_reached_bottom"
     assert np.all(np.isfinite(run.curve.water_loss))
     assert run.curve.water_loss[-1] > RHO_W * small_specimen.film
 
 
-def test_pressure_far_past_the_end_stops_cleanly_at_the_end_event(small_specimen: Specimen, fly_ash: drysusp.Material) -> None:
+def test_pressure_far_past_the_end_stops_cleanly_at_the_end_event(
+    small_specimen: Specimen, fly_ash: drysusp.Material
+) -> None:
     """Case 6: p_max = 500 kPa (meniscus radius 0.29 um, below every gap): the run ends at the
     end event (air at the bottom) long before p_max; the last curve row and the last snapshot are
     at the end pressure and the final front reaches the bottom."""
-    run = Scene.drying(small_specimen, fly_ash, p_max=500e3, rate=1e9, record_at=(0.0,), relax_max_steps=2000,
-                       front_update="every_k_steps", front_every_k_steps=5).run(progress=False)
+    run = Scene.drying(
+        small_specimen,
+        fly_ash,
+        p_max=500e3,
+        rate=1e9,
+        record_at=(0.0,),
+        relax_max_steps=2000,
+        front_update="every_k_steps",
+        front_every_k_steps=5,
+    ).run(progress=False)
     end = run.events.end
     assert end["reason"] == "air_reached_bottom"
     assert end["pressure"] < 500e3
@@ -176,30 +211,45 @@ def test_pressure_far_past_the_end_stops_cleanly_at_the_end_event(small_specimen
     assert run.metadata["status"] == "finished"
 
 
-def test_particle_almost_as_wide_as_the_specimen_lets_air_in_at_4_gamma_over_the_face_gap(fly_ash: drysusp.Material) -> None:
+def test_particle_almost_as_wide_as_the_specimen_lets_air_in_at_4_gamma_over_the_face_gap(
+    fly_ash: drysusp.Material,
+) -> None:
     """Case 8: one particle of diameter W - 2 um: air enters through a particle-face gap at
     p = 4 gamma / gap (the gap at entry), then reaches the bottom: the end."""
     width, r = 100e-6, 49e-6
     s = Specimen.from_arrays([[50e-6, r + 1.5e-6]], [r], width, 2 * r + 20e-6)
-    run = Scene.drying(s, fly_ash, p_max=400e3, rate=1e8, record_at=(0.0,), relax_max_steps=1000,
-                       front_update="every_step").run(progress=False)
+    run = Scene.drying(
+        s,
+        fly_ash,
+        p_max=400e3,
+        rate=1e8,
+        record_at=(0.0,),
+        relax_max_steps=1000,
+        front_update="every_step",
+    ).run(progress=False)
     assert run.events.end["reason"] == "air_reached_bottom"
     entry = run.events.entries[0]
     assert entry["throat"][0] == 0 and entry["throat"][1] < 0, "a particle-face throat"
-    assert run.snapshots[-1]["pressure"] == entry["step_pressure"], "the last snapshot is the entry step"
+    assert run.snapshots[-1]["pressure"] == entry["step_pressure"], (
+        "the last snapshot is the entry step"
+    )
     x = float(run.snapshots[-1]["positions"][0, 0])
     gap = x - r if entry["throat"][1] == -1 else width - x - r
     assert entry["pressure"] == pytest.approx(4 * GAMMA / gap, rel=2e-3)
 
 
 @pytest.mark.parametrize("n", [1, 2])
-def test_one_and_two_small_particles_end_when_the_meniscus_fits_the_mold(fly_ash: drysusp.Material, n: int) -> None:
+def test_one_and_two_small_particles_end_when_the_meniscus_fits_the_mold(
+    fly_ash: drysusp.Material, n: int
+) -> None:
     """Case 8: with one or two small particles near the bottom, air detaches from the rim corners
     at r = W / 2 (p = 4 gamma / W) and passes to the bottom: a trivial, correct run."""
     width, height = 100e-6, 60e-6
     positions = [[30e-6, 10e-6], [60e-6, 10e-6]][:n]
     s = Specimen.from_arrays(positions, [8e-6] * n, width, height)
-    run = Scene.drying(s, fly_ash, p_max=300e3, rate=1e9, record_at=(0.0,), relax_max_steps=1000).run(progress=False)
+    run = Scene.drying(
+        s, fly_ash, p_max=300e3, rate=1e9, record_at=(0.0,), relax_max_steps=1000
+    ).run(progress=False)
     assert run.events.end["reason"] == "air_reached_bottom"
     assert run.events.entries[0]["pressure"] == pytest.approx(4 * GAMMA / width, rel=1e-9)
     assert run.events.end["pressure"] >= 4 * GAMMA / width
@@ -217,7 +267,9 @@ def test_particles_touching_faces_and_corners(fly_ash: drysusp.Material) -> None
     assert_finite(sim)
     p = sim.positions
     assert np.all(p[:, 0] - r > 0) and np.all(p[:, 0] + r < width) and np.all(p[:, 1] - r > 0)
-    run = Scene.drying(s, fly_ash, p_max=300e3, rate=1e9, record_at=(0.0,), relax_max_steps=1000).run(progress=False)
+    run = Scene.drying(
+        s, fly_ash, p_max=300e3, rate=1e9, record_at=(0.0,), relax_max_steps=1000
+    ).run(progress=False)
     assert run.events.end["reason"] == "air_reached_bottom"
     assert np.all(np.isfinite(run.curve.water_loss))
 
@@ -263,12 +315,16 @@ _MEMORY_SCRIPT = textwrap.dedent(
 
 
 def _engine_memory_kib(n: int) -> tuple[int, int]:
-    out = subprocess.run([sys.executable, "-c", _MEMORY_SCRIPT, str(n)], check=True, capture_output=True, text=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-c", _MEMORY_SCRIPT, str(n)], check=True, capture_output=True, text=True
+    ).stdout
     count, kib = out.split()
     return int(count), int(kib)
 
 
-@pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="reads VmRSS from /proc (Linux)")
+@pytest.mark.skipif(
+    not os.path.exists("/proc/self/status"), reason="reads VmRSS from /proc (Linux)"
+)
 def test_memory_grows_in_proportion_to_the_particle_count() -> None:
     """Case 9: the engine's memory per particle stays the same from N to 4 N (within 2x).
     CI: about 5e3 and 2e4 particles; ``DRYSUSP_FULL=1``: 2.5e4 and 1e5."""
@@ -276,4 +332,6 @@ def test_memory_grows_in_proportion_to_the_particle_count() -> None:
     n1, m1 = _engine_memory_kib(small)
     n2, m2 = _engine_memory_kib(4 * small)
     per1, per2 = m1 / n1, m2 / n2
-    assert per2 < 2.0 * per1 and per2 > 0.5 * per1, f"{per1:.3f} KiB/particle at {n1}, {per2:.3f} at {n2}"
+    assert per2 < 2.0 * per1 and per2 > 0.5 * per1, (
+        f"{per1:.3f} KiB/particle at {n1}, {per2:.3f} at {n2}"
+    )

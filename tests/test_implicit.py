@@ -49,7 +49,9 @@ def test_scene_files_take_the_scheme_and_the_implicit_table():
     assert cfg["solver"]["scheme"] == "implicit" and cfg["relaxation"]["method"] == "fire"
     assert cfg["implicit"]["increment_Pa"] == 250.0 and cfg["implicit"]["linear_solver"] == "cg"
     scene = ds.Scene.from_config(cfg)
-    assert scene.options["solver"] == "implicit" and scene.options["implicit_stiffness"] == "tangent"
+    assert (
+        scene.options["solver"] == "implicit" and scene.options["implicit_stiffness"] == "tangent"
+    )
     assert scene.options["relax_method"] == "fire"
     with pytest.raises(scenefile.SceneError, match="implicit.stiffness"):
         scenefile.parse('[implicit]\nstiffness = "chord"\n')
@@ -58,9 +60,18 @@ def test_scene_files_take_the_scheme_and_the_implicit_table():
 
 
 def test_a_step_that_cannot_converge_raises_and_keeps_the_results(tmp_path):
-    scene = tiny_scene(solver="implicit", relax_method="fire", implicit_max_iterations=1, implicit_increment=500.0,
-                       implicit_min_increment=500.0, implicit_force_tolerance=1e-14, implicit_displacement_floor=0.0)
-    with pytest.raises(ds.SimulationError, match=r"capillary pressure 500(\.0)? Pa.*unbalanced force"):
+    scene = tiny_scene(
+        solver="implicit",
+        relax_method="fire",
+        implicit_max_iterations=1,
+        implicit_increment=500.0,
+        implicit_min_increment=500.0,
+        implicit_force_tolerance=1e-14,
+        implicit_displacement_floor=0.0,
+    )
+    with pytest.raises(
+        ds.SimulationError, match=r"capillary pressure 500(\.0)? Pa.*unbalanced force"
+    ):
         scene.run(progress=False, out=str(tmp_path))
     meta = json.loads((pathlib.Path(tmp_path) / "metadata.json").read_text())
     assert meta["status"] == "failed" and meta["implicit_iterations"] == []
@@ -74,7 +85,9 @@ def test_an_implicit_run_is_an_ordinary_run(tmp_path):
     runs = {}
     for solver in ("explicit", "implicit"):
         out = tmp_path / solver
-        runs[solver] = tiny_scene(solver=solver, p_max=1 * kPa, record_at=[0, 500]).run(progress=False, out=str(out))
+        runs[solver] = tiny_scene(solver=solver, p_max=1 * kPa, record_at=[0, 500]).run(
+            progress=False, out=str(out)
+        )
     run = runs["implicit"]
     assert run.events.end["reason"] == "p_max" and run.events.end["pressure"] == 1 * kPa
     p = np.asarray(run.curve.pressure)

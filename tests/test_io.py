@@ -64,7 +64,9 @@ def test_unwritable_directory_is_an_os_error(tmp_path):
 
 
 def test_vtp_particles_parse_with_expected_arrays():
-    xml = io.vtp_particles(np.array([[1.0, 2.0], [3.0, 4.0]]), np.array([0.5, 0.25]), np.ones((2, 2)))
+    xml = io.vtp_particles(
+        np.array([[1.0, 2.0], [3.0, 4.0]]), np.array([0.5, 0.25]), np.ones((2, 2))
+    )
     root = ET.fromstring(xml)
     piece = root.find("PolyData/Piece")
     assert piece.get("NumberOfPoints") == "2"

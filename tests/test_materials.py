@@ -11,10 +11,24 @@ import drysusp
 from drysusp import materials, nm, um
 
 NAMES = [
-    "hamaker", "zeta", "electrolyte_concentration", "valence", "permittivity", "temperature",
-    "density_solid", "density_water", "surface_tension", "gravity", "f_p", "mapping",
-    "equilibrium_distance", "transition_distance", "cutoff", "cutoff_taper",
-    "debye_length", "equilibrium_distance_3d",
+    "hamaker",
+    "zeta",
+    "electrolyte_concentration",
+    "valence",
+    "permittivity",
+    "temperature",
+    "density_solid",
+    "density_water",
+    "surface_tension",
+    "gravity",
+    "f_p",
+    "mapping",
+    "equilibrium_distance",
+    "transition_distance",
+    "cutoff",
+    "cutoff_taper",
+    "debye_length",
+    "equilibrium_distance_3d",
 ]
 
 
@@ -22,7 +36,10 @@ def debye_reference(m: drysusp.Material) -> float:
     """Eq. 3 written independently with scipy's CODATA constants."""
     n = m.electrolyte_concentration * constants.Avogadro
     return math.sqrt(
-        constants.epsilon_0 * m.permittivity * constants.Boltzmann * m.temperature
+        constants.epsilon_0
+        * m.permittivity
+        * constants.Boltzmann
+        * m.temperature
         / (2 * constants.e**2 * m.valence**2 * n)
     )
 
@@ -50,7 +67,11 @@ def test_presets_have_the_model_values():
     assert fa.cutoff_taper == 0.0
     cp = materials.cement_paste()
     assert (cp.hamaker, cp.zeta, cp.electrolyte_concentration, cp.density_solid) == (
-        1.6e-20, 0.030, 100.0, 3150.0)
+        1.6e-20,
+        0.030,
+        100.0,
+        3150.0,
+    )
 
 
 def test_every_documented_name_is_readable_and_in_to_dict():
@@ -62,9 +83,14 @@ def test_every_documented_name_is_readable_and_in_to_dict():
 
 @pytest.mark.parametrize(
     "preset, debye, a0, a0_digit",
-    [(materials.fly_ash, 3.05 * nm, 17.8 * nm, 0.1 * nm), (materials.cement_paste, 0.96 * nm, 3.47 * nm, 0.01 * nm)],
+    [
+        (materials.fly_ash, 3.05 * nm, 17.8 * nm, 0.1 * nm),
+        (materials.cement_paste, 0.96 * nm, 3.47 * nm, 0.01 * nm),
+    ],
 )
-def test_derived_values_match_the_model_table_and_an_independent_solution(preset, debye, a0, a0_digit):
+def test_derived_values_match_the_model_table_and_an_independent_solution(
+    preset, debye, a0, a0_digit
+):
     # model.md rounds to the last quoted digit: agree to half a unit of it
     m = preset()
     assert m.debye_length == pytest.approx(debye_reference(m), rel=1e-12, abs=0)
@@ -79,7 +105,9 @@ def test_overrides_change_what_they_name_and_nothing_else():
     assert (m.equilibrium_distance, m.mapping, m.zeta) == (3.0 * um, "shift", -0.03)
     assert m.hamaker == base.hamaker and m.density_solid == base.density_solid
     # the 3D equilibrium distance depends on zeta^2 only, not on the 2D distance or mapping
-    assert m.equilibrium_distance_3d == pytest.approx(materials.fly_ash(zeta=0.03).equilibrium_distance_3d, rel=1e-14, abs=0)
+    assert m.equilibrium_distance_3d == pytest.approx(
+        materials.fly_ash(zeta=0.03).equilibrium_distance_3d, rel=1e-14, abs=0
+    )
     assert m.replace(mapping="scale").mapping == "scale"
     assert m == materials.fly_ash(equilibrium_distance=3.0 * um, mapping="shift", zeta=-0.03)
     assert m != base
@@ -89,8 +117,12 @@ def test_overrides_change_what_they_name_and_nothing_else():
 
 def test_debye_length_follows_concentration_and_valence():
     m = materials.fly_ash()
-    assert materials.fly_ash(electrolyte_concentration=40.0).debye_length == pytest.approx(m.debye_length / 2, rel=1e-14, abs=0)
-    assert materials.fly_ash(valence=2.0).debye_length == pytest.approx(m.debye_length / 2, rel=1e-14, abs=0)
+    assert materials.fly_ash(electrolyte_concentration=40.0).debye_length == pytest.approx(
+        m.debye_length / 2, rel=1e-14, abs=0
+    )
+    assert materials.fly_ash(valence=2.0).debye_length == pytest.approx(
+        m.debye_length / 2, rel=1e-14, abs=0
+    )
 
 
 @pytest.mark.parametrize(
@@ -100,7 +132,11 @@ def test_debye_length_follows_concentration_and_valence():
         ("hamaker", math.nan, "hamaker: must be a finite value > 0 J"),
         ("zeta", 0.0, "zeta: must be a finite, non-zero potential in V"),
         ("zeta", 0.005, "zeta: |zeta| = 0.005 V is too small"),
-        ("electrolyte_concentration", -1.0, "electrolyte_concentration: must be a finite value > 0 mol/m^3"),
+        (
+            "electrolyte_concentration",
+            -1.0,
+            "electrolyte_concentration: must be a finite value > 0 mol/m^3",
+        ),
         ("valence", 0.0, "valence: must be a finite value > 0"),
         ("permittivity", math.inf, "permittivity: must be a finite value > 0"),
         ("temperature", -3.0, "temperature: must be a finite value > 0 K"),
@@ -111,7 +147,11 @@ def test_debye_length_follows_concentration_and_valence():
         ("f_p", 0.0, "f_p: must be a finite value > 0 N/m^2"),
         ("equilibrium_distance", -1.5e-6, "equilibrium_distance: must be a finite value > 0 m"),
         # Found by hypothesis: finite, but 4 x it (the default cutoff) overflows.
-        ("equilibrium_distance", 4.49423283715579e307, "makes the default cutoff (4 x equilibrium_distance) infinite"),
+        (
+            "equilibrium_distance",
+            4.49423283715579e307,
+            "makes the default cutoff (4 x equilibrium_distance) infinite",
+        ),
         ("transition_distance", 0.0, "transition_distance: must be a finite value > 0 m"),
         ("transition_distance", 7e-6, "transition_distance: must be below the default cutoff"),
         ("transition_distance", 1e-8, "transition_distance: 0.00000001 m is where dF/da"),

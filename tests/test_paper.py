@@ -12,15 +12,26 @@ import pytest
 import drysusp as ds
 from drysusp import kPa, mm, um
 
-TABLE_1 = {0.1: (25, 0.0293, 0.0043), 0.2: (50, 0.0578, 0.0078), 0.3: (75, 0.0870, 0.0120), 0.4: (100, 0.1158, 0.0158)}
+TABLE_1 = {
+    0.1: (25, 0.0293, 0.0043),
+    0.2: (50, 0.0578, 0.0078),
+    0.3: (75, 0.0870, 0.0120),
+    0.4: (100, 0.1158, 0.0158),
+}
 
 
 @pytest.mark.parametrize("seed", [1, 2])
 def test_water_loss_at_40_kpa_of_a_0_1_mm_specimen_matches_table_1(seed):
     film_um, total, _ = TABLE_1[0.1]
     spec = ds.Specimen.generate(0.4 * mm, 0.1 * mm, "4-32", 0.5, film_um * um, seed)
-    scene = ds.Scene.drying(spec, ds.materials.fly_ash(), p_max=41 * kPa, record_at=[0],
-                            front_update="every_k_steps", front_every_k_steps=5)
+    scene = ds.Scene.drying(
+        spec,
+        ds.materials.fly_ash(),
+        p_max=41 * kPa,
+        record_at=[0],
+        front_update="every_k_steps",
+        front_every_k_steps=5,
+    )
     run = scene.run(progress=False)
     loss = run.curve.water_loss_at(40 * kPa)
     # Measured: 0.0278, 0.0281, 0.0279 kg/m^2 for seeds 1-3 (5 % below the paper's 1 mm wide

@@ -27,13 +27,24 @@ any_float = st.one_of(
 
 
 @FAST
-@given(width=any_float, height=any_float, content=st.floats(-0.5, 1.5), film_fraction=st.floats(-0.5, 1.5),
-       seed=st.integers(0, 2**64 - 1))
+@given(
+    width=any_float,
+    height=any_float,
+    content=st.floats(-0.5, 1.5),
+    film_fraction=st.floats(-0.5, 1.5),
+    seed=st.integers(0, 2**64 - 1),
+)
 # Found by this test: a mold of extreme aspect ratio once asked the cell grid for 1e147 cells.
-@example(width=2.8901873547906324e-274, height=6.936390164661866e16, content=2.5953800629048022e-136,
-         film_fraction=1.1125369292536007e-308, seed=11001)
-def test_generate_gives_a_valid_specimen_or_a_value_error(width: float, height: float, content: float,
-                                                          film_fraction: float, seed: int) -> None:
+@example(
+    width=2.8901873547906324e-274,
+    height=6.936390164661866e16,
+    content=2.5953800629048022e-136,
+    film_fraction=1.1125369292536007e-308,
+    seed=11001,
+)
+def test_generate_gives_a_valid_specimen_or_a_value_error(
+    width: float, height: float, content: float, film_fraction: float, seed: int
+) -> None:
     assume(not (math.isfinite(width) and math.isfinite(height)) or abs(width * height) < 0.06e-6)
     film = film_fraction * height if math.isfinite(height) else 0.0
     try:
@@ -50,9 +61,13 @@ def test_generate_gives_a_valid_specimen_or_a_value_error(width: float, height: 
 
 @FAST
 @given(beta=any_float, damping=any_float, rate=any_float, p_max=any_float)
-def test_scene_options_are_valid_or_rejected_before_any_work(beta: float, damping: float, rate: float, p_max: float) -> None:
+def test_scene_options_are_valid_or_rejected_before_any_work(
+    beta: float, damping: float, rate: float, p_max: float
+) -> None:
     specimen = Specimen.from_arrays([[30e-6, 20e-6]], [8e-6], 100e-6, 60e-6)
-    valid = 0 < beta <= 1 and 0 <= damping < math.inf and 0 < rate < math.inf and 0 < p_max < math.inf
+    valid = (
+        0 < beta <= 1 and 0 <= damping < math.inf and 0 < rate < math.inf and 0 < p_max < math.inf
+    )
     try:
         Scene.drying(specimen, FLY_ASH, beta=beta, damping=damping, rate=rate, p_max=p_max)
     except ValueError:
@@ -62,9 +77,21 @@ def test_scene_options_are_valid_or_rejected_before_any_work(beta: float, dampin
 
 
 @FAST
-@given(name=st.sampled_from(["hamaker", "zeta", "f_p", "temperature", "density_solid", "surface_tension",
-                             "equilibrium_distance", "permittivity"]),
-       value=any_float)
+@given(
+    name=st.sampled_from(
+        [
+            "hamaker",
+            "zeta",
+            "f_p",
+            "temperature",
+            "density_solid",
+            "surface_tension",
+            "equilibrium_distance",
+            "permittivity",
+        ]
+    ),
+    value=any_float,
+)
 def test_material_overrides_are_valid_or_rejected(name: str, value: float) -> None:
     try:
         m = drysusp.materials.fly_ash(**{name: value})
@@ -81,7 +108,13 @@ def packings(draw: st.DrawFn) -> Specimen:
     the faces so that the mirror image x -> W - x stays inside after rounding."""
     width = draw(st.floats(60e-6, 200e-6))
     height = draw(st.floats(40e-6, 120e-6))
-    disks = draw(st.lists(st.tuples(st.floats(0, 1), st.floats(0, 1), st.floats(2e-6, 15e-6)), min_size=1, max_size=10))
+    disks = draw(
+        st.lists(
+            st.tuples(st.floats(0, 1), st.floats(0, 1), st.floats(2e-6, 15e-6)),
+            min_size=1,
+            max_size=10,
+        )
+    )
     centres: list[tuple[float, float]] = []
     radii: list[float] = []
     for u, v, r in disks:
@@ -112,7 +145,12 @@ def test_front_areas_add_up_and_water_never_increases(s: Specimen, pressures: li
 @given(s=packings(), p=st.floats(300.0, 300e3), seed=st.integers(0, 1000))
 def test_front_is_invariant_under_mirror_and_permutation(s: Specimen, p: float, seed: int) -> None:
     f = drysusp.front.compute(s, pressure=p)
-    mirrored = Specimen.from_arrays(np.column_stack([s.width - s.positions[:, 0], s.positions[:, 1]]), s.radii, s.width, s.height)
+    mirrored = Specimen.from_arrays(
+        np.column_stack([s.width - s.positions[:, 0], s.positions[:, 1]]),
+        s.radii,
+        s.width,
+        s.height,
+    )
     order = np.random.default_rng(seed).permutation(len(s))
     permuted = Specimen.from_arrays(s.positions[order], s.radii[order], s.width, s.height)
     fm = drysusp.front.compute(mirrored, pressure=p)

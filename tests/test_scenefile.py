@@ -9,7 +9,11 @@ def test_default_scene_is_the_papers_fig4_case():
     scene = scenefile.default()
     spec = scene["specimen"]
     assert (spec["width_m"], spec["height_m"], spec["psd"], spec["content"], spec["film_m"]) == (
-        2e-3, 0.2e-3, "4-32", 0.5, 50e-6,
+        2e-3,
+        0.2e-3,
+        "4-32",
+        0.5,
+        50e-6,
     )
     assert scene["material"]["preset"] == "fly_ash"
     assert scene["drying"]["rate_Pa_per_s"] == pytest.approx(1e8)  # 1e5 kPa/s
@@ -30,8 +34,14 @@ def test_missing_keys_take_defaults():
 
 
 def test_material_overrides_are_accepted_by_name():
-    scene = scenefile.parse('[material]\npreset = "cement_paste"\nequilibrium_distance = 3.0e-6\nmapping = "shift"\n')
-    assert scene["material"] == {"preset": "cement_paste", "equilibrium_distance": 3e-6, "mapping": "shift"}
+    scene = scenefile.parse(
+        '[material]\npreset = "cement_paste"\nequilibrium_distance = 3.0e-6\nmapping = "shift"\n'
+    )
+    assert scene["material"] == {
+        "preset": "cement_paste",
+        "equilibrium_distance": 3e-6,
+        "mapping": "shift",
+    }
 
 
 @pytest.mark.parametrize(
@@ -99,7 +109,12 @@ rewet_to_Pa = 15e3
     scene = ds.Scene.from_config(scenefile.parse(text))
     assert scene.specimen.parameters["min_gap"] == 0.5e-6
     o = scene.options
-    assert (o["control"], o["time_acceleration"], o["time_max"], o["capillary_forces"]) == ("evaporation", 5e5, 100.0, "full")
+    assert (o["control"], o["time_acceleration"], o["time_max"], o["capillary_forces"]) == (
+        "evaporation",
+        5e5,
+        100.0,
+        "full",
+    )
     assert o["curing"] == {"threshold": 30e3, "rewet_to": 15e3, "rewet_rate": 1e-4}
     assert scenefile.default()["drying"]["capillary_forces"] == "balanced"
     with pytest.raises(scenefile.SceneError, match="drying.control"):

@@ -17,7 +17,13 @@ from drysusp import Simulation, um
 VACUUM_PERMITTIVITY = 8.8541878128e-12
 
 
-def lattice(nx: int = 12, ny: int = 6, radius: float = 5 * um, gap: float = 1.2 * um, jitter: float = 0.3 * um):
+def lattice(
+    nx: int = 12,
+    ny: int = 6,
+    radius: float = 5 * um,
+    gap: float = 1.2 * um,
+    jitter: float = 0.3 * um,
+):
     """A deterministic, slightly perturbed square lattice of disks in a mold just wide enough."""
     rng = np.random.default_rng(7)
     pitch = 2 * radius + gap
@@ -25,7 +31,9 @@ def lattice(nx: int = 12, ny: int = 6, radius: float = 5 * um, gap: float = 1.2 
     positions = np.column_stack([xs.ravel(), ys.ravel()]) * pitch + radius + gap
     positions += rng.uniform(-jitter, jitter, positions.shape)
     radii = np.full(len(positions), radius) * rng.uniform(0.8, 1.0, len(positions))
-    return SimpleNamespace(positions=positions, radii=radii, width=nx * pitch + gap, height=ny * pitch + 20 * um)
+    return SimpleNamespace(
+        positions=positions, radii=radii, width=nx * pitch + gap, height=ny * pitch + 20 * um
+    )
 
 
 def parabola_balance_gap(material: drysusp.Material, r_eff: float, load: float) -> float:
@@ -44,7 +52,9 @@ def parabola_balance_gap(material: drysusp.Material, r_eff: float, load: float) 
 
 
 def single(position, radius, width=1e-3):
-    return SimpleNamespace(positions=np.array([position]), radii=np.array([radius]), width=width, height=width)
+    return SimpleNamespace(
+        positions=np.array([position]), radii=np.array([radius]), width=width, height=width
+    )
 
 
 def test_a_particle_pressed_on_the_bottom_settles_where_the_parabola_balances_the_load():
@@ -62,7 +72,9 @@ def test_a_particle_pressed_on_the_bottom_settles_where_the_parabola_balances_th
 def test_settling_reaches_the_terminal_velocity_g_times_one_minus_density_ratio_over_alpha():
     material = drysusp.materials.fly_ash()
     alpha = 2e5
-    sim = Simulation(single([0.5e-3, 0.5e-3], 4 * um), material, effects=("gravity", "damping"), damping=alpha)
+    sim = Simulation(
+        single([0.5e-3, 0.5e-3], 4 * um), material, effects=("gravity", "damping"), damping=alpha
+    )
     sim.step(3000)
     terminal = -material.gravity * (1 - material.density_water / material.density_solid) / alpha
     assert sim.velocities[0, 1] == pytest.approx(terminal, rel=1e-12)
@@ -73,7 +85,12 @@ def test_one_and_two_threads_give_bitwise_equal_positions():
     spec = lattice(30, 12)
     runs = []
     for threads in (1, 2):
-        sim = Simulation(spec, drysusp.materials.fly_ash(), effects=("interparticle", "faces", "damping", "gravity"), threads=threads)
+        sim = Simulation(
+            spec,
+            drysusp.materials.fly_ash(),
+            effects=("interparticle", "faces", "damping", "gravity"),
+            threads=threads,
+        )
         sim.step(200)
         runs.append((sim.positions, sim.velocities, sim.time))
     assert np.array_equal(runs[0][0], runs[1][0])
@@ -103,11 +120,20 @@ def test_dt_follows_eq8_and_shrinks_as_the_contact_stiffens():
     material = drysusp.materials.fly_ash()
     r = 5 * um
     spec = SimpleNamespace(
-        positions=np.array([[0.1e-3, 0.1e-3], [0.1e-3 + 2 * r + 1.5 * um, 0.1e-3]]), radii=np.array([r, r]), width=0.3e-3, height=0.3e-3
+        positions=np.array([[0.1e-3, 0.1e-3], [0.1e-3 + 2 * r + 1.5 * um, 0.1e-3]]),
+        radii=np.array([r, r]),
+        width=0.3e-3,
+        height=0.3e-3,
     )
     # Pure Eq. 8 (guards off) lets the first step overshoot deep into the parabola: the law's
     # tangent stiffness vanishes at the equilibrium distance.
-    pure = Simulation(spec, material, effects=("interparticle", "damping"), stiffness_guard=False, travel_limit=0.0)
+    pure = Simulation(
+        spec,
+        material,
+        effects=("interparticle", "damping"),
+        stiffness_guard=False,
+        travel_limit=0.0,
+    )
     with pytest.raises(drysusp.SimulationError, match="displacement"):
         pure.set_external_forces(np.array([[1e-8, 0.0], [-1e-8, 0.0]]))
         pure.step(10)
@@ -126,12 +152,17 @@ def test_dt_follows_eq8_and_shrinks_as_the_contact_stiffens():
 def test_energy_is_conserved_without_damping():
     r = 5 * um
     spec = SimpleNamespace(
-        positions=np.array([[0.1e-3, 0.1e-3], [0.1e-3 + 2 * r + 0.7 * um, 0.1e-3]]), radii=np.array([r, r]), width=0.3e-3, height=0.3e-3
+        positions=np.array([[0.1e-3, 0.1e-3], [0.1e-3 + 2 * r + 0.7 * um, 0.1e-3]]),
+        radii=np.array([r, r]),
+        width=0.3e-3,
+        height=0.3e-3,
     )
     sim = Simulation(spec, drysusp.materials.fly_ash(), effects=("interparticle",))
+
     def total() -> float:
         e = sim.energy
         return e["kinetic"] + e["potential"] + e["dissipated"] - e["external_work"]
+
     e0 = total()
     peak = 0.0
     error = 0.0
@@ -153,7 +184,9 @@ def test_relax_reports_the_step_limit_and_convergence():
     r = 5 * um
     column = SimpleNamespace(
         positions=np.array([[0.1e-3, r + 1.4 * um + k * (2 * r + 1.4 * um)] for k in range(3)]),
-        radii=np.full(3, r), width=0.2e-3, height=0.2e-3,
+        radii=np.full(3, r),
+        width=0.2e-3,
+        height=0.2e-3,
     )
     sim = Simulation(column, drysusp.materials.fly_ash())
     sim.set_external_forces(np.array([[0.0, 0.0], [0.0, 0.0], [0.0, -1e-7]]))
@@ -199,17 +232,36 @@ def test_bad_specimens_raise_clear_errors():
     material = drysusp.materials.fly_ash()
     good = lattice()
     with pytest.raises(ValueError, match="positions"):
-        Simulation(SimpleNamespace(positions=np.zeros((3, 3)), radii=np.ones(3), width=1.0, height=1.0), material)
+        Simulation(
+            SimpleNamespace(positions=np.zeros((3, 3)), radii=np.ones(3), width=1.0, height=1.0),
+            material,
+        )
     with pytest.raises(ValueError, match="radii"):
-        Simulation(SimpleNamespace(positions=good.positions, radii=-good.radii, width=good.width, height=good.height), material)
+        Simulation(
+            SimpleNamespace(
+                positions=good.positions, radii=-good.radii, width=good.width, height=good.height
+            ),
+            material,
+        )
     with pytest.raises(ValueError, match="width"):
-        Simulation(SimpleNamespace(positions=good.positions, radii=good.radii, width=0.0, height=good.height), material)
+        Simulation(
+            SimpleNamespace(
+                positions=good.positions, radii=good.radii, width=0.0, height=good.height
+            ),
+            material,
+        )
     with pytest.raises(ValueError, match="positions"):
         bad = good.positions.copy()
         bad[0, 0] = np.nan
-        Simulation(SimpleNamespace(positions=bad, radii=good.radii, width=good.width, height=good.height), material)
+        Simulation(
+            SimpleNamespace(positions=bad, radii=good.radii, width=good.width, height=good.height),
+            material,
+        )
     with pytest.raises(ValueError, match="positions: needs at least one particle"):
-        Simulation(SimpleNamespace(positions=np.zeros((0, 2)), radii=np.zeros(0), width=1e-3, height=1e-3), material)
+        Simulation(
+            SimpleNamespace(positions=np.zeros((0, 2)), radii=np.zeros(0), width=1e-3, height=1e-3),
+            material,
+        )
     with pytest.raises(TypeError, match="specimen"):
         Simulation(object(), material)
     with pytest.raises(TypeError, match="effects"):
@@ -226,7 +278,9 @@ def test_a_runaway_particle_raises_simulation_error_and_keeps_the_last_state():
     load = np.zeros((len(spec.radii), 2))
     load[4] = [0.0, 1e3]
     sim.set_external_forces(load)
-    with pytest.raises(drysusp.SimulationError, match="displacement failed at particle 4 in step 4"):
+    with pytest.raises(
+        drysusp.SimulationError, match="displacement failed at particle 4 in step 4"
+    ):
         sim.step(10)
     assert np.array_equal(sim.positions, before)
     assert sim.stats["steps"] == 3
@@ -256,7 +310,12 @@ def test_ctrl_c_stops_a_long_call_with_the_last_finished_step():
 def test_relax_against_the_initial_pair_force_and_bad_reference():
     sim = Simulation(lattice(gap=0.6 * um), drysusp.materials.fly_ash())
     start = sim.max_pair_force
-    done = sim.relax(displacement_tolerance=1.0, force_tolerance=1e-3, max_steps=50_000, force_reference="initial")
+    done = sim.relax(
+        displacement_tolerance=1.0,
+        force_tolerance=1e-3,
+        max_steps=50_000,
+        force_reference="initial",
+    )
     assert done.converged
     assert done.force_ratio == pytest.approx(sim.max_unbalanced_force / start, rel=1e-12)
     with pytest.raises(ValueError, match="force_reference"):

@@ -79,7 +79,10 @@ def test_user_classes_are_sorted_and_compared_by_value():
         ([(-1 * um, 4 * um, 1.0)], "classes: class 0: d_min must be a finite diameter > 0 m"),
         ([(4 * um, 2 * um, 1.0)], "classes: class 0: d_max must be a finite diameter >= d_min"),
         ([(2 * um, 4 * um, 100.0)], r"classes: class 0: area_fraction must lie in \(0, 1\]"),
-        ([(2 * um, 4 * um, 0.5), (4 * um, 8 * um, 0.4)], "classes: the area fractions must add up to 1"),
+        (
+            [(2 * um, 4 * um, 0.5), (4 * um, 8 * um, 0.4)],
+            "classes: the area fractions must add up to 1",
+        ),
         ([(2 * um, 5 * um, 0.5), (4 * um, 8 * um, 0.5)], "classes: size classes must not overlap"),
     ],
 )
@@ -89,7 +92,10 @@ def test_bad_classes_are_rejected(classes, message):
 
 
 def test_unknown_preset_names_the_known_ones():
-    with pytest.raises(ValueError, match=r'psd: unknown size distribution preset "1-2"; known: "2-64", "2-32", "4-32"'):
+    with pytest.raises(
+        ValueError,
+        match=r'psd: unknown size distribution preset "1-2"; known: "2-64", "2-32", "4-32"',
+    ):
         PSD.preset("1-2")
 
 
@@ -113,7 +119,9 @@ def test_generated_specimen_hits_content_and_class_shares(name, film):
         got = areas[(d >= lo) & upper].sum()
         next_lo = classes[k + 1][0] if k + 1 < len(classes) else lo
         bound = disk_area(max(lo, next_lo) * um)
-        assert abs(got - percent / 100 * total) <= bound, f"class {lo}-{hi} µm: {got / total:.4%} of {percent}%"
+        assert abs(got - percent / 100 * total) <= bound, (
+            f"class {lo}-{hi} µm: {got / total:.4%} of {percent}%"
+        )
     check_geometry(spec)
 
 
@@ -174,12 +182,17 @@ def test_unreachable_content_names_the_particle_and_both_contents():
 
 def test_a_content_too_small_for_whole_particles_is_rejected():
     coarse = PSD([(8 * um, 8 * um, 1.0)])
-    with pytest.raises(ValueError, match=r"content: content asked 0\.01 cannot be made of these size classes: whole particles reach only 0\.0000"):
+    with pytest.raises(
+        ValueError,
+        match=r"content: content asked 0\.01 cannot be made of these size classes: whole particles reach only 0\.0000",
+    ):
         Specimen.generate(60 * um, 40 * um, coarse, 0.01, 0.0, seed=1)
 
 
 def test_content_beyond_the_zone_below_the_film_is_rejected_at_once():
-    with pytest.raises(ValueError, match=r"content: content asked 0\.8 .* more than the zone below the film"):
+    with pytest.raises(
+        ValueError, match=r"content: content asked 0\.8 .* more than the zone below the film"
+    ):
         Specimen.generate(1 * mm, 0.2 * mm, "4-32", 0.8, 50 * um, seed=1)
 
 
@@ -203,7 +216,11 @@ def test_content_beyond_the_zone_below_the_film_is_rejected_at_once():
         (dict(min_gap=-1 * um), ValueError, "min_gap: must be a finite value >= 0 m"),
         (dict(max_shifts=0), ValueError, r"max_shifts: must be an integer in \[1, "),
         (dict(max_attempts=-5), ValueError, r"max_attempts: must be an integer in \[1, "),
-        (dict(width=30 * um, psd=PSD([(40 * um, 50 * um, 1.0)])), ValueError, r"psd: particle 0 \(diameter .* does not fit the mold"),
+        (
+            dict(width=30 * um, psd=PSD([(40 * um, 50 * um, 1.0)])),
+            ValueError,
+            r"psd: particle 0 \(diameter .* does not fit the mold",
+        ),
     ],
 )
 def test_nonsense_inputs_are_rejected_naming_the_parameter(kwargs, error, message):
@@ -220,14 +237,18 @@ def test_from_arrays_converts_integers_and_float32_exactly():
     spec = Specimen.from_arrays(np.array([[2, 2], [6, 2]]), np.array([1, 2], dtype=np.int32), 10, 5)
     assert spec.positions.dtype == np.float64 and spec.positions.shape == (2, 2)
     assert spec.radii.tolist() == [1.0, 2.0]
-    f32 = Specimen.from_arrays(np.array([[2.5, 2.5]], dtype=np.float32), np.array([0.5], dtype=np.float32), 10, 5)
+    f32 = Specimen.from_arrays(
+        np.array([[2.5, 2.5]], dtype=np.float32), np.array([0.5], dtype=np.float32), 10, 5
+    )
     assert f32.positions.tolist() == [[2.5, 2.5]]
     assert spec.seed is None and spec.psd is None and spec.film == 0.0
     assert spec.content == pytest.approx(math.pi * 5 / 50)
 
 
 def test_from_arrays_accepts_overlaps_and_reports_them():
-    spec = Specimen.from_arrays([[1.0, 1.0], [2.5, 1.0], [5.0, 1.0]], [1.0, 1.0, 1.0], 10.0, 5.0, film=1.0)
+    spec = Specimen.from_arrays(
+        [[1.0, 1.0], [2.5, 1.0], [5.0, 1.0]], [1.0, 1.0, 1.0], 10.0, 5.0, film=1.0
+    )
     pairs = spec.pairs_closer_than(0.0)
     assert [(i, j) for i, j, _ in pairs] == [(0, 1)]
     assert pairs[0][2] == pytest.approx(-0.5)
@@ -245,13 +266,28 @@ def test_from_arrays_accepts_an_empty_specimen():
         ([[1.0, 1.0, 0.0]], [1.0], ValueError, r"positions: must have shape \(N, 2\)"),
         ([1.0, 1.0], [1.0], ValueError, r"positions: must have shape \(N, 2\)"),
         ([[1.0, 1.0]], [[1.0]], ValueError, r"radii: must have shape \(N,\)"),
-        ([[1.0, 1.0]], [1.0, 1.0], ValueError, "radii: needs one radius per position: 1 positions, 2 radii"),
+        (
+            [[1.0, 1.0]],
+            [1.0, 1.0],
+            ValueError,
+            "radii: needs one radius per position: 1 positions, 2 radii",
+        ),
         ([[np.nan, 1.0]], [1.0], ValueError, "positions: values must be finite"),
         ([[1.0, 1.0]], [np.inf], ValueError, "radii: values must be finite"),
         ([[1.0, 1.0]], [0.0], ValueError, "radii: particle 0: radius must be a finite value > 0 m"),
-        ([[2.0, 2.0], [1.0, 1.0]], [1.0, -1.0], ValueError, "radii: particle 1: radius must be a finite value > 0 m"),
+        (
+            [[2.0, 2.0], [1.0, 1.0]],
+            [1.0, -1.0],
+            ValueError,
+            "radii: particle 1: radius must be a finite value > 0 m",
+        ),
         ([[0.5, 2.0]], [1.0], ValueError, "positions: particle 0 .* crosses the left face x = 0"),
-        ([[9.5, 2.0]], [1.0], ValueError, "positions: particle 0 .* crosses the right face x = width"),
+        (
+            [[9.5, 2.0]],
+            [1.0],
+            ValueError,
+            "positions: particle 0 .* crosses the right face x = width",
+        ),
         ([[5.0, 0.5]], [1.0], ValueError, "positions: particle 0 .* crosses the bottom y = 0"),
         ([[5.0, 4.5]], [1.0], ValueError, "positions: particle 0 .* crosses the rim y = height"),
         ([[True, True]], [1.0], TypeError, "positions: expected real numbers"),
@@ -290,7 +326,12 @@ def test_save_and_load_round_trip_keeps_everything(tmp_path: pathlib.Path):
     assert back == spec
     assert back.positions.tobytes() == spec.positions.tobytes()
     assert back.seed == 2**64 - 1 and back.psd == PSD.preset("2-32") and back.film == 40 * um
-    assert back.parameters == {"content": 0.5, "min_gap": 0.0, "max_shifts": 8, "max_attempts": 20000}
+    assert back.parameters == {
+        "content": 0.5,
+        "min_gap": 0.0,
+        "max_shifts": 8,
+        "max_attempts": 20000,
+    }
     assert sorted(os.listdir(tmp_path)) == ["spec.npz"]
 
 
@@ -375,7 +416,9 @@ def test_random_small_inputs_give_a_valid_specimen_or_a_value_error(
     psd = PSD([(d_min, d_mid, split), (d_mid, 2 * d_mid, 1 - split)])
     film = film_share * height
     try:
-        spec = Specimen.generate(width, height, psd, content, film, seed, min_gap=min_gap, max_attempts=200)
+        spec = Specimen.generate(
+            width, height, psd, content, film, seed, min_gap=min_gap, max_attempts=200
+        )
     except ValueError as error:
         assert str(error).split(":")[0] in {"content", "psd"}
         return

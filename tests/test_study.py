@@ -23,8 +23,16 @@ from drysusp import study
 
 def outcome(pressure, loss, air=10e3, end=50e3):
     return study.Outcome(
-        pressure=np.asarray(pressure, float), water_loss=np.asarray(loss, float), air_entry_pressure=air,
-        end_pressure=end, end_reason="p_max", wall_time_s=1.0, cpu_time_s=1.0, steps=10, front_evaluations=10, relax_steps=5,
+        pressure=np.asarray(pressure, float),
+        water_loss=np.asarray(loss, float),
+        air_entry_pressure=air,
+        end_pressure=end,
+        end_reason="p_max",
+        wall_time_s=1.0,
+        cpu_time_s=1.0,
+        steps=10,
+        front_evaluations=10,
+        relax_steps=5,
     )
 
 
@@ -33,7 +41,9 @@ def outcome(pressure, loss, air=10e3, end=50e3):
 
 def test_curve_difference_of_offset_lines_is_the_offset():
     p = np.linspace(0.0, 50e3, 11)
-    assert study.max_curve_difference(p, 1e-6 * p, p, 1e-6 * p + 0.003) == pytest.approx(0.003, rel=1e-12)
+    assert study.max_curve_difference(p, 1e-6 * p, p, 1e-6 * p + 0.003) == pytest.approx(
+        0.003, rel=1e-12
+    )
 
 
 def test_curve_difference_finds_the_peak_between_the_other_curves_samples():
@@ -41,7 +51,9 @@ def test_curve_difference_finds_the_peak_between_the_other_curves_samples():
     p_ref = np.array([0.0, 50e3])
     p = np.array([0.0, 20e3, 25e3, 30e3, 50e3])
     w = np.array([0.0, 0.02, 0.04, 0.03, 0.05])
-    assert study.max_curve_difference(p_ref, np.array([0.0, 0.05]), p, w) == pytest.approx(0.04 - 0.025, rel=1e-12)
+    assert study.max_curve_difference(p_ref, np.array([0.0, 0.05]), p, w) == pytest.approx(
+        0.04 - 0.025, rel=1e-12
+    )
 
 
 def test_curve_difference_only_over_the_common_range():
@@ -84,7 +96,9 @@ def test_compare_gives_signed_errors_against_the_reference():
     assert e["water_loss_at_40kPa_error"] == pytest.approx(0.001)
     assert e["air_entry_error"] == pytest.approx(-2e3)
     assert e["end_pressure_error"] == pytest.approx(-5e3)
-    assert all(v == 0.0 for k, v in study.compare(ref, ref).items() if k.endswith(("error", "difference")))
+    assert all(
+        v == 0.0 for k, v in study.compare(ref, ref).items() if k.endswith(("error", "difference"))
+    )
 
 
 def test_compare_without_air_entry_gives_nan_not_a_number_pretending():
@@ -105,7 +119,17 @@ def test_front_policy_strings(text, expected):
     assert study.front_policy(text) == expected
 
 
-@pytest.mark.parametrize("text", ["every_k_steps:0", "every_k_steps:x", "displacement:-1", "displacement:nan", "sometimes", "every_step:3"])
+@pytest.mark.parametrize(
+    "text",
+    [
+        "every_k_steps:0",
+        "every_k_steps:x",
+        "displacement:-1",
+        "displacement:nan",
+        "sometimes",
+        "every_step:3",
+    ],
+)
 def test_front_policy_rejects_bad_strings_naming_the_parameter(text):
     with pytest.raises(ValueError, match="front_update"):
         study.front_policy(text)
@@ -123,13 +147,17 @@ def test_plans_cover_every_knob_of_the_issue():
         assert set(plan.knobs) == set(study.KNOBS)
         assert set(plan.reference) == set(study.KNOBS)
         assert plan.reference["front_update"] == "every_step"
-    assert study.standard_plan().scene.width == 2e-3 and study.standard_plan().knobs["width"] == (1e-3,)
+    assert study.standard_plan().scene.width == 2e-3 and study.standard_plan().knobs["width"] == (
+        1e-3,
+    )
 
 
 def test_cli_registers_study_accuracy():
     parser = argparse.ArgumentParser()
     study.add_cli(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(["study", "accuracy", "--quick", "--out", "x", "--seeds", "4", "5", "--knobs", "beta,rate"])
+    args = parser.parse_args(
+        ["study", "accuracy", "--quick", "--out", "x", "--seeds", "4", "5", "--knobs", "beta,rate"]
+    )
     assert args.quick and args.out == "x" and args.seeds == [4, 5] and args.knobs == "beta,rate"
     assert callable(args.func)
     with pytest.raises(SystemExit):
@@ -143,8 +171,16 @@ def tiny_plan() -> study.StudyPlan:
     return study.StudyPlan(
         name="tiny",
         scene=study.StudyScene(width=0.12e-3, height=0.08e-3, film=20e-6, p_max=30e3),
-        reference=dict(beta=0.1, rate=4e8, front_update="every_step", cutoff=None, skin=None, threads=None,
-                       width=0.12e-3, relax_max_steps=2000),
+        reference=dict(
+            beta=0.1,
+            rate=4e8,
+            front_update="every_step",
+            cutoff=None,
+            skin=None,
+            threads=None,
+            width=0.12e-3,
+            relax_max_steps=2000,
+        ),
         knobs={"threads": (1,), "skin": (3e-6,), "front_update": ("every_k_steps:10",)},
         seeds=(1, 2),
     )
@@ -158,10 +194,21 @@ def tiny(tmp_path_factory):
 
 def test_smoke_rows_and_costs(tiny):
     table, _ = tiny
-    assert [r["knob"] for r in table.rows] == ["reference", "threads", "skin", "front_update", "seed"]
+    assert [r["knob"] for r in table.rows] == [
+        "reference",
+        "threads",
+        "skin",
+        "front_update",
+        "seed",
+    ]
     assert all(r["status"] == "ok" for r in table.rows), [r["message"] for r in table.rows]
     for r in table.rows:
-        assert r["wall_time_s"] > 0 and r["cpu_time_s"] > 0 and r["steps"] > 0 and r["front_evaluations"] > 0
+        assert (
+            r["wall_time_s"] > 0
+            and r["cpu_time_s"] > 0
+            and r["steps"] > 0
+            and r["front_evaluations"] > 0
+        )
     ref = table.reference
     assert ref is not None and ref["max_water_loss_difference"] == 0.0
     # every-step reference evaluates the front once per step; every 10 steps far fewer times
@@ -178,14 +225,18 @@ def test_smoke_threads_and_skin_change_cost_only(tiny):
         row = table.select(knob)[0]
         assert row["steps"] == ref["steps"] and row["max_water_loss_difference"] == 0.0
         measured = ["water_loss_at_40kPa", "air_entry_pressure", "end_pressure"]
-        assert np.array_equal([row[m] for m in measured], [ref[m] for m in measured], equal_nan=True)
+        assert np.array_equal(
+            [row[m] for m in measured], [ref[m] for m in measured], equal_nan=True
+        )
 
 
 def test_smoke_seed_scatter_is_reported(tiny):
     table, _ = tiny
     scatter = table.scatter()
     seed_row = table.select("seed")[0]
-    assert scatter["max_water_loss_difference"] == pytest.approx(seed_row["max_water_loss_difference"])
+    assert scatter["max_water_loss_difference"] == pytest.approx(
+        seed_row["max_water_loss_difference"]
+    )
     assert scatter["max_water_loss_difference"] > 0  # two specimens never dry identically
 
 
@@ -195,7 +246,11 @@ def test_smoke_files(tiny):
         rows = list(csv.reader(f))
     assert rows[0][0] == "knob" and "wall_time_s [s]" in rows[0] and len(rows) == 1 + len(table)
     md = (out / "accuracy.md").read_text()
-    assert "seed scatter" in md and "drysusp study accuracy" in md and md.count("\n| ") >= len(table) + 1
+    assert (
+        "seed scatter" in md
+        and "drysusp study accuracy" in md
+        and md.count("\n| ") >= len(table) + 1
+    )
     data = json.loads((out / "accuracy.json").read_text())
     assert data["plan"]["name"] == "tiny" and len(data["rows"]) == len(table)
     png = (out / "accuracy.png").read_bytes()

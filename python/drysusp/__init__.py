@@ -7,13 +7,20 @@ where a meniscus can no longer bridge a gap, and a crack can start.
 All numbers are SI (m, kg, s, N, Pa, J); ``um``, ``mm`` and ``kPa`` help writing them.
 """
 
-from . import _core, forces, front, materials, plot, study
+from . import (
+    _core,
+    ensemble,
+    forces,
+    front,
+    materials,
+    plot,
+    study,
+)  # a callable module: drysusp.ensemble(...) runs one, drysusp.ensemble.load reads one
+from ._core import SimulationError
+from .ensemble import Ensemble
+from .materials import Material
 from .results import Run, load
 from .scene import Scene
-from . import ensemble  # a callable module: drysusp.ensemble(...) runs one, drysusp.ensemble.load reads one
-from .ensemble import Ensemble
-from ._core import SimulationError
-from .materials import Material
 from .simulation import EjectionRisk, EjectionWarning, RelaxResult, Simulation
 from .specimen import PSD, Specimen
 from .units import kPa, mm, nm, um
@@ -21,8 +28,27 @@ from .units import kPa, mm, nm, um
 __version__: str = _core.__version__
 
 __all__ = [
-    "EjectionRisk", "EjectionWarning", "Material", "PSD", "RelaxResult", "Run", "Scene", "SimulationError",
-    "Simulation", "Specimen", "__version__",
-    "forces", "front", "kPa", "load", "materials", "mm", "nm", "plot", "study", "um",
-    "Ensemble", "ensemble",
+    "EjectionRisk",
+    "EjectionWarning",
+    "Material",
+    "PSD",
+    "RelaxResult",
+    "Run",
+    "Scene",
+    "SimulationError",
+    "Simulation",
+    "Specimen",
+    "__version__",
+    "forces",
+    "front",
+    "kPa",
+    "load",
+    "materials",
+    "mm",
+    "nm",
+    "plot",
+    "study",
+    "um",
+    "Ensemble",
+    "ensemble",
 ]

@@ -24,15 +24,23 @@ def build_parser() -> argparse.ArgumentParser:
         description="Relax the specimen, raise the capillary pressure until air reaches the mold "
         "bottom (or p_max), and write curve.csv, snapshots, events, metadata and VTK files to --out.",
     )
-    run.add_argument("scene", nargs="?", help="scene file (TOML); default: the embedded Fig. 4 scene")
+    run.add_argument(
+        "scene", nargs="?", help="scene file (TOML); default: the embedded Fig. 4 scene"
+    )
     run.add_argument("--out", default="results", help="results directory (default: results)")
-    run.add_argument("--quick", action="store_true", help="a small version of the scene that runs in seconds")
+    run.add_argument(
+        "--quick", action="store_true", help="a small version of the scene that runs in seconds"
+    )
     run.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
     run.add_argument("--no-plots", action="store_true", help="do not write the figures at the end")
 
     show = commands.add_parser("show", help="write the figures of a results directory")
-    show.add_argument("directory", help="results directory written by 'drysusp run' (or an ensemble directory)")
-    show.add_argument("--out", default=None, help="where to write the PNGs (default: the results directory)")
+    show.add_argument(
+        "directory", help="results directory written by 'drysusp run' (or an ensemble directory)"
+    )
+    show.add_argument(
+        "--out", default=None, help="where to write the PNGs (default: the results directory)"
+    )
 
     try:
         from . import study
@@ -53,24 +61,34 @@ def summary(run: Any) -> str:
     lines = []
     c = run.curve
     if len(c):
-        lines.append(f"curve: {len(c)} rows, up to {c.pressure[-1] / 1e3:.2f} kPa, water loss {c.water_loss[-1]:.4f} kg/m^2")
+        lines.append(
+            f"curve: {len(c)} rows, up to {c.pressure[-1] / 1e3:.2f} kPa, water loss {c.water_loss[-1]:.4f} kg/m^2"
+        )
         if c.pressure[0] <= 40e3 <= c.pressure.max():
             lines.append(f"water loss at 40 kPa: {c.water_loss_at(40e3):.4f} kg/m^2")
     ev = run.events
     for name, label in (("air_entry", "air entry"), ("crack", "crack initiation")):
         e = getattr(ev, name)
         if e:
-            lines.append(f"{label}: {e['pressure'] / 1e3:.2f} kPa between solids {tuple(e['throat'])} at "
-                         f"x = {e['position'][0] * 1e3:.3f} mm, y = {e['position'][1] * 1e3:.3f} mm")
+            lines.append(
+                f"{label}: {e['pressure'] / 1e3:.2f} kPa between solids {tuple(e['throat'])} at "
+                f"x = {e['position'][0] * 1e3:.3f} mm, y = {e['position'][1] * 1e3:.3f} mm"
+            )
         else:
             lines.append(f"{label}: none")
     if ev.end:
-        lines.append(f"end: {ev.end['reason']} at {ev.end['pressure'] / 1e3:.2f} kPa after {ev.end['step']} steps")
-    lines.append(f"particles that left the mold: {len(ev.left_mold)}; largest speed {ev.max_speed:.3g} m/s; "
-                 f"refills: {len(ev.refills)}")
+        lines.append(
+            f"end: {ev.end['reason']} at {ev.end['pressure'] / 1e3:.2f} kPa after {ev.end['step']} steps"
+        )
+    lines.append(
+        f"particles that left the mold: {len(ev.left_mold)}; largest speed {ev.max_speed:.3g} m/s; "
+        f"refills: {len(ev.refills)}"
+    )
     if ev.rewets:
         lines.append(f"rewettings: {len(ev.rewets)} (controlled curing)")
-    lines.append(f"status: {run.metadata.get('status')}, wall time {run.metadata.get('wall_time_s', float('nan')):.1f} s")
+    lines.append(
+        f"status: {run.metadata.get('status')}, wall time {run.metadata.get('wall_time_s', float('nan')):.1f} s"
+    )
     return "\n".join(lines)
 
 

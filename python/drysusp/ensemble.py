@@ -30,7 +30,8 @@ import sys
 import time
 import types
 import uuid
-from typing import Any, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -85,7 +86,9 @@ def parse_seeds(text: str | int | Iterable[int]) -> list[int]:
             try:
                 a, b = (int(low), int(high)) if dash else (int(part), int(part))
             except ValueError:
-                raise EnsembleError(f"seeds: {part!r} is not an integer or a range like 1-8") from None
+                raise EnsembleError(
+                    f"seeds: {part!r} is not an integer or a range like 1-8"
+                ) from None
             if b < a:
                 raise EnsembleError(f"seeds: range {part!r} runs backwards")
             seeds.extend(range(a, b + 1))
@@ -93,7 +96,9 @@ def parse_seeds(text: str | int | Iterable[int]) -> list[int]:
         try:
             seeds = list(text)
         except TypeError:
-            raise EnsembleError(f"seeds: expected \"1-8\", \"1,3,5\" or a list of integers, got {text!r}") from None
+            raise EnsembleError(
+                f'seeds: expected "1-8", "1,3,5" or a list of integers, got {text!r}'
+            ) from None
     if not seeds:
         raise EnsembleError("seeds: no seed given")
     for seed in seeds:
@@ -110,9 +115,13 @@ def _key_type(key: str) -> tuple[Any, str]:
     """The schema type and unit of a scene-file key ``table.key``; raises naming the key."""
     table, dot, name = key.partition(".")
     if not dot or not name:
-        raise EnsembleError(f"grid {key!r}: expected a scene-file key table.key, e.g. material.mapping")
+        raise EnsembleError(
+            f"grid {key!r}: expected a scene-file key table.key, e.g. material.mapping"
+        )
     if table not in scenefile.SCHEMA:
-        raise EnsembleError(f"grid {key}: unknown table [{table}]; known: {', '.join(sorted(scenefile.SCHEMA))}")
+        raise EnsembleError(
+            f"grid {key}: unknown table [{table}]; known: {', '.join(sorted(scenefile.SCHEMA))}"
+        )
     if key in RESERVED_KEYS:
         raise EnsembleError(f"grid {key}: not a grid key: {RESERVED_KEYS[key]}")
     keys = scenefile.SCHEMA[table]
@@ -123,7 +132,11 @@ def _key_type(key: str) -> tuple[Any, str]:
     elif table == "material" and name in scenefile.MATERIAL_STRING_KEYS:
         kind, unit = str, ""
     else:
-        known = sorted(keys) + (sorted(scenefile.MATERIAL_FLOAT_KEYS) + sorted(scenefile.MATERIAL_STRING_KEYS) if table == "material" else [])
+        known = sorted(keys) + (
+            sorted(scenefile.MATERIAL_FLOAT_KEYS) + sorted(scenefile.MATERIAL_STRING_KEYS)
+            if table == "material"
+            else []
+        )
         raise EnsembleError(f"grid {key}: unknown key of [{table}]; known keys: {', '.join(known)}")
     if kind is list:
         raise EnsembleError(f"grid {key}: a list-valued key cannot be a grid axis")
@@ -165,7 +178,9 @@ def parse_grid(grid: Mapping[str, Sequence[Any]] | Sequence[str] | None) -> dict
         for item in grid:
             key, eq, values = str(item).partition("=")
             if not eq:
-                raise EnsembleError(f"grid {item!r}: expected key=v1,v2,... e.g. material.mapping=scale,shift")
+                raise EnsembleError(
+                    f"grid {item!r}: expected key=v1,v2,... e.g. material.mapping=scale,shift"
+                )
             items.append((key.strip(), [v for v in values.split(",") if v.strip()]))
     out: dict[str, list[Any]] = {}
     for key, values in items:
@@ -205,7 +220,9 @@ def _set(config: dict[str, Any], key: str, value: Any) -> None:
     config.setdefault(table, {})[name] = value
 
 
-def plan_members(config: dict[str, Any], seeds: Sequence[int], grid: Mapping[str, Sequence[Any]]) -> list[dict[str, Any]]:
+def plan_members(
+    config: dict[str, Any], seeds: Sequence[int], grid: Mapping[str, Sequence[Any]]
+) -> list[dict[str, Any]]:
     """Every member: ``{"id", "point", "seed", "parameters", "config"}`` in id order.
 
     Ids are ``p<point>-s<seed>`` zero-padded so that they sort in plan order (grid point, then
@@ -228,10 +245,15 @@ def plan_members(config: dict[str, Any], seeds: Sequence[int], grid: Mapping[str
                 member_config = scenefile.validate(raw)
             except scenefile.SceneError as exc:
                 raise EnsembleError(f"grid: {exc}") from None
-            members.append({
-                "id": f"p{p:0{point_width}d}-s{seed:0{seed_width}d}",
-                "point": p, "seed": int(seed), "parameters": parameters, "config": member_config,
-            })
+            members.append(
+                {
+                    "id": f"p{p:0{point_width}d}-s{seed:0{seed_width}d}",
+                    "point": p,
+                    "seed": int(seed),
+                    "parameters": parameters,
+                    "config": member_config,
+                }
+            )
     return members
 
 
@@ -243,8 +265,16 @@ def _blank_row(member: Mapping[str, Any]) -> dict[str, Any]:
     row.update(member["parameters"])
     row.update(status="not_run", particles=None)
     row.update({name: math.nan for name, _ in QUANTITIES})
-    row.update(air_entry_x=math.nan, end_reason="", left_mold=None, max_speed=math.nan, relax_steps=None, steps=None,
-               wall_time_s=math.nan, message="")
+    row.update(
+        air_entry_x=math.nan,
+        end_reason="",
+        left_mold=None,
+        max_speed=math.nan,
+        relax_steps=None,
+        steps=None,
+        wall_time_s=math.nan,
+        message="",
+    )
     return row
 
 
@@ -252,7 +282,9 @@ def _fill_from_run(row: dict[str, Any], run: Any) -> None:
     from .study import loss_at
 
     c = run.curve
-    row["water_loss_at_40kPa"] = loss_at(c.pressure, c.water_loss, LOSS_PRESSURE) if len(c) else math.nan
+    row["water_loss_at_40kPa"] = (
+        loss_at(c.pressure, c.water_loss, LOSS_PRESSURE) if len(c) else math.nan
+    )
     ev = run.events
     if ev.air_entry:
         row["air_entry_pressure"] = float(ev.air_entry["pressure"])
@@ -310,10 +342,16 @@ def run_member(member: Mapping[str, Any], directory: str, threads: int) -> dict[
             pass
     row["wall_time_s"] = time.perf_counter() - started
     if row["status"] in ("finished", "failed"):
-        io.write_json(path / MARKER_FILE, {
-            "format_version": FORMAT_VERSION, "member": _member_record(member), "config": member["config"],
-            "threads": int(threads), "row": _json_row(row),
-        })
+        io.write_json(
+            path / MARKER_FILE,
+            {
+                "format_version": FORMAT_VERSION,
+                "member": _member_record(member),
+                "config": member["config"],
+                "threads": int(threads),
+                "row": _json_row(row),
+            },
+        )
     return row
 
 
@@ -358,7 +396,10 @@ def _local_cluster_config() -> Any:
     import dask
 
     config: dict[str, Any] = {"distributed.worker.profile.enabled": False}
-    if not os.environ.get("DASK_DISTRIBUTED__WORKER__MULTIPROCESSING_METHOD") and "forkserver" in multiprocessing.get_all_start_methods():
+    if (
+        not os.environ.get("DASK_DISTRIBUTED__WORKER__MULTIPROCESSING_METHOD")
+        and "forkserver" in multiprocessing.get_all_start_methods()
+    ):
         config["distributed.worker.multiprocessing-method"] = "forkserver"
     return dask.config.set(config)
 
@@ -366,7 +407,9 @@ def _local_cluster_config() -> Any:
 class _Cluster:
     """A Dask client: a new LocalCluster of worker processes, or an existing scheduler."""
 
-    def __init__(self, workers: int | None, scheduler: str | None, tasks: int, threads_per_member: int | None) -> None:
+    def __init__(
+        self, workers: int | None, scheduler: str | None, tasks: int, threads_per_member: int | None
+    ) -> None:
         from distributed import Client, LocalCluster
 
         self.cluster = None
@@ -380,13 +423,18 @@ class _Cluster:
                 raise EnsembleError(f"scheduler: the cluster at {scheduler} has no workers")
             self.slots = slots
             self.threads = threads_per_member or 1
-            self.where = f"scheduler {scheduler} ({len(info.get('workers', {}))} workers, {slots} threads)"
+            self.where = (
+                f"scheduler {scheduler} ({len(info.get('workers', {}))} workers, {slots} threads)"
+            )
         else:
             n = workers if workers is not None else max(1, min(cores, tasks))
             self.threads = threads_per_member or max(1, cores // n)
             with _local_cluster_config():
                 self.cluster = LocalCluster(
-                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                    n_workers=n,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
                     silence_logs=logging.ERROR,
                 )
             self.client = Client(self.cluster)
@@ -427,7 +475,8 @@ class _Progress:
             f"ensemble: {row['id']} {row['status']} in {row['wall_time_s']:.1f} s{message}; "
             f"{self.done}/{self.total} done, {self.failed} failed, {running} running, {waiting - running} waiting; "
             f"{elapsed:.0f} s elapsed, about {left:.0f} s left",
-            file=sys.stderr, flush=True,
+            file=sys.stderr,
+            flush=True,
         )
 
 
@@ -444,7 +493,7 @@ def ensemble(
     quick: bool = False,
     progress: bool = True,
     plots: bool = True,
-) -> "Ensemble":
+) -> Ensemble:
     """Runs a scene over ``seeds`` x ``grid`` on Dask and returns the :class:`Ensemble`.
 
     Args:
@@ -466,27 +515,44 @@ def ensemble(
         plots: write ``curves.png`` and ``events.png`` at the end.
     """
     if workers is not None and scheduler is not None:
-        raise EnsembleError("workers: give either workers (a local cluster) or scheduler (an existing one), not both")
+        raise EnsembleError(
+            "workers: give either workers (a local cluster) or scheduler (an existing one), not both"
+        )
     for name, value in (("workers", workers), ("threads_per_member", threads_per_member)):
-        if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+        if value is not None and (
+            isinstance(value, bool) or not isinstance(value, int) or value < 1
+        ):
             raise EnsembleError(f"{name}: must be an integer >= 1, got {value!r}")
     directory = pathlib.Path(out)
     plan_path = directory / PLAN_FILE
     stored = _read_plan(plan_path) if plan_path.exists() else None
     if stored is not None and not resume:
-        raise EnsembleError(f"out: {str(directory)!r} already holds an ensemble; pass resume (--resume) to continue it, or choose another directory")
-    if resume and stored is not None and scene is None and seeds is None and grid is None and not quick:
+        raise EnsembleError(
+            f"out: {str(directory)!r} already holds an ensemble; pass resume (--resume) to continue it, or choose another directory"
+        )
+    if (
+        resume
+        and stored is not None
+        and scene is None
+        and seeds is None
+        and grid is None
+        and not quick
+    ):
         config, seed_list, grid_values = stored["scene"], stored["seeds"], stored["grid"]
     else:
         if seeds is None:
-            raise EnsembleError("seeds: give the seeds of the members, e.g. \"1-8\"")
+            raise EnsembleError('seeds: give the seeds of the members, e.g. "1-8"')
         config = _base_config(scene, quick)
         seed_list = parse_seeds(seeds)
         grid_values = parse_grid(grid)
     members = plan_members(config, seed_list, grid_values)
     plan = {
-        "kind": "drysusp-ensemble", "format_version": FORMAT_VERSION, "scene": config, "seeds": seed_list,
-        "grid": grid_values, "members": [_member_record(m) for m in members],
+        "kind": "drysusp-ensemble",
+        "format_version": FORMAT_VERSION,
+        "scene": config,
+        "seeds": seed_list,
+        "grid": grid_values,
+        "members": [_member_record(m) for m in members],
     }
     if stored is not None and json.loads(json.dumps(plan, default=io._json_default)) != stored:
         raise EnsembleError(
@@ -524,8 +590,12 @@ def ensemble(
             for member in todo:
                 # An absolute path: a worker's working directory is not the client's.
                 future = cluster.client.submit(
-                    run_member, member, str((directory / "members" / member["id"]).resolve()), cluster.threads,
-                    key=f"drysusp-member-{token}-{member['id']}", pure=False,
+                    run_member,
+                    member,
+                    str((directory / "members" / member["id"]).resolve()),
+                    cluster.threads,
+                    key=f"drysusp-member-{token}-{member['id']}",
+                    pure=False,
                 )
                 futures[future] = member
             writer.write(rows)
@@ -535,7 +605,10 @@ def ensemble(
                     row = future.result()
                 except Exception as exc:  # the worker died or the task could not run there
                     row = _blank_row(member)
-                    row.update(status="failed", message=f"{type(exc).__name__}: {exc} (no marker: rerun by resume)")
+                    row.update(
+                        status="failed",
+                        message=f"{type(exc).__name__}: {exc} (no marker: rerun by resume)",
+                    )
                 rows[member["id"]] = row
                 bar.member(row)
                 if row["status"] == "interrupted":
@@ -564,8 +637,14 @@ def _read_plan(path: pathlib.Path) -> dict[str, Any]:
         plan = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as exc:
         raise EnsembleError(f"out: {path} is not readable: {exc}") from None
-    if not isinstance(plan, dict) or plan.get("kind") != "drysusp-ensemble" or plan.get("format_version") != FORMAT_VERSION:
-        raise EnsembleError(f"out: {path} is not a drysusp ensemble plan of format {FORMAT_VERSION}")
+    if (
+        not isinstance(plan, dict)
+        or plan.get("kind") != "drysusp-ensemble"
+        or plan.get("format_version") != FORMAT_VERSION
+    ):
+        raise EnsembleError(
+            f"out: {path} is not a drysusp ensemble plan of format {FORMAT_VERSION}"
+        )
     return plan
 
 
@@ -578,7 +657,16 @@ def columns(grid: Mapping[str, Sequence[Any]]) -> list[tuple[str, str]]:
     cols += [(key, _key_type(key)[1]) for key in grid]
     cols += [("status", ""), ("particles", "1")]
     cols += list(QUANTITIES)
-    cols += [("air_entry_x", "m"), ("end_reason", ""), ("left_mold", "1"), ("max_speed", "m/s"), ("relax_steps", "1"), ("steps", "1"), ("wall_time_s", "s"), ("message", "")]
+    cols += [
+        ("air_entry_x", "m"),
+        ("end_reason", ""),
+        ("left_mold", "1"),
+        ("max_speed", "m/s"),
+        ("relax_steps", "1"),
+        ("steps", "1"),
+        ("wall_time_s", "s"),
+        ("message", ""),
+    ]
     return cols
 
 
@@ -591,7 +679,9 @@ def _finite(value: Any) -> bool:
 
 
 def _json_row(row: Mapping[str, Any]) -> dict[str, Any]:
-    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in row.items()}
+    return {
+        k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in row.items()
+    }
 
 
 def _row_from_json(row: Mapping[str, Any]) -> dict[str, Any]:
@@ -616,7 +706,9 @@ def _csv_cell(value: Any) -> str:
     return str(value)
 
 
-def statistics(rows: Sequence[Mapping[str, Any]], grid: Mapping[str, Sequence[Any]]) -> list[dict[str, Any]]:
+def statistics(
+    rows: Sequence[Mapping[str, Any]], grid: Mapping[str, Sequence[Any]]
+) -> list[dict[str, Any]]:
     """Per grid point and quantity: members, finished, failed and, over the finished members that
     reached the quantity, n, median, mean, coefficient of variation (sample standard deviation
     over the mean), min and max. Values in the quantity's unit; NaN where n = 0 (cv: n < 2)."""
@@ -625,18 +717,25 @@ def statistics(rows: Sequence[Mapping[str, Any]], grid: Mapping[str, Sequence[An
     for p in points:
         group = [r for r in rows if int(r["point"]) == p]
         for name, unit in QUANTITIES:
-            values = np.array([r[name] for r in group if r["status"] == "finished" and _finite(r[name])], float)
+            values = np.array(
+                [r[name] for r in group if r["status"] == "finished" and _finite(r[name])], float
+            )
             n = len(values)
             entry: dict[str, Any] = {"point": p}
             entry.update({key: group[0].get(key) for key in grid})
             mean = float(np.mean(values)) if n else math.nan
             entry.update(
-                quantity=name, unit=unit, members=len(group),
+                quantity=name,
+                unit=unit,
+                members=len(group),
                 finished=sum(r["status"] == "finished" for r in group),
                 failed=sum(r["status"] == "failed" for r in group),
-                n=n, median=float(np.median(values)) if n else math.nan, mean=mean,
+                n=n,
+                median=float(np.median(values)) if n else math.nan,
+                mean=mean,
                 cv=float(np.std(values, ddof=1) / mean) if n >= 2 and mean != 0 else math.nan,
-                min=float(np.min(values)) if n else math.nan, max=float(np.max(values)) if n else math.nan,
+                min=float(np.min(values)) if n else math.nan,
+                max=float(np.max(values)) if n else math.nan,
             )
             out.append(entry)
     return out
@@ -645,23 +744,51 @@ def statistics(rows: Sequence[Mapping[str, Any]], grid: Mapping[str, Sequence[An
 class _SummaryWriter:
     """Rewrites summary.csv, summary.json and statistics.csv (atomically) after every member."""
 
-    def __init__(self, directory: pathlib.Path, members: list[dict[str, Any]], grid: dict[str, list[Any]], info: dict[str, Any]) -> None:
+    def __init__(
+        self,
+        directory: pathlib.Path,
+        members: list[dict[str, Any]],
+        grid: dict[str, list[Any]],
+        info: dict[str, Any],
+    ) -> None:
         self.directory, self.members, self.grid, self.info = directory, members, grid, info
 
     def write(self, done: Mapping[str, dict[str, Any]]) -> None:
         rows = [done.get(m["id"]) or _blank_row(m) for m in self.members]
         cols = columns(self.grid)
         stats = statistics(rows, self.grid)
-        io.write_text(self.directory / "summary.csv", _csv_text([_header(n, u) for n, u in cols], [[r.get(n) for n, _ in cols] for r in rows]))
-        stat_cols = ["point"] + list(self.grid) + ["quantity", "unit", "members", "finished", "failed"] + list(STATISTICS)
-        io.write_text(self.directory / "statistics.csv", _csv_text(stat_cols, [[s.get(c) for c in stat_cols] for s in stats]))
+        io.write_text(
+            self.directory / "summary.csv",
+            _csv_text(
+                [_header(n, u) for n, u in cols], [[r.get(n) for n, _ in cols] for r in rows]
+            ),
+        )
+        stat_cols = (
+            ["point"]
+            + list(self.grid)
+            + ["quantity", "unit", "members", "finished", "failed"]
+            + list(STATISTICS)
+        )
+        io.write_text(
+            self.directory / "statistics.csv",
+            _csv_text(stat_cols, [[s.get(c) for c in stat_cols] for s in stats]),
+        )
         counts = {status: sum(r["status"] == status for r in rows) for status in STATUSES}
-        io.write_json(self.directory / SUMMARY_FILE, {
-            "kind": "drysusp-ensemble-summary", "format_version": FORMAT_VERSION, **self.info, "counts": counts,
-            "grid": self.grid, "columns": [[n, u] for n, u in cols], "members": [_json_row(r) for r in rows],
-            "statistics": [_json_row(s) for s in stats], "loss_pressure_Pa": LOSS_PRESSURE,
-            "units": {"pressure": "Pa", "water_loss": "kg/m^2", "length": "m", "time": "s"},
-        })
+        io.write_json(
+            self.directory / SUMMARY_FILE,
+            {
+                "kind": "drysusp-ensemble-summary",
+                "format_version": FORMAT_VERSION,
+                **self.info,
+                "counts": counts,
+                "grid": self.grid,
+                "columns": [[n, u] for n, u in cols],
+                "members": [_json_row(r) for r in rows],
+                "statistics": [_json_row(s) for s in stats],
+                "loss_pressure_Pa": LOSS_PRESSURE,
+                "units": {"pressure": "Pa", "water_loss": "kg/m^2", "length": "m", "time": "s"},
+            },
+        )
 
 
 def _csv_text(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
@@ -689,13 +816,15 @@ class Ensemble:
         self.statistics = [_stats_from_json(s) for s in summary.get("statistics", [])]
 
     @classmethod
-    def load(cls, directory: str | os.PathLike[str]) -> "Ensemble":
+    def load(cls, directory: str | os.PathLike[str]) -> Ensemble:
         """Reads ``summary.json`` of an ensemble directory (also of one still running or stopped)."""
         path = pathlib.Path(directory)
         try:
             summary = json.loads((path / SUMMARY_FILE).read_text(encoding="utf-8"))
         except FileNotFoundError:
-            raise io.ResultsError(f"{path}: no {SUMMARY_FILE}, not a drysusp ensemble directory") from None
+            raise io.ResultsError(
+                f"{path}: no {SUMMARY_FILE}, not a drysusp ensemble directory"
+            ) from None
         except ValueError as exc:
             raise io.ResultsError(f"{path / SUMMARY_FILE}: corrupt: {exc}") from None
         if not isinstance(summary, dict) or summary.get("kind") != "drysusp-ensemble-summary":
@@ -736,12 +865,17 @@ class Ensemble:
     def table(self) -> str:
         """The statistics as text (pressures in kPa, water loss in kg/m^2)."""
         counts = self.summary.get("counts", {})
-        lines = [f"{len(self)} members: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in STATUSES if counts.get(s))]
+        lines = [
+            f"{len(self)} members: "
+            + ", ".join(f"{counts.get(s, 0)} {s}" for s in STATUSES if counts.get(s))
+        ]
         scale = {"Pa": (1e-3, "kPa"), "kg/m^2": (1.0, "kg/m^2")}
         for s in self.statistics:
             f, unit = scale.get(s["unit"], (1.0, s["unit"]))
-            def v(x: Any) -> str:
+
+            def v(x: Any, f: float = f) -> str:
                 return f"{x * f:.4g}" if _finite(x) else "-"
+
             label = self.point_label(int(s["point"]))
             cv = f" cv {s['cv']:.3f}" if _finite(s["cv"]) else ""
             lines.append(
@@ -777,9 +911,16 @@ class Ensemble:
             if top > bottom:
                 grid = np.linspace(bottom, top, 400)
                 losses = np.array([np.interp(grid, p, w) for p, w in tidy])
-                ax.fill_betweenx(grid / 1e3, losses.min(axis=0), losses.max(axis=0), color=color, alpha=0.2, lw=0)
-                ax.plot(np.median(losses, axis=0), grid / 1e3, color=color, lw=2.0,
-                        label=f"{self.point_label(point)} (median of {len(ids)})")
+                ax.fill_betweenx(
+                    grid / 1e3, losses.min(axis=0), losses.max(axis=0), color=color, alpha=0.2, lw=0
+                )
+                ax.plot(
+                    np.median(losses, axis=0),
+                    grid / 1e3,
+                    color=color,
+                    lw=2.0,
+                    label=f"{self.point_label(point)} (median of {len(ids)})",
+                )
         ax.set_xlabel("water loss [kg/m$^2$]")
         ax.set_ylabel("capillary pressure [kPa]")
         ax.set_xlim(left=0.0)
@@ -794,19 +935,32 @@ class Ensemble:
         from matplotlib.ticker import MaxNLocator
 
         fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(3.2 * len(QUANTITIES), 3.0))
-        labels = {"water_loss_at_40kPa": "water loss at 40 kPa [kg/m$^2$]", "air_entry_pressure": "first air entry [kPa]",
-                  "crack_pressure": "crack initiation [kPa]", "end_pressure": "end [kPa]"}
+        labels = {
+            "water_loss_at_40kPa": "water loss at 40 kPa [kg/m$^2$]",
+            "air_entry_pressure": "first air entry [kPa]",
+            "crack_pressure": "crack initiation [kPa]",
+            "end_pressure": "end [kPa]",
+        }
         points = sorted({int(r["point"]) for r in self.rows})
         for ax, (name, unit) in zip(axes, QUANTITIES):
             scale = 1e-3 if unit == "Pa" else 1.0
-            groups = [[r[name] * scale for r in self.rows if int(r["point"]) == p and r["status"] == "finished" and _finite(r[name])] for p in points]
+            groups = [
+                [
+                    r[name] * scale
+                    for r in self.rows
+                    if int(r["point"]) == p and r["status"] == "finished" and _finite(r[name])
+                ]
+                for p in points
+            ]
             values = [v for g in groups for v in g]
             if values:
                 lo, hi = min(values), max(values)
                 bins = np.linspace(lo, hi if hi > lo else lo + 1e-9 + abs(lo) * 1e-6, 11)
                 for p, g in zip(points, groups):
                     if g:
-                        ax.hist(g, bins=bins, color=f"C{p % 10}", alpha=0.5, label=self.point_label(p))
+                        ax.hist(
+                            g, bins=bins, color=f"C{p % 10}", alpha=0.5, label=self.point_label(p)
+                        )
             ax.set_xlabel(labels[name])
             ax.set_ylabel("members")
             ax.xaxis.set_major_locator(MaxNLocator(4))
@@ -850,26 +1004,59 @@ def is_ensemble_directory(directory: str | os.PathLike[str]) -> bool:
 def add_cli(subparsers: Any) -> argparse.ArgumentParser:
     """Registers ``ensemble [SCENE] --seeds ... [--grid key=v1,v2 ...] --out DIR ...`` on ``subparsers``."""
     cmd = subparsers.add_parser(
-        "ensemble", help="run a scene over many seeds and a grid of scene-file values on Dask",
+        "ensemble",
+        help="run a scene over many seeds and a grid of scene-file values on Dask",
         description="Runs every member (the scene with one seed at one grid point) on a Dask cluster "
         "(default: a local one sized to this machine) and writes DIR/members/<id>/, summary.csv, "
         "summary.json, statistics.csv, curves.png and events.png (see docs/ensembles.md).",
     )
-    cmd.add_argument("scene", nargs="?", help="scene file (TOML); default: the embedded Fig. 4 scene")
-    cmd.add_argument("--seeds", default=None, help="specimen seeds: 1-8, 1,3,5 or 1-4,10 (with --resume: default the stored ones)")
-    cmd.add_argument("--grid", action="append", default=None, metavar="KEY=V1,V2",
-                     help="a scene-file key and its values, e.g. material.mapping=scale,shift (repeatable: every combination runs)")
+    cmd.add_argument(
+        "scene", nargs="?", help="scene file (TOML); default: the embedded Fig. 4 scene"
+    )
+    cmd.add_argument(
+        "--seeds",
+        default=None,
+        help="specimen seeds: 1-8, 1,3,5 or 1-4,10 (with --resume: default the stored ones)",
+    )
+    cmd.add_argument(
+        "--grid",
+        action="append",
+        default=None,
+        metavar="KEY=V1,V2",
+        help="a scene-file key and its values, e.g. material.mapping=scale,shift (repeatable: every combination runs)",
+    )
     cmd.add_argument("--out", required=True, metavar="DIR", help="ensemble directory")
     where = cmd.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=None, metavar="N",
-                       help="worker processes of the local cluster (default: one per core, at most one per member)")
-    where.add_argument("--scheduler", default=None, metavar="ADDRESS", help="address of an existing Dask scheduler, e.g. tcp://host:8786")
-    cmd.add_argument("--threads-per-member", type=int, default=None, metavar="N",
-                     help="engine threads of each member (default: cores // workers locally, 1 on a scheduler)")
-    cmd.add_argument("--resume", action="store_true", help="continue the ensemble in --out: finished members are kept")
+    where.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="worker processes of the local cluster (default: one per core, at most one per member)",
+    )
+    where.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="address of an existing Dask scheduler, e.g. tcp://host:8786",
+    )
+    cmd.add_argument(
+        "--threads-per-member",
+        type=int,
+        default=None,
+        metavar="N",
+        help="engine threads of each member (default: cores // workers locally, 1 on a scheduler)",
+    )
+    cmd.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the ensemble in --out: finished members are kept",
+    )
     cmd.add_argument("--quick", action="store_true", help="the small quick version of the scene")
     cmd.add_argument("--no-progress", action="store_true", help="no line per member on stderr")
-    cmd.add_argument("--no-plots", action="store_true", help="do not write curves.png and events.png")
+    cmd.add_argument(
+        "--no-plots", action="store_true", help="do not write curves.png and events.png"
+    )
     cmd.set_defaults(func=_ensemble_cli)
     return cmd
 
@@ -877,15 +1064,25 @@ def add_cli(subparsers: Any) -> argparse.ArgumentParser:
 def _ensemble_cli(args: argparse.Namespace) -> int:
     try:
         result = ensemble(
-            args.scene, seeds=args.seeds, grid=args.grid, out=args.out, workers=args.workers, scheduler=args.scheduler,
-            threads_per_member=args.threads_per_member, resume=args.resume, quick=args.quick,
-            progress=not args.no_progress, plots=not args.no_plots,
+            args.scene,
+            seeds=args.seeds,
+            grid=args.grid,
+            out=args.out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            threads_per_member=args.threads_per_member,
+            resume=args.resume,
+            quick=args.quick,
+            progress=not args.no_progress,
+            plots=not args.no_plots,
         )
     except (ValueError, TypeError, OSError) as exc:
         print(f"drysusp ensemble: {exc}", file=sys.stderr)
         return 2
     print(result.table())
-    print(f"ensemble in {result.directory} ({result.summary.get('wall_time_s', math.nan):.1f} s wall time)")
+    print(
+        f"ensemble in {result.directory} ({result.summary.get('wall_time_s', math.nan):.1f} s wall time)"
+    )
     return 130 if result.status == "interrupted" else 0
 
 

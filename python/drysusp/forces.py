@@ -15,7 +15,7 @@ other; the whole broadcast array is evaluated in one call into the core.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -28,13 +28,17 @@ __all__ = ["vdw", "electrostatic", "interparticle", "face", "potential"]
 FloatArray = NDArray[np.float64]
 
 
-def _as_float_arrays(names: tuple[str, ...], values: tuple[ArrayLike, ...]) -> tuple[FloatArray, ...]:
+def _as_float_arrays(
+    names: tuple[str, ...], values: tuple[ArrayLike, ...]
+) -> tuple[FloatArray, ...]:
     arrays = []
     for name, value in zip(names, values):
         try:
             array = np.asarray(value, dtype=np.float64)
         except (TypeError, ValueError) as exc:
-            raise TypeError(f"{name}: expected real numbers (m), got {type(value).__name__}") from exc
+            raise TypeError(
+                f"{name}: expected real numbers (m), got {type(value).__name__}"
+            ) from exc
         arrays.append(array)
     try:
         return tuple(np.broadcast_arrays(*arrays))
@@ -108,4 +112,3 @@ def face(a: ArrayLike, r: ArrayLike, material: Material) -> tuple[FloatArray, Fl
 def potential(a: ArrayLike, r1: ArrayLike, r2: ArrayLike, material: Material) -> FloatArray:
     """Energy of the 2D pair law, J: dU/da = force, U = 0 at and beyond the cutoff."""
     return _call(_core.interparticle_potential, ("a", "r1", "r2"), (a, r1, r2), material)[0]
-

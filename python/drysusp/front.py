@@ -11,7 +11,6 @@ every particle (N). Solid codes in the records: a particle index >= 0, or -1 lef
 from __future__ import annotations
 
 import math
-
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
@@ -22,10 +21,25 @@ from . import _core
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["Front", "Meniscus", "DryArc", "DrySegment", "EntryEvent", "Pocket", "compute", "SOLID_NAMES"]
+__all__ = [
+    "Front",
+    "Meniscus",
+    "DryArc",
+    "DrySegment",
+    "EntryEvent",
+    "Pocket",
+    "compute",
+    "SOLID_NAMES",
+]
 
 #: Names of the negative solid codes.
-SOLID_NAMES: dict[int, str] = {-1: "left face", -2: "right face", -3: "bottom", -4: "left rim", -5: "right rim"}
+SOLID_NAMES: dict[int, str] = {
+    -1: "left face",
+    -2: "right face",
+    -3: "bottom",
+    -4: "left rim",
+    -5: "right rim",
+}
 
 
 class Meniscus(NamedTuple):
@@ -100,8 +114,14 @@ class Front:
     unit top area (kg/m^2); forces are in N (spherical particles).
     """
 
-    def __init__(self, core: _core.FrontResult, positions: npt.NDArray[np.float64],
-                 radii: npt.NDArray[np.float64], film: float, density_water: float) -> None:
+    def __init__(
+        self,
+        core: _core.FrontResult,
+        positions: npt.NDArray[np.float64],
+        radii: npt.NDArray[np.float64],
+        film: float,
+        density_water: float,
+    ) -> None:
         self._core = core
         self._positions = positions
         self._radii = radii
@@ -170,8 +190,16 @@ class Front:
         """The meniscus arcs of the front."""
         arcs = self._core.menisci()
         solids = self._core.meniscus_solids()
-        return [Meniscus((float(a[0]), float(a[1])), float(a[2]), float(a[3]), float(a[4]),
-                         (int(s[0]), int(s[1]))) for a, s in zip(arcs, solids)]
+        return [
+            Meniscus(
+                (float(a[0]), float(a[1])),
+                float(a[2]),
+                float(a[3]),
+                float(a[4]),
+                (int(s[0]), int(s[1])),
+            )
+            for a, s in zip(arcs, solids)
+        ]
 
     @property
     def dry_arcs(self) -> list[DryArc]:
@@ -185,8 +213,10 @@ class Front:
         """Dry pieces of the mold faces."""
         seg = self._core.dry_segments()
         faces = self._core.dry_segment_faces()
-        return [DrySegment(int(f), (float(s[0]), float(s[1])), (float(s[2]), float(s[3])))
-                for f, s in zip(faces, seg)]
+        return [
+            DrySegment(int(f), (float(s[0]), float(s[1])), (float(s[2]), float(s[3])))
+            for f, s in zip(faces, seg)
+        ]
 
     @property
     def forces(self) -> npt.NDArray[np.float64]:
@@ -211,7 +241,10 @@ class Front:
     @property
     def bodies(self) -> list[WaterBody]:
         """The water bodies, the one in contact with the mold first, then one per island."""
-        return [WaterBody(p, t, a, d, (fx, fy), m, load) for p, t, a, d, fx, fy, m, load in self._core.bodies()]
+        return [
+            WaterBody(p, t, a, d, (fx, fy), m, load)
+            for p, t, a, d, fx, fy, m, load in self._core.bodies()
+        ]
 
     @property
     def mold_load(self) -> tuple[float, float]:
@@ -240,22 +273,33 @@ class Front:
         if ax is None:
             _, ax = plt.subplots(figsize=(8.0, 8.0 * self.height / self.width + 0.6))
         draw_arrangement(
-            ax, self.width, self.height, self._positions, self._radii, self.air_boundary(),
-            self._core.menisci(), self._core.dry_arcs(), self._core.dry_arc_particles(),
+            ax,
+            self.width,
+            self.height,
+            self._positions,
+            self._radii,
+            self.air_boundary(),
+            self._core.menisci(),
+            self._core.dry_arcs(),
+            self._core.dry_arc_particles(),
             title=f"p = {self.pressure / 1e3:.3g} kPa, water loss {self.water_loss:.3g} kg/m²",
         )
         return ax
 
     def __repr__(self) -> str:
-        return (f"Front(pressure={self.pressure:.6g} Pa, air_area={self.air_area:.6g} m^2, "
-                f"menisci={len(self._core.menisci())}, reached_bottom={self.reached_bottom})")
+        return (
+            f"Front(pressure={self.pressure:.6g} Pa, air_area={self.air_area:.6g} m^2, "
+            f"menisci={len(self._core.menisci())}, reached_bottom={self.reached_bottom})"
+        )
 
 
 def _array(name: str, value: Any, ndim: int) -> npt.NDArray[np.float64]:
     try:
         arr = np.ascontiguousarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name}: expected an array of numbers (m), got {type(value).__name__}") from exc
+        raise TypeError(
+            f"{name}: expected an array of numbers (m), got {type(value).__name__}"
+        ) from exc
     if ndim == 2:
         if arr.size == 0:
             arr = arr.reshape(0, 2)
@@ -266,10 +310,19 @@ def _array(name: str, value: Any, ndim: int) -> npt.NDArray[np.float64]:
     return arr
 
 
-def compute(specimen: Any = None, *, positions: Any = None, radii: Any = None,
-            width: float | None = None, height: float | None = None, pressure: float,
-            gamma: float = 0.07275, forces: str = "balanced", previous: Front | None = None,
-            density_water: float = 1000.0) -> Front:
+def compute(
+    specimen: Any = None,
+    *,
+    positions: Any = None,
+    radii: Any = None,
+    width: float | None = None,
+    height: float | None = None,
+    pressure: float,
+    gamma: float = 0.07275,
+    forces: str = "balanced",
+    previous: Front | None = None,
+    density_water: float = 1000.0,
+) -> Front:
     """The exact water front at capillary pressure ``pressure`` (Pa).
 
     Give a specimen (any object with ``positions`` (N, 2) m, ``radii`` (N,) m, ``width`` m,
@@ -286,16 +339,33 @@ def compute(specimen: Any = None, *, positions: Any = None, radii: Any = None,
         positions, radii = specimen.positions, specimen.radii
         width, height = specimen.width, specimen.height
         film = float(getattr(specimen, "film", 0.0))
-    missing = [n for n, v in (("positions", positions), ("radii", radii), ("width", width), ("height", height))
-               if v is None]
+    missing = [
+        n
+        for n, v in (
+            ("positions", positions),
+            ("radii", radii),
+            ("width", width),
+            ("height", height),
+        )
+        if v is None
+    ]
     if missing:
         raise TypeError(f"compute: missing {', '.join(missing)} (or give a specimen)")
     if previous is not None and not isinstance(previous, Front):
-        raise TypeError(f"previous: expected a drysusp.front.Front or None, got {type(previous).__name__}")
+        raise TypeError(
+            f"previous: expected a drysusp.front.Front or None, got {type(previous).__name__}"
+        )
     if not isinstance(forces, str):
-        raise TypeError(f"forces: expected \"balanced\", \"full\" or \"pressure_only\", got {type(forces).__name__}")
-    for name, val in (("width", width), ("height", height), ("pressure", pressure), ("gamma", gamma),
-                      ("density_water", density_water)):
+        raise TypeError(
+            f'forces: expected "balanced", "full" or "pressure_only", got {type(forces).__name__}'
+        )
+    for name, val in (
+        ("width", width),
+        ("height", height),
+        ("pressure", pressure),
+        ("gamma", gamma),
+        ("density_water", density_water),
+    ):
         if isinstance(val, bool) or not isinstance(val, (int, float, np.floating, np.integer)):
             raise TypeError(f"{name}: expected a number, got {type(val).__name__}")
     if not (np.isfinite(density_water) and density_water > 0):
@@ -304,6 +374,14 @@ def compute(specimen: Any = None, *, positions: Any = None, radii: Any = None,
         raise ValueError(f"film: must be a finite value >= 0 m, got {film}")
     pos = _array("positions", positions, 2)
     rad = _array("radii", radii, 1)
-    core = _core.front_compute(pos, rad, float(width), float(height), float(pressure), float(gamma),  # type: ignore[arg-type]
-                               forces, None if previous is None else previous._core)
+    core = _core.front_compute(
+        pos,
+        rad,
+        float(width),
+        float(height),
+        float(pressure),
+        float(gamma),  # type: ignore[arg-type]
+        forces,
+        None if previous is None else previous._core,
+    )
     return Front(core, pos, rad, film, float(density_water))

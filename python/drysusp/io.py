@@ -21,7 +21,8 @@ import json
 import os
 import pathlib
 import tempfile
-from typing import Any, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -65,7 +66,9 @@ def _atomic_write_bytes(path: pathlib.Path, data: bytes) -> None:
 
 def write_json(path: pathlib.Path, obj: Any) -> None:
     """Writes JSON atomically (temporary file, then rename)."""
-    _atomic_write_bytes(path, json.dumps(obj, indent=2, sort_keys=True, default=_json_default).encode())
+    _atomic_write_bytes(
+        path, json.dumps(obj, indent=2, sort_keys=True, default=_json_default).encode()
+    )
 
 
 def _json_default(obj: Any) -> Any:
@@ -93,7 +96,9 @@ def check_writable_directory(directory: str | os.PathLike[str]) -> pathlib.Path:
         probe = tempfile.NamedTemporaryFile(dir=path, prefix=".write-test-", delete=True)
         probe.close()
     except OSError as exc:
-        raise OSError(f"out: cannot write the results directory {str(path)!r}: {exc.strerror or exc}") from exc
+        raise OSError(
+            f"out: cannot write the results directory {str(path)!r}: {exc.strerror or exc}"
+        ) from exc
     return path
 
 
@@ -112,7 +117,9 @@ class CurveWriter:
         if rows.size == 0:
             return
         if rows.shape[1] != len(CURVE_COLUMNS):
-            raise ValueError(f"curve rows must have {len(CURVE_COLUMNS)} columns, got {rows.shape[1]}")
+            raise ValueError(
+                f"curve rows must have {len(CURVE_COLUMNS)} columns, got {rows.shape[1]}"
+            )
         for row in rows:
             self._writer.writerow([repr(float(v)) for v in row])
         self._file.flush()
@@ -131,7 +138,9 @@ def read_curve(path: pathlib.Path) -> dict[str, np.ndarray]:
         raise ResultsError(f"{path}: cannot read the curve: {exc}") from exc
     lines = text.splitlines()
     if not lines or lines[0].split(",") != CURVE_HEADER:
-        raise ResultsError(f"{path}: not a drysusp curve (header {lines[0] if lines else 'missing'!r})")
+        raise ResultsError(
+            f"{path}: not a drysusp curve (header {lines[0] if lines else 'missing'!r})"
+        )
     rows = []
     for number, line in enumerate(lines[1:], start=2):
         cells = line.split(",")
@@ -164,7 +173,9 @@ def _data_array(name: str, values: np.ndarray, components: int = 1, kind: str = 
     )
 
 
-def vtp_particles(positions: np.ndarray, radii: np.ndarray, forces: np.ndarray | None = None) -> str:
+def vtp_particles(
+    positions: np.ndarray, radii: np.ndarray, forces: np.ndarray | None = None
+) -> str:
     """VTK PolyData with one vertex per particle and point arrays ``radius`` (m), ``force`` (N)."""
     n = len(radii)
     points = np.zeros((n, 3))

@@ -54,18 +54,32 @@ def force_law(
     um, nN = 1e6, 1e9
 
     short = gaps <= transition
-    ax.plot(gaps[short] * um, force[short] * nN, color="tab:red", lw=2,
-            label="parabola, Eq. 5 (short range, overlap)")
-    ax.plot(gaps[~short] * um, force[~short] * nN, color="tab:blue", lw=2,
-            label=f"Eq. 4 mapped to 2D ({material.mapping})")
+    ax.plot(
+        gaps[short] * um,
+        force[short] * nN,
+        color="tab:red",
+        lw=2,
+        label="parabola, Eq. 5 (short range, overlap)",
+    )
+    ax.plot(
+        gaps[~short] * um,
+        force[~short] * nN,
+        color="tab:blue",
+        lw=2,
+        label=f"Eq. 4 mapped to 2D ({material.mapping})",
+    )
     ax.axhline(0.0, color="0.5", lw=0.8)
     ax.axvline(0.0, color="0.5", lw=0.8, ls=":")
     ax.plot([a0 * um], [0.0], "ko", ms=5)
-    ax.axvline(a0 * um, color="k", ls="--", lw=1,
-               label=f"equilibrium distance {a0 * um:.3g} µm")
+    ax.axvline(a0 * um, color="k", ls="--", lw=1, label=f"equilibrium distance {a0 * um:.3g} µm")
     if transition != a0:
-        ax.axvline(transition * um, color="tab:red", ls="--", lw=1,
-                   label=f"transition {transition * um:.3g} µm")
+        ax.axvline(
+            transition * um,
+            color="tab:red",
+            ls="--",
+            lw=1,
+            label=f"transition {transition * um:.3g} µm",
+        )
     ax.axvline(cutoff * um, color="0.3", ls=":", lw=1, label=f"cutoff {cutoff * um:.3g} µm")
     if symlog:
         attraction = float(np.max(force))

@@ -5,7 +5,8 @@ Shared by ``Front.plot`` and the run plots; matplotlib is imported only when dra
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -39,7 +40,9 @@ def draw_arrangement(
     loops = [np.asarray(p) * MM for p in air_loops if len(p) >= 3]
     if loops:
         vertices = np.concatenate([np.vstack([p, p[:1]]) for p in loops])
-        codes = np.concatenate([[Path.MOVETO] + [Path.LINETO] * (len(p) - 1) + [Path.CLOSEPOLY] for p in loops])
+        codes = np.concatenate(
+            [[Path.MOVETO] + [Path.LINETO] * (len(p) - 1) + [Path.CLOSEPOLY] for p in loops]
+        )
         air = PathPatch(Path(vertices, codes), facecolor="white", edgecolor="none", zorder=1)
         ax.add_patch(air)
         air.set_clip_path(mold)
@@ -47,19 +50,40 @@ def draw_arrangement(
     radii = np.asarray(radii, dtype=np.float64).ravel() * MM
     # One collection for all particles and one per arc kind: thousands of separate patches
     # made the figures of a standard run take longer to draw than parts of the run itself.
-    ax.add_collection(EllipseCollection(
-        2 * radii, 2 * radii, np.zeros_like(radii), units="xy", offsets=positions,
-        offset_transform=ax.transData, facecolor="0.15", edgecolor="none", zorder=2))
+    ax.add_collection(
+        EllipseCollection(
+            2 * radii,
+            2 * radii,
+            np.zeros_like(radii),
+            units="xy",
+            offsets=positions,
+            offset_transform=ax.transData,
+            facecolor="0.15",
+            edgecolor="none",
+            zorder=2,
+        )
+    )
     if menisci is not None and len(menisci):
         m = np.asarray(menisci, dtype=np.float64).reshape(-1, 5)
-        ax.add_collection(LineCollection(
-            _arc_polylines(m[:, :2] * MM, m[:, 2] * MM, m[:, 3], m[:, 4]), colors="tab:blue", lw=0.8, zorder=3))
+        ax.add_collection(
+            LineCollection(
+                _arc_polylines(m[:, :2] * MM, m[:, 2] * MM, m[:, 3], m[:, 4]),
+                colors="tab:blue",
+                lw=0.8,
+                zorder=3,
+            )
+        )
     if dry_arcs is not None and dry_arc_particles is not None and len(dry_arcs):
         arcs = np.asarray(dry_arcs, dtype=np.float64).reshape(-1, 2)
         owner = np.asarray(dry_arc_particles).astype(np.intp).ravel()
-        ax.add_collection(LineCollection(
-            _arc_polylines(positions[owner], radii[owner], arcs[:, 0], arcs[:, 1]), colors="tab:orange", lw=0.8,
-            zorder=3))
+        ax.add_collection(
+            LineCollection(
+                _arc_polylines(positions[owner], radii[owner], arcs[:, 0], arcs[:, 1]),
+                colors="tab:orange",
+                lw=0.8,
+                zorder=3,
+            )
+        )
     ax.plot([0, 0, w, w], [h, 0, 0, h], color="k", lw=1.0, zorder=4)
     ax.set_xlim(-0.02 * w, 1.02 * w)
     ax.set_ylim(-0.02 * h, 1.15 * h)
@@ -71,15 +95,21 @@ def draw_arrangement(
     return ax
 
 
-def _arc_polylines(centres: np.ndarray, radii: np.ndarray, start: np.ndarray, end: np.ndarray,
-                   points: int = 33) -> np.ndarray:
+def _arc_polylines(
+    centres: np.ndarray, radii: np.ndarray, start: np.ndarray, end: np.ndarray, points: int = 33
+) -> np.ndarray:
     """(M, points, 2) polylines of counter-clockwise arcs from ``start`` to ``end`` (rad); equal
     angles mean the full circle, as for matplotlib's ``Arc``."""
     span = np.mod(end - start, 2 * np.pi)
     span = np.where(span == 0.0, 2 * np.pi, span)
     theta = start[:, None] + span[:, None] * np.linspace(0.0, 1.0, points)[None, :]
-    return np.stack([centres[:, :1] + radii[:, None] * np.cos(theta),
-                     centres[:, 1:2] + radii[:, None] * np.sin(theta)], axis=-1)
+    return np.stack(
+        [
+            centres[:, :1] + radii[:, None] * np.cos(theta),
+            centres[:, 1:2] + radii[:, None] * np.sin(theta),
+        ],
+        axis=-1,
+    )
 
 
 def _snapshot_loops(snapshot: dict[str, Any]) -> list[np.ndarray]:
@@ -95,8 +125,15 @@ def arrangement(snapshot: dict[str, Any], metadata: dict[str, Any], ax: Any = No
         _, ax = plt.subplots(figsize=(8.0, 8.0 * height / width + 0.8))
     p = float(snapshot["pressure"])
     return draw_arrangement(
-        ax, width, height, snapshot["positions"], snapshot["radii"], _snapshot_loops(snapshot),
-        snapshot.get("menisci"), snapshot.get("dry_arcs"), snapshot.get("dry_arc_particles"),
+        ax,
+        width,
+        height,
+        snapshot["positions"],
+        snapshot["radii"],
+        _snapshot_loops(snapshot),
+        snapshot.get("menisci"),
+        snapshot.get("dry_arcs"),
+        snapshot.get("dry_arc_particles"),
         title=f"p = {p / 1e3:.3g} kPa",
     )
 
@@ -109,7 +146,9 @@ def arrangement_panels(snapshots: Sequence[dict[str, Any]], metadata: dict[str, 
         raise ValueError("snapshots: nothing to draw")
     width, height = float(snapshots[0]["width"]), float(snapshots[0]["height"])
     panel_height = 8.0 * height / width + 0.6
-    fig, axes = plt.subplots(len(snapshots), 1, figsize=(8.0, panel_height * len(snapshots)), squeeze=False)
+    fig, axes = plt.subplots(
+        len(snapshots), 1, figsize=(8.0, panel_height * len(snapshots)), squeeze=False
+    )
     for ax, snapshot in zip(axes[:, 0], snapshots):
         arrangement(snapshot, metadata, ax=ax)
     for ax in axes[:-1, 0]:

@@ -9,7 +9,8 @@ from __future__ import annotations
 import dataclasses
 import json
 import pathlib
-from typing import Any, Iterator
+from collections.abc import Iterator
+from typing import Any
 
 import numpy as np
 
@@ -42,11 +43,13 @@ class Curve:
     real_time: np.ndarray
 
     @classmethod
-    def from_columns(cls, columns: dict[str, np.ndarray]) -> "Curve":
-        return cls(**{name: np.asarray(columns[name], dtype=np.float64) for name, _ in io.CURVE_COLUMNS})
+    def from_columns(cls, columns: dict[str, np.ndarray]) -> Curve:
+        return cls(
+            **{name: np.asarray(columns[name], dtype=np.float64) for name, _ in io.CURVE_COLUMNS}
+        )
 
     @classmethod
-    def empty(cls) -> "Curve":
+    def empty(cls) -> Curve:
         return cls.from_columns({name: np.zeros(0) for name, _ in io.CURVE_COLUMNS})
 
     def __len__(self) -> int:
@@ -65,7 +68,10 @@ class Curve:
         if k == 0 or self.pressure[k] == pressure:
             return float(self.water_loss[k])
         p0, p1 = self.pressure[k - 1], self.pressure[k]
-        return float(self.water_loss[k - 1] + (pressure - p0) / (p1 - p0) * (self.water_loss[k] - self.water_loss[k - 1]))
+        return float(
+            self.water_loss[k - 1]
+            + (pressure - p0) / (p1 - p0) * (self.water_loss[k] - self.water_loss[k - 1])
+        )
 
 
 @dataclasses.dataclass
@@ -93,9 +99,15 @@ class Events:
         def kpa(e: dict[str, Any] | None) -> str:
             return "none" if not e else f"{e['pressure'] / 1e3:.3g} kPa"
 
-        end = "none" if not self.end else f"{self.end['reason']} at {self.end['pressure'] / 1e3:.3g} kPa"
-        return (f"Events(air_entry={kpa(self.air_entry)}, crack={kpa(self.crack)}, end={end}; {len(self.entries)} entries, "
-                f"{len(self.refills)} refills, {len(self.left_mold)} left the mold, {len(self.rewets)} rewettings)")
+        end = (
+            "none"
+            if not self.end
+            else f"{self.end['reason']} at {self.end['pressure'] / 1e3:.3g} kPa"
+        )
+        return (
+            f"Events(air_entry={kpa(self.air_entry)}, crack={kpa(self.crack)}, end={end}; {len(self.entries)} entries, "
+            f"{len(self.refills)} refills, {len(self.left_mold)} left the mold, {len(self.rewets)} rewettings)"
+        )
 
     def to_dict(self) -> dict[str, Any]:
         # Shallow (the values are plain dicts and lists already): `dataclasses.asdict` deep-copies
@@ -103,7 +115,7 @@ class Events:
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> "Events":
+    def from_dict(cls, data: dict[str, Any]) -> Events:
         if not isinstance(data, dict):
             raise io.ResultsError("events.json: expected an object")
         known = {f.name for f in dataclasses.fields(cls)}
@@ -143,20 +155,26 @@ class Snapshots:
 class Run:
     """Results of a drying run: ``curve``, ``snapshots``, ``events``, ``metadata``, ``plot``."""
 
-    def __init__(self, curve: Curve, snapshots: Snapshots, events: Events, metadata: dict[str, Any]) -> None:
+    def __init__(
+        self, curve: Curve, snapshots: Snapshots, events: Events, metadata: dict[str, Any]
+    ) -> None:
         self.curve = curve
         self.snapshots = snapshots
         self.events = events
         self.metadata = metadata
 
     @property
-    def plot(self) -> "RunPlots":
+    def plot(self) -> RunPlots:
         return RunPlots(self)
 
     def save(self, directory: str | pathlib.Path) -> pathlib.Path:
         """Writes the whole run to ``directory`` (same layout as a run written as it goes)."""
         writer = RunWriter(directory, self.metadata)
-        columns = np.column_stack([getattr(self.curve, name) for name, _ in io.CURVE_COLUMNS]) if len(self.curve) else np.zeros((0, len(io.CURVE_COLUMNS)))
+        columns = (
+            np.column_stack([getattr(self.curve, name) for name, _ in io.CURVE_COLUMNS])
+            if len(self.curve)
+            else np.zeros((0, len(io.CURVE_COLUMNS)))
+        )
         writer.append_curve(columns)
         for snapshot in self.snapshots:
             writer.add_snapshot(snapshot)
@@ -239,8 +257,14 @@ def load(directory: str | pathlib.Path) -> Run:
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise io.ResultsError(f"{path / 'metadata.json'}: corrupt: {exc}") from exc
     if not isinstance(metadata, dict) or metadata.get("format_version") != io.FORMAT_VERSION:
-        raise io.ResultsError(f"{path / 'metadata.json'}: not a drysusp results file of format {io.FORMAT_VERSION}")
-    curve = Curve.from_columns(io.read_curve(path / "curve.csv")) if (path / "curve.csv").exists() else Curve.empty()
+        raise io.ResultsError(
+            f"{path / 'metadata.json'}: not a drysusp results file of format {io.FORMAT_VERSION}"
+        )
+    curve = (
+        Curve.from_columns(io.read_curve(path / "curve.csv"))
+        if (path / "curve.csv").exists()
+        else Curve.empty()
+    )
     try:
         events = Events.from_dict(json.loads((path / "events.json").read_text(encoding="utf-8")))
     except FileNotFoundError:
@@ -269,7 +293,9 @@ class RunPlots:
 
     def curve(self, ax: Any = None, label: str | None = None, without_film: bool = False) -> Any:
         """Capillary pressure (kPa) against water loss (kg/m^2), like the paper's Fig. 7."""
-        return plot_curves([self.run], ax=ax, labels=[label] if label else None, without_film=without_film)
+        return plot_curves(
+            [self.run], ax=ax, labels=[label] if label else None, without_film=without_film
+        )
 
     def pressure_time(self, ax: Any = None, unit: str = "h") -> Any:
         """Capillary pressure (kPa) against real time, like the paper's Fig. 3; rewettings of
@@ -284,7 +310,13 @@ class RunPlots:
         c = self.run.curve
         ax.plot(c.real_time / scale[unit], c.pressure / 1e3, color="black", lw=1.0)
         for i, e in enumerate(self.run.events.rewets):
-            ax.axvline(e["time"] / scale[unit], color="tab:blue", lw=0.6, ls=":", label="rewetting" if i == 0 else None)
+            ax.axvline(
+                e["time"] / scale[unit],
+                color="tab:blue",
+                lw=0.6,
+                ls=":",
+                label="rewetting" if i == 0 else None,
+            )
         ax.set_xlabel(f"time [{unit}]")
         ax.set_ylabel("capillary pressure [kPa]")
         ax.set_xlim(left=0.0)
@@ -303,11 +335,17 @@ class RunPlots:
         """A column of arrangement panels, one per recorded pressure (the paper's Fig. 4)."""
         from . import plotting
 
-        snaps = list(self.run.snapshots) if pressures is None else [self.run.snapshots.nearest(p) for p in pressures]
+        snaps = (
+            list(self.run.snapshots)
+            if pressures is None
+            else [self.run.snapshots.nearest(p) for p in pressures]
+        )
         return plotting.arrangement_panels(snaps, self.run.metadata)
 
 
-def plot_curves(runs: list[Run], ax: Any = None, labels: list[str] | None = None, without_film: bool = False) -> Any:
+def plot_curves(
+    runs: list[Run], ax: Any = None, labels: list[str] | None = None, without_film: bool = False
+) -> Any:
     """Several runs' pressure - water-loss curves on one axes (Fig. 7 style)."""
     import matplotlib.pyplot as plt
 

@@ -12,7 +12,8 @@ from __future__ import annotations
 import math
 import sys
 import time
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -21,7 +22,22 @@ from .materials import Material
 from .results import Curve, Events, Run, RunWriter, Snapshots
 from .specimen import Specimen
 
-DEFAULT_RECORD_AT = (0.0, 4e3, 10e3, 15e3, 20e3, 25e3, 30e3, 35e3, 40e3, 45e3, 50e3, 54e3, 55e3, 56e3)
+DEFAULT_RECORD_AT = (
+    0.0,
+    4e3,
+    10e3,
+    15e3,
+    20e3,
+    25e3,
+    30e3,
+    35e3,
+    40e3,
+    45e3,
+    50e3,
+    54e3,
+    55e3,
+    56e3,
+)
 FRONT_UPDATES = ("every_step", "every_k_steps", "displacement")
 CAPILLARY_FORCES = ("balanced", "full", "pressure_only")
 CONTROLS = ("pressure", "evaporation")
@@ -36,7 +52,13 @@ SOLVERS = ("explicit", "implicit")
 class Scene:
     """A drying scene. Build it with :meth:`drying`, :meth:`from_file` or :meth:`default`."""
 
-    def __init__(self, specimen: Specimen, material: Material, options: dict[str, Any], config: dict[str, Any] | None = None) -> None:
+    def __init__(
+        self,
+        specimen: Specimen,
+        material: Material,
+        options: dict[str, Any],
+        config: dict[str, Any] | None = None,
+    ) -> None:
         self.specimen = specimen
         self.material = material
         self.options = options
@@ -87,7 +109,7 @@ class Scene:
         implicit_linear_solver: str = "cg",
         implicit_force_reference: str = "initial",
         implicit_displacement_floor: float = 1e-8,
-    ) -> "Scene":
+    ) -> Scene:
         """The drying simulation of the paper.
 
         ``p_max`` Pa; ``rate`` Pa/s of pseudo time (paper: 1e5 kPa/s = 1e8 Pa/s); ``record_at``
@@ -128,18 +150,28 @@ class Scene:
         ``rewet_to`` (evaporation control, needs ``time_max``); ``time_max`` real seconds after which the run ends.
         """
         if control not in CONTROLS:
-            raise ValueError(f"control: must be one of {', '.join(map(repr, CONTROLS))}, got {control!r}")
+            raise ValueError(
+                f"control: must be one of {', '.join(map(repr, CONTROLS))}, got {control!r}"
+            )
         if curing is not None:
-            if not isinstance(curing, dict) or not {"threshold", "rewet_to"} <= set(curing) <= {"threshold", "rewet_to", "rewet_rate"}:
-                raise ValueError(f"curing: expected a dict with keys 'threshold', 'rewet_to' (Pa) and optionally "
-                                 f"'rewet_rate' (kg/m^2/s), got {curing!r}")
+            if not isinstance(curing, dict) or not {"threshold", "rewet_to"} <= set(curing) <= {
+                "threshold",
+                "rewet_to",
+                "rewet_rate",
+            }:
+                raise ValueError(
+                    f"curing: expected a dict with keys 'threshold', 'rewet_to' (Pa) and optionally "
+                    f"'rewet_rate' (kg/m^2/s), got {curing!r}"
+                )
             curing = {"rewet_rate": DEFAULT_REWET_RATE, **{k: float(v) for k, v in curing.items()}}
         if not isinstance(specimen, Specimen):
             raise TypeError(f"specimen: expected a drysusp.Specimen, got {type(specimen).__name__}")
         if not isinstance(material, Material):
             raise TypeError(f"material: expected a drysusp.Material, got {type(material).__name__}")
         if capillary_forces not in CAPILLARY_FORCES:
-            raise ValueError(f"capillary_forces: must be one of {', '.join(map(repr, CAPILLARY_FORCES))}, got {capillary_forces!r}")
+            raise ValueError(
+                f"capillary_forces: must be one of {', '.join(map(repr, CAPILLARY_FORCES))}, got {capillary_forces!r}"
+            )
         if solver not in SOLVERS:
             raise ValueError(f"solver: must be one of {SOLVERS}, got {solver!r}")
         if relax_method not in RELAX_METHODS:
@@ -150,29 +182,56 @@ class Scene:
         if not np.all(np.isfinite(record)) or np.any(record < 0):
             raise ValueError("record_at: pressures must be finite and >= 0 Pa")
         for name, value in (("p_max", p_max), ("rate", rate), ("curve_every", curve_every)):
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+                or value <= 0
+            ):
                 raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
-        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
+        if threads is not None and (
+            isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
+        ):
             raise ValueError(f"threads: must be None or an integer >= 1, got {threads!r}")
         options = dict(
-            p_max=float(p_max), rate=float(rate), record_at=[float(p) for p in sorted(record)],
-            front_update=front_update, front_every_k_steps=int(front_every_k_steps),
-            front_displacement=float(front_displacement), capillary_forces=capillary_forces,
-            curve_every=float(curve_every), beta=float(beta), damping=float(damping), threads=threads,
-            gravity=bool(gravity), skin=None if skin is None else float(skin), time_step_rule=time_step_rule,
-            relax_max_steps=int(relax_max_steps), relax_damping=float(relax_damping),
+            p_max=float(p_max),
+            rate=float(rate),
+            record_at=[float(p) for p in sorted(record)],
+            front_update=front_update,
+            front_every_k_steps=int(front_every_k_steps),
+            front_displacement=float(front_displacement),
+            capillary_forces=capillary_forces,
+            curve_every=float(curve_every),
+            beta=float(beta),
+            damping=float(damping),
+            threads=threads,
+            gravity=bool(gravity),
+            skin=None if skin is None else float(skin),
+            time_step_rule=time_step_rule,
+            relax_max_steps=int(relax_max_steps),
+            relax_damping=float(relax_damping),
             relax_beta=float(relax_beta),
             relax_displacement_tolerance=float(relax_displacement_tolerance),
-            relax_force_tolerance=float(relax_force_tolerance), relax_force_reference=relax_force_reference,
-            control=control, evaporation_rate=float(evaporation_rate), time_acceleration=float(time_acceleration),
-            curing=curing, time_max=None if time_max is None else float(time_max),
-            relax_method=relax_method, solver=solver, implicit_increment=float(implicit_increment),
-            implicit_adaptive=bool(implicit_adaptive), implicit_max_increment=float(implicit_max_increment),
+            relax_force_tolerance=float(relax_force_tolerance),
+            relax_force_reference=relax_force_reference,
+            control=control,
+            evaporation_rate=float(evaporation_rate),
+            time_acceleration=float(time_acceleration),
+            curing=curing,
+            time_max=None if time_max is None else float(time_max),
+            relax_method=relax_method,
+            solver=solver,
+            implicit_increment=float(implicit_increment),
+            implicit_adaptive=bool(implicit_adaptive),
+            implicit_max_increment=float(implicit_max_increment),
             implicit_min_increment=float(implicit_min_increment),
             implicit_displacement_tolerance=float(implicit_displacement_tolerance),
-            implicit_force_tolerance=float(implicit_force_tolerance), implicit_max_iterations=int(implicit_max_iterations),
-            implicit_stiffness=implicit_stiffness, implicit_line_search=bool(implicit_line_search),
-            implicit_linear_solver=implicit_linear_solver, implicit_force_reference=implicit_force_reference,
+            implicit_force_tolerance=float(implicit_force_tolerance),
+            implicit_max_iterations=int(implicit_max_iterations),
+            implicit_stiffness=implicit_stiffness,
+            implicit_line_search=bool(implicit_line_search),
+            implicit_linear_solver=implicit_linear_solver,
+            implicit_force_reference=implicit_force_reference,
             implicit_displacement_floor=float(implicit_displacement_floor),
         )
         scene = cls(specimen, material, options)
@@ -180,7 +239,7 @@ class Scene:
         return scene
 
     @classmethod
-    def from_config(cls, config: dict[str, Any]) -> "Scene":
+    def from_config(cls, config: dict[str, Any]) -> Scene:
         """A scene from a validated scene table (see :mod:`drysusp.scenefile`)."""
         spec_cfg, mat_cfg = config["specimen"], dict(config["material"])
         solver, relax, dry = config["solver"], config["relaxation"], config["drying"]
@@ -188,64 +247,122 @@ class Scene:
         preset = mat_cfg.pop("preset")
         material = Material.preset(preset, **mat_cfg)
         specimen = Specimen.generate(
-            spec_cfg["width_m"], spec_cfg["height_m"], spec_cfg["psd"], spec_cfg["content"],
-            spec_cfg["film_m"], spec_cfg["seed"], min_gap=spec_cfg["min_gap_m"],
+            spec_cfg["width_m"],
+            spec_cfg["height_m"],
+            spec_cfg["psd"],
+            spec_cfg["content"],
+            spec_cfg["film_m"],
+            spec_cfg["seed"],
+            min_gap=spec_cfg["min_gap_m"],
         )
         scene = cls.drying(
-            specimen, material, p_max=dry["p_max_Pa"], rate=dry["rate_Pa_per_s"], record_at=dry["record_at_Pa"],
-            front_update=dry["front_update"], front_every_k_steps=dry["front_every_k_steps"],
-            front_displacement=dry["front_displacement_m"], capillary_forces=dry["capillary_forces"],
-            curve_every=dry["curve_every_Pa"], beta=solver["beta"], damping=solver["damping_per_s"],
-            threads=solver["threads"] or None, gravity=solver["gravity"], relax_max_steps=relax["max_steps"], relax_damping=relax["damping_per_s"],
+            specimen,
+            material,
+            p_max=dry["p_max_Pa"],
+            rate=dry["rate_Pa_per_s"],
+            record_at=dry["record_at_Pa"],
+            front_update=dry["front_update"],
+            front_every_k_steps=dry["front_every_k_steps"],
+            front_displacement=dry["front_displacement_m"],
+            capillary_forces=dry["capillary_forces"],
+            curve_every=dry["curve_every_Pa"],
+            beta=solver["beta"],
+            damping=solver["damping_per_s"],
+            threads=solver["threads"] or None,
+            gravity=solver["gravity"],
+            relax_max_steps=relax["max_steps"],
+            relax_damping=relax["damping_per_s"],
             relax_beta=relax["beta"],
             relax_displacement_tolerance=relax["displacement_tolerance_m"],
             relax_force_tolerance=relax["force_tolerance"],
-            control=dry["control"], evaporation_rate=dry["evaporation_rate_kg_per_m2_s"],
-            time_acceleration=dry["time_acceleration"], time_max=dry["time_max_s"] or None,
-            curing=({"threshold": config["curing"]["threshold_Pa"], "rewet_to": config["curing"]["rewet_to_Pa"],
-                     "rewet_rate": config["curing"]["rewet_rate_kg_per_m2_s"]} if config["curing"]["enabled"] else None),
+            control=dry["control"],
+            evaporation_rate=dry["evaporation_rate_kg_per_m2_s"],
+            time_acceleration=dry["time_acceleration"],
+            time_max=dry["time_max_s"] or None,
+            curing=(
+                {
+                    "threshold": config["curing"]["threshold_Pa"],
+                    "rewet_to": config["curing"]["rewet_to_Pa"],
+                    "rewet_rate": config["curing"]["rewet_rate_kg_per_m2_s"],
+                }
+                if config["curing"]["enabled"]
+                else None
+            ),
             relax_method=relax["method"],
-            solver=solver["scheme"], implicit_increment=implicit["increment_Pa"], implicit_adaptive=implicit["adaptive"],
-            implicit_max_increment=implicit["max_increment_Pa"], implicit_min_increment=implicit["min_increment_Pa"],
+            solver=solver["scheme"],
+            implicit_increment=implicit["increment_Pa"],
+            implicit_adaptive=implicit["adaptive"],
+            implicit_max_increment=implicit["max_increment_Pa"],
+            implicit_min_increment=implicit["min_increment_Pa"],
             implicit_displacement_tolerance=implicit["displacement_tolerance"],
-            implicit_force_tolerance=implicit["force_tolerance"], implicit_max_iterations=implicit["max_iterations"],
-            implicit_stiffness=implicit["stiffness"], implicit_line_search=implicit["line_search"],
-            implicit_linear_solver=implicit["linear_solver"], implicit_force_reference=implicit["force_reference"],
+            implicit_force_tolerance=implicit["force_tolerance"],
+            implicit_max_iterations=implicit["max_iterations"],
+            implicit_stiffness=implicit["stiffness"],
+            implicit_line_search=implicit["line_search"],
+            implicit_linear_solver=implicit["linear_solver"],
+            implicit_force_reference=implicit["force_reference"],
             implicit_displacement_floor=implicit["displacement_floor_m"],
         )
         scene.config = config
         return scene
 
     @classmethod
-    def from_file(cls, path: str) -> "Scene":
+    def from_file(cls, path: str) -> Scene:
         """A scene from a TOML scene file (see :mod:`drysusp.scenefile`)."""
         return cls.from_config(scenefile.load(path))
 
     @classmethod
-    def default(cls, quick: bool = False) -> "Scene":
+    def default(cls, quick: bool = False) -> Scene:
         """The paper's Fig. 4 case (or its small ``quick`` version)."""
         return cls.from_config(scenefile.default(quick=quick))
 
     def _core_run(self) -> Any:
         o = self.options
-        effects = ["interparticle", "faces", "damping", "capillary"] + (["gravity"] if o["gravity"] else [])
+        effects = ["interparticle", "faces", "damping", "capillary"] + (
+            ["gravity"] if o["gravity"] else []
+        )
         return _core.DryingRun(
-            self.specimen.positions, self.specimen.radii, self.specimen.width, self.specimen.height,
-            self.specimen.film, self.material, effects=effects, beta=o["beta"], damping=o["damping"],
-            threads=o["threads"], skin=o["skin"], time_step_rule=o["time_step_rule"],
-            relax_damping=o["relax_damping"], relax_beta=o["relax_beta"], rate=o["rate"],
-            p_max=o["p_max"], front_update=o["front_update"], front_every_k_steps=o["front_every_k_steps"],
-            front_displacement=o["front_displacement"], capillary_forces=o["capillary_forces"],
-            curve_every=o["curve_every"], record_at=o["record_at"], control=o["control"],
-            evaporation_rate=o["evaporation_rate"], time_acceleration=o["time_acceleration"],
-            curing=None if o["curing"] is None else (o["curing"]["threshold"], o["curing"]["rewet_to"], o["curing"]["rewet_rate"]),
-            time_max=o["time_max"], solver=o["solver"],
-            implicit_increment=o["implicit_increment"], implicit_adaptive=o["implicit_adaptive"],
-            implicit_max_increment=o["implicit_max_increment"], implicit_min_increment=o["implicit_min_increment"],
+            self.specimen.positions,
+            self.specimen.radii,
+            self.specimen.width,
+            self.specimen.height,
+            self.specimen.film,
+            self.material,
+            effects=effects,
+            beta=o["beta"],
+            damping=o["damping"],
+            threads=o["threads"],
+            skin=o["skin"],
+            time_step_rule=o["time_step_rule"],
+            relax_damping=o["relax_damping"],
+            relax_beta=o["relax_beta"],
+            rate=o["rate"],
+            p_max=o["p_max"],
+            front_update=o["front_update"],
+            front_every_k_steps=o["front_every_k_steps"],
+            front_displacement=o["front_displacement"],
+            capillary_forces=o["capillary_forces"],
+            curve_every=o["curve_every"],
+            record_at=o["record_at"],
+            control=o["control"],
+            evaporation_rate=o["evaporation_rate"],
+            time_acceleration=o["time_acceleration"],
+            curing=None
+            if o["curing"] is None
+            else (o["curing"]["threshold"], o["curing"]["rewet_to"], o["curing"]["rewet_rate"]),
+            time_max=o["time_max"],
+            solver=o["solver"],
+            implicit_increment=o["implicit_increment"],
+            implicit_adaptive=o["implicit_adaptive"],
+            implicit_max_increment=o["implicit_max_increment"],
+            implicit_min_increment=o["implicit_min_increment"],
             implicit_displacement_tolerance=o["implicit_displacement_tolerance"],
-            implicit_force_tolerance=o["implicit_force_tolerance"], implicit_max_iterations=o["implicit_max_iterations"],
-            implicit_stiffness=o["implicit_stiffness"], implicit_line_search=o["implicit_line_search"],
-            implicit_linear_solver=o["implicit_linear_solver"], implicit_force_reference=o["implicit_force_reference"],
+            implicit_force_tolerance=o["implicit_force_tolerance"],
+            implicit_max_iterations=o["implicit_max_iterations"],
+            implicit_stiffness=o["implicit_stiffness"],
+            implicit_line_search=o["implicit_line_search"],
+            implicit_linear_solver=o["implicit_linear_solver"],
+            implicit_force_reference=o["implicit_force_reference"],
             implicit_displacement_floor=o["implicit_displacement_floor"],
         )
 
@@ -258,14 +375,25 @@ class Scene:
             "numpy": np.__version__,
             "material": self.material.to_dict(),
             "specimen": {
-                "width": spec.width, "height": spec.height, "film": spec.film, "seed": spec.seed,
-                "particles": len(spec.radii), "content": float(spec.content),
+                "width": spec.width,
+                "height": spec.height,
+                "film": spec.film,
+                "seed": spec.seed,
+                "particles": len(spec.radii),
+                "content": float(spec.content),
                 "psd": getattr(spec.psd, "name", None) if spec.psd is not None else None,
             },
             "scene": dict(self.options),
             "scene_file": self.config,
-            "units": {"length": "m", "pressure": "Pa", "rate": "Pa/s", "time": "s", "water_loss": "kg/m^2",
-                      "evaporation_rate": "kg/m^2/s", "time_acceleration": "real s per pseudo s"},
+            "units": {
+                "length": "m",
+                "pressure": "Pa",
+                "rate": "Pa/s",
+                "time": "s",
+                "water_loss": "kg/m^2",
+                "evaporation_rate": "kg/m^2/s",
+                "time_acceleration": "real s per pseudo s",
+            },
         }
 
     def run(self, progress: bool = True, out: str | None = None, chunk_steps: int = 500) -> Run:
@@ -287,10 +415,14 @@ class Scene:
         relax_report: dict[str, Any] | None = None
         try:
             relax_report = core.relax(
-                self.options["relax_max_steps"], self.options["relax_displacement_tolerance"],
-                self.options["relax_force_tolerance"], self.options["relax_force_reference"],
+                self.options["relax_max_steps"],
+                self.options["relax_displacement_tolerance"],
+                self.options["relax_force_tolerance"],
+                self.options["relax_force_reference"],
                 self.options["relax_method"],
-                progress=lambda steps: bar.relaxing(steps, self.options["relax_max_steps"], time.perf_counter() - started),
+                progress=lambda steps: bar.relaxing(
+                    steps, self.options["relax_max_steps"], time.perf_counter() - started
+                ),
             )
             bar.note(f"relaxation: {relax_report['outcome']} after {relax_report['steps']} steps")
             core.start_drying()
@@ -299,7 +431,12 @@ class Scene:
             while not finished:
                 finished = core.advance(chunk_steps)
                 self._collect(core, rows, snapshots, writer)
-                bar.update(core.pressure, rows[-1][-1, 1] if rows else 0.0, core.steps, time.perf_counter() - drying_started)
+                bar.update(
+                    core.pressure,
+                    rows[-1][-1, 1] if rows else 0.0,
+                    core.steps,
+                    time.perf_counter() - drying_started,
+                )
             status = "finished"
         except KeyboardInterrupt:
             status = "interrupted"
@@ -310,19 +447,38 @@ class Scene:
             self._collect(core, rows, snapshots, writer)
             bar.close()
             events = Events(**core.events())
-            metadata.update(status=status, wall_time_s=time.perf_counter() - started, relaxation=relax_report, stats=core.stats)
+            metadata.update(
+                status=status,
+                wall_time_s=time.perf_counter() - started,
+                relaxation=relax_report,
+                stats=core.stats,
+            )
             # Iterations of each converged pressure step of the implicit scheme.
-            extra = {"implicit_iterations": core.implicit_iterations} if self.options["solver"] == "implicit" else {}
+            extra = (
+                {"implicit_iterations": core.implicit_iterations}
+                if self.options["solver"] == "implicit"
+                else {}
+            )
             metadata.update(extra)
             if writer is not None:
                 writer.set_events(events)
-                writer.finish(status, wall_time_s=metadata["wall_time_s"], relaxation=relax_report, stats=core.stats, **extra)
+                writer.finish(
+                    status,
+                    wall_time_s=metadata["wall_time_s"],
+                    relaxation=relax_report,
+                    stats=core.stats,
+                    **extra,
+                )
         curve_rows = np.concatenate(rows) if rows else np.zeros((0, len(_curve_columns())))
-        curve = Curve.from_columns({name: curve_rows[:, i] for i, (name, _) in enumerate(_curve_columns())})
+        curve = Curve.from_columns(
+            {name: curve_rows[:, i] for i, (name, _) in enumerate(_curve_columns())}
+        )
         return Run(curve, snapshots, events, metadata)
 
     @staticmethod
-    def _collect(core: Any, rows: list[np.ndarray], snapshots: Snapshots, writer: RunWriter | None) -> None:
+    def _collect(
+        core: Any, rows: list[np.ndarray], snapshots: Snapshots, writer: RunWriter | None
+    ) -> None:
         new_rows = core.take_rows()
         if len(new_rows):
             rows.append(new_rows)
@@ -355,15 +511,19 @@ class _Progress:
     def note(self, text: str) -> None:
         if self.enabled:
             # After a redrawn line, on a line of its own; the next stage's timer starts afresh.
-            print(("\n" if self._tty and self._last > 0 else "") + text, file=sys.stderr, flush=True)
+            print(
+                ("\n" if self._tty and self._last > 0 else "") + text, file=sys.stderr, flush=True
+            )
             self._last = 0.0
 
     def relaxing(self, steps: int, max_steps: int, elapsed: float) -> None:
         if not self.enabled or elapsed - self._last < self._every:
             return
         self._last = elapsed
-        sys.stderr.write(f"{chr(13) if self._tty else ''}relaxing: {steps:9d} of at most {max_steps} steps   "
-                         f"{elapsed:6.1f} s{'' if self._tty else chr(10)}")
+        sys.stderr.write(
+            f"{chr(13) if self._tty else ''}relaxing: {steps:9d} of at most {max_steps} steps   "
+            f"{elapsed:6.1f} s{'' if self._tty else chr(10)}"
+        )
         sys.stderr.flush()
 
     def update(self, pressure: float, water_loss: float, steps: int, elapsed: float) -> None:

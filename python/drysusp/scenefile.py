@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import copy
 import math
-import tomllib
 from typing import Any
+
+import tomllib
 
 # Each key: (type, default, unit, check). check is "positive", "non_negative", "fraction",
 # "beta", "count", or a tuple of allowed strings.
@@ -50,7 +51,12 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "adaptive": (bool, True, "", None),
         "max_increment_Pa": (float, 2000.0, "Pa", "positive"),
         "min_increment_Pa": (float, 7.8125, "Pa", "positive"),
-        "displacement_tolerance": (float, 1e-3, "last / first iteration's largest displacement", "positive"),
+        "displacement_tolerance": (
+            float,
+            1e-3,
+            "last / first iteration's largest displacement",
+            "positive",
+        ),
         "force_tolerance": (float, 1e-3, "largest unbalanced / largest member force", "positive"),
         "max_iterations": (int, 200, "iterations per attempt", "count"),
         "stiffness": (str, "secant", "", ("secant", "tangent")),
@@ -62,7 +68,12 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
     "drying": {
         "rate_Pa_per_s": (float, 1e8, "Pa/s", "positive"),
         "p_max_Pa": (float, 100e3, "Pa", "positive"),
-        "record_at_Pa": (list, [0.0, 4e3, 10e3, 15e3, 20e3, 25e3, 30e3, 35e3, 40e3, 45e3, 50e3, 54e3, 55e3, 56e3], "Pa", None),
+        "record_at_Pa": (
+            list,
+            [0.0, 4e3, 10e3, 15e3, 20e3, 25e3, 30e3, 35e3, 40e3, 45e3, 50e3, 54e3, 55e3, 56e3],
+            "Pa",
+            None,
+        ),
         "front_update": (str, "every_k_steps", "", ("every_step", "every_k_steps", "displacement")),
         "front_every_k_steps": (int, 10, "steps", "count"),
         "front_displacement_m": (float, 0.1e-6, "m", "positive"),
@@ -82,9 +93,21 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
 }
 
 MATERIAL_FLOAT_KEYS = (
-    "hamaker", "zeta", "electrolyte_concentration", "valence", "permittivity", "temperature",
-    "density_solid", "density_water", "surface_tension", "gravity", "f_p", "equilibrium_distance",
-    "transition_distance", "cutoff", "cutoff_taper",
+    "hamaker",
+    "zeta",
+    "electrolyte_concentration",
+    "valence",
+    "permittivity",
+    "temperature",
+    "density_solid",
+    "density_water",
+    "surface_tension",
+    "gravity",
+    "f_p",
+    "equilibrium_distance",
+    "transition_distance",
+    "cutoff",
+    "cutoff_taper",
 )
 MATERIAL_STRING_KEYS = {"mapping": ("scale", "shift")}
 
@@ -139,7 +162,9 @@ class SceneError(ValueError):
 def _check_value(where: str, value: Any, kind: Any, check: Any, unit: str) -> Any:
     if kind is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise SceneError(f"{where}: expected a number ({unit}), got {type(value).__name__} {value!r}")
+            raise SceneError(
+                f"{where}: expected a number ({unit}), got {type(value).__name__} {value!r}"
+            )
         value = float(value)
         if not math.isfinite(value):
             raise SceneError(f"{where}: must be finite, got {value}")
@@ -154,9 +179,12 @@ def _check_value(where: str, value: Any, kind: Any, check: Any, unit: str) -> An
             raise SceneError(f"{where}: expected a string, got {type(value).__name__} {value!r}")
     elif kind is list:
         if not isinstance(value, list) or not all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0 for v in value
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0
+            for v in value
         ):
-            raise SceneError(f"{where}: expected a list of finite numbers >= 0 ({unit}), got {value!r}")
+            raise SceneError(
+                f"{where}: expected a list of finite numbers >= 0 ({unit}), got {value!r}"
+            )
         value = sorted(float(v) for v in value)
     if check == "positive" and not value > 0:
         raise SceneError(f"{where}: must be > 0 {unit}, got {value}")
@@ -169,7 +197,9 @@ def _check_value(where: str, value: Any, kind: Any, check: Any, unit: str) -> An
     if check == "count" and not value >= 1:
         raise SceneError(f"{where}: must be an integer >= 1, got {value}")
     if isinstance(check, tuple) and value not in check:
-        raise SceneError(f"{where}: must be one of {', '.join(repr(c) for c in check)}, got {value!r}")
+        raise SceneError(
+            f"{where}: must be one of {', '.join(repr(c) for c in check)}, got {value!r}"
+        )
     return value
 
 
@@ -196,14 +226,22 @@ def validate(raw: dict[str, Any]) -> dict[str, dict[str, Any]]:
             elif table == "material" and key in MATERIAL_STRING_KEYS:
                 out[key] = _check_value(where, value, str, MATERIAL_STRING_KEYS[key], "")
             else:
-                known = sorted(keys) + (sorted(MATERIAL_FLOAT_KEYS) + sorted(MATERIAL_STRING_KEYS) if table == "material" else [])
-                raise SceneError(f"{where}: unknown key; known keys of [{table}]: {', '.join(known)}")
+                known = sorted(keys) + (
+                    sorted(MATERIAL_FLOAT_KEYS) + sorted(MATERIAL_STRING_KEYS)
+                    if table == "material"
+                    else []
+                )
+                raise SceneError(
+                    f"{where}: unknown key; known keys of [{table}]: {', '.join(known)}"
+                )
         for key, (_, default, _, _) in keys.items():
             out.setdefault(key, copy.deepcopy(default))
         scene[table] = out
     spec = scene["specimen"]
     if spec["film_m"] >= spec["height_m"]:
-        raise SceneError(f"specimen.film_m: must be below specimen.height_m = {spec['height_m']} m, got {spec['film_m']} m")
+        raise SceneError(
+            f"specimen.film_m: must be below specimen.height_m = {spec['height_m']} m, got {spec['film_m']} m"
+        )
     return scene
 
 

@@ -51,6 +51,7 @@ class EjectionRisk:
     def __bool__(self) -> bool:
         return bool(self.particles)
 
+
 EFFECTS: tuple[str, ...] = ("interparticle", "faces", "gravity", "damping", "capillary")
 
 
@@ -74,7 +75,9 @@ def _float_array(value: Any, name: str, ndim: int) -> npt.NDArray[np.float64]:
     try:
         array = np.ascontiguousarray(value, dtype=np.float64)
     except (TypeError, ValueError) as error:
-        raise TypeError(f"{name}: expected an array of numbers, got {type(value).__name__}") from error
+        raise TypeError(
+            f"{name}: expected an array of numbers, got {type(value).__name__}"
+        ) from error
     if array.ndim != ndim or (ndim == 2 and array.shape[1] != 2):
         shape = "(N, 2)" if ndim == 2 else "(N,)"
         raise ValueError(f"{name}: must have shape {shape}, got {array.shape}")
@@ -162,7 +165,9 @@ class Simulation:
                 raise TypeError("threads: expected an int >= 1 or None, got a bool")
             threads = operator.index(threads)
             if threads < 1:
-                raise ValueError(f"threads: must be at least 1 (or None for rayon's default), got {threads}")
+                raise ValueError(
+                    f"threads: must be at least 1 (or None for rayon's default), got {threads}"
+                )
         positions = _float_array(specimen.positions, "positions", 2)
         radii = _float_array(specimen.radii, "radii", 1)
         if radii.shape[0] != positions.shape[0]:
@@ -187,7 +192,9 @@ class Simulation:
         )
         self.material = material
         if ejection_check not in EJECTION_CHECKS:
-            raise ValueError(f"ejection_check: must be one of {', '.join(map(repr, EJECTION_CHECKS))}, got {ejection_check!r}")
+            raise ValueError(
+                f"ejection_check: must be one of {', '.join(map(repr, EJECTION_CHECKS))}, got {ejection_check!r}"
+            )
         if ejection_check != "ignore":
             risk = self.ejection_risk()
             if risk:
@@ -236,7 +243,9 @@ class Simulation:
         max_steps = operator.index(max_steps)
         if max_steps < 1:
             raise ValueError(f"max_steps: must be at least 1, got {max_steps}")
-        r = self._core.relax(float(displacement_tolerance), float(force_tolerance), max_steps, force_reference)
+        r = self._core.relax(
+            float(displacement_tolerance), float(force_tolerance), max_steps, force_reference
+        )
         return RelaxResult(
             converged=bool(r["converged"]),
             reason=str(r["reason"]),
@@ -249,7 +258,9 @@ class Simulation:
         """Per-particle external forces (N x 2, N), held until changed (e.g. capillary forces)."""
         array = _float_array(forces, "external_forces", 2)
         if array.shape[0] != len(self):
-            raise ValueError(f"external_forces: must have shape ({len(self)}, 2), got {array.shape}")
+            raise ValueError(
+                f"external_forces: must have shape ({len(self)}, 2), got {array.shape}"
+            )
         self._core.set_external_forces(array)
 
     def clear_external_forces(self) -> None:

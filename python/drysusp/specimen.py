@@ -51,7 +51,9 @@ def _as_float_array(name: str, value: Any, ndim: int) -> npt.NDArray[np.float64]
         raise ValueError(f"{name}: must have shape {want}, got {array.shape}")
     converted = np.ascontiguousarray(array, dtype=np.float64)
     if not np.all(np.isfinite(converted)):
-        bad = int(np.flatnonzero(~np.isfinite(converted).reshape(converted.shape[0], -1).all(axis=1))[0])
+        bad = int(
+            np.flatnonzero(~np.isfinite(converted).reshape(converted.shape[0], -1).all(axis=1))[0]
+        )
         raise ValueError(f"{name}: values must be finite (m); entry {bad} is not")
     return converted
 
@@ -71,9 +73,13 @@ class Specimen:
 
     __slots__ = ("_core", "_psd", "_parameters")
 
-    def __init__(self, core: _core.Specimen, psd: PSD | None = None, parameters: dict[str, Any] | None = None):
+    def __init__(
+        self, core: _core.Specimen, psd: PSD | None = None, parameters: dict[str, Any] | None = None
+    ):
         if not isinstance(core, _core.Specimen):
-            raise TypeError("core: expected a drysusp._core.Specimen; use Specimen.generate or Specimen.from_arrays")
+            raise TypeError(
+                "core: expected a drysusp._core.Specimen; use Specimen.generate or Specimen.from_arrays"
+            )
         self._core = core
         self._psd = psd
         self._parameters: dict[str, Any] = dict(parameters or {})
@@ -163,7 +169,9 @@ class Specimen:
         if p.shape[1] != 2:
             raise ValueError(f"positions: must have shape (N, 2), got {p.shape}")
         if p.shape[0] != r.shape[0]:
-            raise ValueError(f"radii: needs one radius per position: {p.shape[0]} positions, {r.shape[0]} radii")
+            raise ValueError(
+                f"radii: needs one radius per position: {p.shape[0]} positions, {r.shape[0]} radii"
+            )
         core = _core.Specimen.from_arrays(p, r, width, height, film=film, seed=seed)
         return cls(core, psd, parameters)
 
@@ -230,7 +238,11 @@ class Specimen:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Specimen):
             return NotImplemented
-        return self._core == other._core and self._psd == other._psd and self._parameters == other._parameters
+        return (
+            self._core == other._core
+            and self._psd == other._psd
+            and self._parameters == other._parameters
+        )
 
     __hash__ = None  # type: ignore[assignment]
 
@@ -249,7 +261,9 @@ class Specimen:
         so a failed save leaves no half-written file behind."""
         target = os.fspath(path)
         directory = os.path.dirname(os.path.abspath(target))
-        psd_classes = np.zeros((0, 3)) if self._psd is None else np.array(self._psd.classes, dtype=np.float64)
+        psd_classes = (
+            np.zeros((0, 3)) if self._psd is None else np.array(self._psd.classes, dtype=np.float64)
+        )
         metadata = {
             "format": FILE_FORMAT,
             "drysusp_version": _core.__version__,
@@ -282,19 +296,37 @@ class Specimen:
     def load(cls, path: PathLike) -> Specimen:
         """Reads a specimen written by :meth:`save`; the arrays are validated again."""
         with np.load(os.fspath(path), allow_pickle=False) as data:
-            keys = {"positions", "radii", "width", "height", "film", "has_seed", "seed", "psd_classes", "metadata"}
+            keys = {
+                "positions",
+                "radii",
+                "width",
+                "height",
+                "film",
+                "has_seed",
+                "seed",
+                "psd_classes",
+                "metadata",
+            }
             missing = sorted(keys - set(data.files))
             if missing:
-                raise ValueError(f"path: {os.fspath(path)!r} is not a drysusp specimen file (missing {missing})")
+                raise ValueError(
+                    f"path: {os.fspath(path)!r} is not a drysusp specimen file (missing {missing})"
+                )
             metadata = json.loads(str(data["metadata"]))
             if metadata.get("format") != FILE_FORMAT:
-                raise ValueError(f"path: unknown specimen file format {metadata.get('format')!r}, expected {FILE_FORMAT!r}")
+                raise ValueError(
+                    f"path: unknown specimen file format {metadata.get('format')!r}, expected {FILE_FORMAT!r}"
+                )
             seed = int(data["seed"]) if bool(data["has_seed"]) else None
             classes = data["psd_classes"]
             psd: PSD | None = None
             if len(classes) > 0:
                 name = metadata.get("psd_name")
-                psd = PSD.preset(name) if name else PSD([tuple(float(v) for v in row) for row in classes])
+                psd = (
+                    PSD.preset(name)
+                    if name
+                    else PSD([tuple(float(v) for v in row) for row in classes])
+                )
             return cls._build(
                 data["positions"],
                 data["radii"],
@@ -337,7 +369,9 @@ class Specimen:
                 )
             )
         ax.plot([0.0, 0.0, w, w], [h, 0.0, 0.0, h], color="black", linewidth=1.2)
-        ax.plot([0.0, w], [h, h], color="tab:blue", linewidth=0.8, label="rim / initial water level")
+        ax.plot(
+            [0.0, w], [h, h], color="tab:blue", linewidth=0.8, label="rim / initial water level"
+        )
         if self.film > 0.0:
             y = h - self.film * scale
             ax.plot([0.0, w], [y, y], color="tab:blue", linewidth=0.6, linestyle="--", label="film")

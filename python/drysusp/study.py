@@ -26,7 +26,8 @@ import pathlib
 import platform
 import sys
 import time
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -37,7 +38,16 @@ from .scene import Scene
 from .specimen import Specimen
 
 #: Knobs in the order they appear in the table and the plot.
-KNOBS: tuple[str, ...] = ("beta", "rate", "front_update", "cutoff", "skin", "threads", "width", "relax_max_steps")
+KNOBS: tuple[str, ...] = (
+    "beta",
+    "rate",
+    "front_update",
+    "cutoff",
+    "skin",
+    "threads",
+    "width",
+    "relax_max_steps",
+)
 
 #: The pressure at which the water loss is compared (the paper's Table 1 reads 40 kPa), Pa.
 LOSS_PRESSURE = 40e3
@@ -64,7 +74,10 @@ COLUMNS: tuple[tuple[str, str], ...] = (
 )
 
 ERROR_COLUMNS: tuple[str, ...] = (
-    "max_water_loss_difference", "water_loss_at_40kPa_error", "air_entry_error", "end_pressure_error",
+    "max_water_loss_difference",
+    "water_loss_at_40kPa_error",
+    "air_entry_error",
+    "end_pressure_error",
 )
 
 
@@ -106,7 +119,12 @@ class StudyPlan:
 _NUMERICAL_KNOBS: dict[str, tuple[Any, ...]] = {
     "beta": (0.05, 0.2, 0.3),
     "rate": (5e7, 2e8, 4e8),
-    "front_update": ("every_k_steps:10", "every_k_steps:100", "displacement:1e-7", "displacement:3e-7"),
+    "front_update": (
+        "every_k_steps:10",
+        "every_k_steps:100",
+        "displacement:1e-7",
+        "displacement:3e-7",
+    ),
     "cutoff": (3e-6, 9e-6),
     "skin": (0.5e-6, 3e-6),
 }
@@ -118,7 +136,12 @@ def quick_plan() -> StudyPlan:
         name="quick",
         scene=StudyScene(width=0.3e-3, height=0.12e-3, film=30e-6),
         reference=_paper_reference(width=0.3e-3, relax_max_steps=50_000),
-        knobs={**_NUMERICAL_KNOBS, "threads": (1,), "width": (0.15e-3,), "relax_max_steps": (10_000,)},
+        knobs={
+            **_NUMERICAL_KNOBS,
+            "threads": (1,),
+            "width": (0.15e-3,),
+            "relax_max_steps": (10_000,),
+        },
     )
 
 
@@ -140,8 +163,14 @@ def standard_plan() -> StudyPlan:
 def _paper_reference(width: float, relax_max_steps: int) -> dict[str, Any]:
     # The paper's standard settings with the front rebuilt every step (model.md 6: the reference).
     return dict(
-        beta=0.1, rate=1e8, front_update="every_step", cutoff=None, skin=None, threads=None,
-        width=width, relax_max_steps=relax_max_steps,
+        beta=0.1,
+        rate=1e8,
+        front_update="every_step",
+        cutoff=None,
+        skin=None,
+        threads=None,
+        width=width,
+        relax_max_steps=relax_max_steps,
     )
 
 
@@ -183,7 +212,9 @@ def _monotone(pressure: np.ndarray, loss: np.ndarray) -> tuple[np.ndarray, np.nd
     return p[keep], w[keep]
 
 
-def max_curve_difference(p_ref: np.ndarray, w_ref: np.ndarray, p: np.ndarray, w: np.ndarray) -> float:
+def max_curve_difference(
+    p_ref: np.ndarray, w_ref: np.ndarray, p: np.ndarray, w: np.ndarray
+) -> float:
     """Largest |water-loss difference| (kg/m^2) between two curves over their common pressure range.
 
     Both curves are taken as piecewise linear in pressure (Pa); the difference is evaluated at
@@ -230,15 +261,18 @@ class Outcome:
     relax_steps: int
 
     @classmethod
-    def from_run(cls, run: Run, wall_time_s: float, cpu_time_s: float = math.nan) -> "Outcome":
+    def from_run(cls, run: Run, wall_time_s: float, cpu_time_s: float = math.nan) -> Outcome:
         c = run.curve
         air = run.events.air_entry
         end = run.events.end
         relax = run.metadata.get("relaxation") or {}
         return cls(
-            pressure=np.asarray(c.pressure, float), water_loss=np.asarray(c.water_loss, float),
+            pressure=np.asarray(c.pressure, float),
+            water_loss=np.asarray(c.water_loss, float),
             air_entry_pressure=float(air["pressure"]) if air else math.nan,
-            end_pressure=float(end["pressure"]) if end else (float(c.pressure[-1]) if len(c) else math.nan),
+            end_pressure=float(end["pressure"])
+            if end
+            else (float(c.pressure[-1]) if len(c) else math.nan),
             end_reason=str(end["reason"]) if end else "none",
             wall_time_s=float(wall_time_s),
             cpu_time_s=float(cpu_time_s),
@@ -248,7 +282,9 @@ class Outcome:
         )
 
 
-def compare(reference: Outcome, outcome: Outcome, loss_pressure: float = LOSS_PRESSURE) -> dict[str, float]:
+def compare(
+    reference: Outcome, outcome: Outcome, loss_pressure: float = LOSS_PRESSURE
+) -> dict[str, float]:
     """The four error measures of ``outcome`` against ``reference`` (signed, outcome - reference).
 
     ``max_water_loss_difference`` (kg/m^2, >= 0) over the common pressure range; the water loss at
@@ -287,12 +323,20 @@ def _run_setting(plan: StudyPlan, setting: dict[str, Any], seed: int) -> Outcome
     overrides = {} if setting["cutoff"] is None else {"cutoff": float(setting["cutoff"])}
     material = Material.preset(scene.material, **overrides)
     started, cpu_started = time.perf_counter(), time.process_time()
-    specimen = Specimen.generate(float(setting["width"]), scene.height, scene.psd, scene.content, scene.film, seed)
+    specimen = Specimen.generate(
+        float(setting["width"]), scene.height, scene.psd, scene.content, scene.film, seed
+    )
     drying = Scene.drying(
-        specimen, material, p_max=scene.p_max, rate=float(setting["rate"]), record_at=scene.record_at,
-        beta=float(setting["beta"]), threads=setting["threads"],
+        specimen,
+        material,
+        p_max=scene.p_max,
+        rate=float(setting["rate"]),
+        record_at=scene.record_at,
+        beta=float(setting["beta"]),
+        threads=setting["threads"],
         skin=None if setting["skin"] is None else float(setting["skin"]),
-        relax_max_steps=int(setting["relax_max_steps"]), **front_policy(setting["front_update"]),
+        relax_max_steps=int(setting["relax_max_steps"]),
+        **front_policy(setting["front_update"]),
     )
     run = drying.run(progress=False)
     wall, cpu = time.perf_counter() - started, time.process_time() - cpu_started
@@ -301,7 +345,9 @@ def _run_setting(plan: StudyPlan, setting: dict[str, Any], seed: int) -> Outcome
     return Outcome.from_run(run, wall, cpu)
 
 
-def _run_case(plan: StudyPlan, setting: dict[str, Any], seed: int, threads: int) -> tuple[Outcome | None, str, float]:
+def _run_case(
+    plan: StudyPlan, setting: dict[str, Any], seed: int, threads: int
+) -> tuple[Outcome | None, str, float]:
     """One case on a Dask worker (see :mod:`drysusp.ensemble`): (outcome, "", wall) or (None, message, wall).
 
     A setting whose threads are None (all cores) runs on the ``threads`` the runner gives a task.
@@ -326,7 +372,9 @@ def _describe(value: Any) -> str:
 class StudyTable:
     """The study's rows (dicts keyed by :data:`COLUMNS`), with CSV, Markdown and the Pareto plot."""
 
-    def __init__(self, plan: StudyPlan, rows: list[dict[str, Any]], metadata: dict[str, Any]) -> None:
+    def __init__(
+        self, plan: StudyPlan, rows: list[dict[str, Any]], metadata: dict[str, Any]
+    ) -> None:
         self.plan = plan
         self.rows = rows
         self.metadata = metadata
@@ -376,14 +424,31 @@ class StudyTable:
         lines = [head, "|" + "---|" * 14]
         for row in self.rows:
             lines.append(
-                "| " + " | ".join([
-                    str(row["knob"]) + ("" if row["knob"] not in ("reference", "seed") else f" (seed {row['seed']})"),
-                    str(row["value"]), str(row["status"]), _fmt(row["wall_time_s"], ".1f"), _fmt(row.get("cpu_time_s"), ".1f"), _fmt(row["steps"], "d"),
-                    _fmt(row["front_evaluations"], "d"), _fmt(row["max_water_loss_difference"], ".2e"),
-                    _fmt(row["water_loss_at_40kPa"], ".4f"), _fmt(row["water_loss_at_40kPa_error"], "+.2e"),
-                    _fmt(row["air_entry_pressure"], ".2f", 1e-3), _fmt(row["air_entry_error"], "+.2f", 1e-3),
-                    _fmt(row["end_pressure"], ".2f", 1e-3), _fmt(row["end_pressure_error"], "+.2f", 1e-3),
-                ]) + " |"
+                "| "
+                + " | ".join(
+                    [
+                        str(row["knob"])
+                        + (
+                            ""
+                            if row["knob"] not in ("reference", "seed")
+                            else f" (seed {row['seed']})"
+                        ),
+                        str(row["value"]),
+                        str(row["status"]),
+                        _fmt(row["wall_time_s"], ".1f"),
+                        _fmt(row.get("cpu_time_s"), ".1f"),
+                        _fmt(row["steps"], "d"),
+                        _fmt(row["front_evaluations"], "d"),
+                        _fmt(row["max_water_loss_difference"], ".2e"),
+                        _fmt(row["water_loss_at_40kPa"], ".4f"),
+                        _fmt(row["water_loss_at_40kPa_error"], "+.2e"),
+                        _fmt(row["air_entry_pressure"], ".2f", 1e-3),
+                        _fmt(row["air_entry_error"], "+.2f", 1e-3),
+                        _fmt(row["end_pressure"], ".2f", 1e-3),
+                        _fmt(row["end_pressure_error"], "+.2f", 1e-3),
+                    ]
+                )
+                + " |"
             )
         s = self.scatter()
         n = len(self.select("seed"))
@@ -409,12 +474,16 @@ class StudyTable:
         fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.5))
         ref = self.reference
         scatter = self.scatter()
-        measures = (("max_water_loss_difference", 1.0, "largest water-loss difference [kg/m$^2$]"),
-                    ("air_entry_error", 1e-3, "|air-entry pressure error| [kPa]"))
+        measures = (
+            ("max_water_loss_difference", 1.0, "largest water-loss difference [kg/m$^2$]"),
+            ("air_entry_error", 1e-3, "|air-entry pressure error| [kPa]"),
+        )
         for ax, (name, scale, label) in zip(axes, measures):
             floor = math.inf
             for knob in KNOBS:
-                rows = [r for r in self.select(knob) if r["status"] == "ok" and math.isfinite(r[name])]
+                rows = [
+                    r for r in self.select(knob) if r["status"] == "ok" and math.isfinite(r[name])
+                ]
                 if not rows:
                     continue
                 points = [(r["wall_time_s"], abs(r[name]) * scale, r["value"]) for r in rows]
@@ -422,15 +491,27 @@ class StudyTable:
                     points.append((ref["wall_time_s"], 0.0, "ref"))
                 points.sort()
                 t, e, labels = zip(*points)
-                line, = ax.plot(t, e, marker="o", lw=1.0, label=knob)
+                (line,) = ax.plot(t, e, marker="o", lw=1.0, label=knob)
                 for ti, ei, li in zip(t, e, labels):
                     if li != "ref":
-                        ax.annotate(str(li), (ti, ei), fontsize=6, color=line.get_color(),
-                                    xytext=(2, 2), textcoords="offset points")
+                        ax.annotate(
+                            str(li),
+                            (ti, ei),
+                            fontsize=6,
+                            color=line.get_color(),
+                            xytext=(2, 2),
+                            textcoords="offset points",
+                        )
                 positive = [v for v in e if v > 0]
                 floor = min([floor] + positive)
             if math.isfinite(scatter[name]):
-                ax.axhline(abs(scatter[name]) * scale, color="0.3", ls="--", lw=1.0, label="seed scatter (RMS)")
+                ax.axhline(
+                    abs(scatter[name]) * scale,
+                    color="0.3",
+                    ls="--",
+                    lw=1.0,
+                    label="seed scatter (RMS)",
+                )
             ax.set_xscale("log")
             ax.set_yscale("symlog", linthresh=(floor if math.isfinite(floor) else 1.0) / 2)
             ax.set_ylim(bottom=0.0)
@@ -439,25 +520,36 @@ class StudyTable:
             ax.grid(True, which="both", lw=0.3)
         if axes[0].get_legend_handles_labels()[0]:
             axes[0].legend(frameon=False, fontsize=7)
-        fig.suptitle(f"accuracy vs cost: {self.plan.name} scene ({self.metadata.get('machine', '')})", fontsize=9)
+        fig.suptitle(
+            f"accuracy vs cost: {self.plan.name} scene ({self.metadata.get('machine', '')})",
+            fontsize=9,
+        )
         fig.tight_layout()
         if path is not None:
             fig.savefig(path, dpi=130)
         return fig
 
     @classmethod
-    def load(cls, out: str | os.PathLike[str]) -> "StudyTable":
+    def load(cls, out: str | os.PathLike[str]) -> StudyTable:
         """Reads a study back from the ``accuracy.json`` that :meth:`write` left in ``out``."""
         data = json.loads((pathlib.Path(out) / "accuracy.json").read_text(encoding="utf-8"))
         p = data["plan"]
         scene = dict(p["scene"], record_at=tuple(p["scene"]["record_at"]))
         plan = StudyPlan(
-            name=p["name"], scene=StudyScene(**scene), reference=dict(p["reference"]),
-            knobs={k: tuple(v) for k, v in p["knobs"].items()}, seeds=tuple(p["seeds"]),
+            name=p["name"],
+            scene=StudyScene(**scene),
+            reference=dict(p["reference"]),
+            knobs={k: tuple(v) for k, v in p["knobs"].items()},
+            seeds=tuple(p["seeds"]),
             loss_pressure=float(p["loss_pressure_Pa"]),
         )
-        numeric = {n for n, u in COLUMNS if u and n not in ("steps", "front_evaluations", "relax_steps")}
-        rows = [{k: (math.nan if v is None and k in numeric else v) for k, v in r.items()} for r in data["rows"]]
+        numeric = {
+            n for n, u in COLUMNS if u and n not in ("steps", "front_evaluations", "relax_steps")
+        }
+        rows = [
+            {k: (math.nan if v is None and k in numeric else v) for k, v in r.items()}
+            for r in data["rows"]
+        ]
         return cls(plan, rows, dict(data["metadata"]))
 
     def write(self, out: str | os.PathLike[str]) -> dict[str, pathlib.Path]:
@@ -471,10 +563,18 @@ class StudyTable:
             "plot": directory / "accuracy.png",
         }
         paths["markdown"].write_text(self._markdown_document(), encoding="utf-8")
-        paths["json"].write_text(json.dumps(
-            {"metadata": self.metadata, "plan": _plan_dict(self.plan), "rows": [_json_row(r) for r in self.rows]},
-            indent=2, allow_nan=False,
-        ), encoding="utf-8")
+        paths["json"].write_text(
+            json.dumps(
+                {
+                    "metadata": self.metadata,
+                    "plan": _plan_dict(self.plan),
+                    "rows": [_json_row(r) for r in self.rows],
+                },
+                indent=2,
+                allow_nan=False,
+            ),
+            encoding="utf-8",
+        )
         import matplotlib.pyplot as plt
 
         plt.close(self.plot(paths["plot"]))
@@ -504,7 +604,9 @@ def _csv_cell(value: Any) -> str:
 
 
 def _json_row(row: dict[str, Any]) -> dict[str, Any]:
-    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in row.items()}
+    return {
+        k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in row.items()
+    }
 
 
 def _fmt(value: Any, spec: str, scale: float = 1.0) -> str:
@@ -517,20 +619,47 @@ def _fmt(value: Any, spec: str, scale: float = 1.0) -> str:
 
 def _plan_dict(plan: StudyPlan) -> dict[str, Any]:
     return {
-        "name": plan.name, "scene": dataclasses.asdict(plan.scene), "reference": plan.reference,
-        "knobs": {k: list(v) for k, v in plan.knobs.items()}, "seeds": list(plan.seeds),
+        "name": plan.name,
+        "scene": dataclasses.asdict(plan.scene),
+        "reference": plan.reference,
+        "knobs": {k: list(v) for k, v in plan.knobs.items()},
+        "seeds": list(plan.seeds),
         "loss_pressure_Pa": plan.loss_pressure,
     }
 
 
-def _row(knob: str, value: Any, seed: int, outcome: Outcome | None, errors: dict[str, float] | None,
-         status: str, message: str = "", wall: float = math.nan) -> dict[str, Any]:
+def _row(
+    knob: str,
+    value: Any,
+    seed: int,
+    outcome: Outcome | None,
+    errors: dict[str, float] | None,
+    status: str,
+    message: str = "",
+    wall: float = math.nan,
+) -> dict[str, Any]:
     row: dict[str, Any] = {name: math.nan for name, _ in COLUMNS}
-    row.update(knob=knob, value=_describe(value), seed=seed, status=status, message=message, end_reason="",
-               wall_time_s=wall, steps=None, front_evaluations=None, relax_steps=None)
+    row.update(
+        knob=knob,
+        value=_describe(value),
+        seed=seed,
+        status=status,
+        message=message,
+        end_reason="",
+        wall_time_s=wall,
+        steps=None,
+        front_evaluations=None,
+        relax_steps=None,
+    )
     if outcome is not None:
-        row.update(wall_time_s=outcome.wall_time_s, cpu_time_s=outcome.cpu_time_s, steps=outcome.steps, front_evaluations=outcome.front_evaluations,
-                   relax_steps=outcome.relax_steps, end_reason=outcome.end_reason)
+        row.update(
+            wall_time_s=outcome.wall_time_s,
+            cpu_time_s=outcome.cpu_time_s,
+            steps=outcome.steps,
+            front_evaluations=outcome.front_evaluations,
+            relax_steps=outcome.relax_steps,
+            end_reason=outcome.end_reason,
+        )
     if errors is not None:
         row.update(errors)
     return row
@@ -576,10 +705,16 @@ def accuracy(
             raise ValueError(f"seeds: expected one or more integers >= 0, got {list(seeds)!r}")
         plan = dataclasses.replace(plan, seeds=chosen)
     if width is not None:
-        if isinstance(width, bool) or not isinstance(width, (int, float)) or not math.isfinite(width) or width <= 0:
+        if (
+            isinstance(width, bool)
+            or not isinstance(width, (int, float))
+            or not math.isfinite(width)
+            or width <= 0
+        ):
             raise ValueError(f"width: must be a finite number > 0 m, got {width!r}")
         plan = dataclasses.replace(
-            plan, name=f"{plan.name} (width {width * 1e3:g} mm)",
+            plan,
+            name=f"{plan.name} (width {width * 1e3:g} mm)",
             scene=dataclasses.replace(plan.scene, width=float(width)),
             reference={**plan.reference, "width": float(width)},
             knobs={**plan.knobs, "width": (float(width) / 2,)},
@@ -587,7 +722,9 @@ def accuracy(
     names = list(plan.knobs) if knobs is None else list(knobs)
     for name in names:
         if name not in plan.knobs:
-            raise ValueError(f"knobs: unknown knob {name!r}; this plan varies: {', '.join(plan.knobs)}")
+            raise ValueError(
+                f"knobs: unknown knob {name!r}; this plan varies: {', '.join(plan.knobs)}"
+            )
     for value in plan.knobs.get("front_update", ()) + (plan.reference["front_update"],):
         front_policy(value)
     metadata: dict[str, Any] = {
@@ -595,11 +732,14 @@ def accuracy(
         "machine": f"{platform.machine()} {platform.processor() or platform.system()}, {os.cpu_count()} cores",
         "python": sys.version.split()[0],
         "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-        "command": "drysusp study accuracy" + (" --quick" if quick and plan.name.startswith("quick") else "")
+        "command": "drysusp study accuracy"
+        + (" --quick" if quick and plan.name.startswith("quick") else "")
         + (f" --width {width:g}" if width is not None else "")
         + (f" --seeds {' '.join(map(str, plan.seeds))}" if seeds is not None else "")
-        + (f" --knobs {','.join(names)}" if knobs is not None else "") + (f" --out {out}" if out else "")
-        + (f" --workers {workers}" if workers is not None else "") + (f" --scheduler {scheduler}" if scheduler else ""),
+        + (f" --knobs {','.join(names)}" if knobs is not None else "")
+        + (f" --out {out}" if out else "")
+        + (f" --workers {workers}" if workers is not None else "")
+        + (f" --scheduler {scheduler}" if scheduler else ""),
         "units": {"wall_time_s": "s", "water_loss": "kg/m^2", "pressure": "Pa"},
     }
     table = StudyTable(plan, [], metadata)
@@ -617,8 +757,14 @@ def accuracy(
         cluster = ensemble._Cluster(workers, scheduler, len(jobs), None)
         metadata["where"] = cluster.where
         futures = [
-            cluster.client.submit(_run_case, plan, _setting(plan, None if knob in ("reference", "seed") else knob, value),
-                                  seed, cluster.threads, pure=False)
+            cluster.client.submit(
+                _run_case,
+                plan,
+                _setting(plan, None if knob in ("reference", "seed") else knob, value),
+                seed,
+                cluster.threads,
+                pure=False,
+            )
             for knob, value, seed in jobs
         ]
     try:
@@ -643,12 +789,19 @@ def accuracy(
                     reference = seed_reference = outcome
                 base = seed_reference if knob == "seed" else reference
                 assert base is not None
-                table.rows.append(_row(knob, value, seed, outcome, compare(base, outcome, plan.loss_pressure), "ok"))
+                table.rows.append(
+                    _row(
+                        knob, value, seed, outcome, compare(base, outcome, plan.loss_pressure), "ok"
+                    )
+                )
             if progress:
                 r = table.rows[-1]
-                print(f"[{index + 1}/{len(jobs)}] {knob}={r['value']} seed {seed}: {r['status']}, "
-                      f"{r['wall_time_s']:.1f} s, max dW {r['max_water_loss_difference']:.3g} kg/m^2",
-                      file=sys.stderr, flush=True)
+                print(
+                    f"[{index + 1}/{len(jobs)}] {knob}={r['value']} seed {seed}: {r['status']}, "
+                    f"{r['wall_time_s']:.1f} s, max dW {r['max_water_loss_difference']:.3g} kg/m^2",
+                    file=sys.stderr,
+                    flush=True,
+                )
             metadata["total_wall_time_s"] = time.perf_counter() - started
             if out is not None:
                 table.write(out)
@@ -677,26 +830,55 @@ def add_cli(subparsers: Any) -> argparse.ArgumentParser:
     study = subparsers.add_parser("study", help="numerical studies (accuracy versus cost)")
     kinds = study.add_subparsers(dest="study", metavar="STUDY", required=True)
     acc = kinds.add_parser(
-        "accuracy", help="vary one numerical knob at a time against a reference; table + Pareto plot",
+        "accuracy",
+        help="vary one numerical knob at a time against a reference; table + Pareto plot",
         description="Runs the accuracy-versus-cost study and writes accuracy.csv, accuracy.md, "
         "accuracy.json and accuracy.png to --out (see docs/accuracy.md).",
     )
-    acc.add_argument("--quick", action="store_true", help="the small quick scene (minutes) instead of the 2 mm standard scene")
+    acc.add_argument(
+        "--quick",
+        action="store_true",
+        help="the small quick scene (minutes) instead of the 2 mm standard scene",
+    )
     acc.add_argument("--out", required=True, help="output directory")
-    acc.add_argument("--seeds", type=int, nargs="+", default=None, help="specimen seeds (default 1 2 3)")
-    acc.add_argument("--width", type=float, default=None, help="specimen width in m (default: the scene's; 2e-3 standard)")
+    acc.add_argument(
+        "--seeds", type=int, nargs="+", default=None, help="specimen seeds (default 1 2 3)"
+    )
+    acc.add_argument(
+        "--width",
+        type=float,
+        default=None,
+        help="specimen width in m (default: the scene's; 2e-3 standard)",
+    )
     acc.add_argument("--knobs", default=None, help=f"comma-separated subset of: {','.join(KNOBS)}")
     acc.add_argument("--no-progress", action="store_true", help="no line per run on stderr")
     where = acc.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=None, help="run the cases on a local Dask cluster of N worker processes")
-    where.add_argument("--scheduler", default=None, help="run the cases on the Dask cluster at this address (tcp://host:8786)")
+    where.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="run the cases on a local Dask cluster of N worker processes",
+    )
+    where.add_argument(
+        "--scheduler",
+        default=None,
+        help="run the cases on the Dask cluster at this address (tcp://host:8786)",
+    )
     acc.set_defaults(func=_run_accuracy_cli)
     return acc
 
 
 def _run_accuracy_cli(args: argparse.Namespace) -> int:
     knobs = None if args.knobs is None else [k.strip() for k in args.knobs.split(",") if k.strip()]
-    table = accuracy(quick=args.quick, out=args.out, seeds=args.seeds, knobs=knobs, progress=not args.no_progress,
-                     width=args.width, workers=args.workers, scheduler=args.scheduler)
+    table = accuracy(
+        quick=args.quick,
+        out=args.out,
+        seeds=args.seeds,
+        knobs=knobs,
+        progress=not args.no_progress,
+        width=args.width,
+        workers=args.workers,
+        scheduler=args.scheduler,
+    )
     print(f"{len(table)} runs written to {args.out}", file=sys.stderr)
     return 130 if table.metadata.get("status") == "interrupted" else 0

@@ -56,7 +56,12 @@ pub struct Programme {
 
 impl Default for Programme {
     fn default() -> Self {
-        Programme { control: Control::Pressure, time_acceleration: 1.0, curing: None, time_max: None }
+        Programme {
+            control: Control::Pressure,
+            time_acceleration: 1.0,
+            curing: None,
+            time_max: None,
+        }
     }
 }
 
@@ -74,7 +79,10 @@ impl DryingOptions {
         require_positive("height", self.height, "m")?;
         require_non_negative("film", self.film, "m")?;
         if self.film >= self.height {
-            return Err(Error::invalid("film", format!("must be below the height {} m, got {} m", self.height, self.film)));
+            return Err(Error::invalid(
+                "film",
+                format!("must be below the height {} m, got {} m", self.height, self.film),
+            ));
         }
         match self.front_update {
             FrontUpdate::EveryKSteps(0) => {
@@ -102,10 +110,19 @@ impl DryingOptions {
             require_positive("curing.rewet_to", c.rewet_to, "Pa")?;
             require_positive("curing.rewet_rate", c.rewet_rate, "kg/m^2/s")?;
             if c.rewet_to >= c.threshold {
-                return Err(Error::invalid("curing.rewet_to", format!("must lie below the threshold {} Pa, got {} Pa", c.threshold, c.rewet_to)));
+                return Err(Error::invalid(
+                    "curing.rewet_to",
+                    format!(
+                        "must lie below the threshold {} Pa, got {} Pa",
+                        c.threshold, c.rewet_to
+                    ),
+                ));
             }
             if g.time_max.is_none() {
-                return Err(Error::invalid("time_max", "is needed with curing (a cured specimen dries for ever)"));
+                return Err(Error::invalid(
+                    "time_max",
+                    "is needed with curing (a cured specimen dries for ever)",
+                ));
             }
         }
         Ok(())

@@ -12,7 +12,11 @@ type V2 = Vector2<f64>;
 /// A fresh engine at rest at the relaxed engine's positions, for drying with `options`.
 /// Relaxation runs with its own (heavier) damping; drying starts from rest with the scene's.
 /// Without a skin in `options`, the drying takes `DRYING_SKIN_FACTOR` x the cutoff.
-pub fn drying_engine(relaxed: &Engine, material: &Material, mut options: EngineOptions) -> Result<Engine> {
+pub fn drying_engine(
+    relaxed: &Engine,
+    material: &Material,
+    mut options: EngineOptions,
+) -> Result<Engine> {
     let positions = relaxed.in_input_order(&relaxed.particles().position);
     let radii = relaxed.in_input_order(&relaxed.particles().radius);
     options.skin = options.skin.or(Some(DRYING_SKIN_FACTOR * relaxed.law().cutoff()));
@@ -39,10 +43,17 @@ pub const DEFAULT_RELAX_BETA: f64 = 0.2;
 
 /// The engine options of the relaxation: the drying's, with the relaxation's own damping
 /// (1/s) and Eq. 8 beta, and no capillary forces.
-pub fn relaxation_engine_options(drying: &EngineOptions, damping: f64, beta: f64) -> Result<EngineOptions> {
+pub fn relaxation_engine_options(
+    drying: &EngineOptions,
+    damping: f64,
+    beta: f64,
+) -> Result<EngineOptions> {
     require_non_negative("relax_damping", damping, "1/s")?;
     if !(beta > 0.0 && beta <= 1.0) {
-        return Err(Error::invalid("relax_beta", format!("must lie in (0, 1] (Eq. 8), got {beta}")));
+        return Err(Error::invalid(
+            "relax_beta",
+            format!("must lie in (0, 1] (Eq. 8), got {beta}"),
+        ));
     }
     let effects = crate::solver::Effects { capillary: false, ..drying.effects };
     Ok(EngineOptions { damping, beta, effects, ..drying.clone() })

@@ -83,7 +83,9 @@ pub fn dry_arc_force(
     let psi = 0.5 * (end - start);
     let mid = 0.5 * (start + end);
     let magnitude = match model {
-        CapillaryModel::Full | CapillaryModel::Balanced => cap_force_full(pressure, gamma, radius, psi),
+        CapillaryModel::Full | CapillaryModel::Balanced => {
+            cap_force_full(pressure, gamma, radius, psi)
+        }
         CapillaryModel::PressureOnly => cap_force_pressure_only(pressure, radius, psi),
     };
     -magnitude * Vector2::new(mid.cos(), mid.sin())
@@ -93,7 +95,13 @@ pub fn dry_arc_force(
 /// the water pressure on the wetted rest of the circle, p R (integral of n over the wetted
 /// arc) = -2 p R sin(psi) n, plus the meniscus tension 2 gamma (= p r, Eq. 1) pulling along the
 /// surface at both contact points, -4 gamma sin(psi) n:  f = -2 sin(psi) (p R + 2 gamma) n.
-pub fn dry_arc_line_load(pressure: f64, gamma: f64, radius: f64, start: f64, end: f64) -> Vector2<f64> {
+pub fn dry_arc_line_load(
+    pressure: f64,
+    gamma: f64,
+    radius: f64,
+    start: f64,
+    end: f64,
+) -> Vector2<f64> {
     if end - start >= std::f64::consts::TAU {
         return Vector2::zeros();
     }
@@ -138,7 +146,11 @@ impl BodyDepth {
 
 /// L = sum d_a |f_a| / sum |f_a| (see [`BodyDepth`]); 0 where no arc carries a load.
 pub fn body_depth(weighted: f64, weight: f64) -> f64 {
-    if weight > 0.0 { weighted / weight } else { 0.0 }
+    if weight > 0.0 {
+        weighted / weight
+    } else {
+        0.0
+    }
 }
 
 #[cfg(test)]
@@ -159,7 +171,14 @@ mod tests {
 
     #[test]
     fn fully_dry_particle_feels_no_net_force() {
-        let f = dry_arc_force(CapillaryModel::Full, 1e4, 0.07, 1e-5, 0.3, 0.3 + 2.0 * std::f64::consts::PI);
+        let f = dry_arc_force(
+            CapillaryModel::Full,
+            1e4,
+            0.07,
+            1e-5,
+            0.3,
+            0.3 + 2.0 * std::f64::consts::PI,
+        );
         assert_eq!(f.norm(), 0.0);
     }
 

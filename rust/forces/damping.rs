@@ -13,7 +13,13 @@ pub fn damping_force(alpha: f64, mass: f64, velocity: Vector2<f64>) -> Vector2<f
 /// (1 - alpha h/2)/(1 + alpha h/2) lies in (-1, 1] for every alpha h >= 0, so damping never
 /// destabilises the scheme, and the steady state v = F/(m alpha) is exact.
 #[inline]
-pub fn damped_velocity(velocity: Vector2<f64>, force: Vector2<f64>, inverse_mass: f64, alpha: f64, h: f64) -> Vector2<f64> {
+pub fn damped_velocity(
+    velocity: Vector2<f64>,
+    force: Vector2<f64>,
+    inverse_mass: f64,
+    alpha: f64,
+    h: f64,
+) -> Vector2<f64> {
     let half = 0.5 * alpha * h;
     ((1.0 - half) * velocity + h * inverse_mass * force) / (1.0 + half)
 }
@@ -21,7 +27,13 @@ pub fn damped_velocity(velocity: Vector2<f64>, force: Vector2<f64>, inverse_mass
 /// Energy (J) the damping force removes over a velocity update of length `h` (s): the damping
 /// force at the mid-point velocity times the distance travelled at it.
 #[inline]
-pub fn dissipated_energy(alpha: f64, mass: f64, before: Vector2<f64>, after: Vector2<f64>, h: f64) -> f64 {
+pub fn dissipated_energy(
+    alpha: f64,
+    mass: f64,
+    before: Vector2<f64>,
+    after: Vector2<f64>,
+    h: f64,
+) -> f64 {
     let mid = 0.5 * (before + after);
     alpha * mass * mid.norm_squared() * h
 }

@@ -32,7 +32,12 @@ pub fn face_gaps(position: Vector2<f64>, radius: f64, width: f64) -> [(f64, Vect
 /// Face forces on a particle of radius `radius` (m) at `position` (m) in a mold of `width` (m).
 /// Positive law force = attraction, so it points towards the face.
 #[inline]
-pub fn face_action(law: &InterparticleLaw, position: Vector2<f64>, radius: f64, width: f64) -> FaceAction {
+pub fn face_action(
+    law: &InterparticleLaw,
+    position: Vector2<f64>,
+    radius: f64,
+    width: f64,
+) -> FaceAction {
     let mut action = FaceAction::default();
     for (gap, towards) in face_gaps(position, radius, width) {
         if gap < law.cutoff() {
@@ -48,8 +53,16 @@ pub fn face_action(law: &InterparticleLaw, position: Vector2<f64>, radius: f64, 
 }
 
 /// Potential energy (J) of the face interactions of one particle (zero beyond the cutoff).
-pub fn face_potential(law: &InterparticleLaw, position: Vector2<f64>, radius: f64, width: f64) -> f64 {
-    face_gaps(position, radius, width).iter().map(|&(gap, _)| law.potential(gap, 2.0 * radius)).sum()
+pub fn face_potential(
+    law: &InterparticleLaw,
+    position: Vector2<f64>,
+    radius: f64,
+    width: f64,
+) -> f64 {
+    face_gaps(position, radius, width)
+        .iter()
+        .map(|&(gap, _)| law.potential(gap, 2.0 * radius))
+        .sum()
 }
 
 #[cfg(test)]

@@ -24,7 +24,8 @@ pub fn vdw(a: f64, r_eff: f64, hamaker: f64) -> (f64, f64) {
 /// Prefactor of Eq. 3 per unit effective radius, C = 2 pi eps0 eps_r zeta^2 / delta, N/m^2.
 #[inline]
 pub fn electrostatic_prefactor(m: &Material) -> f64 {
-    2.0 * std::f64::consts::PI * VACUUM_PERMITTIVITY * m.permittivity * m.zeta * m.zeta / m.debye_length()
+    2.0 * std::f64::consts::PI * VACUUM_PERMITTIVITY * m.permittivity * m.zeta * m.zeta
+        / m.debye_length()
 }
 
 /// Eq. 3: double-layer repulsion F = -C R x / (1 + x), x = exp(-a / delta) (N), and its
@@ -47,7 +48,13 @@ pub fn resultant_3d(a: f64, r_eff: f64, hamaker: f64, prefactor: f64, debye: f64
 
 /// Antiderivative of Eq. 4 with respect to the gap: -A_H R / (12 a) + C R delta ln(1 + x).
 #[inline]
-fn resultant_3d_antiderivative(a: f64, r_eff: f64, hamaker: f64, prefactor: f64, debye: f64) -> f64 {
+fn resultant_3d_antiderivative(
+    a: f64,
+    r_eff: f64,
+    hamaker: f64,
+    prefactor: f64,
+    debye: f64,
+) -> f64 {
     -hamaker * r_eff / (12.0 * a) + prefactor * r_eff * debye * (-a / debye).exp().ln_1p()
 }
 
@@ -264,7 +271,10 @@ impl InterparticleLaw {
     pub fn parabola(&self, a: f64, r_eff: f64) -> (f64, f64) {
         let u = a - self.transition;
         let slope_t = self.transition_slope_per_r * r_eff;
-        (self.transition_force_per_r * r_eff + (slope_t - self.f_p * u) * u, slope_t - 2.0 * self.f_p * u)
+        (
+            self.transition_force_per_r * r_eff + (slope_t - self.f_p * u) * u,
+            slope_t - 2.0 * self.f_p * u,
+        )
     }
 
     /// The mapped law times the taper S on [taper_start, cutoff): (F S, F' S + F S').
@@ -312,8 +322,13 @@ impl InterparticleLaw {
             return 0.0;
         }
         let antiderivative = |x: f64| {
-            resultant_3d_antiderivative(self.to_3d_gap(x), r_eff, self.hamaker, self.prefactor, self.debye)
-                / self.gap_scale
+            resultant_3d_antiderivative(
+                self.to_3d_gap(x),
+                r_eff,
+                self.hamaker,
+                self.prefactor,
+                self.debye,
+            ) / self.gap_scale
         };
         if a >= self.taper_start {
             return -self.taper_integral(a, r_eff);
@@ -325,7 +340,8 @@ impl InterparticleLaw {
         }
         // integral of the parabola (Taylor form, see `parabola`) from a to the transition
         let u = a - self.transition;
-        let (f_t, slope_t) = (self.transition_force_per_r * r_eff, self.transition_slope_per_r * r_eff);
+        let (f_t, slope_t) =
+            (self.transition_force_per_r * r_eff, self.transition_slope_per_r * r_eff);
         let parabola_work = -u * (f_t + u * (0.5 * slope_t - self.f_p * u / 3.0));
         at_taper - (upper - antiderivative(self.transition)) - parabola_work
     }
@@ -337,7 +353,11 @@ impl InterparticleLaw {
         }
         let half = 0.5 * (self.cutoff - from);
         let mid = 0.5 * (self.cutoff + from);
-        GAUSS_LEGENDRE_8.iter().map(|&(x, w)| w * self.tapered(mid + half * x, r_eff).0).sum::<f64>() * half
+        GAUSS_LEGENDRE_8
+            .iter()
+            .map(|&(x, w)| w * self.tapered(mid + half * x, r_eff).0)
+            .sum::<f64>()
+            * half
     }
 
     /// Eq. 2 with this material's Hamaker constant at the physical 3D gap `a` (m).
@@ -394,7 +414,10 @@ fn check_values(name: &str, values: &[f64], positive: bool, unit: &str) -> Resul
         let bad = !v.is_finite() || (positive && v <= 0.0);
         if bad {
             let range = if positive { "finite and > 0" } else { "finite" };
-            return Err(Error::invalid(name, format!("must be {range} {unit}, got {v} at index {i}")));
+            return Err(Error::invalid(
+                name,
+                format!("must be {range} {unit}, got {v} at index {i}"),
+            ));
         }
     }
     Ok(())
@@ -404,16 +427,32 @@ fn check_values(name: &str, values: &[f64], positive: bool, unit: &str) -> Resul
 /// (m; for [`Term::Face`] `r1` is the particle radius, named `r` in messages, and `r2` is
 /// ignored: pass an empty slice): (force N, dF/da N/m). Inputs are
 /// validated first; the physical 3D terms need a > 0.
-pub fn evaluate(law: &InterparticleLaw, term: Term, a: &[f64], r1: &[f64], r2: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
+pub fn evaluate(
+    law: &InterparticleLaw,
+    term: Term,
+    a: &[f64],
+    r1: &[f64],
+    r2: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>)> {
     let n = a.len();
     if r1.len() != n || (term != Term::Face && r2.len() != n) {
         return Err(Error::invalid(
             "a",
-            format!("gaps and radii must have the same length, got {}, {} and {}", n, r1.len(), r2.len()),
+            format!(
+                "gaps and radii must have the same length, got {}, {} and {}",
+                n,
+                r1.len(),
+                r2.len()
+            ),
         ));
     }
     let physical = matches!(term, Term::VanDerWaals | Term::Electrostatic);
-    check_values("a", a, physical, if physical { "m (the physical 3D terms need a gap)" } else { "m" })?;
+    check_values(
+        "a",
+        a,
+        physical,
+        if physical { "m (the physical 3D terms need a gap)" } else { "m" },
+    )?;
     check_values(if term == Term::Face { "r" } else { "r1" }, r1, true, "m")?;
     if term != Term::Face {
         check_values("r2", r2, true, "m")?;
@@ -435,17 +474,31 @@ pub fn evaluate(law: &InterparticleLaw, term: Term, a: &[f64], r1: &[f64], r2: &
 
 /// Potential energy (J) of the 2D pair law for arrays of gaps and radii (m), validated like
 /// [`evaluate`].
-pub fn evaluate_potential(law: &InterparticleLaw, a: &[f64], r1: &[f64], r2: &[f64]) -> Result<Vec<f64>> {
+pub fn evaluate_potential(
+    law: &InterparticleLaw,
+    a: &[f64],
+    r1: &[f64],
+    r2: &[f64],
+) -> Result<Vec<f64>> {
     if r1.len() != a.len() || r2.len() != a.len() {
         return Err(Error::invalid(
             "a",
-            format!("gaps and radii must have the same length, got {}, {} and {}", a.len(), r1.len(), r2.len()),
+            format!(
+                "gaps and radii must have the same length, got {}, {} and {}",
+                a.len(),
+                r1.len(),
+                r2.len()
+            ),
         ));
     }
     check_values("a", a, false, "m")?;
     check_values("r1", r1, true, "m")?;
     check_values("r2", r2, true, "m")?;
-    Ok(a.iter().zip(r1).zip(r2).map(|((&a, &r1), &r2)| law.potential(a, effective_radius(r1, r2))).collect())
+    Ok(a.iter()
+        .zip(r1)
+        .zip(r2)
+        .map(|((&a, &r1), &r2)| law.potential(a, effective_radius(r1, r2)))
+        .collect())
 }
 
 #[cfg(test)]
@@ -512,7 +565,9 @@ mod tests {
     #[test]
     fn equilibrium_distance_3d_of_the_presets() {
         assert!(rel(equilibrium_distance_3d(&fly()).unwrap(), 1.784_857_028_613_755e-8) < 1e-11);
-        assert!(rel(equilibrium_distance_3d(&cement()).unwrap(), 3.473_041_069_858_372_3e-9) < 1e-11);
+        assert!(
+            rel(equilibrium_distance_3d(&cement()).unwrap(), 3.473_041_069_858_372_3e-9) < 1e-11
+        );
     }
 
     #[test]
@@ -535,7 +590,9 @@ mod tests {
     fn zero_force_at_the_2d_equilibrium_distance_for_any_radius_and_mapping() {
         for mapping in [Mapping::Scale, Mapping::Shift] {
             for a0 in [1.5e-6, 3.0e-6] {
-                let law = InterparticleLaw::new(&Material { mapping, equilibrium_distance: a0, ..fly() }).unwrap();
+                let law =
+                    InterparticleLaw::new(&Material { mapping, equilibrium_distance: a0, ..fly() })
+                        .unwrap();
                 for r in [1e-6, 2e-6, 1e-5, 3.2e-5] {
                     let (f, df) = law.force(a0, r);
                     // |F| against the force change over a relative gap change of 1e-9
@@ -644,7 +701,12 @@ mod tests {
 
     #[test]
     fn potential_derivative_is_the_force_and_vanishes_at_the_cutoff() {
-        for m in [fly(), cement(), Material { cutoff_taper: 3.0e-6, ..fly() }, Material { mapping: Mapping::Shift, ..fly() }] {
+        for m in [
+            fly(),
+            cement(),
+            Material { cutoff_taper: 3.0e-6, ..fly() },
+            Material { mapping: Mapping::Shift, ..fly() },
+        ] {
             let law = InterparticleLaw::new(&m).unwrap();
             let r = 1e-5;
             let h = 1e-3 * law.debye_length();
@@ -661,7 +723,9 @@ mod tests {
             }
             assert_eq!(law.potential(law.cutoff(), r), 0.0);
             let just_below = law.potential(law.cutoff() * (1.0 - 1e-9), r);
-            assert!(just_below.abs() <= law.force(law.cutoff() * 0.99, r).0.abs() * law.cutoff() * 2e-9);
+            assert!(
+                just_below.abs() <= law.force(law.cutoff() * 0.99, r).0.abs() * law.cutoff() * 2e-9
+            );
             // continuous across the transition
             let t = law.transition();
             let jump = law.potential(t * (1.0 + 1e-12), r) - law.potential(t * (1.0 - 1e-12), r);
@@ -684,7 +748,10 @@ mod tests {
         let soft = InterparticleLaw::new(&Material { cutoff_taper: 2.0e-6, ..fly() }).unwrap();
         let r = 1e-5;
         let (f, df) = soft.force(soft.cutoff() * (1.0 - 1e-9), r);
-        assert!(f.abs() < 1e-15 * hard.force(2e-6, r).0.max(1.0) && df.abs() < 1e-6 * hard.force(4e-6, r).1.abs());
+        assert!(
+            f.abs() < 1e-15 * hard.force(2e-6, r).0.max(1.0)
+                && df.abs() < 1e-6 * hard.force(4e-6, r).1.abs()
+        );
         for a in [-1e-6, 0.0, 1.0e-6, 1.5e-6, 2.0e-6, 3.9e-6] {
             assert_eq!(soft.force(a, r), hard.force(a, r));
         }
@@ -736,7 +803,11 @@ mod tests {
             (Material { zeta: 0.0, ..fly() }, "zeta", "non-zero"),
             (Material { zeta: f64::INFINITY, ..fly() }, "zeta", "finite"),
             (Material { zeta: 0.005, ..fly() }, "zeta", "too small"),
-            (Material { electrolyte_concentration: -1.0, ..fly() }, "electrolyte_concentration", "mol/m^3"),
+            (
+                Material { electrolyte_concentration: -1.0, ..fly() },
+                "electrolyte_concentration",
+                "mol/m^3",
+            ),
             (Material { valence: 0.0, ..fly() }, "valence", "> 0"),
             (Material { permittivity: -80.0, ..fly() }, "permittivity", "> 0"),
             (Material { temperature: 0.0, ..fly() }, "temperature", "> 0 K"),
@@ -747,9 +818,21 @@ mod tests {
             (Material { f_p: 0.0, ..fly() }, "f_p", "N/m^2"),
             (Material { equilibrium_distance: 0.0, ..fly() }, "equilibrium_distance", "> 0 m"),
             (Material { transition_distance: Some(-1.0), ..fly() }, "transition_distance", "> 0 m"),
-            (Material { transition_distance: Some(7e-6), ..fly() }, "transition_distance", "default cutoff"),
-            (Material { transition_distance: Some(1e-8), ..fly() }, "transition_distance", "rise with the gap"),
-            (Material { transition_distance: Some(2.5e-6), ..fly() }, "transition_distance", "rise with the gap"),
+            (
+                Material { transition_distance: Some(7e-6), ..fly() },
+                "transition_distance",
+                "default cutoff",
+            ),
+            (
+                Material { transition_distance: Some(1e-8), ..fly() },
+                "transition_distance",
+                "rise with the gap",
+            ),
+            (
+                Material { transition_distance: Some(2.5e-6), ..fly() },
+                "transition_distance",
+                "rise with the gap",
+            ),
             (
                 Material { mapping: Mapping::Shift, transition_distance: Some(1e-6), ..fly() },
                 "transition_distance",
@@ -771,7 +854,13 @@ mod tests {
     #[test]
     fn too_small_zeta_message_gives_a_threshold_that_works() {
         let (_, message) = error_of(Material { zeta: 0.005, ..fly() });
-        let threshold: f64 = message.rsplit("about ").next().unwrap().trim_end_matches(" V for these values").parse().unwrap();
+        let threshold: f64 = message
+            .rsplit("about ")
+            .next()
+            .unwrap()
+            .trim_end_matches(" V for these values")
+            .parse()
+            .unwrap();
         assert!(InterparticleLaw::new(&Material { zeta: threshold * 1.001, ..fly() }).is_ok());
         assert!(InterparticleLaw::new(&Material { zeta: threshold * 0.999, ..fly() }).is_err());
     }
@@ -792,7 +881,8 @@ mod tests {
         assert!(err.starts_with("r1: must be finite and > 0 m, got -1 at index 1"), "{err}");
         let err = evaluate(&law, Term::VanDerWaals, &a, &r1, &r2).unwrap_err().to_string();
         assert!(err.starts_with("a: must be finite and > 0 m"), "{err}");
-        let err = evaluate(&law, Term::Pair, &[f64::NAN], &[1e-6], &[1e-6]).unwrap_err().to_string();
+        let err =
+            evaluate(&law, Term::Pair, &[f64::NAN], &[1e-6], &[1e-6]).unwrap_err().to_string();
         assert!(err.starts_with("a: must be finite m, got NaN at index 0"), "{err}");
         assert!(evaluate(&law, Term::Pair, &a, &r1[..2], &r2).is_err());
         let u = evaluate_potential(&law, &a, &r1, &r2).unwrap();

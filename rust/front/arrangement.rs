@@ -23,9 +23,21 @@ pub struct Piece {
 
 /// Exposed pieces of circle `id` given its covered intervals (sorted and merged here);
 /// `blocks` is scratch space, reused between calls.
-pub fn exposed_circle(id: u32, covers: &mut [Cover], blocks: &mut Vec<Cover>, out: &mut Vec<Piece>) {
+pub fn exposed_circle(
+    id: u32,
+    covers: &mut [Cover],
+    blocks: &mut Vec<Cover>,
+    out: &mut Vec<Piece>,
+) {
     if covers.is_empty() {
-        out.push(Piece { obstacle: id, s0: 0.0, s1: TAU, start: (id, id), end: (id, id), whole: true });
+        out.push(Piece {
+            obstacle: id,
+            s0: 0.0,
+            s1: TAU,
+            start: (id, id),
+            end: (id, id),
+            whole: true,
+        });
         return;
     }
     if covers.iter().any(|c| c.end - c.start >= TAU) {
@@ -82,13 +94,27 @@ pub fn exposed_circle(id: u32, covers: &mut [Cover], blocks: &mut Vec<Cover>, ou
             (blocks[0].start + TAU, blocks[0].entry)
         };
         if next_start > a.end || (next_start == a.end && a.exit != next_entry) {
-            out.push(Piece { obstacle: id, s0: a.end, s1: next_start, start: a.exit, end: next_entry, whole: false });
+            out.push(Piece {
+                obstacle: id,
+                s0: a.end,
+                s1: next_start,
+                start: a.exit,
+                end: next_entry,
+                whole: false,
+            });
         }
     }
 }
 
 /// Exposed pieces of line `id` (parameter range [t0, t1]) given its covered intervals.
-pub fn exposed_line(id: u32, t0: f64, t1: f64, end_keys: (Key, Key), covers: &mut Vec<Cover>, out: &mut Vec<Piece>) -> Result<()> {
+pub fn exposed_line(
+    id: u32,
+    t0: f64,
+    t1: f64,
+    end_keys: (Key, Key),
+    covers: &mut Vec<Cover>,
+    out: &mut Vec<Piece>,
+) -> Result<()> {
     let inf = f64::INFINITY;
     if t0 > -inf {
         covers.push(Cover { start: -inf, end: t0, entry: (id, id), exit: end_keys.0 });
@@ -102,9 +128,21 @@ pub fn exposed_line(id: u32, t0: f64, t1: f64, end_keys: (Key, Key), covers: &mu
     for c in covers.iter() {
         if c.start > reach {
             match reach_exit {
-                Some(k) => out.push(Piece { obstacle: id, s0: reach, s1: c.start, start: k, end: c.entry, whole: false }),
+                Some(k) => out.push(Piece {
+                    obstacle: id,
+                    s0: reach,
+                    s1: c.start,
+                    start: k,
+                    end: c.entry,
+                    whole: false,
+                }),
                 None => {
-                    return Err(Error::simulation("front", None, None, "an unbounded free boundary line (internal)"));
+                    return Err(Error::simulation(
+                        "front",
+                        None,
+                        None,
+                        "an unbounded free boundary line (internal)",
+                    ));
                 }
             }
         }
@@ -114,7 +152,12 @@ pub fn exposed_line(id: u32, t0: f64, t1: f64, end_keys: (Key, Key), covers: &mu
         }
     }
     if reach < inf {
-        return Err(Error::simulation("front", None, None, "an unbounded free boundary line (internal)"));
+        return Err(Error::simulation(
+            "front",
+            None,
+            None,
+            "an unbounded free boundary line (internal)",
+        ));
     }
     Ok(())
 }
@@ -177,8 +220,11 @@ pub fn chain(pieces: &[Piece]) -> Chain {
         (lo..hi).find(|&q| !pieces[q].whole && pieces[q].start == key)
     };
     // The search is independent per piece (in parallel); the claims are made in piece order.
-    let found: Vec<Option<usize>> =
-        pieces.par_iter().with_min_len(CHAIN_MIN_PIECES).map(|p| if p.whole { None } else { find_start(p.end) }).collect();
+    let found: Vec<Option<usize>> = pieces
+        .par_iter()
+        .with_min_len(CHAIN_MIN_PIECES)
+        .map(|p| if p.whole { None } else { find_start(p.end) })
+        .collect();
     let mut next = vec![usize::MAX; n];
     let mut unmatched_ends = Vec::new();
     let mut has_pred = vec![false; n];
@@ -279,7 +325,14 @@ pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
             order.push(k);
             let prim = prims(pieces[k].obstacle);
             let q = next[k];
-            a += turning(&prim, &pieces[k], ends[k].1, &prims(pieces[q].obstacle), ends[q].0, fast_atan2);
+            a += turning(
+                &prim,
+                &pieces[k],
+                ends[k].1,
+                &prims(pieces[q].obstacle),
+                ends[q].0,
+                fast_atan2,
+            );
             let t = topmost(&prim, &pieces[k], ends[k]);
             if t.y > best.y {
                 best = t;
@@ -295,7 +348,14 @@ pub fn link(pieces: &[Piece], prims: &dyn Fn(u32) -> Prim) -> Loops {
                 .iter()
                 .map(|&k| {
                     let q = next[k];
-                    turning(&prims(pieces[k].obstacle), &pieces[k], ends[k].1, &prims(pieces[q].obstacle), ends[q].0, f64::atan2)
+                    turning(
+                        &prims(pieces[k].obstacle),
+                        &pieces[k],
+                        ends[k].1,
+                        &prims(pieces[q].obstacle),
+                        ends[q].0,
+                        f64::atan2,
+                    )
                 })
                 .sum();
         }
@@ -321,7 +381,12 @@ pub struct OnDemand<F> {
 
 impl<F: FnMut(u32, &mut Vec<Piece>)> OnDemand<F> {
     pub fn new(n_obstacles: usize, make: F) -> Self {
-        OnDemand { pieces: Vec::new(), range: vec![(usize::MAX, 0); n_obstacles], make, degenerate: false }
+        OnDemand {
+            pieces: Vec::new(),
+            range: vec![(usize::MAX, 0); n_obstacles],
+            make,
+            degenerate: false,
+        }
     }
 
     pub fn pieces(&self) -> &[Piece] {
@@ -354,7 +419,9 @@ impl<F: FnMut(u32, &mut Vec<Piece>)> OnDemand<F> {
         let end = self.pieces.len();
         let own = &self.pieces[start..end];
         for (a, p) in own.iter().enumerate() {
-            if !p.whole && own[a + 1..].iter().any(|q| !q.whole && (q.start == p.start || q.end == p.end)) {
+            if !p.whole
+                && own[a + 1..].iter().any(|q| !q.whole && (q.start == p.start || q.end == p.end))
+            {
                 self.degenerate = true;
             }
         }
@@ -423,7 +490,8 @@ pub fn link_air<F: FnMut(u32, &mut Vec<Piece>)>(
         loop_min: Vec<usize>,
         ends: Vec<(V2, V2)>,
     }
-    let mut st = State { next: Vec::new(), pred: Vec::new(), loop_min: Vec::new(), ends: Vec::new() };
+    let mut st =
+        State { next: Vec::new(), pred: Vec::new(), loop_min: Vec::new(), ends: Vec::new() };
     fn grow(st: &mut State, n: usize) {
         if st.next.len() < n {
             st.next.resize(n, UNKNOWN);
@@ -434,7 +502,10 @@ pub fn link_air<F: FnMut(u32, &mut Vec<Piece>)>(
     }
     let point = |p: &Piece, s: f64| piece_point(prims, p, s);
     // The piece whose end key is `key` (on obstacle key.0), if any.
-    fn ending_with<F: FnMut(u32, &mut Vec<Piece>)>(src: &mut OnDemand<F>, key: Key) -> Option<usize> {
+    fn ending_with<F: FnMut(u32, &mut Vec<Piece>)>(
+        src: &mut OnDemand<F>,
+        key: Key,
+    ) -> Option<usize> {
         let range = src.of(key.0);
         let pieces = src.pieces();
         range.into_iter().find(|&q| !pieces[q].whole && pieces[q].end == key)
@@ -494,7 +565,12 @@ pub fn link_air<F: FnMut(u32, &mut Vec<Piece>)>(
     let mut walked: Vec<Walked> = Vec::new();
     let mut order: Vec<usize> = Vec::new();
     let mut members: Vec<usize> = Vec::new();
-    let mut walk = |src: &mut OnDemand<F>, st: &mut State, walked: &mut Vec<Walked>, order: &mut Vec<usize>, k0: usize| -> Option<usize> {
+    let mut walk = |src: &mut OnDemand<F>,
+                    st: &mut State,
+                    walked: &mut Vec<Walked>,
+                    order: &mut Vec<usize>,
+                    k0: usize|
+     -> Option<usize> {
         grow(st, src.pieces().len());
         if st.loop_min[k0] != UNKNOWN {
             return Some(st.loop_min[k0]);
@@ -524,7 +600,13 @@ pub fn link_air<F: FnMut(u32, &mut Vec<Piece>)>(
             if let Prim::Circle { c, rho } = prims(ps.obstacle) {
                 st.ends[s] = (point(&ps, ps.s0), point(&ps, ps.s1));
                 order.push(s);
-                walked.push(Walked { min: s, from, to: order.len(), turning: TAU, top: c + V2::new(0.0, rho) });
+                walked.push(Walked {
+                    min: s,
+                    from,
+                    to: order.len(),
+                    turning: TAU,
+                    top: c + V2::new(0.0, rho),
+                });
                 return Some(s);
             }
         }
@@ -549,7 +631,14 @@ pub fn link_air<F: FnMut(u32, &mut Vec<Piece>)>(
         for &k in list {
             let prim = prims(pieces[k].obstacle);
             let q = st.next[k];
-            a += turning(&prim, &pieces[k], st.ends[k].1, &prims(pieces[q].obstacle), st.ends[q].0, fast_atan2);
+            a += turning(
+                &prim,
+                &pieces[k],
+                st.ends[k].1,
+                &prims(pieces[q].obstacle),
+                st.ends[q].0,
+                fast_atan2,
+            );
             let t = topmost(&prim, &pieces[k], st.ends[k]);
             if t.y > best.y {
                 best = t;
@@ -560,7 +649,14 @@ pub fn link_air<F: FnMut(u32, &mut Vec<Piece>)>(
                 .iter()
                 .map(|&k| {
                     let q = st.next[k];
-                    turning(&prims(pieces[k].obstacle), &pieces[k], st.ends[k].1, &prims(pieces[q].obstacle), st.ends[q].0, f64::atan2)
+                    turning(
+                        &prims(pieces[k].obstacle),
+                        &pieces[k],
+                        st.ends[k].1,
+                        &prims(pieces[q].obstacle),
+                        st.ends[q].0,
+                        f64::atan2,
+                    )
                 })
                 .sum();
         }
@@ -597,7 +693,9 @@ pub fn link_air<F: FnMut(u32, &mut Vec<Piece>)>(
             x_lo = x_lo.min(a);
             x_hi = x_hi.max(b);
         }
-        positive.sort_by(|a, b| b.0.y.total_cmp(&a.0.y).then(src.canonical(a.1).cmp(&src.canonical(b.1))));
+        positive.sort_by(|a, b| {
+            b.0.y.total_cmp(&a.0.y).then(src.canonical(a.1).cmp(&src.canonical(b.1)))
+        });
         let mut near: Vec<u32> = Vec::new();
         let mut candidates: Vec<usize> = Vec::new();
         for &(origin, l) in &positive {
@@ -655,7 +753,8 @@ pub fn link_air<F: FnMut(u32, &mut Vec<Piece>)>(
     }
     // The pieces of the obstacles computed, in the full construction's order; the walked loops
     // numbered as `link` does: by their smallest piece index.
-    let mut obstacles: Vec<u32> = (0..n_obstacles).filter(|&o| src.range[o as usize].0 != usize::MAX).collect();
+    let mut obstacles: Vec<u32> =
+        (0..n_obstacles).filter(|&o| src.range[o as usize].0 != usize::MAX).collect();
     obstacles.sort_unstable();
     let total = src.pieces().len();
     let mut remap = vec![usize::MAX; total];
@@ -688,7 +787,8 @@ pub fn link_air<F: FnMut(u32, &mut Vec<Piece>)>(
             ends[remap[k]] = st.ends[k];
         }
     }
-    let face: Vec<usize> = walked.iter().map(|w| id_of[&face_of.get(&w.min).copied().unwrap_or(sky)]).collect();
+    let face: Vec<usize> =
+        walked.iter().map(|w| id_of[&face_of.get(&w.min).copied().unwrap_or(sky)]).collect();
     let loops = Loops {
         loop_of,
         order: flat,
@@ -702,7 +802,14 @@ pub fn link_air<F: FnMut(u32, &mut Vec<Piece>)>(
 
 /// Turning of the tangent along a piece plus the turn at its end onto the next piece
 /// (`atan2(y, x)` given as `atan2(y, x)`).
-fn turning(prim: &Prim, piece: &Piece, end: V2, next: &Prim, next_start: V2, atan2: fn(f64, f64) -> f64) -> f64 {
+fn turning(
+    prim: &Prim,
+    piece: &Piece,
+    end: V2,
+    next: &Prim,
+    next_start: V2,
+    atan2: fn(f64, f64) -> f64,
+) -> f64 {
     let along = match prim {
         Prim::Circle { .. } => piece.s1 - piece.s0,
         Prim::Line { .. } => 0.0,
@@ -739,7 +846,11 @@ pub fn fast_atan2(y: f64, x: f64) -> f64 {
     if x < 0.0 {
         a = std::f64::consts::PI - a;
     }
-    if y < 0.0 { -a } else { a }
+    if y < 0.0 {
+        -a
+    } else {
+        a
+    }
 }
 
 /// Unit tangent (direction of travel) at point `at` of a primitive.
@@ -767,7 +878,12 @@ pub fn angle_in(a: f64, s0: f64, s1: f64) -> bool {
 
 /// The face (index of its enclosing loop, turning -2 pi) of every loop: a positive loop (outer
 /// boundary of an obstacle cluster) lies in the face met first by a ray cast upward from its top.
-pub fn faces(pieces: &[Piece], loops: &Loops, prims: &dyn Fn(u32) -> Prim, sky: usize) -> Vec<usize> {
+pub fn faces(
+    pieces: &[Piece],
+    loops: &Loops,
+    prims: &dyn Fn(u32) -> Prim,
+    sky: usize,
+) -> Vec<usize> {
     let n_loops = loops.count();
     let mut face = vec![usize::MAX; n_loops];
     let mut positive = Vec::new();
@@ -819,7 +935,9 @@ pub fn faces(pieces: &[Piece], loops: &Loops, prims: &dyn Fn(u32) -> Prim, sky: 
                 if origin.x < a || origin.x > b {
                     continue;
                 }
-                if let Some(y) = ray_hit(&prims(pieces[k].obstacle), pieces[k].s0, pieces[k].s1, origin) {
+                if let Some(y) =
+                    ray_hit(&prims(pieces[k].obstacle), pieces[k].s0, pieces[k].s1, origin)
+                {
                     if hit.map_or(true, |(hy, _)| y < hy) {
                         hit = Some((y, k));
                     }
@@ -864,7 +982,10 @@ fn ray_hit(prim: &Prim, s0: f64, s1: f64, origin: V2) -> Option<f64> {
             let h = (rho * rho - dx * dx).sqrt();
             let mut best: Option<f64> = None;
             for y in [c.y - h, c.y + h] {
-                if y > origin.y && angle_in((y - c.y).atan2(dx), s0, s1) && best.map_or(true, |b| y < b) {
+                if y > origin.y
+                    && angle_in((y - c.y).atan2(dx), s0, s1)
+                    && best.map_or(true, |b| y < b)
+                {
                     best = Some(y);
                 }
             }

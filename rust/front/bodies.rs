@@ -11,7 +11,9 @@
 use nalgebra::Vector2;
 
 use super::DryArc;
-use crate::forces::capillary::{arc_depth, dry_arc_force, dry_arc_line_load, BodyDepth, CapillaryModel};
+use crate::forces::capillary::{
+    arc_depth, dry_arc_force, dry_arc_line_load, BodyDepth, CapillaryModel,
+};
 
 type V2 = Vector2<f64>;
 
@@ -39,7 +41,11 @@ pub struct WaterBody {
 impl WaterBody {
     /// |net force| / sum |force| (0 for an unloaded body).
     pub fn imbalance(&self) -> f64 {
-        if self.load > 0.0 { self.net_force.norm() / self.load } else { 0.0 }
+        if self.load > 0.0 {
+            self.net_force.norm() / self.load
+        } else {
+            0.0
+        }
     }
 }
 
@@ -76,8 +82,14 @@ pub(super) fn capillary_loads(input: BodyInput) -> (Vec<V2>, Vec<WaterBody>) {
         CapillaryModel::Full | CapillaryModel::PressureOnly => {
             for a in input.dry_arcs {
                 let r = input.radii[a.particle];
-                forces[a.particle] +=
-                    dry_arc_force(input.model, input.pressure, input.gamma, r, a.start_angle, a.end_angle);
+                forces[a.particle] += dry_arc_force(
+                    input.model,
+                    input.pressure,
+                    input.gamma,
+                    r,
+                    a.start_angle,
+                    a.end_angle,
+                );
             }
             None
         }
@@ -85,11 +97,20 @@ pub(super) fn capillary_loads(input: BodyInput) -> (Vec<V2>, Vec<WaterBody>) {
             let loads: Vec<V2> = input
                 .dry_arcs
                 .iter()
-                .map(|a| dry_arc_line_load(input.pressure, input.gamma, input.radii[a.particle], a.start_angle, a.end_angle))
+                .map(|a| {
+                    dry_arc_line_load(
+                        input.pressure,
+                        input.gamma,
+                        input.radii[a.particle],
+                        a.start_angle,
+                        a.end_angle,
+                    )
+                })
                 .collect();
             let mut depth = vec![BodyDepth::default(); n_bodies];
             for (a, f) in input.dry_arcs.iter().zip(&loads) {
-                depth[body_of[a.particle]].add(*f, arc_depth(input.radii[a.particle], a.start_angle, a.end_angle));
+                depth[body_of[a.particle]]
+                    .add(*f, arc_depth(input.radii[a.particle], a.start_angle, a.end_angle));
             }
             let depth: Vec<f64> = depth.iter().map(BodyDepth::depth).collect();
             for (a, f) in input.dry_arcs.iter().zip(&loads) {
@@ -108,10 +129,15 @@ pub(super) fn capillary_loads(input: BodyInput) -> (Vec<V2>, Vec<WaterBody>) {
         .into_iter()
         .enumerate()
         .map(|(b, particles)| {
-            let (net_force, net_torque, load) = resultant(&particles, input.positions, input.radii, &forces);
+            let (net_force, net_torque, load) =
+                resultant(&particles, input.positions, input.radii, &forces);
             WaterBody {
                 touches_mold: b == 0,
-                water_area: if b == 0 { (input.water_area - island_water).max(0.0) } else { input.island_water[b - 1] },
+                water_area: if b == 0 {
+                    (input.water_area - island_water).max(0.0)
+                } else {
+                    input.island_water[b - 1]
+                },
                 depth: depths.as_ref().map(|d| d[b]),
                 net_force,
                 net_torque,
@@ -125,7 +151,12 @@ pub(super) fn capillary_loads(input: BodyInput) -> (Vec<V2>, Vec<WaterBody>) {
 
 /// Net force (N), its moment about the area-weighted centroid (N m) and the sum of the force
 /// magnitudes (N) over `particles`.
-fn resultant(particles: &[usize], positions: &[V2], radii: &[f64], forces: &[V2]) -> (V2, f64, f64) {
+fn resultant(
+    particles: &[usize],
+    positions: &[V2],
+    radii: &[f64],
+    forces: &[V2],
+) -> (V2, f64, f64) {
     let (mut weight, mut centroid) = (0.0, V2::zeros());
     let (mut net, mut load) = (V2::zeros(), 0.0);
     for &i in particles {

@@ -19,15 +19,21 @@ fn island_imbalances(f: &Front) -> Vec<f64> {
 /// Particles of radii `radii` round a pore, neighbours `gap` apart (m), centred at `centre`.
 fn ring(radii: &[f64], gap: f64, centre: V2) -> Vec<V2> {
     let turn = |rho: f64| -> f64 {
-        (0..radii.len()).map(|k| {
-            let chord = radii[k] + radii[(k + 1) % radii.len()] + gap;
-            2.0 * (chord / (2.0 * rho)).min(1.0).asin()
-        }).sum()
+        (0..radii.len())
+            .map(|k| {
+                let chord = radii[k] + radii[(k + 1) % radii.len()] + gap;
+                2.0 * (chord / (2.0 * rho)).min(1.0).asin()
+            })
+            .sum()
     };
     let (mut lo, mut hi) = (radii.iter().cloned().fold(0.0, f64::max) + gap, 1.0);
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
-        if turn(mid) > std::f64::consts::TAU { lo = mid } else { hi = mid }
+        if turn(mid) > std::f64::consts::TAU {
+            lo = mid
+        } else {
+            hi = mid
+        }
     }
     let rho = 0.5 * (lo + hi);
     let mut angle: f64 = 0.3;
@@ -79,9 +85,17 @@ fn islands_of_random_sparse_packings_balance_to_round_off() {
     let mut islands = 0;
     let mut worst_caps: f64 = 0.0;
     for seed in 1..=8 {
-        let pk = random_packing(120e-6, 60e-6, 0.0, 2e-6, 6e-6, 0.25, 0.3e-6, seed).expect("packing");
+        let pk =
+            random_packing(120e-6, 60e-6, 0.0, 2e-6, 6e-6, 0.25, 0.3e-6, seed).expect("packing");
         for kpa in [20.0, 40.0, 70.0, 100.0, 150.0] {
-            let b = front(&pk.positions, &pk.radii, pk.width, pk.height, kpa * 1e3, CapillaryModel::Balanced);
+            let b = front(
+                &pk.positions,
+                &pk.radii,
+                pk.width,
+                pk.height,
+                kpa * 1e3,
+                CapillaryModel::Balanced,
+            );
             for x in island_imbalances(&b) {
                 assert!(x < 1e-9, "seed {seed} at {kpa} kPa: island imbalance {x}");
                 islands += 1;
@@ -92,8 +106,17 @@ fn islands_of_random_sparse_packings_balance_to_round_off() {
             assert_eq!(total, pk.positions.len());
             let sum: V2 = b.forces.iter().sum();
             let by_bodies: V2 = b.bodies.iter().map(|body| body.net_force).sum();
-            assert!((sum - by_bodies).norm() <= 1e-12 * b.forces.iter().map(|f| f.norm()).sum::<f64>());
-            let caps = front(&pk.positions, &pk.radii, pk.width, pk.height, kpa * 1e3, CapillaryModel::Full);
+            assert!(
+                (sum - by_bodies).norm() <= 1e-12 * b.forces.iter().map(|f| f.norm()).sum::<f64>()
+            );
+            let caps = front(
+                &pk.positions,
+                &pk.radii,
+                pk.width,
+                pk.height,
+                kpa * 1e3,
+                CapillaryModel::Full,
+            );
             worst_caps = island_imbalances(&caps).into_iter().fold(worst_caps, f64::max);
         }
     }
@@ -110,7 +133,8 @@ fn balanced_loads_of_a_connected_body_scale_the_line_loads_by_one_depth() {
     let depth = f.bodies[0].depth.unwrap();
     let mut line = vec![V2::zeros(); pk.positions.len()];
     let mut acc = BodyDepth::default();
-    for a in f.dry_arcs.iter().filter(|a| f.bodies[0].particles.binary_search(&a.particle).is_ok()) {
+    for a in f.dry_arcs.iter().filter(|a| f.bodies[0].particles.binary_search(&a.particle).is_ok())
+    {
         let l = dry_arc_line_load(3e4, GAMMA, pk.radii[a.particle], a.start_angle, a.end_angle);
         acc.add(l, arc_depth(pk.radii[a.particle], a.start_angle, a.end_angle));
         line[a.particle] += l;
@@ -124,15 +148,32 @@ fn balanced_loads_of_a_connected_body_scale_the_line_loads_by_one_depth() {
     let caps: f64 = f
         .dry_arcs
         .iter()
-        .map(|a| dry_arc_force(CapillaryModel::Full, 3e4, GAMMA, pk.radii[a.particle], a.start_angle, a.end_angle).norm())
+        .map(|a| {
+            dry_arc_force(
+                CapillaryModel::Full,
+                3e4,
+                GAMMA,
+                pk.radii[a.particle],
+                a.start_angle,
+                a.end_angle,
+            )
+            .norm()
+        })
         .sum();
     let balanced: f64 = f
         .dry_arcs
         .iter()
-        .map(|a| depth * dry_arc_line_load(3e4, GAMMA, pk.radii[a.particle], a.start_angle, a.end_angle).norm())
+        .map(|a| {
+            depth
+                * dry_arc_line_load(3e4, GAMMA, pk.radii[a.particle], a.start_angle, a.end_angle)
+                    .norm()
+        })
         .sum();
     assert!(f.islands.is_empty());
     assert!((balanced - caps).abs() <= 1e-12 * caps, "{balanced} vs {caps}");
     // A particle with a dry arc is in a body; the solids the menisci touch include the faces.
-    assert!(f.menisci.iter().any(|m| m.solids.contains(&Solid::LeftFace) || m.solids.contains(&Solid::LeftRim)));
+    assert!(f
+        .menisci
+        .iter()
+        .any(|m| m.solids.contains(&Solid::LeftFace) || m.solids.contains(&Solid::LeftRim)));
 }

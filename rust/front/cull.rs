@@ -53,16 +53,26 @@ impl Certifier {
     /// apexes would reach beyond the neighbours that cover it.
     pub fn arcs_for(rho_max: f64, detail: f64) -> usize {
         let arcs = PI * (rho_max / (2.0 * detail)).sqrt();
-        if arcs.is_finite() { (arcs.ceil() as usize).clamp(ARCS, 1024) } else { ARCS }
+        if arcs.is_finite() {
+            (arcs.ceil() as usize).clamp(ARCS, 1024)
+        } else {
+            ARCS
+        }
     }
 
     /// Whether the circle (c, rho) is covered by the union of the disks `neighbours`
     /// (centre, radius). Sufficient test: false may still be covered.
-    pub fn covered(&self, c: V2, rho: f64, neighbours: impl Iterator<Item = (V2, f64)> + Clone) -> bool {
+    pub fn covered(
+        &self,
+        c: V2,
+        rho: f64,
+        neighbours: impl Iterator<Item = (V2, f64)> + Clone,
+    ) -> bool {
         // The disk that certified the previous arc often certifies this one too.
         let mut last: Option<(V2, f64)> = None;
         self.covered_by(c, rho, |a, b, t| {
-            let certifies = |(cj, rj): (V2, f64)| inside(a, cj, rj) && inside(b, cj, rj) && inside(t, cj, rj);
+            let certifies =
+                |(cj, rj): (V2, f64)| inside(a, cj, rj) && inside(b, cj, rj) && inside(t, cj, rj);
             if let Some(d) = last {
                 if certifies(d) {
                     return true;

@@ -46,12 +46,16 @@ fn dense(seed: u64, w: f64, h: f64, content: f64, gap: f64) -> (Vec<V2>, Vec<f64
 }
 
 fn both(input: &FrontInput, p: f64, prev: (Option<&Front>, Option<&Front>)) -> (Front, Front) {
-    let on = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.0, Cull::Always, Walk::Air).expect("valid input");
-    let off = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.1, Cull::Off, Walk::All).expect("valid input");
+    let on = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.0, Cull::Always, Walk::Air)
+        .expect("valid input");
+    let off = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.1, Cull::Off, Walk::All)
+        .expect("valid input");
     let auto = compute(input, p, GAMMA, CapillaryModel::Full, prev.0).expect("valid input");
     assert_eq!(format!("{on:?}"), format!("{auto:?}"), "automatic cull at {p} Pa");
     // The air-only loop walk alone against the reference (every loop and face).
-    let air_only = compute_with(input, p, GAMMA, CapillaryModel::Full, prev.1, Cull::Off, Walk::Air).expect("valid input");
+    let air_only =
+        compute_with(input, p, GAMMA, CapillaryModel::Full, prev.1, Cull::Off, Walk::Air)
+            .expect("valid input");
     assert_eq!(format!("{air_only:?}"), format!("{off:?}"), "air-only walk at {p} Pa");
     (on, off)
 }
@@ -136,14 +140,24 @@ fn the_air_walk_computes_only_the_circles_it_passes() {
         });
         assert_eq!((air, fallback), (1, 0), "{kpa} kPa");
         let walked = PIECES_BUILT.with(|c| c.get());
-        let reference = compute_with(&input, kpa * 1e3, GAMMA, CapillaryModel::Full, None, Cull::Off, Walk::All).expect("valid input");
+        let reference = compute_with(
+            &input,
+            kpa * 1e3,
+            GAMMA,
+            CapillaryModel::Full,
+            None,
+            Cull::Off,
+            Walk::All,
+        )
+        .expect("valid input");
         let all = PIECES_BUILT.with(|c| c.get());
         // Measured: 60 of 83 pieces at 20 kPa (most circles are covered there), 160 of 1285
         // at 40 kPa, 484 of 1686 at 56 kPa, 1387 of 1515 at 80 kPa (air deep in the packing).
         if kpa == 40.0 {
             assert!(walked * 4 < all, "{kpa} kPa: {walked} of {all} pieces computed");
         }
-        let lazy = compute(&input, kpa * 1e3, GAMMA, CapillaryModel::Full, None).expect("valid input");
+        let lazy =
+            compute(&input, kpa * 1e3, GAMMA, CapillaryModel::Full, None).expect("valid input");
         assert_eq!(format!("{lazy:?}"), format!("{reference:?}"), "{kpa} kPa");
     }
 }
@@ -176,7 +190,8 @@ fn the_cull_removes_most_particles_at_low_pressure() {
     let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
     let count = |p: f64| {
         let r = 2.0 * GAMMA / p;
-        let grid = Grid::new(input.positions, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
+        let grid =
+            Grid::new(input.positions, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
         let mut touching = Vec::new();
         grid.for_each_pair(input.positions, |i, j| {
             let reach = (radii[i] + r) + (radii[j] + r);
@@ -184,13 +199,17 @@ fn the_cull_removes_most_particles_at_low_pressure() {
                 touching.push((i as u32, j as u32));
             }
         });
-        covered_particles(&input, r, &Adjacency::new(pos.len(), &[touching])).iter().filter(|&&c| c).count()
+        covered_particles(&input, r, &Adjacency::new(pos.len(), &[touching]))
+            .iter()
+            .filter(|&&c| c)
+            .count()
     };
     let n = pos.len();
     let low = count(4.0e3);
     assert!(low > n / 2, "4 kPa: {low} of {n} culled");
     // Each culled particle really has no exposed arc: none of them carries a dry arc.
-    let f = compute_with(&input, 4.0e3, GAMMA, CapillaryModel::Full, None, Cull::Off, Walk::All).unwrap();
+    let f = compute_with(&input, 4.0e3, GAMMA, CapillaryModel::Full, None, Cull::Off, Walk::All)
+        .unwrap();
     assert!(f.dry_arcs.len() < n - low + 1);
 }
 
@@ -258,7 +277,9 @@ fn the_fast_atan2_stays_within_its_error_bound() {
             worst = worst.max((fast_atan2(y, x) - y.atan2(x)).abs());
         }
     }
-    for (y, x) in [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (1.0, 1.0), (-1.0, -1.0), (0.0, 0.0)] {
+    for (y, x) in
+        [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (1.0, 1.0), (-1.0, -1.0), (0.0, 0.0)]
+    {
         worst = worst.max((fast_atan2(y, x) - f64::atan2(y, x)).abs());
     }
     assert!(worst <= FAST_ATAN2_ERROR, "max error {worst} rad");
@@ -280,7 +301,8 @@ fn the_cull_by_cells_changes_no_output_bit_at_very_low_pressure() {
             let container = geometry::container(pos.len() as u32, w, h, r, h + 2.0 * r + w + h);
             assert!(clusters_by_cells(&input, r, &grid).is_some(), "clique cells");
             let slots = grid.slots(&pos, &radii, r);
-            let covered = covered_by_cells(&input, r, &grid, &slots, &container, h + 2.0 * r + w + h);
+            let covered =
+                covered_by_cells(&input, r, &grid, &slots, &container, h + 2.0 * r + w + h);
             let culled = covered.iter().filter(|&&c| c).count();
             assert!(culled > 0, "seed {seed}, {kpa} kPa: nothing culled");
             let (on, off) = both(&input, kpa * 1e3, (prev_on.as_ref(), prev_off.as_ref()));
@@ -358,16 +380,28 @@ fn the_arcs_get_finer_for_large_circles() {
 /// at pressures that take each path (cull by cells, listed pairs with and without the cull).
 fn outputs_on_threads(threads: usize) -> Vec<String> {
     let spec = crate::solver::scenes::paper_specimen(1).expect("paper specimen");
-    let input = FrontInput { positions: &spec.positions, radii: &spec.radii, width: spec.width, height: spec.height };
+    let input = FrontInput {
+        positions: &spec.positions,
+        radii: &spec.radii,
+        width: spec.width,
+        height: spec.height,
+    };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
     pool.install(|| {
         let mut out = Vec::new();
         let mut prev: Option<Front> = None;
         for kpa in [2.0, 10.0, 20.0, 40.0, 90.0] {
-            let lone = compute(&input, kpa * 1e3, GAMMA, CapillaryModel::Full, None).expect("front");
-            let chained = compute(&input, kpa * 1e3, GAMMA, CapillaryModel::PressureOnly, prev.as_ref()).expect("front");
+            let lone =
+                compute(&input, kpa * 1e3, GAMMA, CapillaryModel::Full, None).expect("front");
+            let chained =
+                compute(&input, kpa * 1e3, GAMMA, CapillaryModel::PressureOnly, prev.as_ref())
+                    .expect("front");
             for f in [&lone, &chained] {
-                out.push(format!("{f:?}\n{:?}\n{:?}", f.air_boundary(50.0), f.next_entry_pressure()));
+                out.push(format!(
+                    "{f:?}\n{:?}\n{:?}",
+                    f.air_boundary(50.0),
+                    f.next_entry_pressure()
+                ));
             }
             prev = Some(chained);
         }

@@ -124,7 +124,15 @@ pub fn container(n: u32, width: f64, height: f64, r: f64, y_top: f64) -> Vec<(Pr
 
 /// Whether a circle (c, rho) can touch container obstacle `k` at all (cheap bounding test;
 /// false means the exact tests would find nothing in either direction).
-pub fn may_touch_container(k: u32, c: V2, rho: f64, width: f64, height: f64, r: f64, y_top: f64) -> bool {
+pub fn may_touch_container(
+    k: u32,
+    c: V2,
+    rho: f64,
+    width: f64,
+    height: f64,
+    r: f64,
+    y_top: f64,
+) -> bool {
     match k {
         LEFT_RIM => (c - V2::new(0.0, height)).norm_squared() <= (rho + r) * (rho + r),
         RIGHT_RIM => (c - V2::new(width, height)).norm_squared() <= (rho + r) * (rho + r),
@@ -148,20 +156,39 @@ pub enum PairRelation {
     /// Apart (d^2 > (rho_i + rho_j)^2): the throat is open.
     Disjoint,
     /// Crossing or tangent (tangency counts as closed: air needs gap > 2r).
-    Crossing { theta_ij: f64, alpha_i: f64, alpha_j: f64 },
+    Crossing {
+        theta_ij: f64,
+        alpha_i: f64,
+        alpha_j: f64,
+    },
     /// Circle i lies inside disk j (coincident equal circles: the higher index is inside).
     IInsideJ,
     JInsideI,
 }
 
-pub fn pair_relation(ci: V2, rho_i: f64, ci_id: u32, cj: V2, rho_j: f64, cj_id: u32) -> PairRelation {
+pub fn pair_relation(
+    ci: V2,
+    rho_i: f64,
+    ci_id: u32,
+    cj: V2,
+    rho_j: f64,
+    cj_id: u32,
+) -> PairRelation {
     pair_relation_for(ci, rho_i, ci_id, cj, rho_j, cj_id, [true, true])
 }
 
 /// `pair_relation` where only the half-angles flagged in `need` (alpha_i, alpha_j) are wanted:
 /// those are the same bits, the others are left at 0 (a culled circle needs no cover).
 #[inline(always)]
-pub fn pair_relation_for(ci: V2, rho_i: f64, ci_id: u32, cj: V2, rho_j: f64, cj_id: u32, need: [bool; 2]) -> PairRelation {
+pub fn pair_relation_for(
+    ci: V2,
+    rho_i: f64,
+    ci_id: u32,
+    cj: V2,
+    rho_j: f64,
+    cj_id: u32,
+    need: [bool; 2],
+) -> PairRelation {
     let dv = cj - ci;
     let reach = rho_i + rho_j;
     let d2 = dv.norm_squared();
@@ -199,7 +226,11 @@ pub fn wrap(a: f64) -> f64 {
             w = w.rem_euclid(TAU);
         }
     }
-    if w >= TAU { 0.0 } else { w }
+    if w >= TAU {
+        0.0
+    } else {
+        w
+    }
 }
 
 /// Angular interval on circle (c, rho) covered by the half-plane h; None if untouched,
@@ -218,7 +249,14 @@ fn circle_half(c: V2, rho: f64, h: &Half) -> Option<Option<(f64, f64)>> {
 }
 
 /// Covered intervals of circle primitive `self_id` by region `other` (id `other_id`).
-pub fn cover_circle(c: V2, rho: f64, self_id: u32, other: &Region, other_id: u32, out: &mut Vec<Cover>) {
+pub fn cover_circle(
+    c: V2,
+    rho: f64,
+    self_id: u32,
+    other: &Region,
+    other_id: u32,
+    out: &mut Vec<Cover>,
+) {
     match *other {
         Region::Disk { c: cj, rho: rj } => match pair_relation(c, rho, self_id, cj, rj, other_id) {
             PairRelation::Disjoint | PairRelation::JInsideI => {}
@@ -303,10 +341,20 @@ pub fn cover_line(p: V2, d: V2, self_id: u32, other: &Region, other_id: u32, out
                 return;
             }
             let s = disc.sqrt();
-            out.push(Cover { start: -beta - s, end: -beta + s, entry: (self_id, other_id), exit: (other_id, self_id) });
+            out.push(Cover {
+                start: -beta - s,
+                end: -beta + s,
+                entry: (self_id, other_id),
+                exit: (other_id, self_id),
+            });
         }
         Region::Halves { h, count } => {
-            let mut cov = Cover { start: -inf, end: inf, entry: (self_id, other_id), exit: (other_id, self_id) };
+            let mut cov = Cover {
+                start: -inf,
+                end: inf,
+                entry: (self_id, other_id),
+                exit: (other_id, self_id),
+            };
             for hk in h.iter().take(count) {
                 let nd = hk.n.dot(&d);
                 let np = hk.n.dot(&p);

@@ -23,8 +23,8 @@ use rayon::prelude::*;
 
 use crate::error::{require_positive, Error, Result};
 use crate::forces::capillary::CapillaryModel;
-pub use bodies::WaterBody;
 use arrangement::{angle_in, Piece};
+pub use bodies::WaterBody;
 use geometry::{Cover, Key, PairRelation, Prim, Region, V2};
 
 /// Particles and mold for one front evaluation (SI: m).
@@ -193,7 +193,8 @@ impl PieceBuilder<'_, '_> {
                 }
             }
             Neighbours::Cells(slots) => {
-                let (x, y, rho) = (input.positions[oi].x, input.positions[oi].y, input.radii[oi] + r);
+                let (x, y, rho) =
+                    (input.positions[oi].x, input.positions[oi].y, input.radii[oi] + r);
                 for row in self.grid.rows_around(input.positions[oi]) {
                     for &(xj, yj, rho_j, j) in &slots[row] {
                         if j != o && meets(x, y, rho, xj, yj, rho_j) {
@@ -203,7 +204,11 @@ impl PieceBuilder<'_, '_> {
                 }
             }
         }
-        own.extend(self.mold_covers[self.mold_start[oi]..self.mold_start[oi + 1]].iter().map(|&(_, cv)| cv));
+        own.extend(
+            self.mold_covers[self.mold_start[oi]..self.mold_start[oi + 1]]
+                .iter()
+                .map(|&(_, cv)| cv),
+        );
         arrangement::exposed_circle(o, own, blocks, out);
     }
 }
@@ -243,7 +248,8 @@ impl Front {
                             out.push(to);
                         }
                         PathPiece::Arc { centre, radius, from, to } => {
-                            let steps = (((to - from).abs() * density).ceil() as usize).clamp(1, 100_000);
+                            let steps =
+                                (((to - from).abs() * density).ceil() as usize).clamp(1, 100_000);
                             for s in 0..=steps {
                                 let t = from + (to - from) * s as f64 / steps as f64;
                                 out.push(centre + radius * V2::new(t.cos(), t.sin()));
@@ -320,10 +326,14 @@ fn compute_with(
     let (w, h) = (input.width, input.height);
     let r = 2.0 * gamma / pressure;
     if !r.is_finite() {
-        return Err(Error::invalid("pressure", format!("gives an infinite meniscus radius 2 gamma / p (p = {pressure} Pa)")));
+        return Err(Error::invalid(
+            "pressure",
+            format!("gives an infinite meniscus radius 2 gamma / p (p = {pressure} Pa)"),
+        ));
     }
     let r_max = input.radii.iter().cloned().fold(0.0, f64::max);
-    let y_high = input.positions.iter().zip(input.radii).map(|(c, &rad)| c.y + rad).fold(h, f64::max);
+    let y_high =
+        input.positions.iter().zip(input.radii).map(|(c, &rad)| c.y + rad).fold(h, f64::max);
     let y_top = y_high + 2.0 * r + w + h;
     let n32 = n as u32;
     let container = geometry::container(n32, w, h, r, y_top);
@@ -362,7 +372,11 @@ fn compute_with(
     let (mut uf, covered, neighbours) = match clusters {
         Some(uf) => {
             let slots = grid.slots(input.positions, input.radii, r);
-            let covered = if want_cull(true) { covered_by_cells(input, r, &grid, &slots, &container, y_top) } else { vec![false; n] };
+            let covered = if want_cull(true) {
+                covered_by_cells(input, r, &grid, &slots, &container, y_top)
+            } else {
+                vec![false; n]
+            };
             (uf, covered, Neighbours::Cells(slots))
         }
         None => {
@@ -407,7 +421,9 @@ fn compute_with(
                 Prim::Circle { c: ck, rho: rk } => {
                     geometry::cover_circle(ck, rk, id_k, &region_i, i as u32, &mut ccov[k])
                 }
-                Prim::Line { p, d, .. } => geometry::cover_line(p, d, id_k, &region_i, i as u32, &mut ccov[k]),
+                Prim::Line { p, d, .. } => {
+                    geometry::cover_line(p, d, id_k, &region_i, i as u32, &mut ccov[k])
+                }
             }
         }
     }
@@ -419,8 +435,12 @@ fn compute_with(
             }
             let id_m = n32 + m as u32;
             match *prim_k {
-                Prim::Circle { c, rho } => geometry::cover_circle(c, rho, id_k, region_m, id_m, &mut ccov[k]),
-                Prim::Line { p, d, .. } => geometry::cover_line(p, d, id_k, region_m, id_m, &mut ccov[k]),
+                Prim::Circle { c, rho } => {
+                    geometry::cover_circle(c, rho, id_k, region_m, id_m, &mut ccov[k])
+                }
+                Prim::Line { p, d, .. } => {
+                    geometry::cover_line(p, d, id_k, region_m, id_m, &mut ccov[k])
+                }
             }
         }
     }
@@ -432,12 +452,12 @@ fn compute_with(
             let id32 = n32 + k as u32;
             let mut out = Vec::new();
             match container[k].0 {
-                Prim::Circle { .. } => arrangement::exposed_circle(id32, cov, &mut blocks, &mut out),
+                Prim::Circle { .. } => {
+                    arrangement::exposed_circle(id32, cov, &mut blocks, &mut out)
+                }
                 Prim::Line { t0, t1, .. } => {
-                    let end_keys = (
-                        (n32 + geometry::RIGHT_RIM, id32),
-                        (id32, n32 + geometry::LEFT_RIM),
-                    );
+                    let end_keys =
+                        ((n32 + geometry::RIGHT_RIM, id32), (id32, n32 + geometry::LEFT_RIM));
                     arrangement::exposed_line(id32, t0, t1, end_keys, cov, &mut out)?
                 }
             }
@@ -473,7 +493,10 @@ fn compute_with(
         }
     }
     let holds_mark = |p: &Piece| {
-        p.obstacle < n32 && marks.get(&(p.obstacle as usize)).is_some_and(|list| list.iter().any(|&a| angle_in(a, p.s0, p.s1)))
+        p.obstacle < n32
+            && marks
+                .get(&(p.obstacle as usize))
+                .is_some_and(|list| list.iter().any(|&a| angle_in(a, p.s0, p.s1)))
     };
     let mut cluster_touches = vec![false; n];
     for i in 0..n {
@@ -493,7 +516,8 @@ fn compute_with(
             // the same ones): their pieces computed up front, in parallel. Only where and when
             // pieces are computed changes, not what they are.
             if let Some(prev) = previous {
-                let hint: Vec<u32> = prev.walked.0.iter().copied().filter(|&o| (o as usize) < n).collect();
+                let hint: Vec<u32> =
+                    prev.walked.0.iter().copied().filter(|&o| (o as usize) < n).collect();
                 for (list, pieces) in ordered_parts(hint.len(), PRELOAD_CHUNK, |range| {
                     let (mut own, mut blocks) = (Vec::new(), Vec::new());
                     let mut pieces = Vec::with_capacity(4 * range.len());
@@ -516,7 +540,12 @@ fn compute_with(
             let sky_range = src.of(n32 + geometry::SKY_TOP);
             let sky_piece = sky_range.start;
             if sky_range.is_empty() {
-                return Err(Error::simulation("front", None, None, "the sky boundary is not exposed (internal)"));
+                return Err(Error::simulation(
+                    "front",
+                    None,
+                    None,
+                    "the sky boundary is not exposed (internal)",
+                ));
             }
             // Seeds: the pieces holding a mark (in the full construction's order), then the
             // pieces of the free clusters.
@@ -542,7 +571,8 @@ fn compute_with(
                     }
                 });
             };
-            let res = arrangement::link_air(&mut src, &prim_of, n32, sky_piece, &seeds, &mut near_column);
+            let res =
+                arrangement::link_air(&mut src, &prim_of, n32, sky_piece, &seeds, &mut near_column);
             #[cfg(test)]
             AIR_WALKS.with(|c| {
                 let (air, all) = c.get();
@@ -565,8 +595,16 @@ fn compute_with(
             let sky_piece = pieces
                 .iter()
                 .position(|p| p.obstacle == n32 + geometry::SKY_TOP)
-                .ok_or_else(|| Error::simulation("front", None, None, "the sky boundary is not exposed (internal)"))?;
-            let marked: Vec<usize> = (0..pieces.len()).filter(|&k| holds_mark(&pieces[k])).collect();
+                .ok_or_else(|| {
+                    Error::simulation(
+                        "front",
+                        None,
+                        None,
+                        "the sky boundary is not exposed (internal)",
+                    )
+                })?;
+            let marked: Vec<usize> =
+                (0..pieces.len()).filter(|&k| holds_mark(&pieces[k])).collect();
             let loops = arrangement::link(&pieces, &prim_of);
             let sky = loops.loop_of[sky_piece];
             let face = arrangement::faces(&pieces, &loops, &prim_of, sky);
@@ -580,7 +618,10 @@ fn compute_with(
     let mut walked: Vec<u32> = Vec::new();
     if air_walked {
         for (k, p) in pieces.iter().enumerate() {
-            if p.obstacle < n32 && loops.loop_of[k] != usize::MAX && walked.last() != Some(&p.obstacle) {
+            if p.obstacle < n32
+                && loops.loop_of[k] != usize::MAX
+                && walked.last() != Some(&p.obstacle)
+            {
                 walked.push(p.obstacle);
             }
         }
@@ -623,7 +664,11 @@ fn compute_with(
         if p.obstacle < n32 {
             let i = p.obstacle as usize;
             let turns = (p.s0 / TAU).floor() * TAU;
-            dry_arcs.push(DryArc { particle: i, start_angle: p.s0 - turns, end_angle: p.s1 - turns });
+            dry_arcs.push(DryArc {
+                particle: i,
+                start_angle: p.s0 - turns,
+                end_angle: p.s1 - turns,
+            });
             let part = -clipped_omega(input.positions[i], input.radii[i], p.s0, p.s1, h);
             air_area += part;
             loop_area_part[l] += part;
@@ -642,7 +687,11 @@ fn compute_with(
                 geometry::BOTTOM => {
                     reached_bottom = true;
                     let (x0, x1) = (-p.s1, -p.s0);
-                    dry_segments.push(DrySegment { face: Solid::Bottom, start: V2::new(x0, 0.0), end: V2::new(x1, 0.0) });
+                    dry_segments.push(DrySegment {
+                        face: Solid::Bottom,
+                        start: V2::new(x0, 0.0),
+                        end: V2::new(x1, 0.0),
+                    });
                     air_area += h * (x1 - x0);
                     loop_area_part[l] += h * (x1 - x0);
                 }
@@ -654,7 +703,8 @@ fn compute_with(
             continue;
         }
         if let (Some(sa), Some(sb)) = (solid_of(a), solid_of(b)) {
-            let join = (sa == Solid::LeftFace && sb == Solid::LeftRim) || (sa == Solid::RightRim && sb == Solid::RightFace);
+            let join = (sa == Solid::LeftFace && sb == Solid::LeftRim)
+                || (sa == Solid::RightRim && sb == Solid::RightFace);
             if !join {
                 let pos = loops.ends[k].1;
                 vertices.push(Vertex { pos, from: a, to: b, solids: (sa, sb), loop_id: l });
@@ -668,7 +718,11 @@ fn compute_with(
         if id < n32 {
             let d = input.positions[id as usize] - v;
             let len = d.norm();
-            if len > 0.0 { d / len } else { V2::new(0.0, -1.0) }
+            if len > 0.0 {
+                d / len
+            } else {
+                V2::new(0.0, -1.0)
+            }
         } else {
             match id - n32 {
                 geometry::LEFT_RIM => corner_dir(V2::new(0.0, h) - v),
@@ -681,7 +735,8 @@ fn compute_with(
     };
     let mut menisci = Vec::new();
     let vgrid = PointGrid::new(vertices.iter().map(|v| v.pos), 2.0 * r);
-    let key_index: FastMap<Key, usize> = vertices.iter().enumerate().map(|(k, v)| ((v.from, v.to), k)).collect();
+    let key_index: FastMap<Key, usize> =
+        vertices.iter().enumerate().map(|(k, v)| ((v.from, v.to), k)).collect();
     let mut air_keys = FastSet::default();
     for (k, v) in vertices.iter().enumerate() {
         air_keys.insert(v.solids);
@@ -718,7 +773,13 @@ fn compute_with(
             let part = clipped_omega(v.pos, r, s, e, h);
             air_area += part;
             loop_area_part[v.loop_id] += part;
-            menisci.push(Meniscus { centre: v.pos, radius: r, start_angle: s, end_angle: e, solids: [v.solids.0, v.solids.1] });
+            menisci.push(Meniscus {
+                centre: v.pos,
+                radius: r,
+                start_angle: s,
+                end_angle: e,
+                solids: [v.solids.0, v.solids.1],
+            });
         }
     }
 
@@ -736,15 +797,28 @@ fn compute_with(
             let prim = prim_of(p.obstacle);
             if p.obstacle < n32 {
                 let i = p.obstacle as usize;
-                path.push(PathPiece::Arc { centre: input.positions[i], radius: input.radii[i], from: p.s0, to: p.s1 });
+                path.push(PathPiece::Arc {
+                    centre: input.positions[i],
+                    radius: input.radii[i],
+                    from: p.s0,
+                    to: p.s1,
+                });
             } else {
                 let (a, b) = (prim.point(p.s0), prim.point(p.s1));
                 match p.obstacle - n32 {
-                    geometry::LEFT_RIM => path.push(PathPiece::Line { from: V2::new(0.0, h), to: V2::new(0.0, h) }),
-                    geometry::RIGHT_RIM => path.push(PathPiece::Line { from: V2::new(w, h), to: V2::new(w, h) }),
-                    geometry::LEFT_FACE => path.push(PathPiece::Line { from: V2::new(0.0, a.y), to: V2::new(0.0, b.y) }),
-                    geometry::RIGHT_FACE => path.push(PathPiece::Line { from: V2::new(w, a.y), to: V2::new(w, b.y) }),
-                    geometry::BOTTOM => path.push(PathPiece::Line { from: V2::new(a.x, 0.0), to: V2::new(b.x, 0.0) }),
+                    geometry::LEFT_RIM => {
+                        path.push(PathPiece::Line { from: V2::new(0.0, h), to: V2::new(0.0, h) })
+                    }
+                    geometry::RIGHT_RIM => {
+                        path.push(PathPiece::Line { from: V2::new(w, h), to: V2::new(w, h) })
+                    }
+                    geometry::LEFT_FACE => path
+                        .push(PathPiece::Line { from: V2::new(0.0, a.y), to: V2::new(0.0, b.y) }),
+                    geometry::RIGHT_FACE => {
+                        path.push(PathPiece::Line { from: V2::new(w, a.y), to: V2::new(w, b.y) })
+                    }
+                    geometry::BOTTOM => path
+                        .push(PathPiece::Line { from: V2::new(a.x, 0.0), to: V2::new(b.x, 0.0) }),
                     _ => path.push(PathPiece::Line { from: a, to: b }),
                 }
             }
@@ -763,7 +837,8 @@ fn compute_with(
 
     // Solids below the rim, water.
     let whole = WholeCircle::new();
-    let solid_parts: Vec<f64> = (0..n).map(|i| whole.clipped_area_form(input.positions[i], input.radii[i], h)).collect();
+    let solid_parts: Vec<f64> =
+        (0..n).map(|i| whole.clipped_area_form(input.positions[i], input.radii[i], h)).collect();
     let solid_area: f64 = solid_parts.iter().sum();
     let air_area = air_area.max(0.0);
     let water_area = (w * h - air_area - solid_area).max(0.0);
@@ -786,7 +861,10 @@ fn compute_with(
         if l == sky || loops.turning[l] < 0.0 || !air_face[face[l]] {
             continue;
         }
-        let Some(first) = loops.members(l).iter().map(|&k| pieces[k].obstacle).find(|&o| o < n32) else { continue };
+        let Some(first) = loops.members(l).iter().map(|&k| pieces[k].obstacle).find(|&o| o < n32)
+        else {
+            continue;
+        };
         let root = uf.find(first as usize);
         if cluster_touches[root] || !seen.insert(root) {
             continue;
@@ -821,7 +899,11 @@ fn compute_with(
     // Capillary forces from the dry arcs (model.md section 5), and the water bodies they load.
     let island_water: Vec<f64> = islands
         .iter()
-        .map(|list| pockets.binary_search_by(|pk| pk.particles.cmp(list)).map_or(0.0, |k| pockets[k].water_area))
+        .map(|list| {
+            pockets
+                .binary_search_by(|pk| pk.particles.cmp(list))
+                .map_or(0.0, |k| pockets[k].water_area)
+        })
         .collect();
     let (forces, bodies) = bodies::capillary_loads(bodies::BodyInput {
         model,
@@ -891,13 +973,20 @@ const PAIR_ROW_ITEMS: usize = 512;
 /// and returned in range order. Read one after the other, the parts are the list of one serial
 /// pass over `0..len` whenever `part` lists its items in index order: the same on any number
 /// of threads.
-fn ordered_parts<T: Send>(len: usize, min_chunk: usize, part: impl Fn(std::ops::Range<usize>) -> Vec<T> + Sync) -> Vec<Vec<T>> {
+fn ordered_parts<T: Send>(
+    len: usize,
+    min_chunk: usize,
+    part: impl Fn(std::ops::Range<usize>) -> Vec<T> + Sync,
+) -> Vec<Vec<T>> {
     let tasks = (TASKS_PER_THREAD * rayon::current_num_threads()).min(len / min_chunk.max(1));
     if tasks <= 1 {
         return vec![part(0..len)];
     }
     let chunk = len.div_ceil(tasks);
-    (0..len.div_ceil(chunk)).into_par_iter().map(|c| part(c * chunk..len.min((c + 1) * chunk))).collect()
+    (0..len.div_ceil(chunk))
+        .into_par_iter()
+        .map(|c| part(c * chunk..len.min((c + 1) * chunk)))
+        .collect()
 }
 
 /// The touching neighbours of every particle, each list in the order of the pair list.
@@ -962,7 +1051,8 @@ fn covered_particles(input: &FrontInput, r: f64, neighbours: &Adjacency) -> Vec<
                 && certifier.covered(
                     input.positions[i],
                     input.radii[i] + r,
-                    list.iter().map(|&j| (input.positions[j as usize], input.radii[j as usize] + r)),
+                    list.iter()
+                        .map(|&j| (input.positions[j as usize], input.radii[j as usize] + r)),
                 )
         })
         .collect()
@@ -992,10 +1082,20 @@ fn push_own_pair_cover(input: &FrontInput, r: f64, o: u32, j: u32, out: &mut Vec
         }
         PairRelation::Crossing { theta_ij, alpha_i, alpha_j } => {
             if own_is_i {
-                out.push(Cover { start: theta_ij - alpha_i, end: theta_ij + alpha_i, entry: (ii, jj), exit: (jj, ii) });
+                out.push(Cover {
+                    start: theta_ij - alpha_i,
+                    end: theta_ij + alpha_i,
+                    entry: (ii, jj),
+                    exit: (jj, ii),
+                });
             } else {
                 let theta_ji = theta_ij + PI;
-                out.push(Cover { start: theta_ji - alpha_j, end: theta_ji + alpha_j, entry: (jj, ii), exit: (ii, jj) });
+                out.push(Cover {
+                    start: theta_ji - alpha_j,
+                    end: theta_ji + alpha_j,
+                    entry: (jj, ii),
+                    exit: (ii, jj),
+                });
             }
         }
     }
@@ -1064,7 +1164,8 @@ fn clusters_by_cells(input: &FrontInput, r: f64, grid: &Grid) -> Option<UnionFin
         let c = cy as usize * cells.nx + cx as usize;
         &slots[cells.start[c]..cells.start[c + 1]]
     };
-    let touch = |a: &(f64, f64, f64, usize, usize, usize), b: &(f64, f64, f64, usize, usize, usize)| {
+    let touch = |a: &(f64, f64, f64, usize, usize, usize),
+                 b: &(f64, f64, f64, usize, usize, usize)| {
         meets(a.0, a.1, a.2, b.0, b.1, b.2) && a.3.abs_diff(b.3) <= 1 && a.4.abs_diff(b.4) <= 1
     };
     let mut uf = UnionFind::new(n);
@@ -1120,7 +1221,8 @@ fn covered_by_cells(
     let (w, h) = (input.width, input.height);
     let rho_max = input.radii.iter().cloned().fold(0.0, f64::max) + r;
     let r_min = input.radii.iter().cloned().fold(f64::INFINITY, f64::min);
-    let certifier = cull::Certifier::with_arcs(cull::Certifier::arcs_for(rho_max, CULL_DETAIL * r_min));
+    let certifier =
+        cull::Certifier::with_arcs(cull::Certifier::arcs_for(rho_max, CULL_DETAIL * r_min));
     let mut regions: Vec<&Region> = Vec::with_capacity(container.len());
     (0..n)
         .map(|i| {
@@ -1135,7 +1237,9 @@ fn covered_by_cells(
             let cells = grid.cells_around(c);
             let mut last: Option<(V2, f64)> = None;
             certifier.covered_by(c, rho, |a, b, t| {
-                let in_disk = |cj: V2, rj: f64| cull::inside(a, cj, rj) && cull::inside(b, cj, rj) && cull::inside(t, cj, rj);
+                let in_disk = |cj: V2, rj: f64| {
+                    cull::inside(a, cj, rj) && cull::inside(b, cj, rj) && cull::inside(t, cj, rj)
+                };
                 if let Some((cj, rj)) = last {
                     if in_disk(cj, rj) {
                         return true;
@@ -1144,9 +1248,11 @@ fn covered_by_cells(
                 for region in &regions {
                     let certified = match **region {
                         Region::Disk { c: cj, rho: rj } => in_disk(cj, rj),
-                        Region::Halves { h: halves, count } => halves.iter().take(count).all(|hk| {
-                            [a, b, t].iter().all(|&p| cull::inside_half(p, hk.n, hk.b, rho))
-                        }),
+                        Region::Halves { h: halves, count } => {
+                            halves.iter().take(count).all(|hk| {
+                                [a, b, t].iter().all(|&p| cull::inside_half(p, hk.n, hk.b, rho))
+                            })
+                        }
                     };
                     if certified {
                         return true;
@@ -1177,7 +1283,11 @@ const CULL_DETAIL: f64 = 0.25;
 
 fn corner_dir(d: V2) -> V2 {
     let len = d.norm();
-    if len > 0.0 { d / len } else { V2::new(0.0, -1.0) }
+    if len > 0.0 {
+        d / len
+    } else {
+        V2::new(0.0, -1.0)
+    }
 }
 
 /// One piece of the ordered air boundary.
@@ -1203,12 +1313,19 @@ fn validate(input: &FrontInput, pressure: f64, gamma: f64) -> Result<()> {
     if input.positions.len() != input.radii.len() {
         return Err(Error::invalid(
             "radii",
-            format!("must have one radius per position ({} positions, {} radii)", input.positions.len(), input.radii.len()),
+            format!(
+                "must have one radius per position ({} positions, {} radii)",
+                input.positions.len(),
+                input.radii.len()
+            ),
         ));
     }
     for (i, (c, &rad)) in input.positions.iter().zip(input.radii).enumerate() {
         if !rad.is_finite() || rad <= 0.0 {
-            return Err(Error::invalid("radii", format!("must be finite and > 0 m; particle {i} has {rad}")));
+            return Err(Error::invalid(
+                "radii",
+                format!("must be finite and > 0 m; particle {i} has {rad}"),
+            ));
         }
         if !c.x.is_finite() || !c.y.is_finite() || c.x < 0.0 || c.x > input.width || c.y < 0.0 {
             return Err(Error::invalid(
@@ -1233,7 +1350,10 @@ struct WholeCircle {
 impl WholeCircle {
     fn new() -> Self {
         let (a, b) = (0.0f64, TAU);
-        WholeCircle { k_cos: a.cos() - b.cos(), k_len: 0.5 * (b - a) - 0.25 * ((2.0 * b).sin() - (2.0 * a).sin()) }
+        WholeCircle {
+            k_cos: a.cos() - b.cos(),
+            k_len: 0.5 * (b - a) - 0.25 * ((2.0 * b).sin() - (2.0 * a).sin()),
+        }
     }
 
     /// `clipped_omega(c, rho, 0, 2 pi, h)`.
@@ -1275,7 +1395,8 @@ fn clipped_omega(c: V2, rho: f64, a: f64, b: f64, h: f64) -> f64 {
 
 /// Integral of -(y - H) dx along the circle (c, rho) from angle a to b (counter-clockwise).
 fn omega(c: V2, rho: f64, a: f64, b: f64, h: f64) -> f64 {
-    rho * (c.y - h) * (a.cos() - b.cos()) + rho * rho * (0.5 * (b - a) - 0.25 * ((2.0 * b).sin() - (2.0 * a).sin()))
+    rho * (c.y - h) * (a.cos() - b.cos())
+        + rho * rho * (0.5 * (b - a) - 0.25 * ((2.0 * b).sin() - (2.0 * a).sin()))
 }
 
 /// The parts of [a, b] outside the (open) angular intervals `cut`.
@@ -1360,11 +1481,21 @@ impl Geom<'_, '_> {
 }
 
 fn pair_key(a: Solid, b: Solid) -> (Solid, Solid) {
-    if a <= b { (a, b) } else { (b, a) }
+    if a <= b {
+        (a, b)
+    } else {
+        (b, a)
+    }
 }
 
 /// Throats with a one-sided meniscus in `prev` (air on one side only) that are open now.
-fn entry_events(geom: &Geom, prev: &Front, pressure: f64, gamma: f64, now: &FastSet<(Solid, Solid)>) -> Vec<EntryEvent> {
+fn entry_events(
+    geom: &Geom,
+    prev: &Front,
+    pressure: f64,
+    gamma: f64,
+    now: &FastSet<(Solid, Solid)>,
+) -> Vec<EntryEvent> {
     let mut seen = FastSet::default();
     let mut keys: Vec<&(Solid, Solid)> = prev.air_keys.iter().collect();
     keys.sort();
@@ -1394,7 +1525,13 @@ fn entry_events(geom: &Geom, prev: &Front, pressure: f64, gamma: f64, now: &Fast
 
 /// The smallest p > pressure at which a closed throat on the front (air on one side) opens,
 /// p = 4 gamma / gap, provided the middle of the throat is not blocked by a third solid then.
-fn next_entry(geom: &Geom, grid: &Grid, now: &FastSet<(Solid, Solid)>, pressure: f64, gamma: f64) -> Option<f64> {
+fn next_entry(
+    geom: &Geom,
+    grid: &Grid,
+    now: &FastSet<(Solid, Solid)>,
+    pressure: f64,
+    gamma: f64,
+) -> Option<f64> {
     let (w, h) = (geom.input.width, geom.input.height);
     let mut best: Option<f64> = None;
     for &(a, b) in now {
@@ -1418,7 +1555,9 @@ fn next_entry(geom: &Geom, grid: &Grid, now: &FastSet<(Solid, Solid)>, pressure:
             || (!involved(Solid::RightRim) && (m - V2::new(w, h)).norm() < half);
         if !blocked {
             grid.for_each_near(geom.input.positions, m, |k| {
-                if !involved(Solid::Particle(k)) && (m - geom.input.positions[k]).norm() < geom.input.radii[k] + half {
+                if !involved(Solid::Particle(k))
+                    && (m - geom.input.positions[k]).norm() < geom.input.radii[k] + half
+                {
                     blocked = true;
                 }
             });
@@ -1454,7 +1593,8 @@ impl Grid {
         }
         let mut cell = min_cell.max(f64::MIN_POSITIVE);
         let limit = 4 * points.len() + 16;
-        let dims = |cell: f64| (((hi.x - lo.x) / cell) as usize + 1, ((hi.y - lo.y) / cell) as usize + 1);
+        let dims =
+            |cell: f64| (((hi.x - lo.x) / cell) as usize + 1, ((hi.y - lo.y) / cell) as usize + 1);
         while {
             let (a, b) = dims(cell);
             a.saturating_mul(b) > limit
@@ -1486,7 +1626,10 @@ impl Grid {
     }
 
     fn cell_of(&self, p: V2) -> (i64, i64) {
-        (((p.x - self.origin.x) / self.cell).floor() as i64, ((p.y - self.origin.y) / self.cell).floor() as i64)
+        (
+            ((p.x - self.origin.x) / self.cell).floor() as i64,
+            ((p.y - self.origin.y) / self.cell).floor() as i64,
+        )
     }
 
     fn cell_items(&self, ix: i64, iy: i64) -> &[usize] {
@@ -1516,7 +1659,17 @@ impl Grid {
             let c = y as usize * self.nx + x as usize;
             self.start[c]..self.start[c + 1]
         };
-        [range(0, 0), range(-1, -1), range(0, -1), range(1, -1), range(-1, 0), range(1, 0), range(-1, 1), range(0, 1), range(1, 1)]
+        [
+            range(0, 0),
+            range(-1, -1),
+            range(0, -1),
+            range(1, -1),
+            range(-1, 0),
+            range(1, 0),
+            range(-1, 1),
+            range(0, 1),
+            range(1, 1),
+        ]
     }
 
     /// (x, y, radius + r, index) of every point, cell by cell (the order of `items`).
@@ -1568,8 +1721,11 @@ impl Grid {
 
     /// `touching_pairs` in parts (rows of cells, scanned in parallel), in row order.
     fn touching_pair_parts(&self, points: &[V2], radii: &[f64], r: f64) -> Vec<Vec<(u32, u32)>> {
-        let slots: Vec<(f64, f64, f64, u32)> =
-            self.items.iter().map(|&i| (points[i].x, points[i].y, radii[i] + r, i as u32)).collect();
+        let slots: Vec<(f64, f64, f64, u32)> = self
+            .items
+            .iter()
+            .map(|&i| (points[i].x, points[i].y, radii[i] + r, i as u32))
+            .collect();
         let cell_slots = |ix: i64, iy: i64| -> &[(f64, f64, f64, u32)] {
             if ix < 0 || iy < 0 || ix >= self.nx as i64 || iy >= self.ny as i64 {
                 return &[];
@@ -1652,7 +1808,9 @@ impl PointGrid {
     fn new(points: impl Iterator<Item = V2>, cell: f64) -> PointGrid {
         let mut map: FastMap<(i64, i64), Vec<usize>> = FastMap::default();
         for (k, p) in points.enumerate() {
-            map.entry(((p.x / cell).floor() as i64, (p.y / cell).floor() as i64)).or_default().push(k);
+            map.entry(((p.x / cell).floor() as i64, (p.y / cell).floor() as i64))
+                .or_default()
+                .push(k);
         }
         PointGrid { cell, map }
     }
@@ -1696,8 +1854,8 @@ impl UnionFind {
 }
 
 #[cfg(test)]
-mod tests;
-#[cfg(test)]
 mod cull_tests;
 #[cfg(test)]
 mod parry_check;
+#[cfg(test)]
+mod tests;

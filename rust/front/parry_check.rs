@@ -30,7 +30,9 @@ fn at(p: V2) -> Pose {
 /// The solids as parry shapes: particles as balls, side faces and bottom as segments of the
 /// mold (faces end at the rim), rim corners as zero-length segments.
 fn shape_of(s: Solid, pos: &[V2], radii: &[f64], w: f64, h: f64) -> (Pose, Box<dyn Shape>) {
-    let seg = |a: V2, b: V2| -> (Pose, Box<dyn Shape>) { (Pose::identity(), Box::new(Segment::new(gv(a), gv(b)))) };
+    let seg = |a: V2, b: V2| -> (Pose, Box<dyn Shape>) {
+        (Pose::identity(), Box::new(Segment::new(gv(a), gv(b))))
+    };
     match s {
         Solid::Particle(i) => (at(pos[i]), Box::new(Ball::new(radii[i]))),
         Solid::LeftFace => seg(V2::new(0.0, 0.0), V2::new(0.0, h)),

@@ -23,8 +23,14 @@ fn front_after(pos: &[V2], radii: &[f64], w: f64, h: f64, p: f64, prev: &Front) 
 fn evaluate(pos: &[V2], radii: &[f64], w: f64, h: f64, p: f64, prev: Option<&Front>) -> Front {
     let input = FrontInput { positions: pos, radii, width: w, height: h };
     let f = compute(&input, p, GAMMA, CapillaryModel::Full, prev).expect("valid input");
-    let reference = compute_with(&input, p, GAMMA, CapillaryModel::Full, prev, Cull::Off, Walk::All).expect("valid input");
-    assert_eq!(format!("{f:?}"), format!("{reference:?}"), "walk on demand against the reference at {p} Pa");
+    let reference =
+        compute_with(&input, p, GAMMA, CapillaryModel::Full, prev, Cull::Off, Walk::All)
+            .expect("valid input");
+    assert_eq!(
+        format!("{f:?}"),
+        format!("{reference:?}"),
+        "walk on demand against the reference at {p} Pa"
+    );
     f
 }
 
@@ -84,7 +90,15 @@ fn empty_mold_below_half_width_drains_to_the_bottom_corners() {
     let f = front(&[], &[], w, h, 2.0 * GAMMA / r);
     assert!(f.reached_bottom);
     assert!(close(f.water_area, corner_water(r), 1e-9), "{} vs {}", f.water_area, corner_water(r));
-    let mut kinds: Vec<[Solid; 2]> = f.menisci.iter().map(|m| { let mut s = m.solids; s.sort(); s }).collect();
+    let mut kinds: Vec<[Solid; 2]> = f
+        .menisci
+        .iter()
+        .map(|m| {
+            let mut s = m.solids;
+            s.sort();
+            s
+        })
+        .collect();
     kinds.sort();
     assert_eq!(kinds, vec![[Solid::LeftFace, Solid::Bottom], [Solid::RightFace, Solid::Bottom]]);
 }
@@ -124,8 +138,14 @@ fn exact_tangency_keeps_the_throat_closed() {
     let at = compute(&input, 1.0, 0.125, CapillaryModel::Full, None).unwrap();
     let past = compute(&input, 1.0 + 1e-12, 0.125, CapillaryModel::Full, None).unwrap();
     for (f, p) in [(&at, 1.0), (&past, 1.0 + 1e-12)] {
-        let reference = compute_with(&input, p, 0.125, CapillaryModel::Full, None, Cull::Off, Walk::All).unwrap();
-        assert_eq!(format!("{f:?}"), format!("{reference:?}"), "walk on demand against the reference at {p} Pa");
+        let reference =
+            compute_with(&input, p, 0.125, CapillaryModel::Full, None, Cull::Off, Walk::All)
+                .unwrap();
+        assert_eq!(
+            format!("{f:?}"),
+            format!("{reference:?}"),
+            "walk on demand against the reference at {p} Pa"
+        );
     }
     assert!(!at.reached_bottom);
     assert!(past.reached_bottom);
@@ -177,7 +197,11 @@ fn force_on_a_particle_between_the_faces_matches_the_closed_form() {
     let r = 2.0e-5;
     let p = 2.0 * GAMMA / r;
     // Balanced: the only loaded arc of its body sets the body's depth, so it gets the cap force.
-    for (model, full) in [(CapillaryModel::Full, true), (CapillaryModel::PressureOnly, false), (CapillaryModel::Balanced, true)] {
+    for (model, full) in [
+        (CapillaryModel::Full, true),
+        (CapillaryModel::PressureOnly, false),
+        (CapillaryModel::Balanced, true),
+    ] {
         let input = FrontInput { positions: &pos, radii: &radii, width: w, height: 4.0e-4 };
         let f = compute(&input, p, GAMMA, model, None).unwrap();
         assert_eq!(f.dry_arcs.len(), 1);
@@ -227,7 +251,12 @@ fn a_ruptured_bridge_counts_its_crossing_menisci_once() {
         let f = front(&pos, &[rad, rad], w, h, p);
         assert_eq!(f.islands.len(), if fraction > 1.0 { 2 } else { 1 });
         let pocket: f64 = f.pockets.iter().map(|q| q.water_area).sum();
-        assert!(close(f.water_area, corner_water(r) + pocket, 1e-6), "{} vs {}", f.water_area, corner_water(r) + pocket);
+        assert!(
+            close(f.water_area, corner_water(r) + pocket, 1e-6),
+            "{} vs {}",
+            f.water_area,
+            corner_water(r) + pocket
+        );
         pockets.push(pocket);
     }
     // The bridge water shrinks to nothing as the menisci cross (no jump at rupture).
@@ -326,7 +355,11 @@ fn water_area_never_increases_with_pressure_for_a_frozen_configuration() {
             Some(pf) => front_after(&pos, &radii, w, h, p, pf),
             None => front(&pos, &radii, w, h, p),
         };
-        assert!(f.water_area <= last_water + 1e-15, "water grew at p = {p}: {} > {last_water}", f.water_area);
+        assert!(
+            f.water_area <= last_water + 1e-15,
+            "water grew at p = {p}: {} > {last_water}",
+            f.water_area
+        );
         last_water = f.water_area;
         prev = Some(f);
         p *= 1.05;
@@ -357,7 +390,9 @@ fn invalid_input_names_the_parameter() {
     let pos = vec![v(1.0e-4, 1.0e-4)];
     let radii = vec![5.0e-5];
     let input = FrontInput { positions: &pos, radii: &radii, width: 1.0e-3, height: 3.0e-4 };
-    for (p, g, name) in [(0.0, GAMMA, "pressure"), (f64::NAN, GAMMA, "pressure"), (1e3, -1.0, "gamma")] {
+    for (p, g, name) in
+        [(0.0, GAMMA, "pressure"), (f64::NAN, GAMMA, "pressure"), (1e3, -1.0, "gamma")]
+    {
         let err = compute(&input, p, g, CapillaryModel::Full, None).unwrap_err().to_string();
         assert!(err.starts_with(name), "{err}");
     }

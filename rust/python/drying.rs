@@ -9,7 +9,8 @@ use pyo3::types::PyDict;
 use super::material::PyMaterial;
 use super::to_py_err;
 use crate::drying::{
-    drying_engine, relaxation_engine_options, Control, Curing, DryingOptions, DryingRun, Entry, FrontUpdate, Programme, Snapshot,
+    drying_engine, relaxation_engine_options, Control, Curing, DryingOptions, DryingRun, Entry,
+    FrontUpdate, Programme, Snapshot,
 };
 use crate::forces::capillary::CapillaryModel;
 use crate::solver::explicit::{Effects, Engine, EngineOptions, TimeStepRule};
@@ -17,7 +18,7 @@ use crate::solver::implicit::{ImplicitOptions, LinearSolver, Stiffness};
 use crate::solver::relax::{ForceReference, RelaxMethod, RelaxOptions, Relaxation};
 
 enum Stage {
-    Relaxing(Engine),
+    Relaxing(Box<Engine>),
     Drying(Box<DryingRun>),
     /// Only while a stage is being replaced.
     Empty,
@@ -41,7 +42,10 @@ const RELAX_CHUNK: u64 = 2000;
 fn vectors(a: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Vec<nalgebra::Vector2<f64>>> {
     let view = a.as_array();
     if view.ncols() != 2 {
-        return Err(pyo3::exceptions::PyValueError::new_err(format!("{name}: expected shape (N, 2), got {:?}", view.shape())));
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "{name}: expected shape (N, 2), got {:?}",
+            view.shape()
+        )));
     }
     Ok(view.rows().into_iter().map(|r| nalgebra::Vector2::new(r[0], r[1])).collect())
 }
@@ -121,11 +125,13 @@ impl PyDryingRun {
                     displacement_tolerance: implicit_displacement_tolerance,
                     displacement_floor: implicit_displacement_floor,
                     force_tolerance: implicit_force_tolerance,
-                    force_reference: ForceReference::parse(implicit_force_reference).map_err(to_py_err)?,
+                    force_reference: ForceReference::parse(implicit_force_reference)
+                        .map_err(to_py_err)?,
                     max_iterations: implicit_max_iterations,
                     stiffness: Stiffness::parse(implicit_stiffness).map_err(to_py_err)?,
                     line_search: implicit_line_search,
-                    linear_solver: LinearSolver::parse(implicit_linear_solver).map_err(to_py_err)?,
+                    linear_solver: LinearSolver::parse(implicit_linear_solver)
+                        .map_err(to_py_err)?,
                 };
                 o.validate().map_err(to_py_err)?;
                 Some(o)
@@ -168,7 +174,11 @@ impl PyDryingRun {
                     }
                 },
                 time_acceleration,
-                curing: curing.map(|(threshold, rewet_to, rewet_rate)| Curing { threshold, rewet_to, rewet_rate }),
+                curing: curing.map(|(threshold, rewet_to, rewet_rate)| Curing {
+                    threshold,
+                    rewet_to,
+                    rewet_rate,
+                }),
                 time_max,
             },
         };
@@ -183,15 +193,40 @@ impl PyDryingRun {
             ..EngineOptions::default()
         };
         // Validates the drying options once here, before any work.
-        Engine::with_law(&positions, &radii, width, &material.inner, material.law.clone(), engine_options.clone())
+        Engine::with_law(
+            &positions,
+            &radii,
+            width,
+            &material.inner,
+            material.law.clone(),
+            engine_options.clone(),
+        )
+        .map_err(to_py_err)?;
+        let relax_options = relaxation_engine_options(&engine_options, relax_damping, relax_beta)
             .map_err(to_py_err)?;
-        let relax_options = relaxation_engine_options(&engine_options, relax_damping, relax_beta).map_err(to_py_err)?;
-        let engine = Engine::with_law(&positions, &radii, width, &material.inner, material.law.clone(), relax_options)
-            .map_err(to_py_err)?;
+        let engine = Engine::with_law(
+            &positions,
+            &radii,
+            width,
+            &material.inner,
+            material.law.clone(),
+            relax_options,
+        )
+        .map_err(to_py_err)?;
         if positions.is_empty() {
-            return Err(to_py_err(crate::Error::invalid("specimen", "has no particles: there is nothing to dry")));
+            return Err(to_py_err(crate::Error::invalid(
+                "specimen",
+                "has no particles: there is nothing to dry",
+            )));
         }
-        Ok(PyDryingRun { stage: Stage::Relaxing(engine), engine_options, material: material.inner.clone(), options, radii, implicit })
+        Ok(PyDryingRun {
+            stage: Stage::Relaxing(Box::new(engine)),
+            engine_options,
+            material: material.inner.clone(),
+            options,
+            radii,
+            implicit,
+        })
     }
 
     /// Relaxes at zero capillary pressure (paper 3.2); returns a report dict. `method`: "damped"
@@ -218,7 +253,7 @@ impl PyDryingRun {
             force_reference: ForceReference::parse(force_reference).map_err(to_py_err)?,
             method: RelaxMethod::parse(method).map_err(to_py_err)?,
         })
-            .map_err(to_py_err)?;
+        .map_err(to_py_err)?;
         let report = loop {
             let done = py.detach(|| relaxation.advance(engine, RELAX_CHUNK)).map_err(to_py_err)?;
             if let Some(report) = done {
@@ -242,9 +277,15 @@ impl PyDryingRun {
     fn start_drying(&mut self) -> PyResult<()> {
         match std::mem::replace(&mut self.stage, Stage::Empty) {
             Stage::Relaxing(relaxed) => {
-                let engine = drying_engine(&relaxed, &self.material, self.engine_options.clone()).map_err(to_py_err)?;
+                let engine = drying_engine(&relaxed, &self.material, self.engine_options.clone())
+                    .map_err(to_py_err)?;
                 let run = match self.implicit {
-                    Some(implicit) => DryingRun::new_implicit(engine, &self.material, self.options.clone(), implicit),
+                    Some(implicit) => DryingRun::new_implicit(
+                        engine,
+                        &self.material,
+                        self.options.clone(),
+                        implicit,
+                    ),
                     None => DryingRun::new(engine, &self.material, self.options.clone()),
                 }
                 .map_err(to_py_err)?;
@@ -290,7 +331,7 @@ impl PyDryingRun {
                 ]
             })
             .collect();
-        Ok(numpy::PyArray1::from_vec(py, flat).reshape([rows.len(), 11])?)
+        numpy::PyArray1::from_vec(py, flat).reshape([rows.len(), 11])
     }
 
     /// Snapshots taken since the last call, each a dict of arrays (SI units).
@@ -320,7 +361,8 @@ impl PyDryingRun {
                     None => None,
                 };
                 d.set_item("end", end)?;
-                let entries: PyResult<Vec<_>> = run.entries().iter().map(|e| entry_dict(py, e)).collect();
+                let entries: PyResult<Vec<_>> =
+                    run.entries().iter().map(|e| entry_dict(py, e)).collect();
                 d.set_item("entries", entries?)?;
                 let refills: PyResult<Vec<_>> = run
                     .refills()
@@ -405,7 +447,9 @@ impl PyDryingRun {
     #[getter]
     fn implicit_iterations(&self) -> Vec<u32> {
         match &self.stage {
-            Stage::Drying(run) => run.implicit().map(|d| d.step_iterations().to_vec()).unwrap_or_default(),
+            Stage::Drying(run) => {
+                run.implicit().map(|d| d.step_iterations().to_vec()).unwrap_or_default()
+            }
             _ => Vec::new(),
         }
     }
@@ -425,7 +469,9 @@ impl PyDryingRun {
         let engine = match &self.stage {
             Stage::Relaxing(e) => e,
             Stage::Drying(run) => run.engine(),
-            Stage::Empty => return Err(PyRuntimeError::new_err("stats: run is in an invalid state")),
+            Stage::Empty => {
+                return Err(PyRuntimeError::new_err("stats: run is in an invalid state"))
+            }
         };
         let d = super::simulation::stats_dict(py, &engine.stats())?;
         if let Stage::Drying(run) = &self.stage {

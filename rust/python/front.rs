@@ -2,7 +2,9 @@
 //! The geometry and physics are in `crate::front` and `crate::forces::capillary`.
 
 use nalgebra::Vector2;
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -16,11 +18,21 @@ pub struct PyFrontResult {
     inner: Front,
 }
 
-fn matrix<'py>(py: Python<'py>, rows: usize, cols: usize, flat: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn matrix<'py>(
+    py: Python<'py>,
+    rows: usize,
+    cols: usize,
+    flat: Vec<f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     PyArray1::from_vec(py, flat).reshape([rows, cols])
 }
 
-fn int_matrix<'py>(py: Python<'py>, rows: usize, cols: usize, flat: Vec<i64>) -> PyResult<Bound<'py, PyArray2<i64>>> {
+fn int_matrix<'py>(
+    py: Python<'py>,
+    rows: usize,
+    cols: usize,
+    flat: Vec<i64>,
+) -> PyResult<Bound<'py, PyArray2<i64>>> {
     PyArray1::from_vec(py, flat).reshape([rows, cols])
 }
 
@@ -75,14 +87,16 @@ impl PyFrontResult {
     /// Water loss per unit top area, kg/m^2, for water density `density_water` (kg/m^3).
     #[pyo3(signature = (density_water))]
     fn water_loss(&self, density_water: f64) -> PyResult<f64> {
-        crate::error::require_positive("density_water", density_water, "kg/m^3").map_err(to_py_err)?;
+        crate::error::require_positive("density_water", density_water, "kg/m^3")
+            .map_err(to_py_err)?;
         Ok(self.inner.water_loss(density_water))
     }
 
     /// Water loss without the bleeding film `film` (m), kg/m^2.
     #[pyo3(signature = (density_water, film))]
     fn water_loss_without_film(&self, density_water: f64, film: f64) -> PyResult<f64> {
-        crate::error::require_positive("density_water", density_water, "kg/m^3").map_err(to_py_err)?;
+        crate::error::require_positive("density_water", density_water, "kg/m^3")
+            .map_err(to_py_err)?;
         crate::error::require_non_negative("film", film, "m").map_err(to_py_err)?;
         Ok(self.inner.water_loss_without_film(density_water, film))
     }
@@ -95,7 +109,10 @@ impl PyFrontResult {
     /// Menisci as (M, 5) float64: centre x, centre y, radius (m), start, end angle (rad).
     fn menisci<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let m = &self.inner.menisci;
-        let flat = m.iter().flat_map(|a| [a.centre.x, a.centre.y, a.radius, a.start_angle, a.end_angle]).collect();
+        let flat = m
+            .iter()
+            .flat_map(|a| [a.centre.x, a.centre.y, a.radius, a.start_angle, a.end_angle])
+            .collect();
         matrix(py, m.len(), 5, flat)
     }
 
@@ -103,7 +120,12 @@ impl PyFrontResult {
     /// -2 right face, -3 bottom, -4 left rim corner, -5 right rim corner).
     fn meniscus_solids<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
         let m = &self.inner.menisci;
-        int_matrix(py, m.len(), 2, m.iter().flat_map(|a| [a.solids[0].code(), a.solids[1].code()]).collect())
+        int_matrix(
+            py,
+            m.len(),
+            2,
+            m.iter().flat_map(|a| [a.solids[0].code(), a.solids[1].code()]).collect(),
+        )
     }
 
     /// Dry arcs as (K, 2) float64 start, end angle (rad, counter-clockwise).
@@ -120,7 +142,12 @@ impl PyFrontResult {
     /// Dry face segments as (S, 4) float64: x0, y0, x1, y1 (m).
     fn dry_segments<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let d = &self.inner.dry_segments;
-        matrix(py, d.len(), 4, d.iter().flat_map(|s| [s.start.x, s.start.y, s.end.x, s.end.y]).collect())
+        matrix(
+            py,
+            d.len(),
+            4,
+            d.iter().flat_map(|s| [s.start.x, s.start.y, s.end.x, s.end.y]).collect(),
+        )
     }
 
     /// The face of each dry segment, (S,) int64 (-1 left, -2 right, -3 bottom).
@@ -139,7 +166,9 @@ impl PyFrontResult {
         self.inner
             .entry_events
             .iter()
-            .map(|e| (e.throat[0].code(), e.throat[1].code(), e.position.x, e.position.y, e.pressure))
+            .map(|e| {
+                (e.throat[0].code(), e.throat[1].code(), e.position.x, e.position.y, e.pressure)
+            })
             .collect()
     }
 
@@ -156,7 +185,18 @@ impl PyFrontResult {
         self.inner
             .bodies
             .iter()
-            .map(|b| (b.particles.clone(), b.touches_mold, b.water_area, b.depth, b.net_force.x, b.net_force.y, b.net_torque, b.load))
+            .map(|b| {
+                (
+                    b.particles.clone(),
+                    b.touches_mold,
+                    b.water_area,
+                    b.depth,
+                    b.net_force.x,
+                    b.net_force.y,
+                    b.net_torque,
+                    b.load,
+                )
+            })
             .collect()
     }
 
@@ -168,9 +208,15 @@ impl PyFrontResult {
     /// The air boundary as closed polylines, a list of (K, 2) float64 arrays (m), with about
     /// `points_per_radian` points per radian of arc.
     #[pyo3(signature = (points_per_radian = 20.0))]
-    fn air_boundary<'py>(&self, py: Python<'py>, points_per_radian: f64) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
+    fn air_boundary<'py>(
+        &self,
+        py: Python<'py>,
+        points_per_radian: f64,
+    ) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
         if !points_per_radian.is_finite() || points_per_radian <= 0.0 {
-            return Err(PyValueError::new_err(format!("points_per_radian: must be a finite value > 0, got {points_per_radian}")));
+            return Err(PyValueError::new_err(format!(
+                "points_per_radian: must be a finite value > 0, got {points_per_radian}"
+            )));
         }
         self.inner
             .air_boundary(points_per_radian)
@@ -213,7 +259,10 @@ fn front_compute(
 ) -> PyResult<PyFrontResult> {
     let shape = positions.shape();
     if shape[1] != 2 {
-        return Err(PyValueError::new_err(format!("positions: must have shape (N, 2), got ({}, {})", shape[0], shape[1])));
+        return Err(PyValueError::new_err(format!(
+            "positions: must have shape (N, 2), got ({}, {})",
+            shape[0], shape[1]
+        )));
     }
     if radii.len() != shape[0] {
         return Err(PyValueError::new_err(format!(
@@ -223,7 +272,8 @@ fn front_compute(
         )));
     }
     let model = CapillaryModel::parse(forces).map_err(to_py_err)?;
-    let centres: Vec<Vector2<f64>> = positions.as_array().rows().into_iter().map(|row| Vector2::new(row[0], row[1])).collect();
+    let centres: Vec<Vector2<f64>> =
+        positions.as_array().rows().into_iter().map(|row| Vector2::new(row[0], row[1])).collect();
     let radii: Vec<f64> = radii.as_array().iter().copied().collect();
     let prev = previous.map(|p| p.get());
     let result = py.detach(|| {
@@ -235,7 +285,11 @@ fn front_compute(
 
 /// The front's geometry as named arrays in `d` (snapshots of a drying run); the names and
 /// layouts are those of the `FrontResult` methods, the air boundary as `front_line_NNN`.
-pub(crate) fn front_arrays(py: Python<'_>, front: &Front, d: &Bound<'_, pyo3::types::PyDict>) -> PyResult<()> {
+pub(crate) fn front_arrays(
+    py: Python<'_>,
+    front: &Front,
+    d: &Bound<'_, pyo3::types::PyDict>,
+) -> PyResult<()> {
     let r = PyFrontResult { inner: front.clone() };
     d.set_item("meniscus_radius", front.meniscus_radius)?;
     d.set_item("air_area", front.air_area)?;

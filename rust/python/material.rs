@@ -58,9 +58,12 @@ fn extract_float(name: &str, value: &Bound<'_, PyAny>) -> PyResult<f64> {
     if value.is_instance_of::<pyo3::types::PyBool>() {
         return Err(PyTypeError::new_err(format!("{name}: expected a number, got a bool")));
     }
-    value
-        .extract::<f64>()
-        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a number, got {}", value.get_type().name().map(|n| n.to_string()).unwrap_or_default())))
+    value.extract::<f64>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{name}: expected a number, got {}",
+            value.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+        ))
+    })
 }
 
 impl PyMaterial {
@@ -173,47 +176,85 @@ impl PyMaterial {
     }
 
     #[getter]
-    fn hamaker(&self) -> f64 { self.inner.hamaker }
+    fn hamaker(&self) -> f64 {
+        self.inner.hamaker
+    }
     #[getter]
-    fn zeta(&self) -> f64 { self.inner.zeta }
+    fn zeta(&self) -> f64 {
+        self.inner.zeta
+    }
     #[getter]
-    fn electrolyte_concentration(&self) -> f64 { self.inner.electrolyte_concentration }
+    fn electrolyte_concentration(&self) -> f64 {
+        self.inner.electrolyte_concentration
+    }
     #[getter]
-    fn valence(&self) -> f64 { self.inner.valence }
+    fn valence(&self) -> f64 {
+        self.inner.valence
+    }
     #[getter]
-    fn permittivity(&self) -> f64 { self.inner.permittivity }
+    fn permittivity(&self) -> f64 {
+        self.inner.permittivity
+    }
     #[getter]
-    fn temperature(&self) -> f64 { self.inner.temperature }
+    fn temperature(&self) -> f64 {
+        self.inner.temperature
+    }
     #[getter]
-    fn density_solid(&self) -> f64 { self.inner.density_solid }
+    fn density_solid(&self) -> f64 {
+        self.inner.density_solid
+    }
     #[getter]
-    fn density_water(&self) -> f64 { self.inner.density_water }
+    fn density_water(&self) -> f64 {
+        self.inner.density_water
+    }
     #[getter]
-    fn surface_tension(&self) -> f64 { self.inner.surface_tension }
+    fn surface_tension(&self) -> f64 {
+        self.inner.surface_tension
+    }
     #[getter]
-    fn gravity(&self) -> f64 { self.inner.gravity }
+    fn gravity(&self) -> f64 {
+        self.inner.gravity
+    }
     #[getter]
-    fn f_p(&self) -> f64 { self.inner.f_p }
+    fn f_p(&self) -> f64 {
+        self.inner.f_p
+    }
     #[getter]
-    fn mapping(&self) -> &'static str { self.inner.mapping.name() }
+    fn mapping(&self) -> &'static str {
+        self.inner.mapping.name()
+    }
     #[getter]
-    fn equilibrium_distance(&self) -> f64 { self.inner.equilibrium_distance }
+    fn equilibrium_distance(&self) -> f64 {
+        self.inner.equilibrium_distance
+    }
     #[getter]
-    fn cutoff_taper(&self) -> f64 { self.inner.cutoff_taper }
+    fn cutoff_taper(&self) -> f64 {
+        self.inner.cutoff_taper
+    }
     #[getter]
-    fn transition_distance(&self) -> f64 { self.law.transition() }
+    fn transition_distance(&self) -> f64 {
+        self.law.transition()
+    }
     #[getter]
-    fn cutoff(&self) -> f64 { self.law.cutoff() }
+    fn cutoff(&self) -> f64 {
+        self.law.cutoff()
+    }
     #[getter]
-    fn debye_length(&self) -> f64 { self.inner.debye_length() }
+    fn debye_length(&self) -> f64 {
+        self.inner.debye_length()
+    }
     #[getter]
-    fn equilibrium_distance_3d(&self) -> f64 { self.law.equilibrium_distance_3d() }
+    fn equilibrium_distance_3d(&self) -> f64 {
+        self.law.equilibrium_distance_3d()
+    }
 }
 
 type Array<'py> = Bound<'py, PyArray1<f64>>;
 
 fn contiguous<'a>(name: &str, array: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
-    array.as_slice().map_err(|_| PyTypeError::new_err(format!("{name}: expected a contiguous float64 array")))
+    array
+        .as_slice()
+        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a contiguous float64 array")))
 }
 
 /// One batch evaluation of `term` with the interpreter lock released.

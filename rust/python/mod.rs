@@ -1,17 +1,20 @@
 //! The binding layer `drysusp._core`: converts arguments, releases the interpreter lock around
 //! long calls, maps Rust errors to Python exceptions. No physics here.
 
+// A Python signature with keyword arguments becomes one Rust argument per keyword.
+#![allow(clippy::too_many_arguments)]
+
 use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
 use crate::error::Error;
 
-mod material;
-mod specimen;
-mod front;
-mod simulation;
 mod drying;
+mod front;
+mod material;
+mod simulation;
+mod specimen;
 
 create_exception!(
     drysusp,

@@ -10,12 +10,18 @@ use pyo3::types::PyDict;
 use super::material::PyMaterial;
 use super::to_py_err;
 use crate::error::{require_positive, Error};
-use crate::solver::{Effects, Engine, EngineOptions, ForceReference, RelaxOptions, Relaxation, TimeStepRule};
+use crate::solver::{
+    Effects, Engine, EngineOptions, ForceReference, RelaxOptions, Relaxation, TimeStepRule,
+};
 
 /// About this many particle-steps run between two checks for Ctrl-C.
 const PARTICLE_STEPS_PER_CHUNK: u64 = 2_000_000;
 
-fn vectors_from(array: &PyReadonlyArray2<'_, f64>, name: &str, rows: Option<usize>) -> PyResult<Vec<Vector2<f64>>> {
+fn vectors_from(
+    array: &PyReadonlyArray2<'_, f64>,
+    name: &str,
+    rows: Option<usize>,
+) -> PyResult<Vec<Vector2<f64>>> {
     let view = array.as_array();
     let shape = view.shape();
     if shape[1] != 2 || rows.is_some_and(|n| shape[0] != n) {
@@ -86,8 +92,15 @@ impl PySimulation {
             stiffness_guard,
             travel_limit,
         };
-        let engine = Engine::with_law(&positions, &radii, width, &material.inner, material.law.clone(), options)
-            .map_err(to_py_err)?;
+        let engine = Engine::with_law(
+            &positions,
+            &radii,
+            width,
+            &material.inner,
+            material.law.clone(),
+            options,
+        )
+        .map_err(to_py_err)?;
         Ok(PySimulation { engine, height })
     }
 
@@ -117,7 +130,13 @@ impl PySimulation {
         force_reference: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
         let force_reference = ForceReference::parse(force_reference).map_err(to_py_err)?;
-        let options = RelaxOptions { displacement_tolerance, force_tolerance, max_steps, force_reference, ..Default::default() };
+        let options = RelaxOptions {
+            displacement_tolerance,
+            force_tolerance,
+            max_steps,
+            force_reference,
+            ..Default::default()
+        };
         let mut relaxation = Relaxation::new(options).map_err(to_py_err)?;
         let chunk = self.chunk_steps();
         let report = loop {
@@ -196,7 +215,8 @@ impl PySimulation {
     /// speed m/s, the damping 1/s under which none would pass the rim).
     fn ejection_risk(&self) -> (Vec<usize>, Option<usize>, f64, f64, f64) {
         let risk = crate::solver::ejection::ejection_risk(&self.engine, self.height);
-        let (worst, above, speed) = risk.worst.map_or((None, 0.0, 0.0), |(k, h, v)| (Some(k), h, v));
+        let (worst, above, speed) =
+            risk.worst.map_or((None, 0.0, 0.0), |(k, h, v)| (Some(k), h, v));
         (risk.particles, worst, above, speed, risk.safe_damping)
     }
     #[getter]
@@ -240,7 +260,10 @@ impl PySimulation {
 }
 
 /// The engine's work counters as a dict (shared with the drying binding).
-pub(crate) fn stats_dict<'py>(py: Python<'py>, s: &crate::solver::explicit::Stats) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn stats_dict<'py>(
+    py: Python<'py>,
+    s: &crate::solver::explicit::Stats,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("steps", s.steps)?;
     d.set_item("force_computations", s.force_computations)?;

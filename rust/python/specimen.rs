@@ -2,7 +2,9 @@
 //! validation only; generation lives in `crate::specimen`.
 
 use nalgebra::Vector2;
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyInt, PyString};
@@ -130,7 +132,9 @@ fn bounded_int(name: &str, value: &Bound<'_, PyAny>, lo: u64, hi: u64) -> PyResu
     }
     match value.extract::<u64>() {
         Ok(v) if (lo..=hi).contains(&v) => Ok(v),
-        _ => Err(PyValueError::new_err(format!("{name}: must be an integer in [{lo}, {hi}], got {value}"))),
+        _ => Err(PyValueError::new_err(format!(
+            "{name}: must be an integer in [{lo}, {hi}], got {value}"
+        ))),
     }
 }
 
@@ -142,10 +146,12 @@ fn seed_argument(seed: Option<&Bound<'_, PyAny>>) -> PyResult<Option<u64>> {
 }
 
 fn count_argument(name: &str, value: i64) -> PyResult<u32> {
-    u32::try_from(value)
-        .ok()
-        .filter(|&v| v >= 1)
-        .ok_or_else(|| PyValueError::new_err(format!("{name}: must be an integer in [1, {}], got {value}", u32::MAX)))
+    u32::try_from(value).ok().filter(|&v| v >= 1).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "{name}: must be an integer in [1, {}], got {value}",
+            u32::MAX
+        ))
+    })
 }
 
 #[pymethods]
@@ -198,13 +204,18 @@ impl PySpecimen {
     ) -> PyResult<Self> {
         let shape = positions.shape();
         if shape[1] != 2 {
-            return Err(PyValueError::new_err(format!("positions: must have shape (N, 2), got ({}, {})", shape[0], shape[1])));
+            return Err(PyValueError::new_err(format!(
+                "positions: must have shape (N, 2), got ({}, {})",
+                shape[0], shape[1]
+            )));
         }
         let seed = seed_argument(seed)?;
         let p = positions.as_array();
-        let centres: Vec<Vector2<f64>> = p.rows().into_iter().map(|row| Vector2::new(row[0], row[1])).collect();
+        let centres: Vec<Vector2<f64>> =
+            p.rows().into_iter().map(|row| Vector2::new(row[0], row[1])).collect();
         let radii: Vec<f64> = radii.as_array().iter().copied().collect();
-        let inner = Specimen::from_arrays(centres, radii, width, height, film, seed).map_err(to_py_err)?;
+        let inner =
+            Specimen::from_arrays(centres, radii, width, height, film, seed).map_err(to_py_err)?;
         Ok(PySpecimen { inner })
     }
 
@@ -255,7 +266,9 @@ impl PySpecimen {
     #[pyo3(signature = (threshold))]
     fn pairs_closer_than(&self, threshold: f64) -> PyResult<Vec<(usize, usize, f64)>> {
         if !threshold.is_finite() {
-            return Err(PyValueError::new_err(format!("threshold: must be a finite distance in m, got {threshold}")));
+            return Err(PyValueError::new_err(format!(
+                "threshold: must be a finite distance in m, got {threshold}"
+            )));
         }
         Ok(self.inner.pairs_closer_than(threshold))
     }

@@ -54,7 +54,8 @@ pub struct Effects {
 }
 
 impl Effects {
-    pub const NAMES: [&'static str; 5] = ["interparticle", "faces", "gravity", "damping", "capillary"];
+    pub const NAMES: [&'static str; 5] =
+        ["interparticle", "faces", "gravity", "damping", "capillary"];
 
     /// The relaxation default: interparticle + faces + damping.
     pub fn relaxation() -> Self {
@@ -212,8 +213,12 @@ struct ForceSummary {
 }
 
 impl ForceSummary {
-    const EMPTY: ForceSummary =
-        ForceSummary { stiffness_max: 0.0, mass_per_stiffness_min: f64::INFINITY, face_evaluations: 0, force_max: 0.0 };
+    const EMPTY: ForceSummary = ForceSummary {
+        stiffness_max: 0.0,
+        mass_per_stiffness_min: f64::INFINITY,
+        face_evaluations: 0,
+        force_max: 0.0,
+    };
 
     fn merge(self, o: ForceSummary) -> ForceSummary {
         ForceSummary {
@@ -266,7 +271,12 @@ type ParticleKernel = fn(&ForceInputs<'_>, usize, &[PairSum], &mut [V2]) -> Forc
 
 /// Per-particle force pass, one monomorphised kernel per effect set: an effect that is off is
 /// compiled out of the loop.
-fn particle_forces<const PAIRS: bool, const FACES: bool, const GRAVITY: bool, const EXTERNAL: bool>(
+fn particle_forces<
+    const PAIRS: bool,
+    const FACES: bool,
+    const GRAVITY: bool,
+    const EXTERNAL: bool,
+>(
     inp: &ForceInputs<'_>,
     start: usize,
     pair_sums: &[PairSum],
@@ -351,7 +361,13 @@ fn pair_force(law: &InterparticleLaw, cutoff: f64, p: &Pair, position: &[V2]) ->
 /// skipped beyond the cutoff would add exact zeros, which change no sum.
 // Not inlined: merged into its caller's closure the loop compiled ~8 % slower (in-process A/B).
 #[inline(never)]
-fn pair_sums_of_part(law: &InterparticleLaw, list: &NeighborList, position: &[V2], start: usize, out: &mut [PairSum]) {
+fn pair_sums_of_part(
+    law: &InterparticleLaw,
+    list: &NeighborList,
+    position: &[V2],
+    start: usize,
+    out: &mut [PairSum],
+) {
     let end = start + out.len();
     let cutoff = law.cutoff();
     out.fill(PairSum::default());
@@ -412,7 +428,9 @@ fn spatial_order(positions: &[V2], radii: &[f64], cutoff: f64) -> Vec<usize> {
     let x_min = positions.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
     let mut order: Vec<usize> = (0..positions.len()).collect();
     let column = |k: usize| ((positions[k].x - x_min) / cell).floor() as i64;
-    order.sort_by(|&a, &b| column(a).cmp(&column(b)).then(positions[a].y.total_cmp(&positions[b].y)).then(a.cmp(&b)));
+    order.sort_by(|&a, &b| {
+        column(a).cmp(&column(b)).then(positions[a].y.total_cmp(&positions[b].y)).then(a.cmp(&b))
+    });
     order
 }
 
@@ -448,7 +466,11 @@ fn balanced_parts(pair_starts: &[u32], parts: usize) -> Vec<usize> {
         let (mut lo, mut hi) = (0, n);
         while lo < hi {
             let mid = (lo + hi) / 2;
-            if work(mid) < target { lo = mid + 1 } else { hi = mid }
+            if work(mid) < target {
+                lo = mid + 1
+            } else {
+                hi = mid
+            }
         }
         lo
     };
@@ -482,9 +504,17 @@ fn chunked_pair<T: Send, U: Send, S: Send>(
     f: impl Fn(usize, &mut [T], &mut [U]) -> S + Sync + Send,
 ) -> Vec<S> {
     if parallel {
-        a.par_chunks_mut(chunk).zip(b.par_chunks_mut(chunk)).enumerate().map(|(c, (x, y))| f(c * chunk, x, y)).collect()
+        a.par_chunks_mut(chunk)
+            .zip(b.par_chunks_mut(chunk))
+            .enumerate()
+            .map(|(c, (x, y))| f(c * chunk, x, y))
+            .collect()
     } else {
-        a.chunks_mut(chunk).zip(b.chunks_mut(chunk)).enumerate().map(|(c, (x, y))| f(c * chunk, x, y)).collect()
+        a.chunks_mut(chunk)
+            .zip(b.chunks_mut(chunk))
+            .enumerate()
+            .map(|(c, (x, y))| f(c * chunk, x, y))
+            .collect()
     }
 }
 
@@ -545,7 +575,10 @@ impl Engine {
     ) -> Result<Self> {
         crate::error::require_positive("width", width, "m")?;
         if !(options.beta > 0.0 && options.beta <= 1.0) {
-            return Err(Error::invalid("beta", format!("must lie in (0, 1] (Eq. 8), got {}", options.beta)));
+            return Err(Error::invalid(
+                "beta",
+                format!("must lie in (0, 1] (Eq. 8), got {}", options.beta),
+            ));
         }
         crate::error::require_non_negative("damping", options.damping, "1/s")?;
         if let Some(s) = options.skin {
@@ -554,7 +587,10 @@ impl Engine {
         if !(options.travel_limit.is_finite() && options.travel_limit >= 0.0) {
             return Err(Error::invalid(
                 "travel_limit",
-                format!("must be a finite fraction >= 0 of the transition distance (0 = off), got {}", options.travel_limit),
+                format!(
+                    "must be a finite fraction >= 0 of the transition distance (0 = off), got {}",
+                    options.travel_limit
+                ),
             ));
         }
         if let Some(t) = options.max_time_step {
@@ -562,23 +598,26 @@ impl Engine {
         }
         let pool = match options.threads {
             None => None,
-            Some(0) => return Err(Error::invalid("threads", "must be at least 1 (or None for rayon's default)")),
-            Some(n) => Some(Arc::new(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build()
-                    .map_err(|e| Error::invalid("threads", format!("cannot start {n} threads: {e}")))?,
-            )),
+            Some(0) => {
+                return Err(Error::invalid(
+                    "threads",
+                    "must be at least 1 (or None for rayon's default)",
+                ))
+            }
+            Some(n) => {
+                Some(Arc::new(rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(
+                    |e| Error::invalid("threads", format!("cannot start {n} threads: {e}")),
+                )?))
+            }
         };
         // Without a thread count, a dedicated pool of rayon's default size (so steps can run
         // inside it, see `in_pool`); one thread needs no pool.
         let pool = match (pool, rayon::current_num_threads()) {
-            (None, n) if n > 1 => Some(Arc::new(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build()
-                    .map_err(|e| Error::invalid("threads", format!("cannot start {n} threads: {e}")))?,
-            )),
+            (None, n) if n > 1 => {
+                Some(Arc::new(rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(
+                    |e| Error::invalid("threads", format!("cannot start {n} threads: {e}")),
+                )?))
+            }
             (p, _) => p,
         };
         let threads = pool.as_ref().map_or(1, |p| p.current_num_threads());
@@ -651,7 +690,8 @@ impl Engine {
             _ => build(),
         }
         if let (Some(pool), true) = (&self.pool, self.parallel) {
-            self.part_starts = balanced_parts(&self.neighbors.pair_starts, pool.current_num_threads());
+            self.part_starts =
+                balanced_parts(&self.neighbors.pair_starts, pool.current_num_threads());
         }
         self.stats.neighbor_rebuilds += 1;
     }
@@ -679,7 +719,17 @@ impl Engine {
         let n = self.particles.len();
         let per_particle_rule = self.options.time_step_rule == TimeStepRule::PerParticle;
         let empty: [V2; 0] = [];
-        let Engine { particles, law, neighbors, pair_sums, weight, external, width, part_starts, .. } = self;
+        let Engine {
+            particles,
+            law,
+            neighbors,
+            pair_sums,
+            weight,
+            external,
+            width,
+            part_starts,
+            ..
+        } = self;
         let mut work = || {
             let (law, list) = (&*law, &*neighbors);
             let Particles { position, radius, mass, force, .. } = particles;
@@ -703,16 +753,24 @@ impl Engine {
                 };
                 // (One split per array, zipped: a single split returning triples compiled ~10 %
                 // slower on one thread, in-process A/B.)
-                let parts = split_at_starts(part_starts, force).into_iter().zip(split_at_starts(part_starts, pair_sums));
+                let parts = split_at_starts(part_starts, force)
+                    .into_iter()
+                    .zip(split_at_starts(part_starts, pair_sums));
                 if parallel {
-                    parts.collect::<Vec<_>>().into_par_iter().map(run).reduce(|| ForceSummary::EMPTY, ForceSummary::merge)
+                    parts
+                        .collect::<Vec<_>>()
+                        .into_par_iter()
+                        .map(run)
+                        .reduce(|| ForceSummary::EMPTY, ForceSummary::merge)
                 } else {
                     parts.map(run).fold(ForceSummary::EMPTY, ForceSummary::merge)
                 }
             } else {
-                chunked_pair(parallel, force, pair_sums, PARTICLE_CHUNK, |start, forces, sums| kernel(&inputs, start, sums, forces))
-                    .into_iter()
-                    .fold(ForceSummary::EMPTY, ForceSummary::merge)
+                chunked_pair(parallel, force, pair_sums, PARTICLE_CHUNK, |start, forces, sums| {
+                    kernel(&inputs, start, sums, forces)
+                })
+                .into_iter()
+                .fold(ForceSummary::EMPTY, ForceSummary::merge)
             }
         };
         let summary = match (pool, parallel) {
@@ -736,7 +794,11 @@ impl Engine {
 
     fn time_step_for(&self, s: &ForceSummary) -> f64 {
         let beta = self.options.beta;
-        let guard = if self.options.stiffness_guard { load_stiffness(self.law.f_p(), s.force_max) } else { 0.0 };
+        let guard = if self.options.stiffness_guard {
+            load_stiffness(self.law.f_p(), s.force_max)
+        } else {
+            0.0
+        };
         let mut dt = match self.options.time_step_rule {
             TimeStepRule::Eq8 => {
                 let k = s.stiffness_max.max(guard);
@@ -787,37 +849,47 @@ impl Engine {
         let external = external.as_deref().unwrap_or(&empty);
         let track_drift = self.options.effects.interparticle;
         let mut work = || {
-            chunked_pair(parallel, position_next, velocity_next, PARTICLE_CHUNK, |start, out, out_v| {
-                let mut s = UpdateSummary::EMPTY;
-                for (offset, (x_new, v_new)) in out.iter_mut().zip(out_v.iter_mut()).enumerate() {
-                    let i = start + offset;
-                    let v_old = p.velocity[i];
-                    let v = damped_velocity(v_old, p.force[i], p.inverse_mass[i], alpha, h);
-                    let dx = v * dt;
-                    *x_new = p.position[i] + dx;
-                    *v_new = v;
-                    let step_squared = dx.norm_squared();
-                    let limit = (MAX_STEP_FRACTION_OF_RADIUS * p.radius[i]).min(step_limit);
-                    // Written negated so that a NaN displacement fails too.
-                    #[allow(clippy::neg_cmp_op_on_partial_ord)]
-                    let too_far = !(step_squared <= limit * limit);
-                    if s.failure.is_none() && too_far {
-                        s.failure = Some((i, step_squared.sqrt()));
+            chunked_pair(
+                parallel,
+                position_next,
+                velocity_next,
+                PARTICLE_CHUNK,
+                |start, out, out_v| {
+                    let mut s = UpdateSummary::EMPTY;
+                    for (offset, (x_new, v_new)) in out.iter_mut().zip(out_v.iter_mut()).enumerate()
+                    {
+                        let i = start + offset;
+                        let v_old = p.velocity[i];
+                        let v = damped_velocity(v_old, p.force[i], p.inverse_mass[i], alpha, h);
+                        let dx = v * dt;
+                        *x_new = p.position[i] + dx;
+                        *v_new = v;
+                        let step_squared = dx.norm_squared();
+                        let limit = (MAX_STEP_FRACTION_OF_RADIUS * p.radius[i]).min(step_limit);
+                        // Written negated so that a NaN displacement fails too.
+                        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                        let too_far = !(step_squared <= limit * limit);
+                        if s.failure.is_none() && too_far {
+                            s.failure = Some((i, step_squared.sqrt()));
+                        }
+                        s.step_max_squared = larger(s.step_max_squared, step_squared);
+                        s.speed_max_squared = larger(s.speed_max_squared, v.norm_squared());
+                        if track_drift {
+                            s.drift_top_squared = keep_top_two(
+                                s.drift_top_squared,
+                                (*x_new - n.reference[i]).norm_squared(),
+                            );
+                        }
+                        if alpha > 0.0 {
+                            s.dissipated += dissipated_energy(alpha, p.mass[i], v_old, v, h);
+                        }
+                        if !external.is_empty() {
+                            s.external_work += external[i].dot(&dx);
+                        }
                     }
-                    s.step_max_squared = larger(s.step_max_squared, step_squared);
-                    s.speed_max_squared = larger(s.speed_max_squared, v.norm_squared());
-                    if track_drift {
-                        s.drift_top_squared = keep_top_two(s.drift_top_squared, (*x_new - n.reference[i]).norm_squared());
-                    }
-                    if alpha > 0.0 {
-                        s.dissipated += dissipated_energy(alpha, p.mass[i], v_old, v, h);
-                    }
-                    if !external.is_empty() {
-                        s.external_work += external[i].dot(&dx);
-                    }
-                }
-                s
-            })
+                    s
+                },
+            )
         };
         let summaries = match (pool, parallel) {
             (Some(pl), true) => pl.install(work),
@@ -827,7 +899,10 @@ impl Engine {
         for s in &summaries {
             total.step_max_squared = total.step_max_squared.max(s.step_max_squared);
             total.speed_max_squared = total.speed_max_squared.max(s.speed_max_squared);
-            total.drift_top_squared = keep_top_two(keep_top_two(total.drift_top_squared, s.drift_top_squared[0]), s.drift_top_squared[1]);
+            total.drift_top_squared = keep_top_two(
+                keep_top_two(total.drift_top_squared, s.drift_top_squared[0]),
+                s.drift_top_squared[1],
+            );
             total.dissipated += s.dissipated;
             total.external_work += s.external_work;
             if total.failure.is_none() {
@@ -878,7 +953,11 @@ impl Engine {
     /// The engine's dedicated pool when it runs in parallel, so that loops around `step` that
     /// live outside the engine (the drying programme) can run on one of its workers too.
     pub fn pool(&self) -> Option<Arc<rayon::ThreadPool>> {
-        if self.parallel { self.pool.clone() } else { None }
+        if self.parallel {
+            self.pool.clone()
+        } else {
+            None
+        }
     }
 
     /// Runs `f` on a worker of the engine's pool, so the parallel passes of many steps do not
@@ -896,12 +975,19 @@ impl Engine {
         if forces.len() != self.particles.len() {
             return Err(Error::invalid(
                 "external_forces",
-                format!("must hold one force per particle: {} particles, {} forces", self.particles.len(), forces.len()),
+                format!(
+                    "must hold one force per particle: {} particles, {} forces",
+                    self.particles.len(),
+                    forces.len()
+                ),
             ));
         }
         if let Some(i) = forces.iter().position(|f| !f.x.is_finite() || !f.y.is_finite()) {
             // `i` is an input index here: forces come in input (id) order.
-            return Err(Error::invalid("external_forces", format!("force on particle {i} is not finite (N)")));
+            return Err(Error::invalid(
+                "external_forces",
+                format!("force on particle {i} is not finite (N)"),
+            ));
         }
         self.external = Some(self.particles.id.iter().map(|&k| forces[k as usize]).collect());
         // The positions have not moved: the pair sums stand, only the totals change.
@@ -922,11 +1008,18 @@ impl Engine {
         if positions.len() != self.particles.len() {
             return Err(Error::invalid(
                 "positions",
-                format!("must hold one position per particle: {} particles, {} positions", self.particles.len(), positions.len()),
+                format!(
+                    "must hold one position per particle: {} particles, {} positions",
+                    self.particles.len(),
+                    positions.len()
+                ),
             ));
         }
         if let Some(i) = positions.iter().position(|p| !p.x.is_finite() || !p.y.is_finite()) {
-            return Err(Error::invalid("positions", format!("position of particle {i} is not finite (m)")));
+            return Err(Error::invalid(
+                "positions",
+                format!("position of particle {i} is not finite (m)"),
+            ));
         }
         for (k, &id) in self.particles.id.iter().enumerate() {
             self.particles.position[k] = positions[id as usize];
@@ -984,7 +1077,12 @@ impl Engine {
                 potential += gravity_potential(self.weight[i], p.position[i].y);
             }
         }
-        Energy { kinetic, potential, dissipated: self.dissipated, external_work: self.external_work }
+        Energy {
+            kinetic,
+            potential,
+            dissipated: self.dissipated,
+            external_work: self.external_work,
+        }
     }
 
     /// Largest magnitude of a pair force at the current positions, N.
@@ -1077,7 +1175,12 @@ mod split_tests {
 
     /// The reference order: the particles [start, start + out.len()) each sum their
     /// slots in list order (beyond the cutoff a slot holds exact zeros, which change no sum).
-    fn gather_pair_sums(list: &NeighborList, slots: &[(V2, f64)], start: usize, out: &mut [PairSum]) {
+    fn gather_pair_sums(
+        list: &NeighborList,
+        slots: &[(V2, f64)],
+        start: usize,
+        out: &mut [PairSum],
+    ) {
         for (i, sum) in (start..).zip(out.iter_mut()) {
             *sum = PairSum::default();
             for &code in list.entries_of(i) {
@@ -1090,7 +1193,16 @@ mod split_tests {
     }
 
     fn bits(sums: &[PairSum]) -> Vec<[u64; 4]> {
-        sums.iter().map(|s| [s.force.x.to_bits(), s.force.y.to_bits(), s.stiffness_max.to_bits(), s.stiffness_sum.to_bits()]).collect()
+        sums.iter()
+            .map(|s| {
+                [
+                    s.force.x.to_bits(),
+                    s.force.y.to_bits(),
+                    s.stiffness_max.to_bits(),
+                    s.stiffness_sum.to_bits(),
+                ]
+            })
+            .collect()
     }
 
     #[test]
@@ -1110,18 +1222,27 @@ mod split_tests {
     fn scatter_and_gather_give_the_same_pair_sums_for_any_split() {
         let m = Material::fly_ash();
         let p = random_packing(0.6e-3, 0.2e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 3).unwrap();
-        let mut e = Engine::new(&p.positions, &p.radii, p.width, &m, EngineOptions::default()).unwrap();
+        let mut e =
+            Engine::new(&p.positions, &p.radii, p.width, &m, EngineOptions::default()).unwrap();
         e.step_n(50).unwrap();
         let (law, list, position) = (&e.law, &e.neighbors, &e.particles.position);
         let n = position.len();
         // One slot per pair, gathered per particle.
-        let slots: Vec<(V2, f64)> =
-            list.pairs.iter().map(|p| pair_force(law, law.cutoff(), p, position).unwrap_or((V2::zeros(), 0.0))).collect();
+        let slots: Vec<(V2, f64)> = list
+            .pairs
+            .iter()
+            .map(|p| pair_force(law, law.cutoff(), p, position).unwrap_or((V2::zeros(), 0.0)))
+            .collect();
         let mut gathered = vec![PairSum::default(); n];
         gather_pair_sums(list, &slots, 0, &mut gathered);
         let reference = bits(&gathered);
         assert!(reference.iter().filter(|s| s[3] != 0).count() > n / 2, "most particles interact");
-        for starts in [vec![0, n], balanced_parts(&list.pair_starts, 2), balanced_parts(&list.pair_starts, 5), vec![0, 1, 2, 77, n / 3, n - 1, n]] {
+        for starts in [
+            vec![0, n],
+            balanced_parts(&list.pair_starts, 2),
+            balanced_parts(&list.pair_starts, 5),
+            vec![0, 1, 2, 77, n / 3, n - 1, n],
+        ] {
             let mut sums = vec![PairSum::default(); n];
             for (start, part) in split_at_starts(&starts, &mut sums) {
                 pair_sums_of_part(law, list, position, start, part);

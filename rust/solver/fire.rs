@@ -55,7 +55,11 @@ impl Default for FireOptions {
 
 impl FireOptions {
     pub fn validate(&self) -> Result<()> {
-        if !(self.dt_min > 0.0 && self.dt_min.is_finite() && self.dt_max >= self.dt_min && self.dt_max.is_finite()) {
+        if !(self.dt_min > 0.0
+            && self.dt_min.is_finite()
+            && self.dt_max >= self.dt_min
+            && self.dt_max.is_finite())
+        {
             return Err(Error::invalid(
                 "fire_dt_max",
                 format!(
@@ -83,7 +87,13 @@ pub struct Fire {
 impl Fire {
     pub fn new(options: FireOptions) -> Result<Self> {
         options.validate()?;
-        Ok(Fire { options, scale: 1.0f64.clamp(options.dt_min, options.dt_max), alpha: ALPHA_START, positive_steps: 0, restarts: 0 })
+        Ok(Fire {
+            options,
+            scale: 1.0f64.clamp(options.dt_min, options.dt_max),
+            alpha: ALPHA_START,
+            positive_steps: 0,
+            restarts: 0,
+        })
     }
 
     /// Velocity restarts so far.
@@ -156,10 +166,17 @@ mod tests {
         let m = Material::fly_ash();
         let r = 6e-6;
         let positions = [V2::new(50e-6, 50e-6), V2::new(50e-6 + 2.0 * r, 50e-6)];
-        let options = EngineOptions { effects: Effects { faces: false, ..Effects::relaxation() }, ..relaxation_options() };
+        let options = EngineOptions {
+            effects: Effects { faces: false, ..Effects::relaxation() },
+            ..relaxation_options()
+        };
         let mut e = Engine::new(&positions, &[r; 2], 100e-6, &m, options).unwrap();
         let start = e.max_pair_force();
-        let opts = RelaxOptions { displacement_tolerance: 1e-15, force_tolerance: 1e-9, ..criteria(RelaxMethod::Fire(FireOptions::default())) };
+        let opts = RelaxOptions {
+            displacement_tolerance: 1e-15,
+            force_tolerance: 1e-9,
+            ..criteria(RelaxMethod::Fire(FireOptions::default()))
+        };
         let report = relax(&mut e, opts).unwrap();
         assert_eq!(report.outcome, RelaxOutcome::Converged, "{report:?}");
         let p = e.in_input_order(&e.particles().position);
@@ -176,10 +193,16 @@ mod tests {
         let m = Material::fly_ash();
         let p = random_packing(0.2e-3, 0.1e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 2).unwrap();
         let run = |method| {
-            let mut e = Engine::new(&p.positions, &p.radii, p.width, &m, relaxation_options()).unwrap();
+            let mut e =
+                Engine::new(&p.positions, &p.radii, p.width, &m, relaxation_options()).unwrap();
             let report = relax(&mut e, criteria(method)).unwrap();
             assert_eq!(report.outcome, RelaxOutcome::Converged, "{method:?}: {report:?}");
-            (e.in_input_order(&e.particles().position), report, e.stats().force_computations, e.energy().potential)
+            (
+                e.in_input_order(&e.particles().position),
+                report,
+                e.stats().force_computations,
+                e.energy().potential,
+            )
         };
         let (damped, rd, fd, ud) = run(RelaxMethod::Damped);
         let (fire, rf, ff, uf) = run(RelaxMethod::Fire(FireOptions::default()));

@@ -55,7 +55,10 @@ impl Stiffness {
         match name {
             "secant" => Ok(Stiffness::Secant),
             "tangent" => Ok(Stiffness::Tangent),
-            other => Err(Error::invalid("implicit_stiffness", format!("must be \"secant\" or \"tangent\", got {other:?}"))),
+            other => Err(Error::invalid(
+                "implicit_stiffness",
+                format!("must be \"secant\" or \"tangent\", got {other:?}"),
+            )),
         }
     }
 }
@@ -75,7 +78,10 @@ impl LinearSolver {
         match name {
             "cg" => Ok(LinearSolver::Cg),
             "cholesky" => Ok(LinearSolver::Cholesky),
-            other => Err(Error::invalid("implicit_linear_solver", format!("must be \"cg\" or \"cholesky\", got {other:?}"))),
+            other => Err(Error::invalid(
+                "implicit_linear_solver",
+                format!("must be \"cg\" or \"cholesky\", got {other:?}"),
+            )),
         }
     }
 }
@@ -137,12 +143,23 @@ impl ImplicitOptions {
         if self.min_increment > self.increment {
             return Err(Error::invalid(
                 "implicit_min_increment",
-                format!("must not exceed implicit_increment = {} Pa, got {} Pa", self.increment, self.min_increment),
+                format!(
+                    "must not exceed implicit_increment = {} Pa, got {} Pa",
+                    self.increment, self.min_increment
+                ),
             ));
         }
-        require_positive("implicit_displacement_tolerance", self.displacement_tolerance, "(ratio)")?;
+        require_positive(
+            "implicit_displacement_tolerance",
+            self.displacement_tolerance,
+            "(ratio)",
+        )?;
         require_positive("implicit_force_tolerance", self.force_tolerance, "(ratio)")?;
-        crate::error::require_non_negative("implicit_displacement_floor", self.displacement_floor, "m")?;
+        crate::error::require_non_negative(
+            "implicit_displacement_floor",
+            self.displacement_floor,
+            "m",
+        )?;
         if self.max_iterations == 0 {
             return Err(Error::invalid("implicit_max_iterations", "must be at least 1"));
         }
@@ -268,7 +285,11 @@ fn force_zero(law: &InterparticleLaw) -> f64 {
 
 /// A listed pair as a truss member at positions `x` (m): (i, j, surface gap m, unit vector from
 /// i to j, centre distance m), or `None` beyond the force cutoff (coincident centres: along x).
-fn member(p: &crate::neighbors::Pair, x: &[V2], cutoff: f64) -> Option<(usize, usize, f64, V2, f64)> {
+fn member(
+    p: &crate::neighbors::Pair,
+    x: &[V2],
+    cutoff: f64,
+) -> Option<(usize, usize, f64, V2, f64)> {
     let (i, j) = (p.i as usize, p.j as usize);
     let d = x[j] - x[i];
     let dist = d.norm();
@@ -285,25 +306,54 @@ fn member(p: &crate::neighbors::Pair, x: &[V2], cutoff: f64) -> Option<(usize, u
 /// stiffness, paper 2.3), or the positive tangent.
 #[inline]
 pub fn member_stiffness(kind: Stiffness, a: f64, zero_gap: f64, f: f64, df: f64) -> f64 {
-    let secant = if (a - zero_gap).abs() > 1e-6 * zero_gap.abs().max(1e-12) { f / (a - zero_gap) } else { df };
+    let secant = if (a - zero_gap).abs() > 1e-6 * zero_gap.abs().max(1e-12) {
+        f / (a - zero_gap)
+    } else {
+        df
+    };
     let k = match kind {
         Stiffness::Tangent if df > 0.0 => df,
         _ => secant,
     };
-    if k.is_finite() { k.max(0.0) } else { 0.0 }
+    if k.is_finite() {
+        k.max(0.0)
+    } else {
+        0.0
+    }
 }
 
 impl Truss {
-    pub fn new(law: InterparticleLaw, radii: Vec<f64>, width: f64, height: f64, gamma: f64, capillary: CapillaryModel, weights: Vec<f64>) -> Self {
+    pub fn new(
+        law: InterparticleLaw,
+        radii: Vec<f64>,
+        width: f64,
+        height: f64,
+        gamma: f64,
+        capillary: CapillaryModel,
+        weights: Vec<f64>,
+    ) -> Self {
         let zero_gap = force_zero(&law);
         let r_min = radii.iter().copied().fold(f64::INFINITY, f64::min);
         let k = law.force(zero_gap, r_min.max(1e-12)).1.abs();
-        let reference_stiffness = if k > 0.0 && k.is_finite() { k } else { law.f_p() * law.transition() };
+        let reference_stiffness =
+            if k > 0.0 && k.is_finite() { k } else { law.f_p() * law.transition() };
         let r_max = radii.iter().copied().fold(0.0, f64::max);
         let below_cutoff = law.cutoff() * (1.0 - 1e-12);
         let step = law.force(below_cutoff, r_max).0.abs();
         let force_resolution = if step.is_finite() { CUTOFF_STEPS * step } else { 0.0 };
-        Truss { law, radii, width, height, gamma, capillary, weights, capillary_on: true, zero_gap, reference_stiffness, force_resolution }
+        Truss {
+            law,
+            radii,
+            width,
+            height,
+            gamma,
+            capillary,
+            weights,
+            capillary_on: true,
+            zero_gap,
+            reference_stiffness,
+            force_resolution,
+        }
     }
 
     /// The force criterion's resolution, N (see `CUTOFF_STEPS`).
@@ -324,7 +374,8 @@ impl Truss {
         if !self.capillary_on || pressure <= 0.0 {
             return Ok(None);
         }
-        let input = FrontInput { positions: x, radii: &self.radii, width: self.width, height: self.height };
+        let input =
+            FrontInput { positions: x, radii: &self.radii, width: self.width, height: self.height };
         front::compute(&input, pressure, self.gamma, self.capillary, previous).map(Some)
     }
 
@@ -365,7 +416,15 @@ impl Truss {
     /// each joint's diagonal, lambda (K_ii + k_ref) (Levenberg-Marquardt), k_ref and |R_i| / `reach`,
     /// which keeps the step of a joint without members (pushed by the front alone) near `reach`
     /// and fades as R vanishes (so the equilibrium is that of K d = R).
-    fn stiffness(&self, x: &[V2], list: &NeighborList, kind: Stiffness, lambda: f64, residual: &[V2], reach: f64) -> CsrMatrix<f64> {
+    fn stiffness(
+        &self,
+        x: &[V2],
+        list: &NeighborList,
+        kind: Stiffness,
+        lambda: f64,
+        residual: &[V2],
+        reach: f64,
+    ) -> CsrMatrix<f64> {
         let n = x.len();
         let mut coo = CooMatrix::new(2 * n, 2 * n);
         let mut diagonal = vec![[0.0_f64; 3]; n]; // xx, xy, yy of each joint's block
@@ -382,7 +441,8 @@ impl Truss {
             let k = member_stiffness(kind, a, self.zero_gap, f, df);
             // Geometric stiffness of a member in tension: F / d across the member.
             let g = if f > 0.0 && dist > 0.0 { f / dist } else { 0.0 };
-            let b = [k * n.x * n.x + g * n.y * n.y, (k - g) * n.x * n.y, k * n.y * n.y + g * n.x * n.x];
+            let b =
+                [k * n.x * n.x + g * n.y * n.y, (k - g) * n.x * n.y, k * n.y * n.y + g * n.x * n.x];
             for (slot, v) in diagonal[i].iter_mut().zip(b) {
                 *slot += v;
             }
@@ -409,14 +469,23 @@ impl Truss {
             // k_ref itself on every diagonal: the soft modes (mechanisms of the truss) move by
             // about R / k_ref instead of the trust radius.
             let soft = floor + free;
-            let b = [b[0] + lambda * (b[0] + floor) + soft, b[1], b[2] + lambda * (b[2] + floor) + soft];
+            let b = [
+                b[0] + lambda * (b[0] + floor) + soft,
+                b[1],
+                b[2] + lambda * (b[2] + floor) + soft,
+            ];
             push_block(&mut coo, i, i, b, 1.0);
         }
         CsrMatrix::from(&coo)
     }
 
     /// Solves K d = R; `None` if the factorisation fails (K not positive definite).
-    fn solve_linear(&self, k: &CsrMatrix<f64>, rhs: &[f64], solver: LinearSolver) -> Option<Vec<f64>> {
+    fn solve_linear(
+        &self,
+        k: &CsrMatrix<f64>,
+        rhs: &[f64],
+        solver: LinearSolver,
+    ) -> Option<Vec<f64>> {
         match solver {
             LinearSolver::Cg => Some(conjugate_gradient(k, rhs, CG_TOLERANCE, 4 * rhs.len() + 100)),
             LinearSolver::Cholesky => {
@@ -457,7 +526,14 @@ impl Truss {
     /// undershoot of the secant stiffness), kept if Pi falls by the Armijo amount; else the full
     /// step, else halvings. `d` is a descent direction of Pi whenever K is positive definite
     /// (g(0) = R^T K^-1 R > 0). Returns the step fraction.
-    fn line_search(&self, x: &[V2], step: &[V2], list: &NeighborList, loads: &[V2], r0: &[V2]) -> f64 {
+    fn line_search(
+        &self,
+        x: &[V2],
+        step: &[V2],
+        list: &NeighborList,
+        loads: &[V2],
+        r0: &[V2],
+    ) -> f64 {
         let moved = |s: f64| -> Vec<V2> { x.iter().zip(step).map(|(p, d)| p + d * s).collect() };
         let slope = |r: &[V2]| r.iter().zip(step).map(|(r, d)| r.dot(d)).sum::<f64>();
         let g0 = slope(r0);
@@ -468,7 +544,8 @@ impl Truss {
         // Armijo: Pi falls by at least a small share of the first-order decrease; the tolerance
         // covers rounding in Pi, which sums terms far larger than its change near equilibrium.
         let slack = 1e-12 * (pi0.abs() + 1e-30);
-        let accepts = |s: f64| self.potential(&moved(s), list, loads) <= pi0 - ARMIJO * s * g0 + slack;
+        let accepts =
+            |s: f64| self.potential(&moved(s), list, loads) <= pi0 - ARMIJO * s * g0 + slack;
         let g1 = slope(&self.evaluate(&moved(1.0), list, loads).residual);
         if g0 - g1 > 0.0 {
             let best = (g0 / (g0 - g1)).clamp(MIN_FRACTION, MAX_FRACTION);
@@ -518,7 +595,12 @@ impl Truss {
         let mut entries = Vec::new();
         let mut first_displacement = None;
         let mut last_displacement = f64::INFINITY;
-        let mut report = NotConverged { iterations: 0, residual: f64::INFINITY, force_ratio: f64::INFINITY, displacement_ratio: f64::INFINITY };
+        let mut report = NotConverged {
+            iterations: 0,
+            residual: f64::INFINITY,
+            force_ratio: f64::INFINITY,
+            displacement_ratio: f64::INFINITY,
+        };
         for iteration in 1..=options.max_iterations {
             let new_front = self.front_at(&x, pressure, front.as_ref().or(previous))?;
             if let Some(f) = &new_front {
@@ -542,11 +624,17 @@ impl Truss {
                 Some(d0) => ratio(last_displacement, d0),
                 None => f64::INFINITY,
             };
-            report = NotConverged { iterations: iteration - 1, residual: unbalanced, force_ratio, displacement_ratio };
+            report = NotConverged {
+                iterations: iteration - 1,
+                residual: unbalanced,
+                force_ratio,
+                displacement_ratio,
+            };
             let displaced_enough = first_displacement.is_none()
                 || displacement_ratio <= options.displacement_tolerance
                 || last_displacement <= options.displacement_floor;
-            let balanced = force_ratio <= options.force_tolerance || unbalanced <= self.force_resolution;
+            let balanced =
+                force_ratio <= options.force_tolerance || unbalanced <= self.force_resolution;
             if balanced && displaced_enough {
                 return Ok(Ok(Equilibrium {
                     positions: x,
@@ -554,7 +642,11 @@ impl Truss {
                     entries,
                     iterations: iteration - 1,
                     force_ratio,
-                    displacement_ratio: if first_displacement.is_some() { displacement_ratio } else { 0.0 },
+                    displacement_ratio: if first_displacement.is_some() {
+                        displacement_ratio
+                    } else {
+                        0.0
+                    },
                 }));
             }
             if !unbalanced.is_finite() {
@@ -577,7 +669,11 @@ impl Truss {
                 let shrink = trust / longest;
                 step.iter_mut().for_each(|s| *s *= shrink);
             }
-            let scale = if options.line_search { self.line_search(&x, &step, &list, &loads, &eval.residual) } else { 1.0 };
+            let scale = if options.line_search {
+                self.line_search(&x, &step, &list, &loads, &eval.residual)
+            } else {
+                1.0
+            };
             let trial: Vec<V2> = x.iter().zip(&step).map(|(p, s)| p + s * scale).collect();
             // Trust region and regularisation follow the line search.
             if scale >= 0.5 {
@@ -626,7 +722,12 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// Jacobi-preconditioned conjugate gradient for a symmetric positive definite `a`: x with
 /// |b - A x| <= `tolerance` |b|, or the best after `max_iterations`.
-pub fn conjugate_gradient(a: &CsrMatrix<f64>, b: &[f64], tolerance: f64, max_iterations: usize) -> Vec<f64> {
+pub fn conjugate_gradient(
+    a: &CsrMatrix<f64>,
+    b: &[f64],
+    tolerance: f64,
+    max_iterations: usize,
+) -> Vec<f64> {
     let n = b.len();
     let mut inv_diag = vec![1.0; n];
     for (i, row) in a.row_iter().enumerate() {
@@ -695,7 +796,13 @@ const GROWTH: f64 = 1.5;
 impl ImplicitDriver {
     pub fn new(truss: Truss, options: ImplicitOptions) -> Result<Self> {
         options.validate()?;
-        Ok(ImplicitDriver { truss, increment: options.increment, options, reference_floor: None, step_iterations: Vec::new() })
+        Ok(ImplicitDriver {
+            truss,
+            increment: options.increment,
+            options,
+            reference_floor: None,
+            step_iterations: Vec::new(),
+        })
     }
 
     pub fn truss(&self) -> &Truss {
@@ -716,10 +823,11 @@ impl ImplicitDriver {
             let p0 = run.pressure();
             let start = run.current_positions();
             let previous = run.front().cloned();
-            let floor = *self.reference_floor.get_or_insert_with(|| match self.options.force_reference {
-                ForceReference::Initial => self.truss.largest_member_force(&start),
-                ForceReference::Current => 0.0,
-            });
+            let floor =
+                *self.reference_floor.get_or_insert_with(|| match self.options.force_reference {
+                    ForceReference::Initial => self.truss.largest_member_force(&start),
+                    ForceReference::Current => 0.0,
+                });
             let mut dp = self.increment;
             loop {
                 let mut p = (p0 + dp).min(run.p_max());
@@ -728,12 +836,26 @@ impl ImplicitDriver {
                         p = r;
                     }
                 }
-                match self.truss.equilibrium(&start, p, None, previous.as_ref(), &self.options, floor)? {
+                match self.truss.equilibrium(
+                    &start,
+                    p,
+                    None,
+                    previous.as_ref(),
+                    &self.options,
+                    floor,
+                )? {
                     Ok(eq) => {
                         used += eq.iterations as u64 + 1;
                         self.step_iterations.push(eq.iterations);
                         let fronts = if eq.front.is_some() { eq.iterations as u64 + 1 } else { 0 };
-                        run.settle(p, &eq.positions, eq.front, &eq.entries, eq.iterations as u64 + 1, fronts)?;
+                        run.settle(
+                            p,
+                            &eq.positions,
+                            eq.front,
+                            &eq.entries,
+                            eq.iterations as u64 + 1,
+                            fronts,
+                        )?;
                         if self.options.adaptive {
                             self.increment = if eq.iterations < EASY_ITERATIONS {
                                 (dp * GROWTH).min(self.options.max_increment)

@@ -15,12 +15,25 @@ use crate::solver::relax::{relax, RelaxOptions, RelaxOutcome};
 type V2 = Vector2<f64>;
 
 fn tight() -> ImplicitOptions {
-    ImplicitOptions { displacement_tolerance: 1e-9, force_tolerance: 1e-12, max_iterations: 200, ..Default::default() }
+    ImplicitOptions {
+        displacement_tolerance: 1e-9,
+        force_tolerance: 1e-12,
+        max_iterations: 200,
+        ..Default::default()
+    }
 }
 
 fn truss(m: &Material, radii: &[f64], width: f64) -> Truss {
     let law = InterparticleLaw::new(m).unwrap();
-    let mut t = Truss::new(law, radii.to_vec(), width, 1e-3, m.surface_tension, CapillaryModel::Full, Vec::new());
+    let mut t = Truss::new(
+        law,
+        radii.to_vec(),
+        width,
+        1e-3,
+        m.surface_tension,
+        CapillaryModel::Full,
+        Vec::new(),
+    );
     t.capillary_on = false;
     t.force_resolution = 0.0; // the analytic cases resolve far below the cutoff step
     t
@@ -34,7 +47,12 @@ fn analytic_gap(law: &InterparticleLaw, r_eff: f64, load: f64) -> f64 {
 }
 
 /// A vertical chain of `radii` standing on the mold bottom, the top one pressed down by `load`.
-fn chain_gaps(radii: &[f64], load: f64, stiffness: Stiffness, solver: LinearSolver) -> (Vec<f64>, InterparticleLaw) {
+fn chain_gaps(
+    radii: &[f64],
+    load: f64,
+    stiffness: Stiffness,
+    solver: LinearSolver,
+) -> (Vec<f64>, InterparticleLaw) {
     let m = Material::fly_ash();
     let t = truss(&m, radii, 0.2e-3);
     let mut y = radii[0] + 1.0e-6;
@@ -46,7 +64,8 @@ fn chain_gaps(radii: &[f64], load: f64, stiffness: Stiffness, solver: LinearSolv
     let mut extra = vec![V2::zeros(); radii.len()];
     *extra.last_mut().unwrap() = V2::new(0.0, -load);
     let options = ImplicitOptions { stiffness, linear_solver: solver, ..tight() };
-    let eq = t.equilibrium(&x0, 0.0, Some(&extra), None, &options, 0.0).unwrap().expect("converges");
+    let eq =
+        t.equilibrium(&x0, 0.0, Some(&extra), None, &options, 0.0).unwrap().expect("converges");
     let x = eq.positions;
     let mut gaps = vec![x[0].y - radii[0]];
     for k in 1..radii.len() {
@@ -67,10 +86,17 @@ fn two_and_three_particle_chains_settle_at_the_analytic_gaps() {
         // The bottom face acts with R = 2 r, each pair with its effective radius.
         let mut expected = vec![analytic_gap(&law, 2.0 * radii[0], load)];
         for k in 1..radii.len() {
-            expected.push(analytic_gap(&law, crate::forces::interparticle::effective_radius(radii[k - 1], radii[k]), load));
+            expected.push(analytic_gap(
+                &law,
+                crate::forces::interparticle::effective_radius(radii[k - 1], radii[k]),
+                load,
+            ));
         }
         for (g, e) in gaps.iter().zip(&expected) {
-            assert!((g - e).abs() < 1e-13, "{radii:?} {stiffness:?}: gap {g:e} m vs analytic {e:e} m");
+            assert!(
+                (g - e).abs() < 1e-13,
+                "{radii:?} {stiffness:?}: gap {g:e} m vs analytic {e:e} m"
+            );
         }
     }
 }
@@ -89,14 +115,31 @@ fn a_pressed_row_settles_where_the_relaxed_explicit_engine_does() {
         positions.push(V2::new(x, r + 1.2e-6));
     }
     let loads: Vec<V2> = radii.iter().map(|&r| V2::new(0.0, -0.02 * r)).collect(); // 1e-7 N scale
-    let opts = EngineOptions { effects: Effects { interparticle: true, faces: true, damping: true, ..Default::default() }, damping: 2e6, beta: 0.2, ..Default::default() };
+    let opts = EngineOptions {
+        effects: Effects { interparticle: true, faces: true, damping: true, ..Default::default() },
+        damping: 2e6,
+        beta: 0.2,
+        ..Default::default()
+    };
     let mut e = Engine::new(&positions, &radii, width, &m, opts).unwrap();
     e.set_external_forces(&loads).unwrap();
-    let report = relax(&mut e, RelaxOptions { displacement_tolerance: 1e-16, force_tolerance: 1e-9, max_steps: 400_000, ..Default::default() }).unwrap();
+    let report = relax(
+        &mut e,
+        RelaxOptions {
+            displacement_tolerance: 1e-16,
+            force_tolerance: 1e-9,
+            max_steps: 400_000,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert_eq!(report.outcome, RelaxOutcome::Converged, "{report:?}");
     let explicit = e.in_input_order(&e.particles().position);
     let t = truss(&m, &radii, width);
-    let eq = t.equilibrium(&positions, 0.0, Some(&loads), None, &tight(), 0.0).unwrap().expect("converges");
+    let eq = t
+        .equilibrium(&positions, 0.0, Some(&loads), None, &tight(), 0.0)
+        .unwrap()
+        .expect("converges");
     let apart = crate::drying::max_displacement(&explicit, &eq.positions);
     let moved = crate::drying::max_displacement(&explicit, &positions);
     assert!(moved > 1e-8, "the loads moved the row ({moved:e} m)");
@@ -106,8 +149,19 @@ fn a_pressed_row_settles_where_the_relaxed_explicit_engine_does() {
 #[test]
 fn a_step_that_cannot_converge_names_the_pressure_and_keeps_the_results() {
     let m = Material::fly_ash();
-    let p = crate::solver::scenes::random_packing(0.15e-3, 0.08e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 5).unwrap();
-    let options = EngineOptions { effects: Effects { interparticle: true, faces: true, damping: true, capillary: true, ..Default::default() }, ..Default::default() };
+    let p =
+        crate::solver::scenes::random_packing(0.15e-3, 0.08e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 5)
+            .unwrap();
+    let options = EngineOptions {
+        effects: Effects {
+            interparticle: true,
+            faces: true,
+            damping: true,
+            capillary: true,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
     let engine = Engine::new(&p.positions, &p.radii, p.width, &m, options).unwrap();
     let drying = DryingOptions {
         rate: 1e8,
@@ -121,7 +175,12 @@ fn a_step_that_cannot_converge_names_the_pressure_and_keeps_the_results() {
         programme: Default::default(),
     };
     // One iteration per attempt and no room to halve: the first step must fail.
-    let implicit = ImplicitOptions { max_iterations: 1, min_increment: 500.0, force_tolerance: 1e-14, ..Default::default() };
+    let implicit = ImplicitOptions {
+        max_iterations: 1,
+        min_increment: 500.0,
+        force_tolerance: 1e-14,
+        ..Default::default()
+    };
     let mut run = DryingRun::new_implicit(engine, &m, drying, implicit).unwrap();
     let err = run.advance(1000).unwrap_err();
     let Error::Simulation { quantity, message, .. } = &err else { panic!("{err:?}") };

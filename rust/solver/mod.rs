@@ -8,7 +8,9 @@ pub mod relax;
 pub mod scenes;
 
 pub use explicit::{Effects, Energy, Engine, EngineOptions, Stats, TimeStepRule};
-pub use relax::{relax, ForceReference, RelaxMethod, RelaxOptions, RelaxOutcome, RelaxReport, Relaxation};
+pub use relax::{
+    relax, ForceReference, RelaxMethod, RelaxOptions, RelaxOutcome, RelaxReport, Relaxation,
+};
 
 #[cfg(test)]
 mod implicit_tests;

@@ -27,7 +27,10 @@ impl RelaxMethod {
         match name {
             "damped" => Ok(RelaxMethod::Damped),
             "fire" => Ok(RelaxMethod::Fire(FireOptions::default())),
-            other => Err(Error::invalid("relax_method", format!("must be \"damped\" or \"fire\", got {other:?}"))),
+            other => Err(Error::invalid(
+                "relax_method",
+                format!("must be \"damped\" or \"fire\", got {other:?}"),
+            )),
         }
     }
 
@@ -56,7 +59,10 @@ impl ForceReference {
         match name {
             "current" => Ok(ForceReference::Current),
             "initial" => Ok(ForceReference::Initial),
-            other => Err(Error::invalid("force_reference", format!("must be \"current\" or \"initial\", got {other:?}"))),
+            other => Err(Error::invalid(
+                "force_reference",
+                format!("must be \"current\" or \"initial\", got {other:?}"),
+            )),
         }
     }
 }

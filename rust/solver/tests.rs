@@ -34,7 +34,9 @@ fn particle_pressed_on_the_bottom_settles_where_the_parabola_balances_the_load()
     let (r, load) = (5e-6, 1e-7);
     let a_star = balance_gap(&law, r, load);
     assert!(a_star < law.transition());
-    let mut e = Engine::new(&[V2::new(0.5e-3, r + 1.0e-6)], &[r], 1e-3, &m, options(&["faces", "damping"])).unwrap();
+    let mut e =
+        Engine::new(&[V2::new(0.5e-3, r + 1.0e-6)], &[r], 1e-3, &m, options(&["faces", "damping"]))
+            .unwrap();
     e.set_external_forces(&[V2::new(0.0, -load)]).unwrap();
     for _ in 0..20_000 {
         e.step().unwrap();
@@ -56,7 +58,8 @@ fn small_oscillations_on_a_face_have_the_analytic_frequency_and_decay() {
     let omega_d = (omega0 * omega0 - alpha * alpha / 4.0).sqrt();
     let amplitude = 1e-10;
     let opts = EngineOptions { beta: 0.02, damping: alpha, ..options(&["faces", "damping"]) };
-    let mut e = Engine::new(&[V2::new(0.5e-3, r + a_star + amplitude)], &[r], 1e-3, &m, opts).unwrap();
+    let mut e =
+        Engine::new(&[V2::new(0.5e-3, r + a_star + amplitude)], &[r], 1e-3, &m, opts).unwrap();
     e.set_external_forces(&[V2::new(0.0, -load)]).unwrap();
     let y_star = r + a_star;
     // Upward zero crossings (time interpolated) and the peaks of the displacement.
@@ -80,18 +83,32 @@ fn small_oscillations_on_a_face_have_the_analytic_frequency_and_decay() {
     }
     let period = (crossings[5] - crossings[0]) / 5.0;
     let expected = 2.0 * std::f64::consts::PI / omega_d;
-    assert!((period / expected - 1.0).abs() < 2e-3, "period {period:e} s vs analytic {expected:e} s");
+    assert!(
+        (period / expected - 1.0).abs() < 2e-3,
+        "period {period:e} s vs analytic {expected:e} s"
+    );
     let (t0, u0) = peaks[0];
     let (t1, u1) = *peaks.last().unwrap();
     let decay = (u0 / u1).ln() / (t1 - t0);
-    assert!((decay / (alpha / 2.0) - 1.0).abs() < 2e-2, "decay rate {decay} 1/s vs alpha/2 = {}", alpha / 2.0);
+    assert!(
+        (decay / (alpha / 2.0) - 1.0).abs() < 2e-2,
+        "decay rate {decay} 1/s vs alpha/2 = {}",
+        alpha / 2.0
+    );
 }
 
 #[test]
 fn settling_reaches_the_analytic_terminal_velocity() {
     let m = Material::fly_ash();
     let alpha = 1e5;
-    let mut e = Engine::new(&[V2::new(0.5e-3, 0.5e-3)], &[4e-6], 1e-3, &m, options(&["gravity", "damping"])).unwrap();
+    let mut e = Engine::new(
+        &[V2::new(0.5e-3, 0.5e-3)],
+        &[4e-6],
+        1e-3,
+        &m,
+        options(&["gravity", "damping"]),
+    )
+    .unwrap();
     e.step_n(5000).unwrap();
     let v = e.particles().velocity[0];
     let terminal = -m.gravity * (1.0 - m.density_water / m.density_solid) / alpha;
@@ -110,7 +127,11 @@ fn closed_system_energy_error(beta: f64, travel_limit: f64) -> f64 {
     let m = Material::fly_ash();
     // Two particles pushed into the repulsive range and one near the bottom: they oscillate.
     let (r1, r2) = (5e-6, 3e-6);
-    let positions = [V2::new(0.2e-3, 0.1e-3), V2::new(0.2e-3 + r1 + r2 + 0.6e-6, 0.1e-3 + 0.3e-6), V2::new(0.1e-3, 4e-6 + 0.8e-6)];
+    let positions = [
+        V2::new(0.2e-3, 0.1e-3),
+        V2::new(0.2e-3 + r1 + r2 + 0.6e-6, 0.1e-3 + 0.3e-6),
+        V2::new(0.1e-3, 4e-6 + 0.8e-6),
+    ];
     let opts = EngineOptions { beta, travel_limit, ..options(&["interparticle", "faces"]) };
     let mut e = Engine::new(&positions, &[r1, r2, 4e-6], 0.4e-3, &m, opts).unwrap();
     let e0 = total(&e);
@@ -139,8 +160,16 @@ fn energy_is_conserved_in_a_closed_undamped_system() {
 fn energy_balance_holds_with_damping_and_external_work() {
     let m = Material::fly_ash();
     let (positions, radii, width) = small_packing(3);
-    let mut e = Engine::new(&positions, &radii, width, &m, options(&["interparticle", "faces", "damping", "gravity"])).unwrap();
-    let load: Vec<V2> = (0..positions.len()).map(|i| V2::new(0.0, -1e-9 * (1 + i % 3) as f64)).collect();
+    let mut e = Engine::new(
+        &positions,
+        &radii,
+        width,
+        &m,
+        options(&["interparticle", "faces", "damping", "gravity"]),
+    )
+    .unwrap();
+    let load: Vec<V2> =
+        (0..positions.len()).map(|i| V2::new(0.0, -1e-9 * (1 + i % 3) as f64)).collect();
     e.set_external_forces(&load).unwrap();
     let e0 = total(&e);
     e.step_n(3000).unwrap();
@@ -164,7 +193,11 @@ fn eq8_by_brute_force(e: &Engine, beta: f64) -> f64 {
                 k_max = k_max.max(law.pair(a, p.radius[i], p.radius[j]).1.abs());
             }
         }
-        for gap in [p.position[i].x - p.radius[i], e.width() - p.position[i].x - p.radius[i], p.position[i].y - p.radius[i]] {
+        for gap in [
+            p.position[i].x - p.radius[i],
+            e.width() - p.position[i].x - p.radius[i],
+            p.position[i].y - p.radius[i],
+        ] {
             if gap < law.cutoff() {
                 k_max = k_max.max(law.face(gap, p.radius[i]).1.abs());
             }
@@ -199,7 +232,11 @@ fn dt_follows_eq8_at_every_step() {
         let mut distinct = std::collections::BTreeSet::new();
         for _ in 0..300 {
             let expected = eq8_by_brute_force(&e, 0.1);
-            assert!((e.dt() / expected - 1.0).abs() < 1e-12, "guards {guards}: dt {} vs Eq. 8 {expected}", e.dt());
+            assert!(
+                (e.dt() / expected - 1.0).abs() < 1e-12,
+                "guards {guards}: dt {} vs Eq. 8 {expected}",
+                e.dt()
+            );
             distinct.insert(e.dt().to_bits());
             e.step().unwrap();
         }
@@ -212,7 +249,9 @@ fn a_stiffening_configuration_shrinks_dt() {
     let m = Material::fly_ash();
     let r = 5e-6;
     let positions = [V2::new(0.1e-3, 0.1e-3), V2::new(0.1e-3 + 2.0 * r + 1.5e-6, 0.1e-3)];
-    let mut e = Engine::new(&positions, &[r, r], 0.3e-3, &m, options(&["interparticle", "damping"])).unwrap();
+    let mut e =
+        Engine::new(&positions, &[r, r], 0.3e-3, &m, options(&["interparticle", "damping"]))
+            .unwrap();
     let mut previous = e.dt();
     for load in [1e-8, 1e-7, 1e-6, 1e-5] {
         e.set_external_forces(&[V2::new(load, 0.0), V2::new(-load, 0.0)]).unwrap();
@@ -276,16 +315,31 @@ fn per_particle_rule_picks_the_most_restrictive_particle() {
         }
     }
     // Eq. 8 on the same configuration differs (uses m_min and the single stiffest pair).
-    let eq8 = Engine::new(&positions, &radii, 0.4e-3, &m, EngineOptions { time_step_rule: TimeStepRule::Eq8, ..opts }).unwrap();
+    let eq8 = Engine::new(
+        &positions,
+        &radii,
+        0.4e-3,
+        &m,
+        EngineOptions { time_step_rule: TimeStepRule::Eq8, ..opts },
+    )
+    .unwrap();
     assert!((eq8.dt() - e.dt()).abs() > 1e-3 * e.dt());
 }
 
 fn run_with_threads(threads: usize, steps: u64) -> (Vec<V2>, Vec<V2>, f64) {
     let m = Material::fly_ash();
     let p = random_packing(0.6e-3, 0.2e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 11).unwrap();
-    let opts = EngineOptions { threads: Some(threads), ..options(&["interparticle", "faces", "damping", "gravity"]) };
+    let opts = EngineOptions {
+        threads: Some(threads),
+        ..options(&["interparticle", "faces", "damping", "gravity"])
+    };
     let mut e = Engine::new(&p.positions, &p.radii, p.width, &m, opts).unwrap();
-    assert_eq!(e.pool().is_some(), threads > 1, "{} particles run in parallel on {threads} threads", p.positions.len());
+    assert_eq!(
+        e.pool().is_some(),
+        threads > 1,
+        "{} particles run in parallel on {threads} threads",
+        p.positions.len()
+    );
     e.step_n(steps).unwrap();
     (e.particles().position.clone(), e.particles().velocity.clone(), e.time())
 }
@@ -310,7 +364,8 @@ fn the_skin_changes_only_the_work_never_the_numbers() {
     let m = Material::fly_ash();
     let p = random_packing(0.6e-3, 0.2e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 11).unwrap();
     let run = |skin: f64| {
-        let opts = EngineOptions { skin: Some(skin), ..options(&["interparticle", "faces", "damping"]) };
+        let opts =
+            EngineOptions { skin: Some(skin), ..options(&["interparticle", "faces", "damping"]) };
         let mut e = Engine::new(&p.positions, &p.radii, p.width, &m, opts).unwrap();
         e.step_n(400).unwrap();
         (e.particles().position.clone(), e.time().to_bits(), e.stats())
@@ -320,7 +375,10 @@ fn the_skin_changes_only_the_work_never_the_numbers() {
     assert_eq!(thin.0, thicker.0);
     assert_eq!(thin.1, thicker.1);
     assert!(thin.2.neighbor_rebuilds > thick.2.neighbor_rebuilds, "{:?} vs {:?}", thin.2, thick.2);
-    assert!(thicker.2.pair_evaluations / thicker.2.steps.max(1) > thin.2.pair_evaluations / thin.2.steps.max(1));
+    assert!(
+        thicker.2.pair_evaluations / thicker.2.steps.max(1)
+            > thin.2.pair_evaluations / thin.2.steps.max(1)
+    );
 }
 
 #[test]
@@ -328,7 +386,8 @@ fn a_small_system_runs_on_the_calling_thread() {
     let m = Material::fly_ash();
     let (positions, radii, width) = small_packing(2);
     assert!(positions.len() < crate::solver::explicit::MIN_PARALLEL_PARTICLES);
-    let opts = EngineOptions { threads: Some(2), ..options(&["interparticle", "faces", "damping"]) };
+    let opts =
+        EngineOptions { threads: Some(2), ..options(&["interparticle", "faces", "damping"]) };
     let e = Engine::new(&positions, &radii, width, &m, opts).unwrap();
     assert!(e.pool().is_none());
 }
@@ -337,7 +396,9 @@ fn a_small_system_runs_on_the_calling_thread() {
 fn effects_that_are_off_cost_nothing() {
     let m = Material::fly_ash();
     let (positions, radii, width) = small_packing(2);
-    let mut e = Engine::new(&positions, &radii, width, &m, options(&["interparticle", "faces", "damping"])).unwrap();
+    let mut e =
+        Engine::new(&positions, &radii, width, &m, options(&["interparticle", "faces", "damping"]))
+            .unwrap();
     e.step_n(50).unwrap();
     let s = e.stats();
     assert_eq!(s.steps, 50);
@@ -360,7 +421,8 @@ fn engine_forces_equal_brute_force_forces_after_neighbour_rebuilds() {
     let m = Material::fly_ash();
     let (positions, radii, width) = small_packing(8);
     // A small skin forces rebuilds while the packing relaxes.
-    let opts = EngineOptions { skin: Some(2e-7), ..options(&["interparticle", "faces", "damping"]) };
+    let opts =
+        EngineOptions { skin: Some(2e-7), ..options(&["interparticle", "faces", "damping"]) };
     let mut e = Engine::new(&positions, &radii, width, &m, opts).unwrap();
     e.step_n(3000).unwrap();
     assert!(e.stats().neighbor_rebuilds > 2, "rebuilds: {}", e.stats().neighbor_rebuilds);
@@ -377,7 +439,12 @@ fn engine_forces_equal_brute_force_forces_after_neighbour_rebuilds() {
         }
         f += crate::forces::faces::face_action(law, p.position[i], p.radius[i], width).force;
         let scale = f.norm().max(1e-12);
-        assert!((f - p.force[i]).norm() <= 1e-9 * scale, "particle {i}: {:?} vs {:?}", p.force[i], f);
+        assert!(
+            (f - p.force[i]).norm() <= 1e-9 * scale,
+            "particle {i}: {:?} vs {:?}",
+            p.force[i],
+            f
+        );
     }
 }
 
@@ -387,10 +454,23 @@ fn relaxation_converges_and_reports_the_step_limit_otherwise() {
     // A column of three particles on the bottom, loaded from above: the pair forces carry the
     // load, so the unbalanced force can vanish relative to them.
     let r = 5e-6;
-    let positions: Vec<V2> = (0..3).map(|k| V2::new(0.1e-3, r + 1.4e-6 + k as f64 * (2.0 * r + 1.4e-6))).collect();
-    let mut e = Engine::new(&positions, &[r; 3], 0.2e-3, &m, options(&["interparticle", "faces", "damping"])).unwrap();
+    let positions: Vec<V2> =
+        (0..3).map(|k| V2::new(0.1e-3, r + 1.4e-6 + k as f64 * (2.0 * r + 1.4e-6))).collect();
+    let mut e = Engine::new(
+        &positions,
+        &[r; 3],
+        0.2e-3,
+        &m,
+        options(&["interparticle", "faces", "damping"]),
+    )
+    .unwrap();
     e.set_external_forces(&[V2::zeros(), V2::zeros(), V2::new(0.0, -1e-7)]).unwrap();
-    let opts = RelaxOptions { displacement_tolerance: 1e-14, force_tolerance: 1e-6, max_steps: 400_000, ..Default::default() };
+    let opts = RelaxOptions {
+        displacement_tolerance: 1e-14,
+        force_tolerance: 1e-6,
+        max_steps: 400_000,
+        ..Default::default()
+    };
     let short = relax(&mut e, RelaxOptions { max_steps: 10, ..opts }).unwrap();
     assert_eq!(short.outcome, RelaxOutcome::StepLimit);
     assert_eq!(short.steps, 10);
@@ -411,7 +491,9 @@ fn relaxation_converges_and_reports_the_step_limit_otherwise() {
 fn relaxation_of_a_packing_stops_at_the_step_limit_and_says_so() {
     let m = Material::fly_ash();
     let (positions, radii, width) = small_packing(4);
-    let mut e = Engine::new(&positions, &radii, width, &m, options(&["interparticle", "faces", "damping"])).unwrap();
+    let mut e =
+        Engine::new(&positions, &radii, width, &m, options(&["interparticle", "faces", "damping"]))
+            .unwrap();
     let report = relax(&mut e, RelaxOptions { max_steps: 500, ..Default::default() }).unwrap();
     assert_eq!(report.outcome, RelaxOutcome::StepLimit);
     assert_eq!((report.steps, e.stats().steps), (500, 500));
@@ -425,18 +507,25 @@ fn relaxation_of_a_packing_stops_at_the_step_limit_and_says_so() {
         force_reference: crate::solver::relax::ForceReference::Initial,
         ..Default::default()
     };
-    let mut fresh = Engine::new(&positions, &radii, width, &m, options(&["interparticle", "faces", "damping"])).unwrap();
+    let mut fresh =
+        Engine::new(&positions, &radii, width, &m, options(&["interparticle", "faces", "damping"]))
+            .unwrap();
     let start = fresh.max_pair_force();
     let report = relax(&mut fresh, initial).unwrap();
     assert_eq!(report.outcome, RelaxOutcome::Converged, "{report:?}");
-    assert!((report.force_ratio - fresh.max_unbalanced_force() / start).abs() <= 1e-12 * report.force_ratio);
+    assert!(
+        (report.force_ratio - fresh.max_unbalanced_force() / start).abs()
+            <= 1e-12 * report.force_ratio
+    );
 }
 
 #[test]
 fn a_runaway_particle_stops_the_run_and_keeps_the_last_state() {
     let m = Material::fly_ash();
     let (positions, radii, width) = small_packing(6);
-    let mut e = Engine::new(&positions, &radii, width, &m, options(&["interparticle", "faces", "damping"])).unwrap();
+    let mut e =
+        Engine::new(&positions, &radii, width, &m, options(&["interparticle", "faces", "damping"]))
+            .unwrap();
     e.step_n(5).unwrap();
     let mut load = vec![V2::zeros(); positions.len()];
     load[7] = V2::new(0.0, 1e3);
@@ -469,8 +558,12 @@ fn bad_options_are_rejected_with_the_parameter_name() {
     check(EngineOptions { threads: Some(0), ..Default::default() }, "threads");
     check(EngineOptions { skin: Some(0.0), ..Default::default() }, "skin");
     assert!(matches!(Effects::from_names(&["wind"]), Err(Error::InvalidInput { .. })));
-    assert!(matches!(Engine::new(&[], &[], 1e-3, &m, EngineOptions::default()), Err(Error::InvalidInput { .. })));
-    assert!(matches!(Engine::new(&p, &[4e-6], 0.0, &m, EngineOptions::default()), Err(Error::InvalidInput { .. })));
+    assert!(matches!(
+        Engine::new(&[], &[], 1e-3, &m, EngineOptions::default()),
+        Err(Error::InvalidInput { .. })
+    ));
+    assert!(matches!(
+        Engine::new(&p, &[4e-6], 0.0, &m, EngineOptions::default()),
+        Err(Error::InvalidInput { .. })
+    ));
 }
-
-

@@ -44,15 +44,27 @@ pub fn surface_gap(c1: Vector2<f64>, r1: f64, c2: Vector2<f64>, r2: f64) -> f64 
     (c1 - c2).norm() - r1 - r2
 }
 
-fn validate(width: f64, height: f64, content: f64, film: f64, options: &GeneratorOptions) -> Result<()> {
+fn validate(
+    width: f64,
+    height: f64,
+    content: f64,
+    film: f64,
+    options: &GeneratorOptions,
+) -> Result<()> {
     require_positive("width", width, "m")?;
     require_positive("height", height, "m")?;
     require_non_negative("film", film, "m")?;
     if film >= height {
-        return Err(Error::invalid("film", format!("must be smaller than height = {height} m, got {film} m")));
+        return Err(Error::invalid(
+            "film",
+            format!("must be smaller than height = {height} m, got {film} m"),
+        ));
     }
     if !content.is_finite() || content <= 0.0 || content >= 1.0 {
-        return Err(Error::invalid("content", format!("must be an area fraction in (0, 1), got {content}")));
+        return Err(Error::invalid(
+            "content",
+            format!("must be an area fraction in (0, 1), got {content}"),
+        ));
     }
     require_non_negative("min_gap", options.min_gap, "m")?;
     if options.max_shifts == 0 {
@@ -186,7 +198,10 @@ fn place(
     let margin = 1e-9 * r;
     let reach = r + gap;
     for _ in 0..options.max_attempts {
-        let mut p = Vector2::new(rng.uniform_in(zone.x_lo, zone.x_hi), rng.uniform_in(zone.y_lo, zone.y_hi));
+        let mut p = Vector2::new(
+            rng.uniform_in(zone.x_lo, zone.x_hi),
+            rng.uniform_in(zone.y_lo, zone.y_hi),
+        );
         for shift in 0..=options.max_shifts {
             let mut push = Vector2::zeros();
             let mut conflict = false;
@@ -228,7 +243,10 @@ mod tests {
     fn check_invariants(s: &Specimen, gap: f64) {
         let tol = 1e-12;
         for (i, (&c, &r)) in s.positions.iter().zip(&s.radii).enumerate() {
-            assert!(c.x - r >= gap - tol && c.x + r <= s.width - gap + tol, "particle {i} crosses a side face");
+            assert!(
+                c.x - r >= gap - tol && c.x + r <= s.width - gap + tol,
+                "particle {i} crosses a side face"
+            );
             assert!(c.y - r >= gap - tol, "particle {i} crosses the bottom");
             assert!(c.y + r <= s.height - s.film + tol, "particle {i} enters the film");
         }
@@ -267,10 +285,19 @@ mod tests {
         let psd = Psd::preset("4-32").unwrap();
         let opts = GeneratorOptions { max_attempts: 50, ..Default::default() };
         // 90 % of the whole area in a zone of 95 %: far beyond any random packing.
-        let err = generate(0.3 * MM, 0.2 * MM, &psd, 0.9, 10.0 * UM, 1, &opts).map(|_| ()).unwrap_err().to_string();
+        let err = generate(0.3 * MM, 0.2 * MM, &psd, 0.9, 10.0 * UM, 1, &opts)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
         assert!(err.starts_with("content: particle "), "{err}");
-        assert!(err.contains("could not be placed") && err.contains("content reached 0.") && err.contains("content asked 0.9000"), "{err}");
-        let err = generate(1.0 * MM, 0.2 * MM, &psd, 0.8, 50.0 * UM, 1, &opts).unwrap_err().to_string();
+        assert!(
+            err.contains("could not be placed")
+                && err.contains("content reached 0.")
+                && err.contains("content asked 0.9000"),
+            "{err}"
+        );
+        let err =
+            generate(1.0 * MM, 0.2 * MM, &psd, 0.8, 50.0 * UM, 1, &opts).unwrap_err().to_string();
         assert!(err.starts_with("content: content asked 0.8"), "{err}");
     }
 
@@ -278,16 +305,25 @@ mod tests {
     fn nonsense_inputs_are_rejected_naming_the_parameter() {
         let psd = Psd::preset("4-32").unwrap();
         let d = GeneratorOptions::default();
-        let e = |w: f64, h: f64, c: f64, f: f64, o: GeneratorOptions| generate(w, h, &psd, c, f, 0, &o).map(|_| ()).unwrap_err().to_string();
+        let e = |w: f64, h: f64, c: f64, f: f64, o: GeneratorOptions| {
+            generate(w, h, &psd, c, f, 0, &o).map(|_| ()).unwrap_err().to_string()
+        };
         assert!(e(0.0, 1e-4, 0.5, 0.0, d).starts_with("width: must be a finite value > 0 m"));
         assert!(e(1e-3, f64::NAN, 0.5, 0.0, d).starts_with("height: must be a finite value > 0 m"));
         assert!(e(1e-3, 1e-4, 0.5, -1e-6, d).starts_with("film: must be a finite value >= 0 m"));
         assert!(e(1e-3, 1e-4, 0.5, 1e-4, d).starts_with("film: must be smaller than height"));
-        assert!(e(1e-3, 1e-4, 1.0, 0.0, d).starts_with("content: must be an area fraction in (0, 1)"));
-        assert!(e(1e-3, 1e-4, 0.0, 0.0, d).starts_with("content: must be an area fraction in (0, 1)"));
-        assert!(e(1e-3, 1e-4, 0.5, 0.0, GeneratorOptions { min_gap: -1.0, ..d }).starts_with("min_gap:"));
-        assert!(e(1e-3, 1e-4, 0.5, 0.0, GeneratorOptions { max_shifts: 0, ..d }).starts_with("max_shifts:"));
-        assert!(e(1e-3, 1e-4, 0.5, 0.0, GeneratorOptions { max_attempts: 0, ..d }).starts_with("max_attempts:"));
+        assert!(
+            e(1e-3, 1e-4, 1.0, 0.0, d).starts_with("content: must be an area fraction in (0, 1)")
+        );
+        assert!(
+            e(1e-3, 1e-4, 0.0, 0.0, d).starts_with("content: must be an area fraction in (0, 1)")
+        );
+        assert!(e(1e-3, 1e-4, 0.5, 0.0, GeneratorOptions { min_gap: -1.0, ..d })
+            .starts_with("min_gap:"));
+        assert!(e(1e-3, 1e-4, 0.5, 0.0, GeneratorOptions { max_shifts: 0, ..d })
+            .starts_with("max_shifts:"));
+        assert!(e(1e-3, 1e-4, 0.5, 0.0, GeneratorOptions { max_attempts: 0, ..d })
+            .starts_with("max_attempts:"));
         assert!(e(20e-6, 1e-3, 0.3, 0.0, d).starts_with("psd: particle 0 (diameter"));
     }
 }

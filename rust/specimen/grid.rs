@@ -86,7 +86,12 @@ mod tests {
         // Found by the property test: width 2.9e-274 m, height 6.9e16 m.
         for (w, h) in [(2.89e-274, 6.94e16), (6.94e16, 2.89e-274), (1e-3, 2e-4), (1e6, 1e6)] {
             let g = CellGrid::new(w, h, 8e-6);
-            assert!(g.nx >= 1 && g.ny >= 1 && (g.nx * g.ny) as f64 <= MAX_CELLS * 1.01, "{w} x {h}: {} x {}", g.nx, g.ny);
+            assert!(
+                g.nx >= 1 && g.ny >= 1 && (g.nx * g.ny) as f64 <= MAX_CELLS * 1.01,
+                "{w} x {h}: {} x {}",
+                g.nx,
+                g.ny
+            );
         }
     }
 }

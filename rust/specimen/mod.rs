@@ -62,20 +62,33 @@ impl Specimen {
         require_positive("height", height, "m")?;
         require_non_negative("film", film, "m")?;
         if film >= height {
-            return Err(Error::invalid("film", format!("must be smaller than height = {height} m, got {film} m")));
+            return Err(Error::invalid(
+                "film",
+                format!("must be smaller than height = {height} m, got {film} m"),
+            ));
         }
         if positions.len() != radii.len() {
             return Err(Error::invalid(
                 "radii",
-                format!("needs one radius per position: {} positions, {} radii", positions.len(), radii.len()),
+                format!(
+                    "needs one radius per position: {} positions, {} radii",
+                    positions.len(),
+                    radii.len()
+                ),
             ));
         }
         for (i, (c, &r)) in positions.iter().zip(&radii).enumerate() {
             if !c.x.is_finite() || !c.y.is_finite() {
-                return Err(Error::invalid("positions", format!("particle {i}: position ({}, {}) m is not finite", c.x, c.y)));
+                return Err(Error::invalid(
+                    "positions",
+                    format!("particle {i}: position ({}, {}) m is not finite", c.x, c.y),
+                ));
             }
             if !r.is_finite() || r <= 0.0 {
-                return Err(Error::invalid("radii", format!("particle {i}: radius must be a finite value > 0 m, got {r}")));
+                return Err(Error::invalid(
+                    "radii",
+                    format!("particle {i}: radius must be a finite value > 0 m, got {r}"),
+                ));
             }
             let crossing = if c.x - r < 0.0 {
                 Some("the left face x = 0")
@@ -112,7 +125,8 @@ impl Specimen {
     /// Particle area over the whole specimen area width x height (film included), the paper's
     /// "particle area content".
     pub fn area_content(&self) -> f64 {
-        self.radii.iter().map(|&r| disk_area(2.0 * r)).fold(0.0, |acc, a| acc + a) / (self.width * self.height)
+        self.radii.iter().map(|&r| disk_area(2.0 * r)).fold(0.0, |acc, a| acc + a)
+            / (self.width * self.height)
     }
 
     /// Every pair (i < j) whose surface gap is below `threshold` (m), with that gap, in order of i

@@ -47,16 +47,25 @@ impl Psd {
     /// must add up to 1.
     pub fn new(classes: Vec<SizeClass>) -> Result<Psd> {
         if classes.is_empty() {
-            return Err(Error::invalid("classes", "at least one size class (d_min, d_max, area_fraction) is needed"));
+            return Err(Error::invalid(
+                "classes",
+                "at least one size class (d_min, d_max, area_fraction) is needed",
+            ));
         }
         for (i, c) in classes.iter().enumerate() {
             if !c.d_min.is_finite() || c.d_min <= 0.0 {
-                return Err(Error::invalid("classes", format!("class {i}: d_min must be a finite diameter > 0 m, got {}", c.d_min)));
+                return Err(Error::invalid(
+                    "classes",
+                    format!("class {i}: d_min must be a finite diameter > 0 m, got {}", c.d_min),
+                ));
             }
             if !c.d_max.is_finite() || c.d_max < c.d_min {
                 return Err(Error::invalid(
                     "classes",
-                    format!("class {i}: d_max must be a finite diameter >= d_min = {} m, got {}", c.d_min, c.d_max),
+                    format!(
+                        "class {i}: d_max must be a finite diameter >= d_min = {} m, got {}",
+                        c.d_min, c.d_max
+                    ),
                 ));
             }
             if !c.area_fraction.is_finite() || c.area_fraction <= 0.0 || c.area_fraction > 1.0 {
@@ -105,7 +114,11 @@ impl Psd {
         };
         let classes = percent
             .iter()
-            .map(|&(lo, hi, p)| SizeClass { d_min: lo * UM, d_max: hi * UM, area_fraction: p / 100.0 })
+            .map(|&(lo, hi, p)| SizeClass {
+                d_min: lo * UM,
+                d_max: hi * UM,
+                area_fraction: p / 100.0,
+            })
             .collect();
         let mut psd = Psd::new(classes)?;
         psd.name = Some(name.to_string());
@@ -145,7 +158,10 @@ impl Psd {
 
     /// Expected number of particles for a total particle area (m^2).
     pub fn expected_count(&self, total_area: f64) -> f64 {
-        self.classes.iter().map(|c| c.area_fraction * total_area / Self::mean_particle_area(c)).sum()
+        self.classes
+            .iter()
+            .map(|c| c.area_fraction * total_area / Self::mean_particle_area(c))
+            .sum()
     }
 
     /// Draws particle diameters (m) whose areas add up to `total_area` (m^2), largest first.
@@ -221,11 +237,16 @@ mod tests {
         let c = |lo: f64, hi: f64, f: f64| SizeClass { d_min: lo, d_max: hi, area_fraction: f };
         let msg = |r: Result<Psd>| r.unwrap_err().to_string();
         assert!(msg(Psd::new(vec![])).contains("at least one size class"));
-        assert!(msg(Psd::new(vec![c(0.0, 1e-6, 1.0)])).contains("d_min must be a finite diameter > 0 m"));
-        assert!(msg(Psd::new(vec![c(2e-6, 1e-6, 1.0)])).contains("d_max must be a finite diameter >= d_min"));
-        assert!(msg(Psd::new(vec![c(1e-6, 2e-6, f64::NAN)])).contains("area_fraction must lie in (0, 1]"));
-        assert!(msg(Psd::new(vec![c(1e-6, 2e-6, 0.5), c(2e-6, 4e-6, 0.4)])).contains("must add up to 1"));
-        assert!(msg(Psd::new(vec![c(1e-6, 3e-6, 0.5), c(2e-6, 4e-6, 0.5)])).contains("must not overlap"));
+        assert!(msg(Psd::new(vec![c(0.0, 1e-6, 1.0)]))
+            .contains("d_min must be a finite diameter > 0 m"));
+        assert!(msg(Psd::new(vec![c(2e-6, 1e-6, 1.0)]))
+            .contains("d_max must be a finite diameter >= d_min"));
+        assert!(msg(Psd::new(vec![c(1e-6, 2e-6, f64::NAN)]))
+            .contains("area_fraction must lie in (0, 1]"));
+        assert!(msg(Psd::new(vec![c(1e-6, 2e-6, 0.5), c(2e-6, 4e-6, 0.4)]))
+            .contains("must add up to 1"));
+        assert!(msg(Psd::new(vec![c(1e-6, 3e-6, 0.5), c(2e-6, 4e-6, 0.5)]))
+            .contains("must not overlap"));
         assert!(msg(Psd::preset("1-2")).starts_with("psd: unknown size distribution preset"));
     }
 
@@ -240,7 +261,11 @@ mod tests {
         for _ in 0..400_000 {
             let d = sample_diameter(&class, rng.uniform());
             assert!((class.d_min..=class.d_max).contains(&d));
-            if d < split { low += disk_area(d) } else { high += disk_area(d) }
+            if d < split {
+                low += disk_area(d)
+            } else {
+                high += disk_area(d)
+            }
         }
         let ratio = low / high;
         assert!((ratio - 1.0).abs() < 0.01, "area ratio low/high half = {ratio}");
@@ -254,14 +279,29 @@ mod tests {
         let d = psd.draw_diameters(total, &mut Rng::new(11));
         assert!(d.windows(2).all(|w| w[0] >= w[1]), "largest first");
         let sum: f64 = d.iter().map(|&x| disk_area(x)).sum();
-        assert!(total - sum >= 0.0 && total - sum < disk_area(psd.d_min()), "total {sum} of {total}");
+        assert!(
+            total - sum >= 0.0 && total - sum < disk_area(psd.d_min()),
+            "total {sum} of {total}"
+        );
         let classes = psd.classes();
         for (k, c) in classes.iter().enumerate() {
-            let got: f64 = d.iter().filter(|&&x| x >= c.d_min && (x < c.d_max || k + 1 == classes.len())).map(|&x| disk_area(x)).sum();
+            let got: f64 = d
+                .iter()
+                .filter(|&&x| x >= c.d_min && (x < c.d_max || k + 1 == classes.len()))
+                .map(|&x| disk_area(x))
+                .sum();
             let bound = disk_area(classes.get(k + 1).map_or(c.d_min, |n| n.d_min).max(c.d_min));
-            assert!((got - c.area_fraction * total).abs() <= bound, "class {k}: {got} vs {}", c.area_fraction * total);
+            assert!(
+                (got - c.area_fraction * total).abs() <= bound,
+                "class {k}: {got} vs {}",
+                c.area_fraction * total
+            );
         }
         let expected = psd.expected_count(total);
-        assert!((d.len() as f64 / expected - 1.0).abs() < 0.05, "{} particles, expected about {expected}", d.len());
+        assert!(
+            (d.len() as f64 / expected - 1.0).abs() < 0.05,
+            "{} particles, expected about {expected}",
+            d.len()
+        );
     }
 }
