@@ -11,7 +11,9 @@
 //! - end: air reaches the mold bottom, or the pressure reaches p_max;
 //! - refill: the geometric water deficit falls more than `REFILL_TOLERANCE` below the water
 //!   evaporated so far (the pressure programme cannot take water back; docs/drying.md);
-//! - left the mold: a particle's centre rises above the rim.
+//! - left the mold: a particle's centre rises above the rim;
+//! - local breach: at a curve row, the front's deepest notch below its mean surface level is
+//!   at least `BREACH_DEPTH` largest particle diameters deep (`front::Notch`).
 //!
 //! Water accounting: the curve's water loss is the evaporated water, the largest geometric
 //! deficit seen so far, which can only grow; the geometric deficit of the current front is a
@@ -70,6 +72,11 @@ pub struct DryingRun {
     departures: Vec<Departure>,
     /// Largest particle speed over the run, m/s.
     max_speed: f64,
+    /// Column width of the front's air profile (half the smallest diameter) and the breach
+    /// depth (`BREACH_DEPTH` x the largest diameter), m.
+    notch_column: f64,
+    breach_depth: f64,
+    breach: Option<Breach>,
     /// Evaporation control: the target deficit is `schedule.1 + schedule.2 x (t - schedule.0)`
     /// (real time t s, kg/m^2, kg/m^2/s): evaporation, or water added while rewetting.
     schedule: (f64, f64, f64),
@@ -102,6 +109,8 @@ impl DryingRun {
         let start_time = engine.time();
         let start_steps = engine.stats().steps;
         let n = radii.len();
+        let r_min = radii.iter().copied().fold(f64::INFINITY, f64::min);
+        let r_max = radii.iter().copied().fold(0.0, f64::max);
         let mut run = DryingRun {
             cutoff: engine.law().cutoff(),
             engine,
@@ -131,6 +140,9 @@ impl DryingRun {
             departed: vec![false; n],
             departures: Vec::new(),
             max_speed: 0.0,
+            notch_column: r_min,
+            breach_depth: BREACH_DEPTH * 2.0 * r_max,
+            breach: None,
             schedule: (
                 0.0,
                 0.0,
@@ -270,6 +282,10 @@ impl DryingRun {
     /// Particles whose centre rose above the rim, in the order it happened.
     pub fn departures(&self) -> &[Departure] {
         &self.departures
+    }
+    /// The local breach, if the front has had a notch `BREACH_DEPTH` d_max deep.
+    pub fn breach(&self) -> Option<&Breach> {
+        self.breach.as_ref()
     }
     /// Largest particle speed over the run so far, m/s.
     pub fn max_speed(&self) -> f64 {
@@ -657,6 +673,16 @@ impl DryingRun {
         self.last_row_step = Some(self.steps());
         let deficit = self.front.as_ref().map_or(0.0, |f| f.water_loss(self.density_water));
         let (max_speed, above_rim) = self.watch_particles();
+        let notch = self.front.as_ref().map(|f| f.notch(self.notch_column));
+        let notch_depth = notch.map_or(0.0, |n| n.depth);
+        if let Some(n) = notch.filter(|n| self.breach.is_none() && n.depth >= self.breach_depth) {
+            self.breach = Some(Breach {
+                pressure: self.pressure,
+                step: self.steps(),
+                depth: n.depth,
+                position: n.position,
+            });
+        }
         self.rows.push(CurveRow {
             pressure: self.pressure,
             water_loss: self.evaporated,
@@ -669,6 +695,7 @@ impl DryingRun {
             max_speed,
             above_rim,
             real_time: self.real_time(),
+            notch_depth,
         });
     }
 

@@ -54,6 +54,8 @@ RESERVED_KEYS = {
 #: Quantities of a member, in summary order: (name, unit).
 QUANTITIES: tuple[tuple[str, str], ...] = (
     ("water_loss_at_40kPa", "kg/m^2"),
+    ("breach_pressure", "Pa"),
+    ("knee_pressure", "Pa"),
     ("air_entry_pressure", "Pa"),
     ("crack_pressure", "Pa"),
     ("end_pressure", "Pa"),
@@ -285,7 +287,13 @@ def _fill_from_run(row: dict[str, Any], run: Any) -> None:
     row["water_loss_at_40kPa"] = (
         loss_at(c.pressure, c.water_loss, LOSS_PRESSURE) if len(c) else math.nan
     )
+    from .observables import knee_pressure
+
     ev = run.events
+    if ev.breach:
+        row["breach_pressure"] = float(ev.breach["pressure"])
+    if len(c):
+        row["knee_pressure"] = knee_pressure(c.pressure, c.water_loss)
     if ev.air_entry:
         row["air_entry_pressure"] = float(ev.air_entry["pressure"])
         row["air_entry_x"] = float(ev.air_entry["position"][0])

@@ -27,6 +27,7 @@ __all__ = [
     "DryArc",
     "DrySegment",
     "EntryEvent",
+    "Notch",
     "Pocket",
     "compute",
     "SOLID_NAMES",
@@ -81,6 +82,15 @@ class Pocket(NamedTuple):
 
     particles: list[int]
     water_area: float
+
+
+class Notch(NamedTuple):
+    """The deepest notch of the air front: ``depth`` m below the mean surface level
+    ``surface_level`` m (the median of the column lows), at its lowest air point ``position`` m."""
+
+    depth: float
+    position: tuple[float, float]
+    surface_level: float
 
 
 class WaterBody(NamedTuple):
@@ -256,6 +266,17 @@ class Front:
         """For this frozen configuration, the next pressure (Pa) at which air passes a throat
         on the front (p = 4 gamma / gap of the widest closed throat), or None."""
         return self._core.next_entry_pressure()
+
+    def air_profile(self, column: float) -> npt.NDArray[np.float64]:
+        """The lowest air point (m) of each column of width ``column`` (m) across the mold; the
+        rim height where air has not gone below it."""
+        return self._core.air_profile(column)
+
+    def notch(self, column: float) -> Notch:
+        """The deepest notch of :meth:`air_profile` below its median, the mean surface level
+        (the local breach of the paper's Fig. 4 when it is a largest diameter deep)."""
+        depth, x, y, level = self._core.notch(column)
+        return Notch(depth=depth, position=(x, y), surface_level=level)
 
     def air_boundary(self, points_per_radian: float = 20.0) -> list[npt.NDArray[np.float64]]:
         """The air region's boundary as closed polylines, (K, 2) arrays in m."""

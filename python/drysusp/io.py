@@ -38,6 +38,7 @@ CURVE_COLUMNS: tuple[tuple[str, str], ...] = (
     ("max_speed", "m/s"),
     ("above_rim", "1"),
     ("real_time", "s"),
+    ("notch_depth", "m"),
 )
 CURVE_HEADER = [f"{name} [{unit}]" for name, unit in CURVE_COLUMNS]
 FORMAT_VERSION = 1
@@ -137,14 +138,17 @@ def read_curve(path: pathlib.Path) -> dict[str, np.ndarray]:
     except OSError as exc:
         raise ResultsError(f"{path}: cannot read the curve: {exc}") from exc
     lines = text.splitlines()
-    if not lines or lines[0].split(",") != CURVE_HEADER:
+    header = lines[0].split(",") if lines else []
+    # An older file holds a leading subset of today's columns; the rest read as NaN.
+    if len(header) < 11 or header != CURVE_HEADER[: len(header)]:
         raise ResultsError(
             f"{path}: not a drysusp curve (header {lines[0] if lines else 'missing'!r})"
         )
+    width = len(header)
     rows = []
     for number, line in enumerate(lines[1:], start=2):
         cells = line.split(",")
-        complete = len(cells) == len(CURVE_COLUMNS)
+        complete = len(cells) == width
         try:
             values = [float(c) for c in cells] if complete else None
         except ValueError:
@@ -154,8 +158,11 @@ def read_curve(path: pathlib.Path) -> dict[str, np.ndarray]:
                 break  # cut off mid-write
             raise ResultsError(f"{path}: line {number} is corrupt: {line!r}")
         rows.append(values)
-    data = np.array(rows, dtype=np.float64).reshape(-1, len(CURVE_COLUMNS))
-    return {name: data[:, i].copy() for i, (name, _) in enumerate(CURVE_COLUMNS)}
+    data = np.array(rows, dtype=np.float64).reshape(-1, width)
+    return {
+        name: data[:, i].copy() if i < width else np.full(len(data), np.nan)
+        for i, (name, _) in enumerate(CURVE_COLUMNS)
+    }
 
 
 # --- VTK PolyData (XML, ASCII) for ParaView -------------------------------------------------

@@ -26,7 +26,9 @@ class Curve:
     ``water_loss`` is the water evaporated so far (it never decreases); ``water_deficit`` the
     geometric deficit of the front at that row (it falls where pores refill); ``max_speed`` the
     largest particle speed at the row; ``above_rim`` the particles whose centre is above the rim;
-    ``real_time`` s (pseudo time x the scene's time acceleration). Under evaporation control the
+    ``real_time`` s (pseudo time x the scene's time acceleration); ``notch_depth`` m the depth of
+    the front's deepest notch below its mean surface level (the local breach, docs/drying.md;
+    NaN in files written before it existed). Under evaporation control the
     water loss is the control (net of rewetting) and the pressure may fall.
     """
 
@@ -41,6 +43,7 @@ class Curve:
     max_speed: np.ndarray
     above_rim: np.ndarray
     real_time: np.ndarray
+    notch_depth: np.ndarray
 
     @classmethod
     def from_columns(cls, columns: dict[str, np.ndarray]) -> Curve:
@@ -89,6 +92,9 @@ class Events:
     left_mold: list[dict[str, Any]] = dataclasses.field(default_factory=list)
     #: Largest particle speed over the run, m/s.
     max_speed: float = 0.0
+    #: The local breach: the first curve row whose front notch reached one largest particle
+    #: diameter below the mean surface level (pressure Pa, step, depth m, position m).
+    breach: dict[str, Any] | None = None
     #: Controlled curing: each rewetting (step it ended, real time it began s, duration s,
     #: pressure before and after Pa, water added kg/m^2).
     rewets: list[dict[str, Any]] = dataclasses.field(default_factory=list)
@@ -105,7 +111,7 @@ class Events:
             else f"{self.end['reason']} at {self.end['pressure'] / 1e3:.3g} kPa"
         )
         return (
-            f"Events(air_entry={kpa(self.air_entry)}, crack={kpa(self.crack)}, end={end}; {len(self.entries)} entries, "
+            f"Events(breach={kpa(self.breach)}, air_entry={kpa(self.air_entry)}, crack={kpa(self.crack)}, end={end}; {len(self.entries)} entries, "
             f"{len(self.refills)} refills, {len(self.left_mold)} left the mold, {len(self.rewets)} rewettings)"
         )
 

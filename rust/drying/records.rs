@@ -44,6 +44,24 @@ pub struct CurveRow {
     pub above_rim: u64,
     /// Real time, s (pseudo time x the time acceleration).
     pub real_time: f64,
+    /// Depth of the deepest notch of the air front below its mean surface level, m
+    /// (`front::Notch`; 0 before the first front).
+    pub notch_depth: f64,
+}
+
+/// The local breach (the paper's Fig. 4): a notch of the air front reaching deeper than
+/// `BREACH_DEPTH` largest particle diameters below the mean surface level.
+pub const BREACH_DEPTH: f64 = 1.0;
+
+/// The first curve row at which the front's notch was at least `BREACH_DEPTH` d_max deep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Breach {
+    /// Pressure of the row, Pa.
+    pub pressure: f64,
+    pub step: u64,
+    /// Notch depth, m, and its lowest air point, m.
+    pub depth: f64,
+    pub position: V2,
 }
 
 /// Relative fall of the geometric water deficit below the evaporated water that is reported as

@@ -14,6 +14,7 @@ mod bodies;
 mod cull;
 mod fasthash;
 mod geometry;
+mod surface;
 
 use fasthash::{FastMap, FastSet};
 use std::f64::consts::{PI, TAU};
@@ -26,6 +27,7 @@ use crate::forces::capillary::CapillaryModel;
 use arrangement::{angle_in, Piece};
 pub use bodies::WaterBody;
 use geometry::{Cover, Key, PairRelation, Prim, Region, V2};
+pub use surface::Notch;
 
 /// Particles and mold for one front evaluation (SI: m).
 #[derive(Debug, Clone, Copy)]

@@ -306,7 +306,7 @@ impl PyDryingRun {
         py.detach(|| run.advance(max_steps)).map_err(to_py_err)
     }
 
-    /// Curve rows recorded since the last call, (K, 11) float64 in the column order of
+    /// Curve rows recorded since the last call, (K, 12) float64 in the column order of
     /// ``drysusp.io.CURVE_COLUMNS``.
     fn take_rows<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let rows = match &mut self.stage {
@@ -328,10 +328,11 @@ impl PyDryingRun {
                     r.max_speed,
                     r.above_rim as f64,
                     r.real_time,
+                    r.notch_depth,
                 ]
             })
             .collect();
-        numpy::PyArray1::from_vec(py, flat).reshape([rows.len(), 11])
+        numpy::PyArray1::from_vec(py, flat).reshape([rows.len(), 12])
     }
 
     /// Snapshots taken since the last call, each a dict of arrays (SI units).
@@ -392,6 +393,18 @@ impl PyDryingRun {
                     .collect();
                 d.set_item("left_mold", left?)?;
                 d.set_item("max_speed", run.max_speed())?;
+                let breach = match run.breach() {
+                    Some(b) => {
+                        let e = PyDict::new(py);
+                        e.set_item("pressure", b.pressure)?;
+                        e.set_item("step", b.step)?;
+                        e.set_item("depth", b.depth)?;
+                        e.set_item("position", (b.position.x, b.position.y))?;
+                        Some(e)
+                    }
+                    None => None,
+                };
+                d.set_item("breach", breach)?;
                 let rewets: PyResult<Vec<_>> = run
                     .rewets()
                     .iter()
@@ -427,6 +440,7 @@ impl PyDryingRun {
                 d.set_item("refills", Vec::<i64>::new())?;
                 d.set_item("left_mold", Vec::<i64>::new())?;
                 d.set_item("max_speed", 0.0)?;
+                d.set_item("breach", py.None())?;
                 d.set_item("rewets", Vec::<i64>::new())?;
                 d.set_item("jumps", Vec::<i64>::new())?;
             }

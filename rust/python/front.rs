@@ -205,6 +205,23 @@ impl PyFrontResult {
         self.inner.pockets.iter().map(|p| (p.particles.clone(), p.water_area)).collect()
     }
 
+    /// The lowest air point of each column of width `column` (m) across the mold, (K,) float64
+    /// m (the rim height where air has not gone below it).
+    fn air_profile<'py>(
+        &self,
+        py: Python<'py>,
+        column: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let column = positive_column(column, self.inner.width)?;
+        Ok(PyArray1::from_vec(py, self.inner.air_profile(column)))
+    }
+
+    /// The deepest notch of the air profile: (depth m, x m, y m, mean surface level m).
+    fn notch(&self, column: f64) -> PyResult<(f64, f64, f64, f64)> {
+        let n = self.inner.notch(positive_column(column, self.inner.width)?);
+        Ok((n.depth, n.position.x, n.position.y, n.surface_level))
+    }
+
     /// The air boundary as closed polylines, a list of (K, 2) float64 arrays (m), with about
     /// `points_per_radian` points per radian of arc.
     #[pyo3(signature = (points_per_radian = 20.0))]
@@ -312,4 +329,13 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyFrontResult>()?;
     m.add_function(wrap_pyfunction!(front_compute, m)?)?;
     Ok(())
+}
+
+fn positive_column(column: f64, width: f64) -> PyResult<f64> {
+    if !column.is_finite() || column <= 0.0 || column > width {
+        return Err(PyValueError::new_err(format!(
+            "column: must be a finite width in (0, {width}] m, got {column}"
+        )));
+    }
+    Ok(column)
 }
