@@ -19,6 +19,17 @@ def test_curve_round_trip(tmp_path):
         np.testing.assert_array_equal(curve[name], rows[:, i])
 
 
+def test_a_curve_of_an_older_version_reads_with_nan_for_the_new_columns(tmp_path):
+    old = io.CURVE_HEADER[:11]
+    (tmp_path / "curve.csv").write_text(",".join(old) + "\n" + ",".join(["1.5"] * 11) + "\n")
+    curve = io.read_curve(tmp_path / "curve.csv")
+    assert curve["real_time"].tolist() == [1.5]
+    assert np.isnan(curve["notch_depth"]).all() and len(curve["notch_depth"]) == 1
+    (tmp_path / "curve.csv").write_text(",".join(old[:10]) + "\n")
+    with pytest.raises(io.ResultsError, match="not a drysusp curve"):
+        io.read_curve(tmp_path / "curve.csv")
+
+
 def test_curve_header_names_units(tmp_path):
     io.CurveWriter(tmp_path / "curve.csv").close()
     header = (tmp_path / "curve.csv").read_text().splitlines()[0]

@@ -13,7 +13,9 @@ from . import (
     forces,
     front,
     materials,
+    observables,
     plot,
+    reproduce,
     study,
 )  # a callable module: drysusp.ensemble(...) runs one, drysusp.ensemble.load reads one
 from ._core import SimulationError
@@ -46,7 +48,9 @@ __all__ = [
     "materials",
     "mm",
     "nm",
+    "observables",
     "plot",
+    "reproduce",
     "study",
     "um",
     "Ensemble",

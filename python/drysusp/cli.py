@@ -50,9 +50,10 @@ def build_parser() -> argparse.ArgumentParser:
             add_cli(commands)
     except ImportError:
         pass
-    from . import ensemble
+    from . import ensemble, reproduce
 
     ensemble.add_cli(commands)
+    reproduce.add_cli(commands).set_defaults(func=reproduce.cli)
     return parser
 
 

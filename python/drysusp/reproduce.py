@@ -1,0 +1,1152 @@
+"""Reproduce the paper: each figure and table run at the paper's settings, side by side with the
+published values.
+
+``drysusp reproduce TARGET --out DIR [--seeds N] [--quick] [--workers N | --scheduler ADDR]``
+and :func:`run` do the same. A target is one of :data:`TARGETS` or ``all``. Each target plans
+*cases* (one scene table each: specimen, material, solver, drying), runs every case over its
+seeds through the ensemble runner (:mod:`drysusp.ensemble`, one Dask cluster for the whole
+call), and writes into ``DIR/<target>/``:
+
+- ``data.csv``: one row per member (case, seed, the quantities of :mod:`drysusp.observables`);
+- ``figure.png``: the paper's layout, with the published values drawn in where it gives numbers;
+- ``verdict.json``: each checked quantity with the paper's value, ours (median, min, max, the
+  values), the tolerance and pass/fail; ``"pass": null`` marks a quantity shown without a check.
+
+The runs live in ``DIR/runs/<case>/`` (an ensemble directory each), shared by the targets that
+use the same case with the same seeds, and resumed when the call is repeated: a killed
+reproduction loses at most the members that were running.
+
+``--quick`` shrinks every specimen (0.2 or 0.4 mm x about 0.1 mm), ramps ten times faster and
+runs fewer seeds, to check the machinery (files, schema, figure), not the physics: its verdicts
+are not the paper's test.
+
+The physics runs in the Rust engine; this module plans scenes and reads results.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import pathlib
+import sys
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from . import io, observables, scenefile
+
+kPa = 1e3
+
+#: Fig. 4's panels, Pa.
+FIG4_PRESSURES = [0, 4e3, 10e3, 15e3, 20e3, 25e3, 30e3, 35e3, 40e3, 45e3, 50e3, 54e3, 55e3, 56e3]
+#: Fig. 12's panels, Pa.
+FIG12_PRESSURES = [0, 20e3, 35e3, 45e3, 50e3]
+
+#: Table 1: height (mm) -> (film um, total water loss at 40 kPa, without the film), kg/m^2.
+TABLE_1 = {
+    0.1: (25, 0.0293, 0.0043),
+    0.2: (50, 0.0578, 0.0078),
+    0.3: (75, 0.0870, 0.0120),
+    0.4: (100, 0.1158, 0.0158),
+}
+#: Table 1's linear extrapolation without the film, height mm -> kg/m^2.
+TABLE_1_EXTRAPOLATED = {40: 1.5483, 60: 2.3223, 100: 3.8703}
+
+
+class ReproduceError(ValueError):
+    """A reproduction's input is invalid; the message names the parameter."""
+
+
+@dataclasses.dataclass
+class Case:
+    """One scene of a target, run over ``seeds``."""
+
+    label: str
+    config: dict[str, Any]
+    seeds: list[int]
+    #: A target's checks need a finished member of this case (the implicit scheme's may fail:
+    #: its checks then fail and the others stand).
+    required: bool = True
+
+    @property
+    def key(self) -> str:
+        digest = hashlib.sha1(
+            json.dumps([self.config, self.seeds], sort_keys=True).encode()
+        ).hexdigest()[:10]
+        slug = "".join(ch if ch.isalnum() or ch in "-._" else "_" for ch in self.label)
+        return f"{slug}-{digest}"
+
+
+@dataclasses.dataclass
+class Check:
+    """One quantity of a verdict."""
+
+    name: str
+    unit: str
+    paper: Any
+    ours: dict[str, Any]
+    tolerance: str
+    passed: bool | None
+    note: str = ""
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "unit": self.unit,
+            "paper": self.paper,
+            "ours": self.ours,
+            "tolerance": self.tolerance,
+            "pass": None if self.passed is None else bool(self.passed),
+            "note": self.note,
+        }
+
+
+def _stats(values: Sequence[float]) -> dict[str, Any]:
+    v = np.asarray([x for x in values if x is not None], dtype=np.float64)
+    f = v[np.isfinite(v)]
+    out: dict[str, Any] = {"values": [float(x) if math.isfinite(x) else None for x in v]}
+    out["n"] = int(len(f))
+    out["not_reached"] = int(len(v) - len(f))
+    if len(f):
+        out.update(
+            median=float(np.median(f)),
+            min=float(f.min()),
+            max=float(f.max()),
+            cv=float(np.std(f, ddof=1) / abs(np.mean(f))) if len(f) > 1 and np.mean(f) else None,
+        )
+    else:
+        out.update(median=None, min=None, max=None, cv=None)
+    return out
+
+
+def _within(stats: dict[str, Any], paper: float, tol: float, relative: bool) -> bool:
+    m = stats.get("median")
+    # A quantity a run never reached counts as missing: over half missing fails.
+    if m is None or stats["not_reached"] > stats["n"]:
+        return False
+    return abs(m - paper) <= (tol * abs(paper) if relative else tol)
+
+
+# --- scenes -------------------------------------------------------------------------------------
+
+
+def _scene(
+    width: float = 1e-3,
+    height: float = 0.2e-3,
+    psd: str = "4-32",
+    content: float = 0.5,
+    film: float = 50e-6,
+    p_max: float = 100e3,
+    damping: float = 1e5,
+    rate: float = 1e8,
+    a0: float | None = None,
+    scheme: str = "explicit",
+    record_at: Sequence[float] = (),
+) -> dict[str, Any]:
+    """The paper's scene (gravity with buoyancy on, section 2.2) with the given changes."""
+    config = scenefile.default()
+    config["specimen"].update(width_m=width, height_m=height, psd=psd, content=content, film_m=film)
+    config["solver"].update(gravity=True, damping_per_s=damping, scheme=scheme)
+    config["drying"].update(p_max_Pa=p_max, rate_Pa_per_s=rate, record_at_Pa=list(record_at))
+    if a0 is not None:
+        config["material"]["equilibrium_distance"] = a0
+    return scenefile.validate(config)
+
+
+def _quicken(config: dict[str, Any]) -> None:
+    """The machinery check's shortcuts: a ten times faster ramp, a shorter relaxation and fewer
+    implicit iterations (its numbers are not the paper's test)."""
+    config["drying"]["rate_Pa_per_s"] *= 10
+    config["relaxation"]["max_steps"] = min(config["relaxation"]["max_steps"], 20_000)
+    config["implicit"]["max_iterations"] = min(config["implicit"]["max_iterations"], 30)
+
+
+@dataclasses.dataclass
+class Settings:
+    quick: bool
+    seeds: int | None
+
+    def seeds_for(self, paper: int) -> list[int]:
+        n = self.seeds if self.seeds is not None else (min(paper, 2) if self.quick else paper)
+        return list(range(1, n + 1))
+
+    def size(self, width: float, height: float) -> tuple[float, float, float]:
+        """(width, height, film) m: the paper's, or the quick stand-in (film = height / 4)."""
+        if not self.quick:
+            return width, height, height / 4
+        w = 0.2e-3 * (2.0 if width > 1.5e-3 else 1.0)
+        h = 0.1e-3 * height / 0.2e-3
+        return w, h, h / 4
+
+    def p_max(self, paper: float) -> float:
+        return min(paper, 60e3) if self.quick else paper
+
+
+# --- targets ------------------------------------------------------------------------------------
+
+Runs = dict[str, list[Any]]  # case label -> the finished members' runs, in seed order
+
+
+@dataclasses.dataclass
+class Target:
+    name: str
+    caption: str
+    plan: Callable[[Settings], list[Case]]
+    checks: Callable[[Runs, Settings], list[Check]]
+    draw: Callable[[Runs, list[Check], Any], None]
+
+
+def _quantity(runs: Sequence[Any], name: str) -> list[float]:
+    return [observables.summary(r)[name] for r in runs]
+
+
+def _curve_panel(ax: Any, runs: Runs, colors: dict[str, str] | None = None) -> None:
+    palette = ["black", "tab:red", "tab:blue", "tab:green", "tab:orange", "tab:purple"]
+    for i, (label, members) in enumerate(runs.items()):
+        color = (colors or {}).get(label, palette[i % len(palette)])
+        for j, run in enumerate(members):
+            c = run.curve
+            ax.plot(
+                c.water_loss,
+                c.pressure / kPa,
+                color=color,
+                lw=0.9,
+                label=label if j == 0 else None,
+            )
+    ax.set_xlabel("water loss [kg/m$^2$]")
+    ax.set_ylabel("capillary pressure [kPa]")
+    ax.set_xlim(left=0.0)
+    ax.set_ylim(bottom=0.0)
+    ax.legend(frameon=False, fontsize=7)
+
+
+# Table 1 and Fig. 9: heights 0.1-0.4 mm at 1 mm width.
+
+
+def _table1_plan(s: Settings) -> list[Case]:
+    cases = []
+    for h in TABLE_1:
+        w, hh, film = s.size(1e-3, h * 1e-3)
+        cases.append(
+            Case(f"H={h}mm", _scene(w, hh, film=film, p_max=s.p_max(60e3)), s.seeds_for(1))
+        )
+    return cases
+
+
+def _table1_checks(runs: Runs, s: Settings) -> list[Check]:
+    checks = []
+    heights, without = [], []
+    for (h, (_, total, bare)), label in zip(TABLE_1.items(), runs):
+        t = _stats(_quantity(runs[label], "water_loss_at_40kPa"))
+        b = _stats(_quantity(runs[label], "water_loss_without_film_at_40kPa"))
+        checks.append(
+            Check(
+                f"water loss at 40 kPa, H = {h} mm",
+                "kg/m^2",
+                total,
+                t,
+                "3 %",
+                _within(t, total, 0.03, True),
+            )
+        )
+        checks.append(
+            Check(
+                f"water loss without film at 40 kPa, H = {h} mm",
+                "kg/m^2",
+                bare,
+                b,
+                "25 %",
+                _within(b, bare, 0.25, True),
+            )
+        )
+        if b["median"] is not None:
+            heights.append(h)
+            without.append(b["median"])
+    paper_slope = float(np.polyfit(list(TABLE_1), [v[2] for v in TABLE_1.values()], 1)[0])
+    ours: dict[str, Any] = {"median": None, "values": without, "n": len(without), "not_reached": 0}
+    passed = False
+    if len(heights) >= 2:
+        slope = float(np.polyfit(heights, without, 1)[0])
+        ours.update(median=slope)
+        passed = abs(slope - paper_slope) <= 0.15 * abs(paper_slope)
+    checks.append(
+        Check(
+            "height slope of the water loss without film at 40 kPa",
+            "kg/m^2 per mm",
+            paper_slope,
+            ours,
+            "15 %",
+            passed,
+            "the paper extrapolates this slope to 40-100 mm: "
+            + ", ".join(f"{k} mm -> {v} kg/m^2" for k, v in TABLE_1_EXTRAPOLATED.items()),
+        )
+    )
+    return checks
+
+
+def _table1_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
+    ax1, ax2 = fig.subplots(1, 2)
+    _curve_panel(ax1, runs)
+    ax1.set_title("Fig. 9: heights 0.1-0.4 mm, W = 1 mm")
+    h = list(TABLE_1)
+    for k, (name, style) in enumerate((("total", "o"), ("without film", "s"))):
+        ours = [c.ours["median"] for c in checks[k : 2 * len(h) : 2]]
+        paper = [v[1 + k] for v in TABLE_1.values()]
+        ax2.plot(h, paper, style + "--", color="grey", label=f"paper, {name}")
+        ax2.plot(
+            h,
+            [np.nan if v is None else v for v in ours],
+            style + "-",
+            color="black",
+            label=f"drysusp, {name}",
+        )
+    ax2.set_xlabel("specimen height [mm]")
+    ax2.set_ylabel("water loss at 40 kPa [kg/m$^2$]")
+    ax2.set_title("Table 1")
+    ax2.legend(frameon=False, fontsize=7)
+
+
+# Fig. 4: the standard case, 2 mm x 0.2 mm; breach and end.
+
+
+def _fig4_plan(s: Settings) -> list[Case]:
+    w, h, film = s.size(2e-3, 0.2e-3)
+    return [
+        Case(
+            "W=2mm",
+            _scene(w, h, film=film, p_max=s.p_max(100e3), record_at=FIG4_PRESSURES),
+            s.seeds_for(5),
+        )
+    ]
+
+
+def _fig4_checks(runs: Runs, s: Settings) -> list[Check]:
+    members = runs["W=2mm"]
+    breach = _stats(_quantity(members, "breach_pressure"))
+    end = _stats(_quantity(members, "end_pressure"))
+    entry = _stats(_quantity(members, "air_entry_pressure"))
+    above = _stats(_quantity(members, "above_rim_max"))
+    return [
+        Check(
+            "local breach (notch one d_max deep)",
+            "Pa",
+            35e3,
+            breach,
+            "35 +- 10 kPa, median",
+            _within(breach, 35e3, 10e3, False),
+        ),
+        Check(
+            "end: air at the mold bottom",
+            "Pa",
+            56e3,
+            end,
+            "56 +- 15 kPa, median",
+            _within(end, 56e3, 15e3, False),
+            "not reached = the run ended at p_max without air at the bottom",
+        ),
+        Check(
+            "first air entry through a throat",
+            "Pa",
+            None,
+            entry,
+            "",
+            None,
+            "the paper gives no separate value",
+        ),
+        Check(
+            "particles above the rim (most at once)", "1", 0, above, "0", (above["max"] or 0) == 0
+        ),
+    ]
+
+
+def _fig4_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
+    from . import plotting
+
+    run = runs["W=2mm"][0]
+    pressures = [p for p in (0, 20e3, 35e3, 45e3, 56e3)]
+    axes = fig.subplots(len(pressures) + 1, 1)
+    for ax, p in zip(axes[:-1], pressures):
+        plotting.arrangement(run.snapshots.nearest(p), run.metadata, ax=ax)
+        ax.set_xlabel("")
+    ax = axes[-1]
+    for k, (check, y) in enumerate(zip(checks[:3], (2, 1, 0))):
+        vals = [v / kPa for v in check.ours["values"] if v is not None]
+        ax.plot(
+            vals, [y] * len(vals), "o", color="black", label="drysusp (seeds)" if k == 0 else None
+        )
+        if check.paper:
+            ax.plot(
+                [check.paper / kPa],
+                [y],
+                "*",
+                color="tab:red",
+                ms=12,
+                label="paper" if k == 0 else None,
+            )
+    ax.set_yticks([2, 1, 0], ["breach", "end", "first entry"])
+    ax.set_xlabel("capillary pressure [kPa]")
+    ax.set_xlim(0, 105)
+    ax.legend(frameon=False, fontsize=7)
+
+
+# Fig. 7: four seeds at 1 mm and four at 2 mm; knee, scatter, width effect.
+
+
+def _fig7_plan(s: Settings) -> list[Case]:
+    cases = []
+    for width in (1e-3, 2e-3):
+        w, h, film = s.size(width, 0.2e-3)
+        cases.append(
+            Case(
+                f"W={width * 1e3:g}mm", _scene(w, h, film=film, p_max=s.p_max(60e3)), s.seeds_for(4)
+            )
+        )
+    return cases
+
+
+def _fig7_checks(runs: Runs, s: Settings) -> list[Check]:
+    everyone = [r for members in runs.values() for r in members]
+    knee = _stats(_quantity(everyone, "knee_pressure"))
+    loss = _stats(_quantity(everyone, "water_loss_at_40kPa"))
+    narrow = _stats(_quantity(runs["W=1mm"], "water_loss_at_40kPa"))
+    wide = _stats(_quantity(runs["W=2mm"], "water_loss_at_40kPa"))
+    width_effect: dict[str, Any] = {"median": None, "values": [], "n": 0, "not_reached": 0}
+    if narrow["median"] is not None and wide["median"] is not None:
+        e = abs(narrow["median"] - wide["median"]) / (0.5 * (narrow["median"] + wide["median"]))
+        width_effect.update(median=e, values=[e], n=1)
+    return [
+        Check(
+            "knee of the curve",
+            "Pa",
+            30e3,
+            knee,
+            "30 +- 10 kPa, median",
+            _within(knee, 30e3, 10e3, False),
+            f"line fitted over {observables.KNEE_FIT[0] / kPa:g}-{observables.KNEE_FIT[1] / kPa:g} kPa, "
+            f"departure {observables.KNEE_DEPARTURE:.0%}",
+        ),
+        Check(
+            "seed scatter of the water loss at 40 kPa (coefficient of variation)",
+            "1",
+            "remarkably small",
+            {**loss, "median": loss["cv"], "min": None, "max": None},
+            "< 0.05",
+            loss["cv"] is not None and loss["cv"] < 0.05,
+        ),
+        Check(
+            "width effect: 1 mm against 2 mm at 40 kPa (relative difference of medians)",
+            "1",
+            "the same water loss",
+            width_effect,
+            "< 0.05",
+            width_effect["median"] is not None and width_effect["median"] < 0.05,
+        ),
+    ]
+
+
+def _fig7_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
+    ax = fig.subplots()
+    _curve_panel(ax, runs, {"W=1mm": "tab:blue", "W=2mm": "tab:red"})
+    ax.axhspan(20, 40, color="tab:red", alpha=0.08, label="paper: knee 30 +- 10 kPa")
+    for v in checks[0].ours["values"]:
+        if v is not None:
+            ax.axhline(v / kPa, color="black", lw=0.4, ls=":")
+    ax.legend(frameon=False, fontsize=7)
+    ax.set_title("Fig. 7: W = 1 and 2 mm, H = 0.2 mm (dotted: our knees)")
+
+
+# Fig. 8: damping 1e5 and 2e5 1/s and the implicit scheme at 1 mm.
+
+
+def _fig8_plan(s: Settings) -> list[Case]:
+    w, h, film = s.size(1e-3, 0.2e-3)
+    p = s.p_max(60e3)
+    return [
+        Case("explicit alpha=1e5", _scene(w, h, film=film, p_max=p), s.seeds_for(3)),
+        Case("explicit alpha=2e5", _scene(w, h, film=film, p_max=p, damping=2e5), s.seeds_for(3)),
+        Case(
+            "implicit",
+            _scene(w, h, film=film, p_max=p, scheme="implicit"),
+            s.seeds_for(3),
+            required=False,
+        ),
+    ]
+
+
+def _slope(run: Any, lo: float = 40e3, hi: float = 55e3) -> float:
+    c = run.curve
+    a, b = (observables.water_loss_at(c.pressure, c.water_loss, x) for x in (lo, hi))
+    return (b - a) / (hi - lo) if math.isfinite(a) and math.isfinite(b) else math.nan
+
+
+def _fig8_checks(runs: Runs, s: Settings) -> list[Check]:
+    base, damped, implicit = (
+        runs["explicit alpha=1e5"],
+        runs["explicit alpha=2e5"],
+        runs["implicit"],
+    )
+
+    def at(members: list[Any], p: float) -> list[float]:
+        return [observables.water_loss_at(r.curve.pressure, r.curve.water_loss, p) for r in members]
+
+    def paired(a: list[float], b: list[float]) -> dict[str, Any]:
+        return _stats([y - x for x, y in zip(a, b)])
+
+    low = paired(at(base, 15e3), at(damped, 15e3))
+    slope_ratio = _stats([_slope(d) / _slope(b) for b, d in zip(base, damped)])
+    schemes = _stats([(y - x) / x for x, y in zip(at(base, 40e3), at(implicit, 40e3))])
+    return [
+        Check(
+            "higher damping: more water loss at 15 kPa (consolidation stage)",
+            "kg/m^2",
+            "> 0",
+            low,
+            "median > 0",
+            low["median"] is not None and low["median"] > 0,
+            "alpha 2e5 minus alpha 1e5, same seed",
+        ),
+        Check(
+            "higher damping: the consolidated slope dw/dp over 40-55 kPa unchanged",
+            "1",
+            1.0,
+            slope_ratio,
+            "ratio 1 +- 0.1",
+            _within(slope_ratio, 1.0, 0.1, False),
+        ),
+        Check(
+            "implicit against explicit: water loss at 40 kPa",
+            "1",
+            0.0,
+            schemes,
+            "relative difference within 5 %",
+            _within(schemes, 0.0, 0.05, False),
+            f"implicit members finished: {len(implicit)}",
+        ),
+    ]
+
+
+def _fig8_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
+    ax = fig.subplots()
+    _curve_panel(
+        ax,
+        runs,
+        {"explicit alpha=1e5": "black", "explicit alpha=2e5": "tab:red", "implicit": "tab:blue"},
+    )
+    ax.set_title("Fig. 8: W = 1 mm; damping and solution scheme")
+
+
+# Fig. 11 and 12: particle size distributions at 1 mm.
+
+PSDS = {"4-32": 50e-6, "2-32": 40e-6, "2-64": 50e-6}
+
+
+def _fig11_plan(s: Settings) -> list[Case]:
+    cases = []
+    for psd, film in PSDS.items():
+        w, h, _ = s.size(1e-3, 0.2e-3)
+        f = film * h / 0.2e-3
+        cases.append(
+            Case(
+                f"PSD {psd}",
+                _scene(w, h, psd=psd, film=f, p_max=s.p_max(60e3), record_at=FIG12_PRESSURES),
+                s.seeds_for(5),
+            )
+        )
+    return cases
+
+
+def _fig11_checks(runs: Runs, s: Settings) -> list[Check]:
+    loss = {k: _stats(_quantity(v, "water_loss_at_40kPa")) for k, v in runs.items()}
+    out = []
+    for fine in ("PSD 2-32", "PSD 2-64"):
+        a, b = loss[fine]["median"], loss["PSD 4-32"]["median"]
+        d = _stats([] if a is None or b is None else [a - b])
+        out.append(
+            Check(
+                f"smaller d_min steeper: water loss at 40 kPa, {fine} below 4-32",
+                "kg/m^2",
+                "< 0",
+                d,
+                "median difference < 0",
+                d["median"] is not None and d["median"] < 0,
+            )
+        )
+    entry = {k: _stats(_quantity(v, "air_entry_pressure")) for k, v in runs.items()}
+    for k, e in entry.items():
+        out.append(
+            Check(
+                f"first air entry, {k}",
+                "Pa",
+                None,
+                e,
+                "",
+                None,
+                "the paper finds no clear trend with the PSD (Fig. 12)",
+            )
+        )
+    return out
+
+
+def _fig11_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
+    ax = fig.subplots()
+    _curve_panel(ax, runs)
+    ax.set_title("Fig. 11: particle size distributions, W = 1 mm, H = 0.2 mm")
+
+
+def _fig12_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
+    from . import plotting
+
+    axes = fig.subplots(len(FIG12_PRESSURES), len(runs), squeeze=False)
+    for j, (label, members) in enumerate(runs.items()):
+        run = members[0]
+        for i, p in enumerate(FIG12_PRESSURES):
+            ax = axes[i, j]
+            plotting.arrangement(run.snapshots.nearest(p), run.metadata, ax=ax)
+            ax.set_title(f"{label}, {ax.get_title()}", fontsize=7)
+            ax.set_xlabel("")
+            ax.set_ylabel("")
+
+
+# Fig. 13: a0 1.5 um (50 %) against 3 um (40 %), 2e4 kPa/s, 1 mm, seven seeds each.
+
+
+def _fig13_plan(s: Settings) -> list[Case]:
+    w, h, film = s.size(1e-3, 0.2e-3)
+    p = s.p_max(60e3)
+    return [
+        Case(
+            "a0=1.5um c=50%",
+            _scene(w, h, film=film, p_max=p, rate=2e7, a0=1.5e-6, record_at=[30e3]),
+            s.seeds_for(7),
+        ),
+        Case(
+            "a0=3um c=40%",
+            _scene(w, h, content=0.4, film=film, p_max=p, rate=2e7, a0=3e-6, record_at=[30e3]),
+            s.seeds_for(7),
+        ),
+    ]
+
+
+def _entries_below(run: Any, p: float) -> int:
+    return sum(1 for e in run.events.entries if e["pressure"] <= p)
+
+
+def _fig13_checks(runs: Runs, s: Settings) -> list[Check]:
+    small, large = runs["a0=1.5um c=50%"], runs["a0=3um c=40%"]
+    es, el = (_stats(_quantity(m, "air_entry_pressure")) for m in (small, large))
+    gs, gl = (_stats([_entries_below(r, 30e3) for r in m]) for m in (small, large))
+    d_entry = _stats(
+        [] if es["median"] is None or el["median"] is None else [el["median"] - es["median"]]
+    )
+    d_gaps = _stats(
+        [gl["median"] - gs["median"]]
+        if gs["median"] is not None and gl["median"] is not None
+        else []
+    )
+    return [
+        Check(
+            "larger a0: lower first air entry (median, 3 um minus 1.5 um)",
+            "Pa",
+            "< 0",
+            d_entry,
+            "< 0",
+            d_entry["median"] is not None and d_entry["median"] < 0,
+        ),
+        Check(
+            "larger a0: more gaps (air entries up to 30 kPa, median difference)",
+            "1",
+            "> 0",
+            d_gaps,
+            "> 0",
+            d_gaps["median"] is not None and d_gaps["median"] > 0,
+        ),
+    ]
+
+
+def _fig13_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
+    from . import plotting
+
+    n = max(len(v) for v in runs.values())
+    axes = fig.subplots(n, len(runs), squeeze=False)
+    for j, (label, members) in enumerate(runs.items()):
+        for i in range(n):
+            ax = axes[i, j]
+            if i < len(members):
+                plotting.arrangement(members[i].snapshots.nearest(30e3), members[i].metadata, ax=ax)
+                ax.set_title(f"{label}, {ax.get_title()}", fontsize=7)
+            else:
+                ax.set_axis_off()
+            ax.set_xlabel("")
+            ax.set_ylabel("")
+
+
+# Fig. 14: a0 1.5 and 3 um at 50 %, 2 mm.
+
+
+def _fig14_plan(s: Settings) -> list[Case]:
+    w, h, film = s.size(2e-3, 0.2e-3)
+    p = s.p_max(60e3)
+    return [
+        Case("a0=1.5um", _scene(w, h, film=film, p_max=p, a0=1.5e-6), s.seeds_for(5)),
+        Case("a0=3um", _scene(w, h, film=film, p_max=p, a0=3e-6), s.seeds_for(5)),
+    ]
+
+
+def _fig14_checks(runs: Runs, s: Settings) -> list[Check]:
+    small, large = runs["a0=1.5um"], runs["a0=3um"]
+
+    def w_at(members: list[Any], p: float) -> list[float]:
+        return [observables.water_loss_at(r.curve.pressure, r.curve.water_loss, p) for r in members]
+
+    early = _stats([a - b for a, b in zip(w_at(small, 10e3), w_at(large, 10e3))])
+    steep = _stats([_slope(b) / _slope(a) for a, b in zip(small, large)])
+    return [
+        Check(
+            "smaller a0: higher water loss at 10 kPa (1.5 um minus 3 um, same seed)",
+            "kg/m^2",
+            "> 0",
+            early,
+            "median > 0",
+            early["median"] is not None and early["median"] > 0,
+        ),
+        Check(
+            "smaller a0: steeper consolidated branch (dw/dp over 40-55 kPa, 3 um over 1.5 um)",
+            "1",
+            "> 1",
+            steep,
+            "median > 1",
+            steep["median"] is not None and steep["median"] > 1,
+        ),
+    ]
+
+
+def _fig14_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
+    ax = fig.subplots()
+    _curve_panel(ax, runs, {"a0=1.5um": "black", "a0=3um": "tab:red"})
+    ax.set_title("Fig. 14: equilibrium distance, W = 2 mm, H = 0.2 mm")
+
+
+# Beyond the paper: the height extrapolation tested directly.
+
+HEIGHTS_MM = (0.2, 0.5, 1.0, 2.0)
+
+
+def _height_plan(s: Settings) -> list[Case]:
+    cases = []
+    for h in HEIGHTS_MM:
+        w, hh, film = s.size(1e-3, h * 1e-3)
+        if s.quick:
+            hh = 0.06e-3 + 0.05e-3 * h
+            film = hh / 4
+        cases.append(
+            Case(f"H={h}mm", _scene(w, hh, film=film, p_max=s.p_max(45e3)), s.seeds_for(1))
+        )
+    return cases
+
+
+def _height_checks(runs: Runs, s: Settings) -> list[Check]:
+    h = np.array(HEIGHTS_MM)
+    bare = [
+        _stats(_quantity(m, "water_loss_without_film_at_40kPa"))["median"] for m in runs.values()
+    ]
+    ok = [i for i, v in enumerate(bare) if v is not None]
+    ours: dict[str, Any] = {
+        "median": None,
+        "values": bare,
+        "n": len(ok),
+        "not_reached": len(bare) - len(ok),
+    }
+    passed = False
+    if len(ok) >= 3:
+        # Linear in H through the two lowest heights, as Table 1's extrapolation assumes.
+        slope = (bare[ok[1]] - bare[ok[0]]) / (h[ok[1]] - h[ok[0]])
+        predicted = bare[ok[0]] + slope * (h[ok[-1]] - h[ok[0]])
+        ratio = bare[ok[-1]] / predicted if predicted else math.nan
+        ours.update(median=float(ratio))
+        passed = abs(ratio - 1) <= 0.15
+    return [
+        Check(
+            f"linearity: water loss without film at 40 kPa, H = {HEIGHTS_MM[-1]} mm over the "
+            "line through the two lowest heights",
+            "1",
+            1.0,
+            ours,
+            "1 +- 0.15",
+            passed,
+            "Table 1 extrapolates linearly in H to 40-100 mm",
+        )
+    ]
+
+
+def _height_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
+    ax1, ax2 = fig.subplots(1, 2)
+    _curve_panel(ax1, runs)
+    ax1.set_title("heights 0.2-2 mm, W = 1 mm")
+    bare = [v for v in checks[0].ours["values"]]
+    ax2.plot(
+        HEIGHTS_MM, [np.nan if v is None else v for v in bare], "o-", color="black", label="drysusp"
+    )
+    slope = float(np.polyfit(list(TABLE_1), [v[2] for v in TABLE_1.values()], 1)[0])
+    ax2.plot(
+        HEIGHTS_MM, [slope * x for x in HEIGHTS_MM], "--", color="grey", label="Table 1's line"
+    )
+    ax2.set_xlabel("specimen height [mm]")
+    ax2.set_ylabel("water loss without film at 40 kPa [kg/m$^2$]")
+    ax2.legend(frameon=False, fontsize=7)
+
+
+TARGETS: dict[str, Target] = {
+    t.name: t
+    for t in (
+        Target(
+            "table1",
+            "Table 1: water loss at 40 kPa for specimen heights 0.1-0.4 mm (W = 1 mm)",
+            _table1_plan,
+            _table1_checks,
+            _table1_draw,
+        ),
+        Target(
+            "fig4",
+            "Fig. 4: capillary pressure build-up, W = 2 mm, H = 0.2 mm, 4-32 um: "
+            "local breach at about 35 kPa, air at the bottom at about 56 kPa",
+            _fig4_plan,
+            _fig4_checks,
+            _fig4_draw,
+        ),
+        Target(
+            "fig7",
+            "Fig. 7: curves for four seeds at W = 1 mm and four at 2 mm, H = 0.2 mm",
+            _fig7_plan,
+            _fig7_checks,
+            _fig7_draw,
+        ),
+        Target(
+            "fig8",
+            "Fig. 8: solution schemes and damping, W = 1 mm, H = 0.2 mm",
+            _fig8_plan,
+            _fig8_checks,
+            _fig8_draw,
+        ),
+        Target(
+            "fig9",
+            "Fig. 9: curves for specimen heights 0.1-0.4 mm (the runs of Table 1)",
+            _table1_plan,
+            _table1_checks,
+            _table1_draw,
+        ),
+        Target(
+            "fig11",
+            "Fig. 11: curves for three particle size distributions, W = 1 mm",
+            _fig11_plan,
+            _fig11_checks,
+            _fig11_draw,
+        ),
+        Target(
+            "fig12",
+            "Fig. 12: arrangements at 0-50 kPa for three particle size distributions",
+            _fig11_plan,
+            _fig11_checks,
+            _fig12_draw,
+        ),
+        Target(
+            "fig13",
+            "Fig. 13: arrangements at 30 kPa, a0 1.5 um (50 %) and 3 um (40 %), 2e4 kPa/s",
+            _fig13_plan,
+            _fig13_checks,
+            _fig13_draw,
+        ),
+        Target(
+            "fig14",
+            "Fig. 14: curves for a0 1.5 and 3 um, W = 2 mm, 50 %",
+            _fig14_plan,
+            _fig14_checks,
+            _fig14_draw,
+        ),
+        Target(
+            "height",
+            "Beyond the paper: H = 0.2-2 mm, the linearity behind Table 1's extrapolation",
+            _height_plan,
+            _height_checks,
+            _height_draw,
+        ),
+    )
+}
+
+
+# --- running ------------------------------------------------------------------------------------
+
+
+def _run_cases(
+    cases: list[Case], out: pathlib.Path, scheduler: str, progress: bool
+) -> tuple[dict[str, list[Any]], dict[str, list[str]]]:
+    """The finished members' runs and the other members' messages, by case label."""
+    from . import results
+    from .ensemble import ensemble
+
+    runs: dict[str, list[Any]] = {}
+    failures: dict[str, list[str]] = {}
+    for case in cases:
+        directory = out / "runs" / case.key
+        ens = ensemble(
+            case.config,
+            seeds=case.seeds,
+            out=directory,
+            scheduler=scheduler,
+            resume=True,
+            progress=progress,
+            plots=False,
+        )
+        members, failed = [], []
+        for row in ens.rows:
+            path = directory / "members" / row["id"]
+            if row["status"] == "finished" and (path / "metadata.json").exists():
+                members.append(results.load(path))
+            else:
+                failed.append(f"{row['id']}: {row['status']} {row.get('message', '')}".strip())
+        runs[case.label] = members
+        failures[case.label] = failed
+    return runs, failures
+
+
+def _write_data(path: pathlib.Path, runs: dict[str, list[Any]]) -> None:
+    rows = []
+    for label, members in runs.items():
+        for run in members:
+            row = {"case": label, "seed": (run.metadata.get("specimen") or {}).get("seed")}
+            row.update(observables.summary(run))
+            rows.append(row)
+    units = {
+        "water_loss_at_40kPa": "kg/m^2",
+        "water_loss_without_film_at_40kPa": "kg/m^2",
+        "d_max": "m",
+    }
+    names = list(rows[0]) if rows else ["case", "seed"]
+    header = [
+        f"{n} [{units.get(n, 'Pa' if n.endswith('pressure') else '')}]".replace(" []", "")
+        for n in names
+    ]
+    with path.open("w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        for r in rows:
+            w.writerow([r[n] for n in names])
+
+
+def run_target(
+    name: str,
+    out: str | os.PathLike[str],
+    *,
+    seeds: int | None = None,
+    quick: bool = False,
+    scheduler: str,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Runs one target on the cluster at ``scheduler`` and writes its files; returns the verdict."""
+    import matplotlib
+
+    if name not in TARGETS:
+        raise ReproduceError(f"target: expected one of {', '.join(TARGETS)} or all, got {name!r}")
+    target = TARGETS[name]
+    settings = Settings(quick=quick, seeds=seeds)
+    root = pathlib.Path(out)
+    where = root / name
+    where.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    cases = target.plan(settings)
+    if quick:
+        for case in cases:
+            _quicken(case.config)
+    runs, failures = _run_cases(cases, root, scheduler, progress)
+    wall = time.perf_counter() - started
+    required = {c.label for c in cases if c.required}
+    missing = [label for label, members in runs.items() if not members and label in required]
+    checks = (
+        target.checks(runs, settings)
+        if not missing
+        else [Check("runs", "1", None, {}, "", False, f"no finished member in {missing}")]
+    )
+    _write_data(where / "data.csv", runs)
+    figure = None
+    if not missing:
+        import matplotlib.figure
+
+        fig = matplotlib.figure.Figure(
+            figsize=(8.0, 6.0) if name not in ("fig4", "fig12", "fig13") else (8.0, 12.0)
+        )
+        target.draw(runs, checks, fig)
+        fig.suptitle(target.caption, fontsize=8)
+        fig.tight_layout()
+        figure = where / "figure.png"
+        fig.savefig(figure, dpi=110)
+    checked = [c.passed for c in checks if c.passed is not None]
+    verdict = {
+        "kind": "drysusp-reproduction",
+        "format_version": 1,
+        "target": name,
+        "caption": target.caption,
+        "quick": quick,
+        "cases": [
+            {
+                "label": c.label,
+                "seeds": c.seeds,
+                "runs": f"runs/{c.key}",
+                "finished": len(runs[c.label]),
+                "not_finished": failures[c.label],
+            }
+            for c in cases
+        ],
+        "checks": [c.to_json() for c in checks],
+        "pass": bool(checked) and all(checked),
+        "figure": figure.name if figure else None,
+        "wall_time_s": wall,
+        "matplotlib": matplotlib.__version__,
+    }
+    # Plain JSON types (numpy scalars become floats and bools) for the caller and the file alike.
+    verdict = json.loads(json.dumps(verdict, default=io._json_default))
+    io.write_json(where / "verdict.json", verdict)
+    return verdict
+
+
+def run(
+    target: str,
+    out: str | os.PathLike[str],
+    *,
+    seeds: int | None = None,
+    quick: bool = False,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: bool = True,
+) -> dict[str, dict[str, Any]]:
+    """Runs ``target`` (a name of :data:`TARGETS`, or ``"all"``) into ``out``; returns the
+    verdicts by target. ``seeds``: members per case (default: the paper's count, 1-2 with
+    ``quick``); ``workers``: processes of the local cluster (default one per core);
+    ``scheduler``: an existing Dask cluster instead."""
+    names = list(TARGETS) if target == "all" else [target]
+    for n in names:
+        if n not in TARGETS:
+            raise ReproduceError(f"target: expected one of {', '.join(TARGETS)} or all, got {n!r}")
+    if seeds is not None and (isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1):
+        raise ReproduceError(f"seeds: must be an integer >= 1, got {seeds!r}")
+    if workers is not None and scheduler is not None:
+        raise ReproduceError("workers: give either workers or scheduler, not both")
+    cluster = None
+    if scheduler is None:
+        from distributed import LocalCluster
+
+        from .ensemble import _local_cluster_config, available_cores
+
+        n = workers or available_cores()
+        import logging
+
+        with _local_cluster_config():
+            cluster = LocalCluster(
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",
+                silence_logs=logging.ERROR,
+            )
+        scheduler = cluster.scheduler_address
+    verdicts = {}
+    try:
+        for n in names:
+            verdicts[n] = run_target(
+                n, out, seeds=seeds, quick=quick, scheduler=scheduler, progress=progress
+            )
+            if progress:
+                v = verdicts[n]
+                print(
+                    f"reproduce {n}: {'pass' if v['pass'] else 'FAIL'} ({v['wall_time_s']:.0f} s)",
+                    file=sys.stderr,
+                )
+    finally:
+        if cluster is not None:
+            cluster.close()
+    return verdicts
+
+
+def table(verdict: dict[str, Any]) -> str:
+    """A verdict as Markdown rows: quantity | paper | ours (median, range) | tolerance | verdict."""
+
+    def fmt(v: Any, unit: str) -> str:
+        if v is None:
+            return "-"
+        if isinstance(v, str):
+            return v
+        return f"{v / kPa:.3g} kPa" if unit == "Pa" else f"{v:.4g}"
+
+    lines = [
+        "| quantity | paper | ours: median (min-max, n) | tolerance | verdict |",
+        "|---|---|---|---|---|",
+    ]
+    for c in verdict["checks"]:
+        o = c["ours"]
+        rng = ""
+        if o.get("min") is not None and o.get("n", 0) > 1:
+            rng = f" ({fmt(o['min'], c['unit'])}-{fmt(o['max'], c['unit'])}, n={o['n']})"
+        if o.get("not_reached"):
+            rng += f", {o['not_reached']} not reached"
+        verdict_text = {True: "pass", False: "**fail**", None: "shown"}[c["pass"]]
+        lines.append(
+            f"| {c['name']} | {fmt(c['paper'], c['unit'])} | "
+            f"{fmt(o.get('median'), c['unit'])}{rng} | {c['tolerance'] or '-'} | {verdict_text} |"
+        )
+    return "\n".join(lines)
+
+
+def add_cli(subparsers: Any) -> argparse.ArgumentParser:
+    p = subparsers.add_parser(
+        "reproduce",
+        help="run a figure or table of the paper and set it beside the published values",
+        description=(
+            "Runs the paper's settings for TARGET through the ensemble runner and writes "
+            "DIR/<target>/{data.csv,figure.png,verdict.json} (docs/reproduction.md)."
+        ),
+    )
+    p.add_argument("target", choices=[*TARGETS, "all"])
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument(
+        "--seeds",
+        type=int,
+        default=None,
+        help="members per case (default: the paper's count; 1-2 with --quick)",
+    )
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="small specimens: checks the machinery, not the physics",
+    )
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=int, default=None, help="local worker processes")
+    g.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
+    p.add_argument("--no-progress", action="store_true")
+    return p
+
+
+def cli(args: argparse.Namespace) -> int:
+    try:
+        verdicts = run(
+            args.target,
+            args.out,
+            seeds=args.seeds,
+            quick=args.quick,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=not args.no_progress,
+        )
+    except (ReproduceError, scenefile.SceneError) as exc:
+        print(f"drysusp reproduce: {exc}", file=sys.stderr)
+        return 2
+    for name, v in verdicts.items():
+        print(f"## {name}: {v['caption']}\n\n{table(v)}\n")
+    return 0
+
+
+__all__ = ["TARGETS", "Case", "Check", "ReproduceError", "run", "run_target", "table"]

@@ -1,0 +1,102 @@
+"""`drysusp reproduce`: every target's files, verdict schema and figure on the quick settings
+(the machinery, not the physics), resuming, and bad input."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+from drysusp import reproduce
+
+CHECK_KEYS = {"name", "unit", "paper", "ours", "tolerance", "pass", "note"}
+
+
+@pytest.fixture(scope="module")
+def quick_all(tmp_path_factory: pytest.TempPathFactory) -> tuple[pathlib.Path, dict]:
+    out = tmp_path_factory.mktemp("reproduce")
+    verdicts = reproduce.run("all", out, quick=True, seeds=1, workers=2, progress=False)
+    return out, verdicts
+
+
+def test_every_target_writes_data_figure_and_verdict(quick_all) -> None:
+    out, verdicts = quick_all
+    assert set(verdicts) == set(reproduce.TARGETS)
+    for name, verdict in verdicts.items():
+        where = out / name
+        on_disk = json.loads((where / "verdict.json").read_text())
+        assert on_disk["target"] == name and on_disk["quick"] is True
+        assert on_disk["checks"] == json.loads(json.dumps(verdict["checks"]))
+        assert on_disk["checks"] and isinstance(on_disk["pass"], bool)
+        for check in on_disk["checks"]:
+            assert set(check) == CHECK_KEYS, name
+            assert check["pass"] in (True, False, None)
+        # A target whose required runs all finished draws its figure.
+        assert (where / "figure.png").stat().st_size > 10_000, name
+        with (where / "data.csv").open() as f:
+            rows = list(csv.reader(f))
+        assert rows[0][:2] == ["case", "seed"] and len(rows) > 1, name
+        assert any(h.startswith("water_loss_at_40kPa [kg/m^2]") for h in rows[0])
+        for case in on_disk["cases"]:
+            assert (out / case["runs"] / "summary.json").exists()
+        assert reproduce.table(on_disk).count("\n") == len(on_disk["checks"]) + 1
+
+
+def test_targets_share_the_runs_of_one_case(quick_all) -> None:
+    out, verdicts = quick_all
+    assert verdicts["fig9"]["cases"] == verdicts["table1"]["cases"]
+    assert verdicts["fig12"]["cases"] == verdicts["fig11"]["cases"]
+    runs = {c["runs"] for v in verdicts.values() for c in v["cases"]}
+    assert len(list((out / "runs").iterdir())) == len(runs)
+
+
+def test_a_repeated_call_resumes_and_gives_the_same_verdict(quick_all) -> None:
+    out, verdicts = quick_all
+    markers = sorted((out / "runs").glob("*/members/*/member.json"))
+    before = {m: m.stat().st_mtime_ns for m in markers}
+    env = dict(os.environ, PYTHONWARNINGS="ignore")
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "drysusp",
+            "reproduce",
+            "fig7",
+            "--quick",
+            "--seeds",
+            "1",
+            "--out",
+            str(out),
+            "--workers",
+            "1",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "| knee of the curve |" in done.stdout
+    assert {m: m.stat().st_mtime_ns for m in markers} == before  # nothing ran again
+    again = json.loads((out / "fig7" / "verdict.json").read_text())
+    assert again["checks"] == verdicts["fig7"]["checks"]
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"target": "fig99"}, "target: expected one of"),
+        ({"target": "fig7", "seeds": 0}, "seeds: must be an integer >= 1"),
+        ({"target": "fig7", "workers": 1, "scheduler": "tcp://x:1"}, "workers: give either"),
+    ],
+)
+def test_bad_input_names_the_parameter(tmp_path, kwargs, message) -> None:
+    target = kwargs.pop("target")
+    with pytest.raises(reproduce.ReproduceError, match=message):
+        reproduce.run(target, tmp_path, **kwargs)
