@@ -12,30 +12,22 @@ use std::hint::black_box;
 
 use drysusp::forces::capillary::CapillaryModel;
 use drysusp::front::{compute, Front, FrontInput};
+use drysusp::rng::Rng;
 use drysusp::solver::scenes::paper_specimen;
 
 const GAMMA: f64 = 0.07275;
 
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64) / ((1u64 << 53) as f64)
-    }
-}
-
 /// Radii with the particle area spread uniformly in log(d) over [4, 32] um, then placed largest
 /// first at random non-overlapping positions (cell grid for the overlap test).
 fn packing(width: f64, height: f64, content: f64, seed: u64) -> (Vec<Vector2<f64>>, Vec<f64>) {
-    let mut rng = Lcg(seed);
+    let mut rng = Rng::new(seed);
     let target = content * width * height;
     let (d_min, d_max) = (4.0e-6f64, 32.0e-6f64);
     let mut radii = Vec::new();
     let mut area = 0.0;
     while area < target {
         // Area-weighted log-uniform d: number density ~ 1/d^2 per log d (inverse CDF).
-        let u = rng.next();
+        let u = rng.uniform();
         let inv = 1.0 / d_min - u * (1.0 / d_min - 1.0 / d_max);
         let d = 1.0 / inv;
         radii.push(0.5 * d);
@@ -51,8 +43,8 @@ fn packing(width: f64, height: f64, content: f64, seed: u64) -> (Vec<Vector2<f64
     for &r in &radii {
         for _ in 0..20_000 {
             let c = Vector2::new(
-                r + rng.next() * (width - 2.0 * r),
-                r + rng.next() * (height - 2.0 * r),
+                r + rng.uniform() * (width - 2.0 * r),
+                r + rng.uniform() * (height - 2.0 * r),
             );
             let (ix, iy) = ((c.x / cell) as usize, (c.y / cell) as usize);
             let mut ok = true;

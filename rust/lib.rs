@@ -17,7 +17,9 @@ pub mod front;
 pub mod material;
 pub mod neighbors;
 pub mod particles;
+pub mod rng;
 pub mod solver;
+pub mod spatial;
 pub mod specimen;
 
 #[cfg(feature = "python")]

@@ -5,27 +5,19 @@
 
 use super::cull::Certifier;
 use super::*;
+use crate::rng::Rng;
 
 const GAMMA: f64 = 0.07275;
-
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64) / ((1u64 << 53) as f64)
-    }
-}
 
 /// Random sequential placement, largest first, diameters 4-32 um (area uniform in log d),
 /// with a minimum gap `gap` (m, may be 0: touching allowed).
 fn dense(seed: u64, w: f64, h: f64, content: f64, gap: f64) -> (Vec<V2>, Vec<f64>) {
-    let mut rng = Lcg(seed);
+    let mut rng = Rng::new(seed);
     let (d_min, d_max) = (4.0e-6f64, 32.0e-6f64);
     let mut radii = Vec::new();
     let mut area = 0.0;
     while area < content * w * h {
-        let d = 1.0 / (1.0 / d_min - rng.next() * (1.0 / d_min - 1.0 / d_max));
+        let d = 1.0 / (1.0 / d_min - rng.uniform() * (1.0 / d_min - 1.0 / d_max));
         radii.push(0.5 * d);
         area += PI * 0.25 * d * d;
     }
@@ -34,7 +26,7 @@ fn dense(seed: u64, w: f64, h: f64, content: f64, gap: f64) -> (Vec<V2>, Vec<f64
     let mut placed: Vec<f64> = Vec::new();
     for &rad in &radii {
         for _ in 0..5_000 {
-            let c = V2::new(rad + rng.next() * (w - 2.0 * rad), rad + rng.next() * (h - 2.0 * rad));
+            let c = V2::new(rad + rng.uniform() * (w - 2.0 * rad), rad + rng.uniform() * (h - 2.0 * rad));
             if pos.iter().zip(&placed).all(|(q, &rq)| (q - c).norm() >= rq + rad + gap) {
                 pos.push(c);
                 placed.push(rad);
@@ -255,10 +247,10 @@ proptest::proptest! {
 #[test]
 fn the_whole_circle_shortcut_gives_the_same_bits_as_clipped_omega() {
     let whole = WholeCircle::new();
-    let mut rng = Lcg(9);
+    let mut rng = Rng::new(9);
     for _ in 0..20_000 {
-        let c = V2::new(rng.next() * 2.0e-3, rng.next() * 3.0e-4);
-        let rho = 1.0e-7 + rng.next() * 5.0e-5;
+        let c = V2::new(rng.uniform() * 2.0e-3, rng.uniform() * 3.0e-4);
+        let rho = 1.0e-7 + rng.uniform() * 5.0e-5;
         let h = 2.0e-4;
         let fast = whole.clipped_area_form(c, rho, h);
         let reference = clipped_omega(c, rho, 0.0, TAU, h);

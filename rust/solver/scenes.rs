@@ -5,24 +5,8 @@
 use nalgebra::Vector2;
 
 use crate::error::{Error, Result};
-
-/// xorshift64*: a tiny, fixed pseudo-random sequence so scenes are the same everywhere.
-#[derive(Debug, Clone)]
-pub struct SceneRng(u64);
-
-impl SceneRng {
-    pub fn new(seed: u64) -> Self {
-        SceneRng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-
-    /// Uniform in [0, 1).
-    pub fn next_f64(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+use crate::rng::Rng;
+use crate::spatial::DiskGrid;
 
 /// A packing of disks in the mold [0, width] x [0, height - film].
 #[derive(Debug, Clone)]
@@ -48,23 +32,20 @@ pub fn random_packing(
     gap: f64,
     seed: u64,
 ) -> Result<Packing> {
-    let mut rng = SceneRng::new(seed);
+    let mut rng = Rng::new(seed);
     let target = content * width * height;
     let (a, b) = (d_min.powi(-2), d_max.powi(-2));
     let mut diameters = Vec::new();
     let mut area = 0.0;
     while area < target {
         // Number density ~ d^-3 (area uniform in log d): inverse CDF of d^-2.
-        let d = (a - rng.next_f64() * (a - b)).powf(-0.5);
+        let d = (a - rng.uniform() * (a - b)).powf(-0.5);
         area += std::f64::consts::PI * d * d / 4.0;
         diameters.push(d);
     }
     diameters.sort_by(|x, y| y.total_cmp(x));
     let top = height - film;
-    let cell = d_max + gap;
-    let nx = (width / cell).ceil() as usize + 1;
-    let ny = (top / cell).ceil() as usize + 1;
-    let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
+    let mut grid = DiskGrid::new(width, top, d_min + gap);
     let mut positions: Vec<Vector2<f64>> = Vec::with_capacity(diameters.len());
     let mut radii: Vec<f64> = Vec::with_capacity(diameters.len());
     let mut placed_area = 0.0;
@@ -72,24 +53,18 @@ pub fn random_packing(
         let r = d / 2.0;
         let mut done = false;
         for _ in 0..200_000 {
-            let x = r + gap + rng.next_f64() * (width - 2.0 * (r + gap));
-            let y = r + gap + rng.next_f64() * (top - 2.0 * r - gap);
-            let (cx, cy) = ((x / cell) as usize, (y / cell) as usize);
+            let x = r + gap + rng.uniform() * (width - 2.0 * (r + gap));
+            let y = r + gap + rng.uniform() * (top - 2.0 * r - gap);
             let mut free = true;
-            'scan: for gy in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
-                for gx in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
-                    for &j in &cells[gy * nx + gx] {
-                        let j = j as usize;
-                        let limit = r + radii[j] + gap;
-                        if (positions[j] - Vector2::new(x, y)).norm_squared() < limit * limit {
-                            free = false;
-                            break 'scan;
-                        }
-                    }
+            grid.for_each_near(Vector2::new(x, y), r + gap, |j| {
+                let j = j as usize;
+                let limit = r + radii[j] + gap;
+                if (positions[j] - Vector2::new(x, y)).norm_squared() < limit * limit {
+                    free = false;
                 }
-            }
+            });
             if free {
-                cells[cy * nx + cx].push(positions.len() as u32);
+                grid.insert(positions.len() as u32, Vector2::new(x, y), r);
                 positions.push(Vector2::new(x, y));
                 radii.push(r);
                 placed_area += std::f64::consts::PI * r * r;

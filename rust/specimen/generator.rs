@@ -9,9 +9,9 @@
 
 use nalgebra::Vector2;
 
-use super::grid::CellGrid;
+use crate::spatial::DiskGrid;
 use super::psd::{disk_area, Psd};
-use super::rng::Rng;
+use crate::rng::Rng;
 use super::Specimen;
 use crate::error::{require_non_negative, require_positive, Error, Result};
 
@@ -136,7 +136,7 @@ pub fn generate(
     }
 
     let smallest = diameters.last().copied().unwrap_or(psd.d_min());
-    let mut grid = CellGrid::new(width, zone_top, 2.0 * smallest + gap);
+    let mut grid = DiskGrid::new(width, zone_top, 2.0 * smallest + gap);
     let mut positions: Vec<Vector2<f64>> = Vec::with_capacity(diameters.len());
     let mut radii: Vec<f64> = Vec::with_capacity(diameters.len());
     let mut placed_area = 0.0;
@@ -185,7 +185,7 @@ impl Zone {
 /// Finds a free centre for a particle of radius `r`, or None after the bounded tries.
 #[allow(clippy::too_many_arguments)]
 fn place(
-    grid: &mut CellGrid,
+    grid: &mut DiskGrid,
     positions: &[Vector2<f64>],
     radii: &[f64],
     r: f64,

@@ -22,15 +22,13 @@ pub struct Specimen {
 }
 
 pub mod generator;
-pub mod grid;
 pub mod psd;
-pub mod rng;
 
 pub use generator::{generate, surface_gap, GeneratorOptions};
 pub use psd::{Psd, SizeClass, PRESET_NAMES};
 
 use crate::error::{require_non_negative, require_positive, Error, Result};
-use grid::CellGrid;
+use crate::spatial::DiskGrid;
 use psd::disk_area;
 
 impl Specimen {
@@ -140,7 +138,7 @@ impl Specimen {
             .map(|(c, r)| c.y + r)
             .fold(self.height, f64::max);
         let slack = threshold.max(0.0);
-        let mut grid = CellGrid::new(self.width, top, 2.0 * r_min + slack);
+        let mut grid = DiskGrid::new(self.width, top, 2.0 * r_min + slack);
         for (i, (&c, &r)) in self.positions.iter().zip(&self.radii).enumerate() {
             grid.insert(i as u32, c, r);
         }

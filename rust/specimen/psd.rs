@@ -7,7 +7,7 @@
 
 use std::f64::consts::PI;
 
-use super::rng::Rng;
+use crate::rng::Rng;
 use crate::error::{Error, Result};
 
 /// Particle diameters d_min..d_max (m) carrying `area_fraction` of the particle area.

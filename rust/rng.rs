@@ -1,4 +1,5 @@
-//! A small deterministic pseudo-random generator (xoshiro256**, seeded through SplitMix64).
+//! The crate's one pseudo-random generator (xoshiro256**, seeded through SplitMix64): the
+//! specimen generator, the test scenes and the benchmarks draw from it.
 //!
 //! Written here instead of depending on `rand` so that a seed gives the same stream on every
 //! machine and every version of the crate: only integer operations and one exact conversion to f64.

@@ -1,12 +1,14 @@
-//! A uniform cell grid over the mold for overlap queries during generation.
+//! An incremental cell grid of disks over a rectangle, for overlap queries while disks are
+//! being placed (the specimen generator, the test scenes).
 //!
-//! Each placed disk is listed in every cell its bounding box touches, so a query only looks at the
+//! Each disk is listed in every cell its bounding box touches, so a query only looks at the
 //! cells under the candidate's box: the cost per query does not grow with the particle count.
-//! Cells are sized to the small particles; the few large ones are listed in many cells.
+//! Cells are sized to the small particles; the few large ones are listed in many cells. Visits
+//! go cell by cell, each disk once, in a fixed order (the generator sums pushes in that order).
 
 use nalgebra::Vector2;
 
-pub struct CellGrid {
+pub struct DiskGrid {
     cell: f64,
     nx: usize,
     ny: usize,
@@ -19,7 +21,7 @@ pub struct CellGrid {
 /// Upper bound on the number of cells; the cell grows when a fine grid would exceed it.
 const MAX_CELLS: f64 = 4.0e6;
 
-impl CellGrid {
+impl DiskGrid {
     /// A grid over [0, width] x [0, height] with cells of about `cell` (m).
     pub fn new(width: f64, height: f64, cell: f64) -> Self {
         let mut cell = cell;
@@ -30,7 +32,7 @@ impl CellGrid {
         }
         let nx = ((width / cell).ceil() as usize).max(1);
         let ny = ((height / cell).ceil() as usize).max(1);
-        CellGrid { cell, nx, ny, cells: vec![Vec::new(); nx * ny], stamp: Vec::new(), query: 0 }
+        DiskGrid { cell, nx, ny, cells: vec![Vec::new(); nx * ny], stamp: Vec::new(), query: 0 }
     }
 
     fn range(&self, lo: f64, hi: f64, n: usize) -> (usize, usize) {
@@ -85,7 +87,7 @@ mod tests {
     fn an_extreme_aspect_ratio_keeps_the_grid_within_its_cell_budget() {
         // Found by the property test: width 2.9e-274 m, height 6.9e16 m.
         for (w, h) in [(2.89e-274, 6.94e16), (6.94e16, 2.89e-274), (1e-3, 2e-4), (1e6, 1e6)] {
-            let g = CellGrid::new(w, h, 8e-6);
+            let g = DiskGrid::new(w, h, 8e-6);
             assert!(
                 g.nx >= 1 && g.ny >= 1 && (g.nx * g.ny) as f64 <= MAX_CELLS * 1.01,
                 "{w} x {h}: {} x {}",
