@@ -3,9 +3,16 @@
 //! the same with and without it, on dense packings over the paper's pressure range, along drying
 //! sequences with `previous`. The fast atan2 of the loop orientation keeps its error bound.
 
+use std::f64::consts::{PI, TAU};
+
+use super::arrangement::{AIR_WALKS, PIECES_BUILT};
+use super::clusters::{clusters_by_cells, covered_by_cells, covered_particles};
+use super::covers::Adjacency;
 use super::cull::Certifier;
+use super::measures::{clipped_omega, WholeCircle};
 use super::*;
 use crate::rng::Rng;
+use crate::spatial::{CellGrid as Grid, UnionFind};
 
 const GAMMA: f64 = 0.07275;
 
@@ -26,7 +33,10 @@ fn dense(seed: u64, w: f64, h: f64, content: f64, gap: f64) -> (Vec<V2>, Vec<f64
     let mut placed: Vec<f64> = Vec::new();
     for &rad in &radii {
         for _ in 0..5_000 {
-            let c = V2::new(rad + rng.uniform() * (w - 2.0 * rad), rad + rng.uniform() * (h - 2.0 * rad));
+            let c = V2::new(
+                rad + rng.uniform() * (w - 2.0 * rad),
+                rad + rng.uniform() * (h - 2.0 * rad),
+            );
             if pos.iter().zip(&placed).all(|(q, &rq)| (q - c).norm() >= rq + rad + gap) {
                 pos.push(c);
                 placed.push(rad);
@@ -162,7 +172,7 @@ fn touching_pairs_match_the_pair_loop_in_order() {
             let r = 2.0 * GAMMA / (kpa * 1e3);
             let grid = Grid::new(&pos, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
             let mut reference = Vec::new();
-            grid.for_each_pair(&pos, |i, j| {
+            grid.for_each_pair(|i, j| {
                 let dv = pos[j] - pos[i];
                 let reach = (radii[i] + r) + (radii[j] + r);
                 if dv.norm_squared() <= reach * reach {
@@ -185,7 +195,7 @@ fn the_cull_removes_most_particles_at_low_pressure() {
         let grid =
             Grid::new(input.positions, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
         let mut touching = Vec::new();
-        grid.for_each_pair(input.positions, |i, j| {
+        grid.for_each_pair(|i, j| {
             let reach = (radii[i] + r) + (radii[j] + r);
             if (pos[j] - pos[i]).norm_squared() <= reach * reach {
                 touching.push((i as u32, j as u32));

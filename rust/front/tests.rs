@@ -1,5 +1,7 @@
 //! Analytic and degenerate cases of the exact front, built with exact numbers.
 
+use std::f64::consts::PI;
+
 use super::*;
 use proptest::prelude::*;
 

@@ -9,11 +9,11 @@
 
 use nalgebra::Vector2;
 
-use crate::spatial::DiskGrid;
 use super::psd::{disk_area, Psd};
-use crate::rng::Rng;
 use super::Specimen;
 use crate::error::{require_non_negative, require_positive, Error, Result};
+use crate::rng::Rng;
+use crate::spatial::DiskGrid;
 
 /// Knobs of the generator. `Default` gives the documented defaults.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -7,8 +7,8 @@
 
 use std::f64::consts::PI;
 
-use crate::rng::Rng;
 use crate::error::{Error, Result};
+use crate::rng::Rng;
 
 /// Particle diameters d_min..d_max (m) carrying `area_fraction` of the particle area.
 #[derive(Debug, Clone, Copy, PartialEq)]

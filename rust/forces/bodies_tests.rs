@@ -1,7 +1,7 @@
 //! Newton's third law for the capillary loads: closed water bodies balance under `Balanced`.
 
-use super::super::{compute, Front, FrontInput, Solid};
 use super::*;
+use crate::front::{compute, Front, FrontInput, Solid};
 use crate::solver::scenes::random_packing;
 
 const GAMMA: f64 = 0.07275;

@@ -1,7 +1,7 @@
 //! Water bodies and the capillary loads on their particles (model.md section 5, docs/model.md
 //! "balanced capillary load").
 //!
-//! A water body is water connected through the pore space. The front knows two kinds: the body
+//! A water body is water connected through the pore space. The front finds two kinds: the body
 //! in contact with the mold (every particle that is not on an island), whose residual load the
 //! mold takes, and one body per island (a cluster surrounded by air), whose loads must sum to
 //! zero. Under `CapillaryModel::Balanced` every arc's 2D line load is scaled by its body's
@@ -10,10 +10,10 @@
 
 use nalgebra::Vector2;
 
-use super::DryArc;
 use crate::forces::capillary::{
     arc_depth, dry_arc_force, dry_arc_line_load, BodyDepth, CapillaryModel,
 };
+use crate::front::DryArc;
 
 type V2 = Vector2<f64>;
 
@@ -50,7 +50,7 @@ impl WaterBody {
 }
 
 /// What the loads are computed from.
-pub(super) struct BodyInput<'a> {
+pub(crate) struct BodyInput<'a> {
     pub model: CapillaryModel,
     /// Pa.
     pub pressure: f64,
@@ -68,7 +68,7 @@ pub(super) struct BodyInput<'a> {
 }
 
 /// The capillary force on every particle (N) and the water bodies (the mold body first).
-pub(super) fn capillary_loads(input: BodyInput) -> (Vec<V2>, Vec<WaterBody>) {
+pub(crate) fn capillary_loads(input: BodyInput) -> (Vec<V2>, Vec<WaterBody>) {
     let n = input.positions.len();
     let n_bodies = 1 + input.islands.len();
     let mut body_of = vec![0usize; n];
