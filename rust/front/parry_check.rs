@@ -11,6 +11,7 @@
 //! * both ends of a meniscus lie on its solids' surfaces (tangency points),
 //! * the probe that touches a dry arc in its middle overlaps no other solid (the arc is exposed).
 
+use super::geometry::PairRelation;
 use super::*;
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query::{self, PointQuery};
