@@ -4,7 +4,7 @@
 //!
 //! Run: `cargo bench --bench engine` (criterion reports the time of one iteration and
 //! elements/s = particle-steps/s). `relaxation_step_paper_specimen` runs 10 steps per iteration
-//! on the simple random placement of `solver::scenes` (3838 particles, 0.5 um gaps);
+//! on the simple random placement of `solver::scenes` (3765 particles, 0.5 um gaps);
 //! `relaxation_step_standard_specimen` runs 100 steps per iteration on the specimen of the
 //! default scene as the generator builds it (3196 particles, touching), the way the relaxation
 //! and the drying loop run: long chunks of steps inside the engine's pool.

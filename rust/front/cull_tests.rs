@@ -153,8 +153,8 @@ fn the_air_walk_computes_only_the_circles_it_passes() {
         )
         .expect("valid input");
         let all = PIECES_BUILT.with(|c| c.get());
-        // Measured: 60 of 83 pieces at 20 kPa (most circles are covered there), 160 of 1285
-        // at 40 kPa, 484 of 1686 at 56 kPa, 1387 of 1515 at 80 kPa (air deep in the packing).
+        // Measured: 53 of 68 pieces at 20 kPa (most circles are covered there), 166 of 1212
+        // at 40 kPa, 443 of 1510 at 56 kPa, 1162 of 1385 at 80 kPa (air deep in the packing).
         if kpa == 40.0 {
             assert!(walked * 4 < all, "{kpa} kPa: {walked} of {all} pieces computed");
         }
