@@ -14,11 +14,12 @@ use drysusp::forces::capillary::CapillaryModel;
 use drysusp::front::{compute, Front, FrontInput};
 use drysusp::rng::Rng;
 use drysusp::solver::scenes::paper_specimen;
+use drysusp::spatial::DiskGrid;
 
 const GAMMA: f64 = 0.07275;
 
 /// Radii with the particle area spread uniformly in log(d) over [4, 32] um, then placed largest
-/// first at random non-overlapping positions (cell grid for the overlap test).
+/// first at random non-overlapping positions (`spatial::DiskGrid` for the overlap test).
 fn packing(width: f64, height: f64, content: f64, seed: u64) -> (Vec<Vector2<f64>>, Vec<f64>) {
     let mut rng = Rng::new(seed);
     let target = content * width * height;
@@ -34,10 +35,7 @@ fn packing(width: f64, height: f64, content: f64, seed: u64) -> (Vec<Vector2<f64
         area += std::f64::consts::PI * 0.25 * d * d;
     }
     radii.sort_by(|a, b| b.total_cmp(a));
-    let cell = 2.0 * radii[0];
-    let nx = (width / cell) as usize + 1;
-    let ny = (height / cell) as usize + 1;
-    let mut grid: Vec<Vec<usize>> = vec![Vec::new(); nx * ny];
+    let mut grid = DiskGrid::new(width, height, 2.0 * radii[radii.len() - 1]);
     let mut pos: Vec<Vector2<f64>> = Vec::new();
     let mut placed_r: Vec<f64> = Vec::new();
     for &r in &radii {
@@ -46,20 +44,15 @@ fn packing(width: f64, height: f64, content: f64, seed: u64) -> (Vec<Vector2<f64
                 r + rng.uniform() * (width - 2.0 * r),
                 r + rng.uniform() * (height - 2.0 * r),
             );
-            let (ix, iy) = ((c.x / cell) as usize, (c.y / cell) as usize);
             let mut ok = true;
-            'scan: for gy in iy.saturating_sub(1)..(iy + 2).min(ny) {
-                for gx in ix.saturating_sub(1)..(ix + 2).min(nx) {
-                    for &k in &grid[gy * nx + gx] {
-                        if (pos[k] - c).norm() < placed_r[k] + r {
-                            ok = false;
-                            break 'scan;
-                        }
-                    }
+            grid.for_each_near(c, r, |k| {
+                let k = k as usize;
+                if (pos[k] - c).norm() < placed_r[k] + r {
+                    ok = false;
                 }
-            }
+            });
             if ok {
-                grid[iy.min(ny - 1) * nx + ix.min(nx - 1)].push(pos.len());
+                grid.insert(pos.len() as u32, c, r);
                 pos.push(c);
                 placed_r.push(r);
                 break;

@@ -5,8 +5,8 @@
 //! in contact with the mold (every particle that is not on an island), whose residual load the
 //! mold takes, and one body per island (a cluster surrounded by air), whose loads must sum to
 //! zero. Under `CapillaryModel::Balanced` every arc's 2D line load is scaled by its body's
-//! depth (the one that keeps the caps' total magnitude), so each island stays balanced to round-off; the cap models apply the
-//! per-arc spherical caps as they are.
+//! depth (the one that keeps the caps' total magnitude), so each island stays balanced to
+//! round-off; the cap models apply the per-arc spherical caps as they are.
 
 use nalgebra::Vector2;
 

@@ -16,9 +16,9 @@ use crate::spatial::{CellGrid, UnionFind};
 /// listed (clusters from clique cells, a reached circle's neighbours from a scan of its cells).
 pub(super) const CELLS_MIN_MEAN_NEIGHBOURS: usize = 6;
 /// Touching pairs per particle (half the mean number of overlapping neighbours) from which the
-/// cull is tried where the pairs are listed. Measured on the paper specimen of the scenes (then 3838
-/// particles, one core): at 3.1 pairs per particle (40 kPa) the cull costs 0.45 ms more than
-/// it saves (2.67 against 2.24 ms), at 4.1 (30 kPa) it saves 6 %, at 6.7 (20 kPa) 43 %.
+/// cull is tried where the pairs are listed. Measured on the paper specimen of the scenes (then
+/// 3838 particles, one core): at 3.1 pairs per particle (40 kPa) the cull costs 0.45 ms more
+/// than it saves (2.67 against 2.24 ms), at 4.1 (30 kPa) it saves 6 %, at 6.7 (20 kPa) 43 %.
 pub(super) const CULL_MIN_TOUCHING_PER_PARTICLE: usize = 4;
 
 /// Fewest particles per task of the parallel cull (a task must outweigh its scheduling).
