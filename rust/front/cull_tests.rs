@@ -3,29 +3,28 @@
 //! the same with and without it, on dense packings over the paper's pressure range, along drying
 //! sequences with `previous`. The fast atan2 of the loop orientation keeps its error bound.
 
+use std::f64::consts::{PI, TAU};
+
+use super::arrangement::{AIR_WALKS, PIECES_BUILT};
+use super::clusters::{clusters_by_cells, covered_by_cells, covered_particles};
+use super::covers::Adjacency;
 use super::cull::Certifier;
+use super::measures::{clipped_omega, WholeCircle};
 use super::*;
+use crate::rng::Rng;
+use crate::spatial::{CellGrid as Grid, UnionFind};
 
 const GAMMA: f64 = 0.07275;
-
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64) / ((1u64 << 53) as f64)
-    }
-}
 
 /// Random sequential placement, largest first, diameters 4-32 um (area uniform in log d),
 /// with a minimum gap `gap` (m, may be 0: touching allowed).
 fn dense(seed: u64, w: f64, h: f64, content: f64, gap: f64) -> (Vec<V2>, Vec<f64>) {
-    let mut rng = Lcg(seed);
+    let mut rng = Rng::new(seed);
     let (d_min, d_max) = (4.0e-6f64, 32.0e-6f64);
     let mut radii = Vec::new();
     let mut area = 0.0;
     while area < content * w * h {
-        let d = 1.0 / (1.0 / d_min - rng.next() * (1.0 / d_min - 1.0 / d_max));
+        let d = 1.0 / (1.0 / d_min - rng.uniform() * (1.0 / d_min - 1.0 / d_max));
         radii.push(0.5 * d);
         area += PI * 0.25 * d * d;
     }
@@ -34,7 +33,10 @@ fn dense(seed: u64, w: f64, h: f64, content: f64, gap: f64) -> (Vec<V2>, Vec<f64
     let mut placed: Vec<f64> = Vec::new();
     for &rad in &radii {
         for _ in 0..5_000 {
-            let c = V2::new(rad + rng.next() * (w - 2.0 * rad), rad + rng.next() * (h - 2.0 * rad));
+            let c = V2::new(
+                rad + rng.uniform() * (w - 2.0 * rad),
+                rad + rng.uniform() * (h - 2.0 * rad),
+            );
             if pos.iter().zip(&placed).all(|(q, &rq)| (q - c).norm() >= rq + rad + gap) {
                 pos.push(c);
                 placed.push(rad);
@@ -151,8 +153,8 @@ fn the_air_walk_computes_only_the_circles_it_passes() {
         )
         .expect("valid input");
         let all = PIECES_BUILT.with(|c| c.get());
-        // Measured: 60 of 83 pieces at 20 kPa (most circles are covered there), 160 of 1285
-        // at 40 kPa, 484 of 1686 at 56 kPa, 1387 of 1515 at 80 kPa (air deep in the packing).
+        // Measured: 53 of 68 pieces at 20 kPa (most circles are covered there), 166 of 1212
+        // at 40 kPa, 443 of 1510 at 56 kPa, 1162 of 1385 at 80 kPa (air deep in the packing).
         if kpa == 40.0 {
             assert!(walked * 4 < all, "{kpa} kPa: {walked} of {all} pieces computed");
         }
@@ -170,7 +172,7 @@ fn touching_pairs_match_the_pair_loop_in_order() {
             let r = 2.0 * GAMMA / (kpa * 1e3);
             let grid = Grid::new(&pos, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
             let mut reference = Vec::new();
-            grid.for_each_pair(&pos, |i, j| {
+            grid.for_each_pair(|i, j| {
                 let dv = pos[j] - pos[i];
                 let reach = (radii[i] + r) + (radii[j] + r);
                 if dv.norm_squared() <= reach * reach {
@@ -193,7 +195,7 @@ fn the_cull_removes_most_particles_at_low_pressure() {
         let grid =
             Grid::new(input.positions, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
         let mut touching = Vec::new();
-        grid.for_each_pair(input.positions, |i, j| {
+        grid.for_each_pair(|i, j| {
             let reach = (radii[i] + r) + (radii[j] + r);
             if (pos[j] - pos[i]).norm_squared() <= reach * reach {
                 touching.push((i as u32, j as u32));
@@ -255,10 +257,10 @@ proptest::proptest! {
 #[test]
 fn the_whole_circle_shortcut_gives_the_same_bits_as_clipped_omega() {
     let whole = WholeCircle::new();
-    let mut rng = Lcg(9);
+    let mut rng = Rng::new(9);
     for _ in 0..20_000 {
-        let c = V2::new(rng.next() * 2.0e-3, rng.next() * 3.0e-4);
-        let rho = 1.0e-7 + rng.next() * 5.0e-5;
+        let c = V2::new(rng.uniform() * 2.0e-3, rng.uniform() * 3.0e-4);
+        let rho = 1.0e-7 + rng.uniform() * 5.0e-5;
         let h = 2.0e-4;
         let fast = whole.clipped_area_form(c, rho, h);
         let reference = clipped_omega(c, rho, 0.0, TAU, h);
