@@ -81,7 +81,7 @@ class Scene:
         beta: float = 0.1,
         damping: float = 1e5,
         threads: int | None = None,
-        gravity: bool = False,
+        gravity: bool = True,
         skin: float | None = None,
         time_step_rule: str = "eq8",
         relax_max_steps: int = 200_000,
@@ -120,6 +120,8 @@ class Scene:
         closed water body balances; default), "full" or "pressure_only" (the per-arc spherical
         caps, docs/model.md); ``curve_every`` Pa between curve rows;
         ``beta`` (Eq. 8), ``damping`` alpha 1/s (Eq. 9), ``threads`` (None = all cores);
+        ``gravity``: the buoyant weight of each particle (paper 2.2; on by default, as in the
+        paper's force list; docs/reproduction.md says what it changes);
         ``skin`` Verlet skin, m (None: 0.25 x the force cutoff in the relaxation, 0.5 x in the
         drying; it changes the work, never the numbers);
         relaxation: ``relax_damping`` alpha (1/s) of the relaxation only (heavier than the drying

@@ -34,7 +34,7 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "beta": (float, 0.1, "", "beta"),
         "damping_per_s": (float, 1e5, "1/s", "non_negative"),
         "threads": (int, 0, "0 = all cores", "non_negative"),
-        "gravity": (bool, False, "", None),
+        "gravity": (bool, True, "", None),
         "scheme": (str, "explicit", "", ("explicit", "implicit")),
     },
     "relaxation": {
@@ -129,7 +129,7 @@ preset = "fly_ash"
 beta = 0.1
 damping_per_s = 1.0e5
 threads = 0
-gravity = false
+gravity = true
 
 [relaxation]
 max_steps = 200000
