@@ -30,10 +30,12 @@ type V2 = Vector2<f64>;
 
 mod options;
 mod records;
+mod restart;
 mod setup;
 
 pub use options::*;
 pub use records::*;
+pub use restart::*;
 pub use setup::*;
 
 /// One drying run: the engine, the front that loads it, the programme, and what it records.
@@ -86,6 +88,12 @@ pub struct DryingRun {
     jumps: Vec<(f64, u64)>,
     /// The implicit scheme's pressure programme (`solver::implicit`), when it drives the run.
     implicit: Option<Box<crate::solver::implicit::ImplicitDriver>>,
+    /// Movie frames every so many Pa (`None`: no movie), the next frame's pressure, the step
+    /// of the last frame and the frames not yet taken.
+    movie_every: Option<f64>,
+    next_frame_pressure: f64,
+    last_frame_step: Option<u64>,
+    frames: Vec<Frame>,
 }
 
 impl DryingRun {
@@ -146,6 +154,10 @@ impl DryingRun {
             rewets: Vec::new(),
             jumps: Vec::new(),
             implicit: None,
+            movie_every: None,
+            next_frame_pressure: 0.0,
+            last_frame_step: None,
+            frames: Vec::new(),
             options,
         };
         run.record_if_due(true);
@@ -311,6 +323,20 @@ impl DryingRun {
     /// Snapshots taken since the last call.
     pub fn take_snapshots(&mut self) -> Vec<Snapshot> {
         std::mem::take(&mut self.snapshots)
+    }
+    /// Records a movie frame whenever the pressure has risen by `every` Pa (`None`: none), from
+    /// the next step on. A frame holds the positions and the last front (it builds none, so a
+    /// movie changes no result).
+    pub fn set_movie_every(&mut self, every: Option<f64>) -> Result<()> {
+        if let Some(e) = every {
+            crate::error::require_positive("movie_every", e, "Pa")?;
+        }
+        self.movie_every = every;
+        Ok(())
+    }
+    /// Movie frames recorded since the last call.
+    pub fn take_frames(&mut self) -> Vec<Frame> {
+        std::mem::take(&mut self.frames)
     }
     /// Steps taken since drying began.
     pub fn steps(&self) -> u64 {
@@ -633,6 +659,20 @@ impl DryingRun {
         if self.snapshots.last().map(|s| s.pressure) != Some(self.pressure) {
             self.push_snapshot(self.pressure);
         }
+        if self.movie_every.is_some() && self.last_frame_step != Some(self.steps()) {
+            self.push_frame();
+        }
+    }
+
+    fn push_frame(&mut self) {
+        self.last_frame_step = Some(self.steps());
+        self.frames.push(Frame {
+            pressure: self.pressure,
+            water_loss: self.evaporated,
+            step: self.steps(),
+            positions: self.current_positions(),
+            front: self.front.clone(),
+        });
     }
 
     fn record_if_due(&mut self, initial: bool) {
@@ -650,6 +690,12 @@ impl DryingRun {
             }
             self.record_queue.pop();
             self.push_snapshot(requested);
+        }
+        if let Some(every) = self.movie_every {
+            if self.pressure >= self.next_frame_pressure {
+                self.push_frame();
+                self.next_frame_pressure = ((self.pressure / every).floor() + 1.0) * every;
+            }
         }
     }
 

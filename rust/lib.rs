@@ -17,6 +17,7 @@ pub mod front;
 pub mod material;
 pub mod neighbors;
 pub mod particles;
+pub mod restart;
 pub mod solver;
 pub mod specimen;
 

@@ -8,7 +8,9 @@ Layout of a results directory (all SI units, named in the headers):
 - ``events.json``: air entry, crack initiation and end events;
 - ``snapshots/snapshot_NNNN.npz``: particle positions, radii and front geometry at requested
   pressures;
-- ``vtk/particles_NNNN.vtp``, ``vtk/front_NNNN.vtp`` and ``run.pvd``: VTK PolyData for ParaView.
+- ``vtk/particles_NNNN.vtp``, ``vtk/front_NNNN.vtp`` and ``run.pvd``: VTK PolyData for ParaView;
+- ``restart.bin``: the restart file while the run is unfinished (docs/restart.md);
+- ``movie/particles.npz`` and ``movie/frame_NNNNN.npz``: movie frames (``movie_every_pa``).
 
 Every file except the append-only CSV is written to a temporary name and renamed, so a killed run
 never leaves a half-written file that ``load`` would accept.
@@ -41,6 +43,8 @@ CURVE_COLUMNS: tuple[tuple[str, str], ...] = (
 )
 CURVE_HEADER = [f"{name} [{unit}]" for name, unit in CURVE_COLUMNS]
 FORMAT_VERSION = 1
+#: The restart file of a run (docs/restart.md), in its results directory.
+RESTART_FILE = "restart.bin"
 
 
 class ResultsError(ValueError):
@@ -79,6 +83,11 @@ def _json_default(obj: Any) -> Any:
     raise TypeError(f"cannot store {type(obj).__name__} in JSON")
 
 
+def write_bytes(path: pathlib.Path, data: bytes) -> None:
+    """Writes bytes atomically (temporary file, then rename)."""
+    _atomic_write_bytes(path, data)
+
+
 def write_npz(path: pathlib.Path, arrays: Mapping[str, Any]) -> None:
     """Writes an ``.npz`` atomically."""
     import io as _io
@@ -105,8 +114,27 @@ def check_writable_directory(directory: str | os.PathLike[str]) -> pathlib.Path:
 class CurveWriter:
     """Appends curve rows to ``curve.csv`` and flushes them, so a killed run keeps what it had."""
 
-    def __init__(self, path: pathlib.Path) -> None:
+    def __init__(self, path: pathlib.Path, keep_rows: int | None = None) -> None:
         self.path = path
+        self.rows = 0
+        if keep_rows is not None:
+            # Resuming: the header and the first rows as they are (same bytes), then append.
+            try:
+                lines = path.read_text(encoding="utf-8").splitlines(keepends=True)
+            except OSError as exc:
+                raise ResultsError(f"{path}: cannot read the curve to resume: {exc}") from exc
+            complete = [line for line in lines[1 : keep_rows + 1] if line.endswith("\n")]
+            if not lines or lines[0].rstrip("\r\n").split(",") != CURVE_HEADER:
+                raise ResultsError(f"{path}: not a drysusp curve, cannot resume")
+            if len(complete) < keep_rows:
+                raise ResultsError(
+                    f"{path}: holds {len(complete)} rows, the restart file needs {keep_rows}"
+                )
+            _atomic_write_bytes(path, "".join(lines[: keep_rows + 1]).encode("utf-8"))
+            self.rows = keep_rows
+            self._file = open(path, "a", newline="", encoding="utf-8")
+            self._writer = csv.writer(self._file)
+            return
         self._file = open(path, "w", newline="", encoding="utf-8")
         self._writer = csv.writer(self._file)
         self._writer.writerow(CURVE_HEADER)
@@ -122,6 +150,7 @@ class CurveWriter:
             )
         for row in rows:
             self._writer.writerow([repr(float(v)) for v in row])
+        self.rows += len(rows)
         self._file.flush()
         os.fsync(self._file.fileno())
 

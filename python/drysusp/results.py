@@ -189,28 +189,114 @@ class Run:
 
 
 class RunWriter:
-    """Writes a results directory as a run goes; every file is complete after each call."""
+    """Writes a results directory as a run goes; every file is complete after each call.
 
-    def __init__(self, directory: str | pathlib.Path, metadata: dict[str, Any]) -> None:
+    With ``resume`` (the note of a restart file) the directory of the stopped run is kept up to
+    what the restart file had written: later curve rows, snapshots and movie frames (written
+    after the restart file, before the run was stopped) are dropped, since the resumed run
+    writes them again.
+    """
+
+    def __init__(
+        self,
+        directory: str | pathlib.Path,
+        metadata: dict[str, Any],
+        resume: dict[str, Any] | None = None,
+    ) -> None:
         self.directory = io.check_writable_directory(directory)
         self.metadata = dict(metadata)
         # Until finish() the directory is "running", also when saving a finished run.
         self.metadata["status"] = "running"
         self.metadata["format_version"] = io.FORMAT_VERSION
         self._pvd: list[tuple[float, str]] = []
+        self._frames = 0
         # What events.json last held: entries only grow, so their count and the end say it all.
         self._events_written: tuple[int, bool] | None = None
         (self.directory / "snapshots").mkdir(exist_ok=True)
         (self.directory / "vtk").mkdir(exist_ok=True)
         io.write_json(self.directory / "metadata.json", self.metadata)
-        io.write_json(self.directory / "events.json", Events().to_dict())
-        self._curve = io.CurveWriter(self.directory / "curve.csv")
+        if resume is None:
+            io.write_json(self.directory / "events.json", Events().to_dict())
+            self._curve = io.CurveWriter(self.directory / "curve.csv")
+            self._kept_rows = 0
+            return
+        self._kept_rows = int(resume["rows"])
+        self._curve = io.CurveWriter(self.directory / "curve.csv", keep_rows=self._kept_rows)
+        self._keep_snapshots(int(resume["snapshots"]))
+        self._frames = int(resume.get("frames", 0))
+        _drop_numbered(self.directory / "movie", "frame_", ".npz", self._frames, digits=5)
+
+    def _keep_snapshots(self, count: int) -> None:
+        snaps = self.directory / "snapshots"
+        for index in range(count):
+            file = snaps / f"snapshot_{index:04d}.npz"
+            try:
+                with np.load(file, allow_pickle=False) as data:
+                    pressure = float(data["pressure"])
+            except Exception as exc:  # a missing or damaged snapshot the restart file counts
+                raise io.ResultsError(f"{file}: the restart file needs it: {exc}") from exc
+            self._pvd += [
+                (pressure, f"vtk/particles_{index:04d}.vtp"),
+                (pressure, f"vtk/front_{index:04d}.vtp"),
+            ]
+        _drop_numbered(snaps, "snapshot_", ".npz", count)
+        _drop_numbered(self.directory / "vtk", "particles_", ".vtp", count)
+        _drop_numbered(self.directory / "vtk", "front_", ".vtp", count)
+        io.write_text(self.directory / "run.pvd", io.pvd_collection(self._pvd))
+
+    def kept_curve(self) -> np.ndarray:
+        """The curve rows kept from before the restart, (K, 11)."""
+        columns = io.read_curve(self.directory / "curve.csv")
+        return np.column_stack([columns[name] for name, _ in io.CURVE_COLUMNS])
+
+    def kept_snapshots(self) -> list[dict[str, Any]]:
+        out = []
+        for index in range(len(self._pvd) // 2):
+            with np.load(
+                self.directory / "snapshots" / f"snapshot_{index:04d}.npz", allow_pickle=False
+            ) as data:
+                out.append({k: data[k] for k in data.files})
+        return out
+
+    def counts(self) -> dict[str, int]:
+        """What has been written so far (the note of a restart file)."""
+        return {
+            "rows": self._curve.rows,
+            "snapshots": len(self._pvd) // 2,
+            "frames": self._frames,
+        }
+
+    def write_restart(self, data: bytes) -> None:
+        io.write_bytes(self.directory / io.RESTART_FILE, data)
+
+    def remove_restart(self) -> None:
+        (self.directory / io.RESTART_FILE).unlink(missing_ok=True)
+
+    def start_movie(self, radii: np.ndarray, width: float, height: float) -> None:
+        """The particles' radii (m) and the mold (m), once for all movie frames."""
+        io.write_npz(
+            self.directory / "movie" / "particles.npz",
+            {"radii": np.asarray(radii, dtype=np.float64), "width": width, "height": height},
+        )
+
+    def add_frame(self, frame: dict[str, Any]) -> None:
+        """A movie frame, compact: positions and front points as float32 (enough to draw)."""
+        arrays = {
+            "pressure": float(frame["pressure"]),
+            "water_loss": float(frame["water_loss"]),
+            "step": int(frame["step"]),
+            "positions": np.asarray(frame["positions"], dtype=np.float32),
+            "front_points": np.asarray(frame["front_points"], dtype=np.float32),
+            "front_offsets": np.asarray(frame["front_offsets"], dtype=np.int64),
+        }
+        io.write_npz(self.directory / "movie" / f"frame_{self._frames:05d}.npz", arrays)
+        self._frames += 1
 
     def append_curve(self, rows: np.ndarray) -> None:
         self._curve.append(rows)
 
     def add_snapshot(self, snapshot: dict[str, Any]) -> None:
-        index = len(self._pvd)
+        index = len(self._pvd) // 2
         arrays = {k: np.asarray(v) for k, v in snapshot.items()}
         io.write_npz(self.directory / "snapshots" / f"snapshot_{index:04d}.npz", arrays)
         particles = f"vtk/particles_{index:04d}.vtp"
@@ -239,6 +325,45 @@ class RunWriter:
     def finish(self, status: str, **values: Any) -> None:
         self._curve.close()
         self.update_metadata(status=status, **values)
+
+
+def _drop_numbered(
+    directory: pathlib.Path, prefix: str, suffix: str, keep: int, digits: int = 4
+) -> None:
+    """Removes ``prefix + NNNN + suffix`` files numbered ``keep`` and above."""
+    if not directory.is_dir():
+        return
+    for file in directory.glob(f"{prefix}*{suffix}"):
+        number = file.name[len(prefix) : -len(suffix)]
+        if number.isdigit() and len(number) == digits and int(number) >= keep:
+            file.unlink()
+
+
+def load_movie(directory: str | pathlib.Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """The movie frames of a run (``movie_every_pa``): (particles: radii, width, height; frames
+    in order, each pressure Pa, water_loss kg/m^2, step, positions m, front loops m)."""
+    path = pathlib.Path(directory) / "movie"
+    files = sorted(path.glob("frame_*.npz"))
+    if not (path / "particles.npz").exists() or not files:
+        raise io.ResultsError(
+            f"{path}: no movie frames; run the scene with movie_every_pa "
+            "(scene file: [output] movie_every_Pa) to record them"
+        )
+    try:
+        with np.load(path / "particles.npz", allow_pickle=False) as data:
+            particles = {k: data[k] for k in data.files}
+        frames = []
+        for file in files:
+            with np.load(file, allow_pickle=False) as data:
+                frame = {k: data[k] for k in data.files}
+            points, offsets = frame.pop("front_points"), frame.pop("front_offsets")
+            frame["front_loops"] = [
+                points[a:b].astype(np.float64) for a, b in zip(offsets[:-1], offsets[1:])
+            ]
+            frames.append(frame)
+    except Exception as exc:  # numpy raises several types for a damaged archive
+        raise io.ResultsError(f"{path}: corrupt movie frame: {exc}") from exc
+    return particles, frames
 
 
 def load(directory: str | pathlib.Path) -> Run:

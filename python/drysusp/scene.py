@@ -9,7 +9,9 @@ directory as it goes. All values SI: Pa, Pa/s, m, s.
 
 from __future__ import annotations
 
+import json
 import math
+import pathlib
 import sys
 import time
 from collections.abc import Sequence
@@ -46,6 +48,12 @@ DEFAULT_EVAPORATION_RATE = 0.5 / 3600.0
 #: Water added while rewetting, kg/m^2/s (fogging: a few seconds bring the pressure down).
 DEFAULT_REWET_RATE = 1e-4
 RELAX_METHODS = ("damped", "fire")
+#: Default wall time between two restart files, s.
+DEFAULT_CHECKPOINT_EVERY_S = 10.0
+#: Steps per relaxation call between two chances to write a restart file.
+RELAX_BUDGET = 2000
+#: Scene options that change no number: a run may resume with other values.
+OUTPUT_OPTIONS = ("threads", "checkpoint_every_s", "checkpoint_every_steps", "movie_every_pa")
 SOLVERS = ("explicit", "implicit")
 
 
@@ -109,6 +117,9 @@ class Scene:
         implicit_linear_solver: str = "cg",
         implicit_force_reference: str = "initial",
         implicit_displacement_floor: float = 1e-8,
+        checkpoint_every_s: float | None = DEFAULT_CHECKPOINT_EVERY_S,
+        checkpoint_every_steps: int | None = None,
+        movie_every_pa: float | None = None,
     ) -> Scene:
         """The drying simulation of the paper.
 
@@ -137,6 +148,10 @@ class Scene:
         ``implicit_force_tolerance`` (largest unbalanced / largest member force),
         ``implicit_max_iterations`` per attempt, ``implicit_stiffness`` "secant" or "tangent",
         ``implicit_line_search``, ``implicit_linear_solver`` "cg" or "cholesky",
+        Output (no effect on the numbers, docs/restart.md): with a results directory the run writes
+        a restart file every ``checkpoint_every_s`` wall seconds (default 10; None or 0: never)
+        and/or every ``checkpoint_every_steps`` steps; ``movie_every_pa`` records a movie frame
+        each time the pressure has risen by that many Pa (None: no movie).
         ``implicit_force_reference`` "initial" (the largest member force at least that when
         drying began) or "current" (the paper's), ``implicit_displacement_floor`` m (a last
         displacement below it meets the displacement criterion too).
@@ -189,6 +204,16 @@ class Scene:
                 or value <= 0
             ):
                 raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
+        checkpoint_every_s = _optional_interval("checkpoint_every_s", checkpoint_every_s, "wall s")
+        movie_every_pa = _optional_interval("movie_every_pa", movie_every_pa, "Pa")
+        if checkpoint_every_steps is not None and (
+            isinstance(checkpoint_every_steps, bool)
+            or not isinstance(checkpoint_every_steps, int)
+            or checkpoint_every_steps < 0
+        ):
+            raise ValueError(
+                f"checkpoint_every_steps: must be None or an integer >= 0 (0 = off), got {checkpoint_every_steps!r}"
+            )
         if threads is not None and (
             isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
         ):
@@ -233,6 +258,9 @@ class Scene:
             implicit_linear_solver=implicit_linear_solver,
             implicit_force_reference=implicit_force_reference,
             implicit_displacement_floor=float(implicit_displacement_floor),
+            checkpoint_every_s=checkpoint_every_s,
+            checkpoint_every_steps=checkpoint_every_steps or None,
+            movie_every_pa=movie_every_pa,
         )
         scene = cls(specimen, material, options)
         scene._core_run()  # validates every option in the core before any work starts
@@ -302,6 +330,9 @@ class Scene:
             implicit_linear_solver=implicit["linear_solver"],
             implicit_force_reference=implicit["force_reference"],
             implicit_displacement_floor=implicit["displacement_floor_m"],
+            checkpoint_every_s=config["output"]["checkpoint_every_s"],
+            checkpoint_every_steps=config["output"]["checkpoint_every_steps"],
+            movie_every_pa=config["output"]["movie_every_Pa"],
         )
         scene.config = config
         return scene
@@ -364,6 +395,7 @@ class Scene:
             implicit_linear_solver=o["implicit_linear_solver"],
             implicit_force_reference=o["implicit_force_reference"],
             implicit_displacement_floor=o["implicit_displacement_floor"],
+            movie_every=o["movie_every_pa"],
         )
 
     def metadata(self) -> dict[str, Any]:
@@ -396,40 +428,107 @@ class Scene:
             },
         }
 
-    def run(self, progress: bool = True, out: str | None = None, chunk_steps: int = 500) -> Run:
+    def run(
+        self,
+        progress: bool = True,
+        out: str | None = None,
+        chunk_steps: int = 500,
+        resume: bool = False,
+    ) -> Run:
         """Relaxes, then dries until the end event; returns the :class:`Run`.
 
-        With ``out`` the results directory is written as the run goes. Ctrl-C stops cleanly
-        after the current chunk of steps: the partial run is returned (and saved) with
+        With ``out`` the results directory is written as the run goes, with a restart file
+        (``restart.bin``, see ``checkpoint_every_s``) that ``resume=True`` continues from: the
+        resumed run's curve and final state equal those of a run never stopped, bit for bit
+        (docs/restart.md). ``resume`` needs ``out`` holding a restart file of this scene (else
+        ``FileNotFoundError`` or ``ValueError`` naming the file). Ctrl-C stops cleanly after the
+        current chunk of steps: the partial run is returned (and saved) with
         ``metadata["status"] == "interrupted"``. A numerical failure raises
         ``drysusp.SimulationError`` after the partial record has been saved.
         """
+        if resume and out is None:
+            raise ValueError("resume: needs out, the results directory holding the restart file")
         core = self._core_run()
         metadata = self.metadata()
-        writer = RunWriter(out, metadata) if out is not None else None
         rows: list[np.ndarray] = []
         snapshots = Snapshots()
+        note: dict[str, Any] | None = None
+        if resume:
+            assert out is not None
+            note = self._restore(core, pathlib.Path(out))
+            metadata["resumed"] = int(note.get("resumed", 0)) + 1
+        writer = RunWriter(out, metadata, resume=note) if out is not None else None
+        if writer is not None and note is not None:
+            kept = writer.kept_curve()
+            if len(kept):
+                rows.append(kept)
+            for snapshot in writer.kept_snapshots():
+                snapshots.append(snapshot)
+        if writer is not None and self.options["movie_every_pa"] is not None:
+            writer.start_movie(self.specimen.radii, self.specimen.width, self.specimen.height)
+        checkpoints = (
+            _Checkpoints(
+                self.options["checkpoint_every_s"], self.options["checkpoint_every_steps"]
+            )
+            if writer is not None and self.options["solver"] != "implicit"
+            else None
+        )
         bar = _Progress(enabled=progress)
         started = time.perf_counter()
+        earlier_wall = float(note["wall_time_s"]) if note is not None else 0.0
         status = "running"
-        relax_report: dict[str, Any] | None = None
-        try:
-            relax_report = core.relax(
-                self.options["relax_max_steps"],
-                self.options["relax_displacement_tolerance"],
-                self.options["relax_force_tolerance"],
-                self.options["relax_force_reference"],
-                self.options["relax_method"],
-                progress=lambda steps: bar.relaxing(
-                    steps, self.options["relax_max_steps"], time.perf_counter() - started
-                ),
+        relax_report: dict[str, Any] | None = note.get("relaxation") if note is not None else None
+
+        def checkpoint(steps: int) -> None:
+            assert writer is not None and checkpoints is not None
+            self._collect(core, rows, snapshots, writer)
+            state = writer.counts()
+            state.update(
+                relaxation=relax_report,
+                wall_time_s=earlier_wall + time.perf_counter() - started,
+                options=_physics_options(self.options),
+                resumed=metadata.get("resumed", 0),
             )
-            bar.note(f"relaxation: {relax_report['outcome']} after {relax_report['steps']} steps")
-            core.start_drying()
+            writer.write_restart(core.checkpoint(json.dumps(state)))
+            checkpoints.done(steps)
+
+        try:
+            if core.stage == "relaxing":
+                o = self.options
+                while relax_report is None:
+                    steps = core.stats["steps"]
+                    budget = checkpoints.budget(RELAX_BUDGET, steps) if checkpoints else None
+                    relax_report = core.relax(
+                        o["relax_max_steps"],
+                        o["relax_displacement_tolerance"],
+                        o["relax_force_tolerance"],
+                        o["relax_force_reference"],
+                        o["relax_method"],
+                        progress=lambda steps: bar.relaxing(
+                            steps, o["relax_max_steps"], time.perf_counter() - started
+                        ),
+                        budget=budget,
+                    )
+                    if relax_report is None:
+                        bar.relaxing(
+                            core.stats["steps"], o["relax_max_steps"], time.perf_counter() - started
+                        )
+                        if checkpoints is not None and checkpoints.due(core.stats["steps"]):
+                            checkpoint(core.stats["steps"])
+                bar.note(
+                    f"relaxation: {relax_report['outcome']} after {relax_report['steps']} steps"
+                )
+                core.start_drying()
+            relax_steps = int(relax_report["steps"])
             drying_started = time.perf_counter()
             finished = False
             while not finished:
-                finished = core.advance(chunk_steps)
+                budget = (
+                    checkpoints.budget(chunk_steps, relax_steps + core.steps)
+                    if checkpoints
+                    else chunk_steps
+                )
+                finished = core.advance(budget)
                 self._collect(core, rows, snapshots, writer)
                 bar.update(
                     core.pressure,
@@ -437,6 +536,12 @@ class Scene:
                     core.steps,
                     time.perf_counter() - drying_started,
                 )
+                if (
+                    not finished
+                    and checkpoints is not None
+                    and checkpoints.due(relax_steps + core.steps)
+                ):
+                    checkpoint(relax_steps + core.steps)
             status = "finished"
         except KeyboardInterrupt:
             status = "interrupted"
@@ -449,7 +554,7 @@ class Scene:
             events = Events(**core.events())
             metadata.update(
                 status=status,
-                wall_time_s=time.perf_counter() - started,
+                wall_time_s=earlier_wall + time.perf_counter() - started,
                 relaxation=relax_report,
                 stats=core.stats,
             )
@@ -462,6 +567,8 @@ class Scene:
             metadata.update(extra)
             if writer is not None:
                 writer.set_events(events)
+                if status in ("finished", "failed"):
+                    writer.remove_restart()  # nothing left to resume
                 writer.finish(
                     status,
                     wall_time_s=metadata["wall_time_s"],
@@ -474,6 +581,30 @@ class Scene:
             {name: curve_rows[:, i] for i, (name, _) in enumerate(_curve_columns())}
         )
         return Run(curve, snapshots, events, metadata)
+
+    def _restore(self, core: Any, out: pathlib.Path) -> dict[str, Any]:
+        """Puts ``core`` into the state of ``out``'s restart file; returns the file's note."""
+        from .io import RESTART_FILE, ResultsError
+
+        path = out / RESTART_FILE
+        try:
+            data = path.read_bytes()
+        except FileNotFoundError as exc:
+            raise FileNotFoundError(
+                f"resume: no restart file {str(path)!r} (the run finished, or never wrote one)"
+            ) from exc
+        try:
+            note = json.loads(core.restore(data))
+        except ValueError as exc:
+            raise ResultsError(f"{path}: cannot resume from it: {exc}") from exc
+        saved = note.get("options", {})
+        now = _physics_options(self.options)
+        differ = sorted(k for k in set(saved) | set(now) if saved.get(k) != now.get(k))
+        if differ:
+            raise ResultsError(
+                f"{path}: written by a run with other settings ({', '.join(differ)} differ)"
+            )
+        return note
 
     @staticmethod
     def _collect(
@@ -488,8 +619,52 @@ class Scene:
             snapshots.append(snapshot)
             if writer is not None:
                 writer.add_snapshot(snapshot)
+        frames = core.take_frames()
         if writer is not None:
+            for frame in frames:
+                writer.add_frame(frame)
             writer.set_events(Events(**core.events()))
+
+
+def _physics_options(options: dict[str, Any]) -> dict[str, Any]:
+    """The options that decide the numbers, as JSON would return them."""
+    kept = {k: v for k, v in options.items() if k not in OUTPUT_OPTIONS}
+    return dict(json.loads(json.dumps(kept)))
+
+
+def _optional_interval(name: str, value: Any, unit: str) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
+        raise ValueError(f"{name}: must be None or a finite number >= 0 {unit} (0 = off), got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"{name}: must be finite, got {value!r}")
+    return float(value) if value > 0 else None
+
+
+class _Checkpoints:
+    """When restart files are due: every ``every_s`` wall seconds and/or ``every_steps`` steps."""
+
+    def __init__(self, every_s: float | None, every_steps: int | None) -> None:
+        self.every_s = every_s
+        self.every_steps = every_steps
+        self.last_time = time.perf_counter()
+        self.last_steps: int | None = None
+
+    def budget(self, chunk: int, steps: int) -> int:
+        """Steps to the next chunk boundary, stopping at the next multiple of ``every_steps``."""
+        if self.every_steps is None:
+            return chunk
+        return max(1, min(chunk, self.every_steps - steps % self.every_steps))
+
+    def due(self, steps: int) -> bool:
+        if self.every_steps is not None and steps % self.every_steps == 0 and steps != self.last_steps:
+            return True
+        return self.every_s is not None and time.perf_counter() - self.last_time >= self.every_s
+
+    def done(self, steps: int) -> None:
+        self.last_time = time.perf_counter()
+        self.last_steps = steps
 
 
 def _curve_columns() -> tuple[tuple[str, str], ...]:

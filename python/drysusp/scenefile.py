@@ -1,7 +1,8 @@
 """Scene files (TOML): every parameter of a drying run, with its unit in the key name.
 
 A scene file has the tables ``[specimen]``, ``[material]``, ``[solver]``, ``[relaxation]``, ``[implicit]``
-(the implicit scheme's options) and ``[drying]``. Unknown tables or keys, wrong types and out-of-range values are rejected with a
+(the implicit scheme's options), ``[drying]``, ``[curing]`` and ``[output]`` (restart files and movie
+frames). Unknown tables or keys, wrong types and out-of-range values are rejected with a
 message that names the key. Missing keys take the defaults of :data:`DEFAULT_SCENE` (the paper's
 Fig. 4 case). ``[material]`` takes ``preset`` plus any :class:`drysusp.Material` parameter by
 name, in SI units (see ``drysusp.materials``).
@@ -83,6 +84,12 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "evaporation_rate_kg_per_m2_s": (float, 0.5 / 3600.0, "kg/m^2/s", "positive"),
         "time_acceleration": (float, 1.0, "real s per pseudo s", "positive"),
         "time_max_s": (float, 0.0, "s (0 = none)", "non_negative"),
+    },
+    # Restart files and movie frames (docs/restart.md); they change no result.
+    "output": {
+        "checkpoint_every_s": (float, 10.0, "wall s (0 = off)", "non_negative"),
+        "checkpoint_every_steps": (int, 0, "steps (0 = off)", "non_negative"),
+        "movie_every_Pa": (float, 0.0, "Pa (0 = no movie)", "non_negative"),
     },
     "curing": {
         "enabled": (bool, False, "", None),

@@ -122,3 +122,17 @@ pub struct Snapshot {
     /// The front, `None` at p = 0 (flat water at the rim).
     pub front: Option<Front>,
 }
+
+/// A movie frame: the arrangement and the last front at a pressure (SI units).
+#[derive(Debug, Clone)]
+pub struct Frame {
+    /// Pressure of the step, Pa.
+    pub pressure: f64,
+    /// Water evaporated so far, kg/m^2.
+    pub water_loss: f64,
+    pub step: u64,
+    /// Particle centres in input order, m.
+    pub positions: Vec<V2>,
+    /// The last front built (`None` before the first).
+    pub front: Option<Front>,
+}

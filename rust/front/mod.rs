@@ -14,6 +14,7 @@ mod bodies;
 mod cull;
 mod fasthash;
 mod geometry;
+pub(crate) mod restart;
 
 use fasthash::{FastMap, FastSet};
 use std::f64::consts::{PI, TAU};

@@ -2,6 +2,7 @@
 //! interpreter lock released; results are drained into numpy arrays between chunks.
 
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::types::PyBytes;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -10,7 +11,7 @@ use super::material::PyMaterial;
 use super::to_py_err;
 use crate::drying::{
     drying_engine, relaxation_engine_options, Control, Curing, DryingOptions, DryingRun, Entry,
-    FrontUpdate, Programme, Snapshot,
+    Frame, FrontUpdate, Programme, Snapshot,
 };
 use crate::forces::capillary::CapillaryModel;
 use crate::solver::explicit::{Effects, Engine, EngineOptions, TimeStepRule};
@@ -18,7 +19,9 @@ use crate::solver::implicit::{ImplicitOptions, LinearSolver, Stiffness};
 use crate::solver::relax::{ForceReference, RelaxMethod, RelaxOptions, Relaxation};
 
 enum Stage {
-    Relaxing(Box<Engine>),
+    /// The engine, the relaxation in progress (between budgeted `relax` calls) and the progress
+    /// of one read from a restart file, applied when `relax` is next called.
+    Relaxing(Box<Engine>, Option<Relaxation>, Option<Vec<u8>>),
     Drying(Box<DryingRun>),
     /// Only while a stage is being replaced.
     Empty,
@@ -34,6 +37,10 @@ pub struct PyDryingRun {
     radii: Vec<f64>,
     /// The implicit scheme's options when `solver = "implicit"`.
     implicit: Option<ImplicitOptions>,
+    /// Movie frames every so many Pa.
+    movie_every: Option<f64>,
+    /// What the run is built from (`crate::restart::fingerprint`).
+    fingerprint: u64,
 }
 
 /// Steps between two checks for Ctrl-C during relaxation.
@@ -70,7 +77,8 @@ impl PyDryingRun {
         curing = None, time_max = None, solver="explicit", implicit_increment=500.0, implicit_adaptive=true,
         implicit_max_increment=2000.0, implicit_min_increment=7.8125, implicit_displacement_tolerance=1e-3,
         implicit_force_tolerance=1e-3, implicit_max_iterations=200, implicit_stiffness="secant", implicit_line_search=true,
-        implicit_linear_solver="cg", implicit_force_reference="initial", implicit_displacement_floor=1e-8))]
+        implicit_linear_solver="cg", implicit_force_reference="initial", implicit_displacement_floor=1e-8,
+        movie_every=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         positions: PyReadonlyArray2<'_, f64>,
@@ -113,7 +121,11 @@ impl PyDryingRun {
         implicit_linear_solver: &str,
         implicit_force_reference: &str,
         implicit_displacement_floor: f64,
+        movie_every: Option<f64>,
     ) -> PyResult<Self> {
+        if let Some(every) = movie_every {
+            crate::error::require_positive("movie_every", every, "Pa").map_err(to_py_err)?;
+        }
         let implicit = match solver {
             "explicit" => None,
             "implicit" => {
@@ -219,20 +231,38 @@ impl PyDryingRun {
                 "has no particles: there is nothing to dry",
             )));
         }
+        // Everything the run is built from except the thread count (which changes no number).
+        let settings = format!(
+            "{:?}|{:?}|{:?}|{:?}",
+            EngineOptions { threads: None, ..engine_options.clone() },
+            options,
+            material.inner,
+            implicit,
+        );
+        let fingerprint = crate::restart::fingerprint(&[
+            settings.as_bytes(),
+            &crate::restart::f64_bytes(positions.iter().flat_map(|p| [p.x, p.y])),
+            &crate::restart::f64_bytes(radii.iter().copied()),
+            &crate::restart::f64_bytes([width, relax_damping, relax_beta]),
+        ]);
         Ok(PyDryingRun {
-            stage: Stage::Relaxing(Box::new(engine)),
+            stage: Stage::Relaxing(Box::new(engine), None, None),
             engine_options,
             material: material.inner.clone(),
             options,
             radii,
             implicit,
+            movie_every,
+            fingerprint,
         })
     }
 
     /// Relaxes at zero capillary pressure (paper 3.2); returns a report dict. `method`: "damped"
     /// (the damped dynamics) or "fire" (solver::fire). `progress(steps)` is called between
-    /// chunks of steps, with the interpreter lock held.
-    #[pyo3(signature = (max_steps, displacement_tolerance, force_tolerance, force_reference, method="damped", progress=None))]
+    /// chunks of steps, with the interpreter lock held. With `budget`, at most that many steps
+    /// and None if not done yet (the next call continues; a checkpoint can be taken between).
+    #[pyo3(signature = (max_steps, displacement_tolerance, force_tolerance, force_reference, method="damped", progress=None, budget=None))]
+    #[allow(clippy::too_many_arguments)]
     fn relax<'py>(
         &mut self,
         py: Python<'py>,
@@ -242,26 +272,48 @@ impl PyDryingRun {
         force_reference: &str,
         method: &str,
         progress: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let Stage::Relaxing(engine) = &mut self.stage else {
+        budget: Option<u64>,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Stage::Relaxing(engine, current, pending) = &mut self.stage else {
             return Err(PyRuntimeError::new_err("relax: drying has already started"));
         };
-        let mut relaxation = Relaxation::new(RelaxOptions {
+        let options = RelaxOptions {
             displacement_tolerance,
             force_tolerance,
             max_steps,
             force_reference: ForceReference::parse(force_reference).map_err(to_py_err)?,
             method: RelaxMethod::parse(method).map_err(to_py_err)?,
-        })
-        .map_err(to_py_err)?;
+        };
+        let mut relaxation = match current.take() {
+            Some(r) => r,
+            None => {
+                let mut r = Relaxation::new(options).map_err(to_py_err)?;
+                if let Some(saved) = pending.take() {
+                    crate::drying::resume_relaxation(&mut r, &saved).map_err(to_py_err)?;
+                }
+                r
+            }
+        };
+        let mut left = budget.unwrap_or(u64::MAX);
         let report = loop {
-            let done = py.detach(|| relaxation.advance(engine, RELAX_CHUNK)).map_err(to_py_err)?;
+            let chunk = RELAX_CHUNK.min(left);
+            let done = py.detach(|| relaxation.advance(engine, chunk)).map_err(to_py_err)?;
+            left -= chunk;
             if let Some(report) = done {
                 break report;
             }
-            py.check_signals()?;
-            if let Some(callback) = &progress {
-                callback.call1((relaxation.steps(),))?;
+            // Keeps the relaxation's progress with its engine also when interrupted.
+            let between = py.check_signals().and_then(|()| match &progress {
+                Some(callback) => callback.call1((relaxation.steps(),)).map(|_| ()),
+                None => Ok(()),
+            });
+            if let Err(e) = between {
+                *current = Some(relaxation);
+                return Err(e);
+            }
+            if left == 0 {
+                *current = Some(relaxation);
+                return Ok(None);
             }
         };
         let d = PyDict::new(py);
@@ -270,16 +322,16 @@ impl PyDryingRun {
         d.set_item("displacement", report.displacement)?;
         d.set_item("force_ratio", report.force_ratio)?;
         d.set_item("method", method)?;
-        Ok(d)
+        Ok(Some(d))
     }
 
     /// Ends the relaxation and starts the pressure ramp at p = 0.
     fn start_drying(&mut self) -> PyResult<()> {
         match std::mem::replace(&mut self.stage, Stage::Empty) {
-            Stage::Relaxing(relaxed) => {
+            Stage::Relaxing(relaxed, _, _) => {
                 let engine = drying_engine(&relaxed, &self.material, self.engine_options.clone())
                     .map_err(to_py_err)?;
-                let run = match self.implicit {
+                let mut run = match self.implicit {
                     Some(implicit) => DryingRun::new_implicit(
                         engine,
                         &self.material,
@@ -289,6 +341,7 @@ impl PyDryingRun {
                     None => DryingRun::new(engine, &self.material, self.options.clone()),
                 }
                 .map_err(to_py_err)?;
+                run.set_movie_every(self.movie_every).map_err(to_py_err)?;
                 self.stage = Stage::Drying(Box::new(run));
                 Ok(())
             }
@@ -341,6 +394,110 @@ impl PyDryingRun {
             _ => Vec::new(),
         };
         snapshots.iter().map(|s| self.snapshot_dict(py, s)).collect()
+    }
+
+    /// Movie frames recorded since the last call, each a dict: pressure (Pa), water_loss
+    /// (kg/m^2), step, positions (N, 2) m, and the last front's air boundary as one (K, 2)
+    /// array of points (m) with `front_offsets` (L + 1,) cutting it into closed loops.
+    fn take_frames<'py>(&mut self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let frames = match &mut self.stage {
+            Stage::Drying(run) => run.take_frames(),
+            _ => Vec::new(),
+        };
+        frames.iter().map(|f| frame_dict(py, f)).collect()
+    }
+
+    /// "relaxing" or "drying".
+    #[getter]
+    fn stage(&self) -> &'static str {
+        match &self.stage {
+            Stage::Drying(_) => "drying",
+            _ => "relaxing",
+        }
+    }
+
+    /// The complete dynamic state as the bytes of a restart file, with `note` (the caller's
+    /// record of the results written so far) inside. Take the rows, snapshots and frames first.
+    fn checkpoint<'py>(&self, py: Python<'py>, note: &str) -> PyResult<Bound<'py, PyBytes>> {
+        use crate::drying::{write_header, write_relaxing, RestartHeader, STAGE_DRYING, STAGE_RELAXING};
+        let mut w = crate::restart::Writer::new();
+        let header = |stage| RestartHeader {
+            fingerprint: self.fingerprint,
+            note: note.as_bytes().to_vec(),
+            stage,
+        };
+        match &self.stage {
+            Stage::Relaxing(engine, relaxation, pending) => {
+                if pending.is_some() {
+                    return Err(PyRuntimeError::new_err(
+                        "checkpoint: call relax() first to continue the restored relaxation",
+                    ));
+                }
+                write_header(&mut w, &header(STAGE_RELAXING));
+                write_relaxing(&mut w, engine, relaxation.as_ref());
+            }
+            Stage::Drying(run) => {
+                write_header(&mut w, &header(STAGE_DRYING));
+                run.write_state(&mut w).map_err(to_py_err)?;
+            }
+            Stage::Empty => return Err(PyRuntimeError::new_err("checkpoint: invalid state")),
+        }
+        Ok(PyBytes::new(py, &w.finish()))
+    }
+
+    /// Puts this freshly built run (same scene and settings) into the state of a restart file
+    /// written by `checkpoint`; returns its note. Raises ValueError for a damaged file or one
+    /// of another scene.
+    fn restore(&mut self, data: &[u8]) -> PyResult<String> {
+        use crate::drying::{peek_relaxed_positions, read_header, read_relaxing, STAGE_DRYING};
+        let Stage::Relaxing(relaxing, current, pending) = &mut self.stage else {
+            return Err(PyRuntimeError::new_err("restore: only a run that has not started can be restored"));
+        };
+        if current.is_some() || pending.is_some() || relaxing.stats().steps > 0 {
+            return Err(PyRuntimeError::new_err("restore: only a run that has not started can be restored"));
+        }
+        let mut r = crate::restart::Reader::open(data).map_err(to_py_err)?;
+        let header = read_header(&mut r).map_err(to_py_err)?;
+        if header.fingerprint != self.fingerprint {
+            return Err(to_py_err(crate::Error::invalid(
+                "restart",
+                "the file belongs to another scene or other settings (the specimen, material or an option differs)",
+            )));
+        }
+        let note = String::from_utf8(header.note).map_err(|_| {
+            to_py_err(crate::Error::invalid("restart", "inconsistent: the note is not text"))
+        })?;
+        if header.stage == STAGE_DRYING {
+            if self.implicit.is_some() {
+                return Err(to_py_err(crate::Error::invalid(
+                    "restart",
+                    "the implicit scheme cannot resume from a restart file",
+                )));
+            }
+            let relaxed = peek_relaxed_positions(&r).map_err(to_py_err)?;
+            if relaxed.len() != self.radii.len() {
+                return Err(to_py_err(crate::Error::invalid("restart", "inconsistent: particle counts differ")));
+            }
+            let mut options = self.engine_options.clone();
+            options.skin = options.skin.or(Some(crate::drying::DRYING_SKIN_FACTOR * relaxing.law().cutoff()));
+            let engine = Engine::with_law(
+                &relaxed,
+                &self.radii,
+                relaxing.width(),
+                &self.material,
+                relaxing.law().clone(),
+                options,
+            )
+            .map_err(to_py_err)?;
+            let mut run = DryingRun::new(engine, &self.material, self.options.clone()).map_err(to_py_err)?;
+            run.read_state(&mut r).map_err(to_py_err)?;
+            r.end().map_err(to_py_err)?;
+            run.set_movie_every(self.movie_every).map_err(to_py_err)?;
+            self.stage = Stage::Drying(Box::new(run));
+        } else {
+            *pending = read_relaxing(&mut r, relaxing).map_err(to_py_err)?;
+        }
+        Ok(note)
     }
 
     /// Events so far: air_entry, crack, end (dicts or None) and all entries.
@@ -467,7 +624,7 @@ impl PyDryingRun {
     #[getter]
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let engine = match &self.stage {
-            Stage::Relaxing(e) => e,
+            Stage::Relaxing(e, _, _) => e,
             Stage::Drying(run) => run.engine(),
             Stage::Empty => {
                 return Err(PyRuntimeError::new_err("stats: run is in an invalid state"))
@@ -510,12 +667,36 @@ impl PyDryingRun {
 
     fn width(&self) -> f64 {
         match &self.stage {
-            Stage::Relaxing(e) => e.width(),
+            Stage::Relaxing(e, _, _) => e.width(),
             Stage::Drying(run) => run.engine().width(),
             Stage::Empty => f64::NAN,
         }
     }
 }
+
+fn frame_dict<'py>(py: Python<'py>, f: &Frame) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("pressure", f.pressure)?;
+    d.set_item("water_loss", f.water_loss)?;
+    d.set_item("step", f.step)?;
+    let n = f.positions.len();
+    let pos: Vec<f64> = f.positions.iter().flat_map(|p| [p.x, p.y]).collect();
+    d.set_item("positions", numpy::PyArray1::from_vec(py, pos).reshape([n, 2])?)?;
+    let loops = f.front.as_ref().map(|front| front.air_boundary(FRAME_POINTS_PER_RADIAN));
+    let mut offsets = vec![0u64];
+    let mut points = Vec::new();
+    for line in loops.iter().flatten() {
+        points.extend(line.iter().flat_map(|p| [p.x, p.y]));
+        offsets.push((points.len() / 2) as u64);
+    }
+    let k = points.len() / 2;
+    d.set_item("front_points", numpy::PyArray1::from_vec(py, points).reshape([k, 2])?)?;
+    d.set_item("front_offsets", numpy::PyArray1::from_vec(py, offsets))?;
+    Ok(d)
+}
+
+/// Sampling of the front's arcs in a movie frame (points per radian): enough to draw.
+const FRAME_POINTS_PER_RADIAN: f64 = 8.0;
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyDryingRun>()?;

@@ -30,6 +30,8 @@ use crate::particles::Particles;
 
 type V2 = Vector2<f64>;
 
+mod restart;
+
 /// Particles per chunk of the per-particle passes; fixed so results do not depend on threads.
 const PARTICLE_CHUNK: usize = 128;
 /// Fewest particles for which the passes run in parallel.

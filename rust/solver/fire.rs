@@ -101,6 +101,22 @@ impl Fire {
         self.restarts
     }
 
+    /// FIRE's state for a restart file (`crate::restart`).
+    pub fn write_state(&self, w: &mut crate::restart::Writer) {
+        w.f64(self.scale);
+        w.f64(self.alpha);
+        w.u64(self.positive_steps as u64);
+        w.u64(self.restarts);
+    }
+
+    pub fn read_state(&mut self, r: &mut crate::restart::Reader<'_>) -> Result<()> {
+        self.scale = r.f64()?;
+        self.alpha = r.f64()?;
+        self.positive_steps = r.u64()? as u32;
+        self.restarts = r.u64()?;
+        Ok(())
+    }
+
     /// One undamped step of the engine at FIRE's time step, then FIRE's velocity mixing and
     /// time-step update with the forces at the new positions.
     pub fn step(&mut self, engine: &mut Engine) -> Result<()> {

@@ -173,6 +173,31 @@ impl Relaxation {
         self.steps
     }
 
+    /// The progress so far for a restart file (`crate::restart`); the options are the caller's.
+    pub fn write_state(&self, w: &mut crate::restart::Writer) {
+        w.u64(self.steps);
+        w.opt_f64(self.initial_pair_force);
+        w.bool(self.fire.is_some());
+        if let Some(fire) = &self.fire {
+            fire.write_state(w);
+        }
+    }
+
+    /// Continues the relaxation that [`Relaxation::write_state`] saved (same options).
+    pub fn read_state(&mut self, r: &mut crate::restart::Reader<'_>) -> Result<()> {
+        self.steps = r.u64()?;
+        self.initial_pair_force = r.opt_f64()?;
+        let fire = r.bool()?;
+        match (&mut self.fire, fire) {
+            (Some(f), true) => f.read_state(r),
+            (None, false) => Ok(()),
+            _ => Err(Error::invalid(
+                "restart",
+                "the saved relaxation used another method (relax_method differs)",
+            )),
+        }
+    }
+
     /// At most `budget` more steps; `Some(report)` once converged or at the step limit.
     pub fn advance(&mut self, engine: &mut Engine, budget: u64) -> Result<Option<RelaxReport>> {
         if self.initial_pair_force.is_none() {
