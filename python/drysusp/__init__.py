@@ -20,7 +20,7 @@ from ._core import SimulationError
 from .ensemble import Ensemble
 from .materials import Material
 from .results import Run, load
-from .scene import Scene
+from .scene import Scene, resume
 from .simulation import EjectionRisk, EjectionWarning, RelaxResult, Simulation
 from .specimen import PSD, Specimen
 from .units import kPa, mm, nm, um
@@ -47,6 +47,7 @@ __all__ = [
     "mm",
     "nm",
     "plot",
+    "resume",
     "study",
     "um",
     "Ensemble",

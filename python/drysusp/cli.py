@@ -33,6 +33,33 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
     run.add_argument("--no-plots", action="store_true", help="do not write the figures at the end")
+    run.add_argument(
+        "--resume",
+        metavar="DIR",
+        default=None,
+        help="continue the stopped run in DIR from its restart file (scene and settings from DIR)",
+    )
+    run.add_argument(
+        "--checkpoint-every-s",
+        type=float,
+        default=None,
+        metavar="S",
+        help="wall seconds between restart files (default: the scene's [output], 10 s; 0 = off)",
+    )
+    run.add_argument(
+        "--checkpoint-every-steps",
+        type=int,
+        default=None,
+        metavar="N",
+        help="steps between restart files (default: the scene's [output], off; 0 = off)",
+    )
+    run.add_argument(
+        "--movie-every-pa",
+        type=float,
+        default=None,
+        metavar="PA",
+        help="record a movie frame every PA Pa of pressure rise (default: the scene's [output], off)",
+    )
 
     show = commands.add_parser("show", help="write the figures of a results directory")
     show.add_argument(
@@ -41,6 +68,18 @@ def build_parser() -> argparse.ArgumentParser:
     show.add_argument(
         "--out", default=None, help="where to write the PNGs (default: the results directory)"
     )
+    show.add_argument(
+        "--movie",
+        action="store_true",
+        help="write movie.gif (movie.mp4 with --format mp4) from the run's movie frames",
+    )
+    show.add_argument(
+        "--format",
+        choices=("gif", "mp4"),
+        default="gif",
+        help="movie format (mp4 needs ffmpeg)",
+    )
+    show.add_argument("--fps", type=float, default=10.0, help="movie frames per second")
 
     try:
         from . import study
@@ -124,15 +163,37 @@ def write_figures(run: Any, directory: pathlib.Path) -> list[pathlib.Path]:
     return written
 
 
+def _output_overrides(args: argparse.Namespace, config: dict[str, Any]) -> None:
+    output = config.setdefault("output", {})
+    for flag, key in (
+        ("checkpoint_every_s", "checkpoint_every_s"),
+        ("checkpoint_every_steps", "checkpoint_every_steps"),
+        ("movie_every_pa", "movie_every_Pa"),
+    ):
+        value = getattr(args, flag)
+        if value is not None:
+            output[key] = value
+
+
 def _run(args: argparse.Namespace) -> int:
     from . import scenefile
     from .scene import Scene
 
     try:
-        config = scenefile.load(args.scene) if args.scene else scenefile.default()
-        if args.quick:
-            for table, values in scenefile.QUICK_OVERRIDES.items():
-                config[table].update(values)
+        if args.resume is not None:
+            if args.scene or args.quick:
+                raise ValueError(
+                    "--resume: takes the scene from the results directory; give no scene or --quick"
+                )
+            config = resume_config(args.resume)
+            args.out = args.resume
+        else:
+            config = scenefile.load(args.scene) if args.scene else scenefile.default()
+            if args.quick:
+                for table, values in scenefile.QUICK_OVERRIDES.items():
+                    config[table].update(values)
+        _output_overrides(args, config)
+        config = scenefile.validate(config)
         from . import io
 
         out = io.check_writable_directory(args.out)
@@ -140,13 +201,43 @@ def _run(args: argparse.Namespace) -> int:
     except (ValueError, TypeError, OSError) as exc:
         print(f"drysusp run: {exc}", file=sys.stderr)
         return 2
-    run = scene.run(progress=not args.no_progress, out=str(out))
+    try:
+        run = scene.run(progress=not args.no_progress, out=str(out), resume=args.resume is not None)
+    except (FileNotFoundError, ValueError) as exc:
+        if args.resume is None:
+            raise
+        print(f"drysusp run: {exc}", file=sys.stderr)
+        return 2
     print(summary(run))
     if not args.no_plots and run.metadata.get("status") == "finished":
         for path in write_figures(run, out):
             print(f"wrote {path}")
     print(f"results in {out}")
     return 130 if run.metadata.get("status") == "interrupted" else 0
+
+
+def resume_config(directory: str | pathlib.Path) -> dict[str, Any]:
+    """The scene table of the run in ``directory`` (its ``metadata.json``), for resuming it."""
+    import json
+
+    from . import io, scenefile
+
+    path = pathlib.Path(directory) / "metadata.json"
+    try:
+        metadata = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError as exc:
+        raise FileNotFoundError(
+            f"resume: {str(path)!r} not found: {str(directory)!r} is not a results directory"
+        ) from exc
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise io.ResultsError(f"{path}: corrupt: {exc}") from exc
+    config = metadata.get("scene_file") if isinstance(metadata, dict) else None
+    if not isinstance(config, dict):
+        raise io.ResultsError(
+            f"{path}: the run was not built from a scene file; resume it with "
+            "Scene.run(out=..., resume=True) and the same scene"
+        )
+    return scenefile.validate(config)
 
 
 def _show(args: argparse.Namespace) -> int:
@@ -158,7 +249,13 @@ def _show(args: argparse.Namespace) -> int:
 
     try:
         run = load(args.directory)
-    except (ValueError, OSError) as exc:
+        if args.movie:
+            from . import movie
+
+            path = movie.write(args.directory, args.out, fmt=args.format, fps=args.fps)
+            print(f"wrote {path}")
+            return 0
+    except (ValueError, OSError, RuntimeError) as exc:
         print(f"drysusp show: {exc}", file=sys.stderr)
         return 2
     print(summary(run))

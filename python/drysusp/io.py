@@ -120,17 +120,17 @@ class CurveWriter:
         if keep_rows is not None:
             # Resuming: the header and the first rows as they are (same bytes), then append.
             try:
-                lines = path.read_text(encoding="utf-8").splitlines(keepends=True)
+                lines = path.read_bytes().splitlines(keepends=True)
             except OSError as exc:
                 raise ResultsError(f"{path}: cannot read the curve to resume: {exc}") from exc
-            complete = [line for line in lines[1 : keep_rows + 1] if line.endswith("\n")]
-            if not lines or lines[0].rstrip("\r\n").split(",") != CURVE_HEADER:
+            complete = [line for line in lines[1 : keep_rows + 1] if line.endswith(b"\n")]
+            if not lines or lines[0].rstrip(b"\r\n").decode(errors="replace").split(",") != CURVE_HEADER:
                 raise ResultsError(f"{path}: not a drysusp curve, cannot resume")
             if len(complete) < keep_rows:
                 raise ResultsError(
                     f"{path}: holds {len(complete)} rows, the restart file needs {keep_rows}"
                 )
-            _atomic_write_bytes(path, "".join(lines[: keep_rows + 1]).encode("utf-8"))
+            _atomic_write_bytes(path, b"".join(lines[: keep_rows + 1]))
             self.rows = keep_rows
             self._file = open(path, "a", newline="", encoding="utf-8")
             self._writer = csv.writer(self._file)

@@ -626,6 +626,35 @@ class Scene:
             writer.set_events(Events(**core.events()))
 
 
+def resume(
+    directory: str | pathlib.Path,
+    progress: bool = True,
+    checkpoint_every_s: float | None = None,
+    checkpoint_every_steps: int | None = None,
+    movie_every_pa: float | None = None,
+) -> Run:
+    """Continues the stopped run in ``directory`` from its restart file; returns the whole
+    :class:`Run`, equal bit for bit to one never stopped (docs/restart.md).
+
+    The scene is the one the run's ``metadata.json`` stores (a run built from a scene file or
+    table; for another, use ``Scene.run(out=directory, resume=True)`` with the same scene). The
+    output settings may be changed (None: those of the stopped run).
+    """
+    from . import cli, scenefile
+
+    config = cli.resume_config(directory)
+    output = config.setdefault("output", {})
+    for key, value in (
+        ("checkpoint_every_s", checkpoint_every_s),
+        ("checkpoint_every_steps", checkpoint_every_steps),
+        ("movie_every_Pa", movie_every_pa),
+    ):
+        if value is not None:
+            output[key] = value
+    scene = Scene.from_config(scenefile.validate(config))
+    return scene.run(progress=progress, out=str(directory), resume=True)
+
+
 def _physics_options(options: dict[str, Any]) -> dict[str, Any]:
     """The options that decide the numbers, as JSON would return them."""
     kept = {k: v for k, v in options.items() if k not in OUTPUT_OPTIONS}
