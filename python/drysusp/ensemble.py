@@ -309,24 +309,33 @@ def _fill_from_run(row: dict[str, Any], run: Any) -> None:
 def run_member(member: Mapping[str, Any], directory: str, threads: int) -> dict[str, Any]:
     """Runs one member into ``directory`` and returns its summary row; never raises for a failed run.
 
-    A partial directory left by an earlier attempt is removed first. The completion marker
+    A partial directory left by an earlier attempt continues from its restart file (so a killed
+    or preempted member loses at most one checkpoint interval, docs/restart.md); one without a
+    usable restart file is removed and the member runs from the start. The completion marker
     ``member.json`` (the member and its row) is written last, for a finished or failed member;
-    an interrupted member gets none, so a resumed ensemble reruns it.
+    an interrupted member gets none, so a resumed ensemble continues it.
     """
     from . import results
     from ._core import SimulationError
     from .scene import Scene
 
     path = pathlib.Path(directory)
-    if path.exists():
-        shutil.rmtree(path)
-    path.mkdir(parents=True)
     config = copy.deepcopy(member["config"])
     config["solver"]["threads"] = int(threads)
     row = _blank_row(member)
     started = time.perf_counter()
     try:
-        run = Scene.from_config(config).run(progress=False, out=str(path))
+        run = None
+        if (path / io.RESTART_FILE).exists():
+            try:
+                run = Scene.from_config(config).run(progress=False, out=str(path), resume=True)
+            except (io.ResultsError, FileNotFoundError):
+                run = None  # a damaged or foreign restart file: the member starts afresh
+        if run is None:
+            if path.exists():
+                shutil.rmtree(path)
+            path.mkdir(parents=True)
+            run = Scene.from_config(config).run(progress=False, out=str(path))
         row["status"] = "finished" if run.metadata.get("status") == "finished" else "interrupted"
         _fill_from_run(row, run)
     except SimulationError as exc:
