@@ -481,6 +481,7 @@ class Scene:
 
         def checkpoint(steps: int) -> None:
             assert writer is not None and checkpoints is not None
+            began = time.perf_counter()
             self._collect(core, rows, snapshots, writer)
             state = writer.counts()
             state.update(
@@ -489,8 +490,9 @@ class Scene:
                 options=_physics_options(self.options),
                 resumed=metadata.get("resumed", 0),
             )
-            writer.write_restart(core.checkpoint(json.dumps(state)))
-            checkpoints.done(steps)
+            data = core.checkpoint(json.dumps(state))
+            writer.write_restart(data)
+            checkpoints.done(steps, time.perf_counter() - began, len(data))
 
         try:
             if core.stage == "relaxing":
@@ -565,6 +567,9 @@ class Scene:
                 else {}
             )
             metadata.update(extra)
+            if checkpoints is not None:
+                extra["checkpoints"] = checkpoints.report()
+                metadata.update(extra)
             if writer is not None:
                 writer.set_events(events)
                 if status in ("finished", "failed"):
@@ -679,6 +684,9 @@ class _Checkpoints:
         self.every_steps = every_steps
         self.last_time = time.perf_counter()
         self.last_steps: int | None = None
+        self.written = 0
+        self.seconds = 0.0
+        self.size = 0
 
     def budget(self, chunk: int, steps: int) -> int:
         """Steps to the next chunk boundary, stopping at the next multiple of ``every_steps``."""
@@ -691,9 +699,16 @@ class _Checkpoints:
             return True
         return self.every_s is not None and time.perf_counter() - self.last_time >= self.every_s
 
-    def done(self, steps: int) -> None:
+    def done(self, steps: int, seconds: float, size: int) -> None:
         self.last_time = time.perf_counter()
         self.last_steps = steps
+        self.written += 1
+        self.seconds += seconds
+        self.size = max(self.size, size)
+
+    def report(self) -> dict[str, Any]:
+        """For the metadata: restart files written, wall seconds spent on them, largest bytes."""
+        return {"written": self.written, "wall_time_s": self.seconds, "largest_bytes": self.size}
 
 
 def _curve_columns() -> tuple[tuple[str, str], ...]:

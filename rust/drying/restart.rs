@@ -304,3 +304,87 @@ pub fn peek_relaxed_positions(r: &Reader<'_>) -> Result<Vec<V2>> {
     ahead.expect(TAG, "drying")?;
     ahead.v2s()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::forces::capillary::CapillaryModel;
+    use crate::solver::explicit::{Effects, EngineOptions};
+    use crate::solver::scenes::random_packing;
+
+    fn new_run(seed: u64, threads: usize) -> DryingRun {
+        let p = random_packing(0.12e-3, 0.08e-3, 20e-6, 4e-6, 24e-6, 0.4, 0.5e-6, seed).unwrap();
+        let m = Material::fly_ash();
+        let effects =
+            Effects::from_names(&["interparticle", "faces", "damping", "capillary"]).unwrap();
+        let options = EngineOptions { effects, threads: Some(threads), ..Default::default() };
+        let engine = Engine::new(&p.positions, &p.radii, p.width, &m, options).unwrap();
+        let options = DryingOptions {
+            rate: 1e10,
+            p_max: 60e3,
+            front_update: FrontUpdate::EveryKSteps(3),
+            capillary: CapillaryModel::Full,
+            curve_every: 1e3,
+            record_at: vec![5e3, 20e3],
+            height: p.height,
+            film: 20e-6,
+            programme: Default::default(),
+        };
+        let mut run = DryingRun::new(engine, &m, options).unwrap();
+        run.set_movie_every(Some(7e3)).unwrap();
+        run
+    }
+
+    fn records(run: &mut DryingRun) -> String {
+        let frames: Vec<_> = run.take_frames().iter().map(|f| (f.pressure, f.step)).collect();
+        let snapshots: Vec<_> =
+            run.take_snapshots().iter().map(|s| (s.pressure, s.positions.clone())).collect();
+        format!("{:?}{snapshots:?}{frames:?}", run.take_rows())
+    }
+
+    fn saved(run: &DryingRun) -> Vec<u8> {
+        let mut w = Writer::new();
+        run.write_state(&mut w).unwrap();
+        w.finish()
+    }
+
+    /// A run restored from its restart file (on another thread count) takes the same steps with
+    /// the same numbers as the run it was saved from.
+    #[test]
+    fn a_restored_run_continues_bit_for_bit() {
+        let mut a = new_run(7, 1);
+        a.advance(400).unwrap();
+        records(&mut a);
+        let file = saved(&a);
+        let mut b = new_run(7, 2);
+        let mut r = Reader::open(&file).unwrap();
+        b.read_state(&mut r).unwrap();
+        r.end().unwrap();
+        let (fa, fb) = (a.front().unwrap(), b.front().unwrap());
+        assert_eq!(format!("{fa:?}"), format!("{fb:?}"));
+        assert_eq!(fa.walk_hint(), fb.walk_hint());
+        assert_eq!(saved(&b), file);
+        while !a.advance(500).unwrap() {}
+        while !b.advance(500).unwrap() {}
+        let (ra, rb) = (records(&mut a), records(&mut b));
+        assert!(ra.len() > 1000);
+        assert_eq!(ra, rb);
+        assert_eq!(format!("{:?}", a.entries()), format!("{:?}", b.entries()));
+        assert_eq!(format!("{:?}", a.end()), format!("{:?}", b.end()));
+        assert_eq!(a.engine().stats(), b.engine().stats());
+    }
+
+    /// The state of another specimen, or with undrained records, is refused.
+    #[test]
+    fn a_restart_file_of_another_run_is_refused() {
+        let mut a = new_run(7, 1);
+        a.advance(50).unwrap();
+        let mut w = Writer::new();
+        assert!(a.write_state(&mut w).is_err()); // the rows are not taken yet
+        records(&mut a);
+        let file = saved(&a);
+        let mut other = new_run(8, 1);
+        let err = other.read_state(&mut Reader::open(&file).unwrap()).unwrap_err();
+        assert!(err.to_string().starts_with("restart:"), "{err}");
+    }
+}
