@@ -31,7 +31,9 @@ def one(out: pathlib.Path, every_s: float, quick: bool) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--quick", action="store_true", help="the quick scene")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument(
@@ -49,7 +51,9 @@ def main(argv: list[str] | None = None) -> int:
                 results[s].append(res)
                 print(f"repeat {r + 1}, every {s:g} s: {res}", file=sys.stderr, flush=True)
     base = statistics.median(x["wall_s"] for x in results[intervals[0]])
-    print(f"scene: {'quick' if args.quick else 'standard'}, particles {results[intervals[0]][0]['particles']}")
+    print(
+        f"scene: {'quick' if args.quick else 'standard'}, particles {results[intervals[0]][0]['particles']}"
+    )
     for s in intervals:
         walls = [x["wall_s"] for x in results[s]]
         med = statistics.median(walls)

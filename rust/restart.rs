@@ -208,7 +208,10 @@ impl<'a> Reader<'a> {
     /// Fails unless every byte was read.
     pub fn end(&self) -> Result<()> {
         if self.at != self.data.len() {
-            return Err(corrupt(format!("inconsistent: {} bytes left over", self.data.len() - self.at)));
+            return Err(corrupt(format!(
+                "inconsistent: {} bytes left over",
+                self.data.len() - self.at
+            )));
         }
         Ok(())
     }

@@ -10,9 +10,7 @@ Every run is the quick scene (~6 s); the whole file takes about a minute on two 
 from __future__ import annotations
 
 import json
-import os
 import pathlib
-import shutil
 import signal
 import struct
 import subprocess
@@ -91,7 +89,9 @@ def reference(tmp_path_factory):
 
 def _assert_same_run(a: pathlib.Path, b: pathlib.Path) -> None:
     assert (a / "curve.csv").read_bytes() == (b / "curve.csv").read_bytes()
-    assert json.loads((a / "events.json").read_text()) == json.loads((b / "events.json").read_text())
+    assert json.loads((a / "events.json").read_text()) == json.loads(
+        (b / "events.json").read_text()
+    )
     meta_a = json.loads((a / "metadata.json").read_text())
     meta_b = json.loads((b / "metadata.json").read_text())
     assert meta_b["status"] == "finished"
@@ -266,3 +266,53 @@ def test_movie_frames_every_so_many_pa_and_the_gif(reference, tmp_path):
     with Image.open(tmp_path / "figs" / "movie.gif") as gif:
         assert gif.n_frames == len(frames)
     assert cli.main(["show", str(reference), "--movie"]) == 2  # a run without frames
+
+
+def test_evaporation_control_and_a_rewetting_in_progress_are_restored():
+    """Under evaporation control with curing (schedule, rewetting, jumps, rewets), a core restored
+    from the restart file of any chunk takes the next chunks with the same rows and events."""
+    base = _quick_scene()
+    scene = drysusp.Scene.drying(
+        base.specimen,
+        base.material,
+        p_max=100e3,
+        record_at=[0],
+        control="evaporation",
+        evaporation_rate=0.5 / 3600.0,
+        time_acceleration=1e6,
+        curing={"threshold": 200.0, "rewet_to": 100.0},
+        time_max=100.0,
+    )
+    o = scene.options
+    relax = (
+        o["relax_max_steps"],
+        o["relax_displacement_tolerance"],
+        o["relax_force_tolerance"],
+        o["relax_force_reference"],
+        o["relax_method"],
+    )
+    a = scene._core_run()
+    a.relax(*relax)
+    a.start_drying()
+    chunk = 50
+    saved, rows, events, pressures = [], [], [], []
+    done = False
+    while not done:
+        done = a.advance(chunk)
+        rows.append(a.take_rows().tobytes())
+        a.take_snapshots()
+        events.append(a.events())
+        pressures.append(a.pressure)
+        saved.append(a.checkpoint("{}"))
+    # A chunk after which the pressure falls ends inside a rewetting.
+    falling = [k for k in range(1, len(rows) - 3) if pressures[k + 1] < pressures[k]]
+    assert falling, "no rewetting: the check proves nothing"
+    assert events[-1]["rewets"], events[-1]
+    for k in (0, falling[0], len(rows) - 3):
+        b = scene._core_run()
+        assert b.restore(saved[k]) == "{}"
+        for j in range(k + 1, min(k + 4, len(rows))):
+            b.advance(chunk)
+            assert b.take_rows().tobytes() == rows[j], (k, j)
+            b.take_snapshots()
+            assert b.events() == events[j]

@@ -79,7 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="gif",
         help="movie format (mp4 needs ffmpeg)",
     )
-    show.add_argument("--fps", type=float, default=10.0, help="movie frames per second")
+    show.add_argument("--fps", type=int, default=10, help="movie frames per second (default 10)")
 
     try:
         from . import study

@@ -124,7 +124,10 @@ class CurveWriter:
             except OSError as exc:
                 raise ResultsError(f"{path}: cannot read the curve to resume: {exc}") from exc
             complete = [line for line in lines[1 : keep_rows + 1] if line.endswith(b"\n")]
-            if not lines or lines[0].rstrip(b"\r\n").decode(errors="replace").split(",") != CURVE_HEADER:
+            if (
+                not lines
+                or lines[0].rstrip(b"\r\n").decode(errors="replace").split(",") != CURVE_HEADER
+            ):
                 raise ResultsError(f"{path}: not a drysusp curve, cannot resume")
             if len(complete) < keep_rows:
                 raise ResultsError(

@@ -14,7 +14,7 @@ def write(
     directory: str | pathlib.Path,
     out: str | pathlib.Path | None = None,
     fmt: str = "gif",
-    fps: float = 10.0,
+    fps: int = 10,
     dpi: int = 80,
 ) -> pathlib.Path:
     """Writes ``movie.gif`` (or ``movie.mp4``) of the run in ``directory`` to ``out`` (default:
@@ -27,8 +27,8 @@ def write(
 
     if fmt not in ("gif", "mp4"):
         raise ValueError(f"fmt: must be 'gif' or 'mp4', got {fmt!r}")
-    if not fps > 0:
-        raise ValueError(f"fps: must be > 0 frames per second, got {fps!r}")
+    if isinstance(fps, bool) or not isinstance(fps, int) or fps < 1:
+        raise ValueError(f"fps: must be an integer >= 1 frames per second, got {fps!r}")
     particles, frames = load_movie(directory)
     width, height = float(particles["width"]), float(particles["height"])
     radii = particles["radii"]

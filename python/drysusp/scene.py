@@ -467,9 +467,7 @@ class Scene:
         if writer is not None and self.options["movie_every_pa"] is not None:
             writer.start_movie(self.specimen.radii, self.specimen.width, self.specimen.height)
         checkpoints = (
-            _Checkpoints(
-                self.options["checkpoint_every_s"], self.options["checkpoint_every_steps"]
-            )
+            _Checkpoints(self.options["checkpoint_every_s"], self.options["checkpoint_every_steps"])
             if writer is not None and self.options["solver"] != "implicit"
             else None
         )
@@ -483,7 +481,7 @@ class Scene:
             assert writer is not None and checkpoints is not None
             began = time.perf_counter()
             self._collect(core, rows, snapshots, writer)
-            state = writer.counts()
+            state: dict[str, Any] = dict(writer.counts())
             state.update(
                 relaxation=relax_report,
                 wall_time_s=earlier_wall + time.perf_counter() - started,
@@ -521,6 +519,7 @@ class Scene:
                     f"relaxation: {relax_report['outcome']} after {relax_report['steps']} steps"
                 )
                 core.start_drying()
+            assert relax_report is not None
             relax_steps = int(relax_report["steps"])
             drying_started = time.perf_counter()
             finished = False
@@ -670,7 +669,9 @@ def _optional_interval(name: str, value: Any, unit: str) -> float | None:
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
-        raise ValueError(f"{name}: must be None or a finite number >= 0 {unit} (0 = off), got {value!r}")
+        raise ValueError(
+            f"{name}: must be None or a finite number >= 0 {unit} (0 = off), got {value!r}"
+        )
     if not math.isfinite(value):
         raise ValueError(f"{name}: must be finite, got {value!r}")
     return float(value) if value > 0 else None
@@ -695,7 +696,11 @@ class _Checkpoints:
         return max(1, min(chunk, self.every_steps - steps % self.every_steps))
 
     def due(self, steps: int) -> bool:
-        if self.every_steps is not None and steps % self.every_steps == 0 and steps != self.last_steps:
+        if (
+            self.every_steps is not None
+            and steps % self.every_steps == 0
+            and steps != self.last_steps
+        ):
             return True
         return self.every_s is not None and time.perf_counter() - self.last_time >= self.every_s
 

@@ -20,7 +20,9 @@ fn solid_in(r: &mut Reader<'_>) -> Result<Solid> {
         -3 => Solid::Bottom,
         -4 => Solid::LeftRim,
         -5 => Solid::RightRim,
-        other => return Err(Error::invalid("restart", format!("inconsistent: solid code {other}"))),
+        other => {
+            return Err(Error::invalid("restart", format!("inconsistent: solid code {other}")))
+        }
     })
 }
 
@@ -157,7 +159,11 @@ impl Front {
             .collect::<Result<Vec<_>>>()?;
         let dry_arcs = (0..r.len(24)?)
             .map(|_| {
-                Ok(DryArc { particle: r.u64()? as usize, start_angle: r.f64()?, end_angle: r.f64()? })
+                Ok(DryArc {
+                    particle: r.u64()? as usize,
+                    start_angle: r.f64()?,
+                    end_angle: r.f64()?,
+                })
             })
             .collect::<Result<Vec<_>>>()?;
         let dry_segments = (0..r.len(40)?)

@@ -2,9 +2,9 @@
 //! interpreter lock released; results are drained into numpy arrays between chunks.
 
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::types::PyBytes;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
+use pyo3::types::PyBytes;
 use pyo3::types::PyDict;
 
 use super::material::PyMaterial;
@@ -419,7 +419,9 @@ impl PyDryingRun {
     /// The complete dynamic state as the bytes of a restart file, with `note` (the caller's
     /// record of the results written so far) inside. Take the rows, snapshots and frames first.
     fn checkpoint<'py>(&self, py: Python<'py>, note: &str) -> PyResult<Bound<'py, PyBytes>> {
-        use crate::drying::{write_header, write_relaxing, RestartHeader, STAGE_DRYING, STAGE_RELAXING};
+        use crate::drying::{
+            write_header, write_relaxing, RestartHeader, STAGE_DRYING, STAGE_RELAXING,
+        };
         let mut w = crate::restart::Writer::new();
         let header = |stage| RestartHeader {
             fingerprint: self.fingerprint,
@@ -451,10 +453,14 @@ impl PyDryingRun {
     fn restore(&mut self, data: &[u8]) -> PyResult<String> {
         use crate::drying::{peek_relaxed_positions, read_header, read_relaxing, STAGE_DRYING};
         let Stage::Relaxing(relaxing, current, pending) = &mut self.stage else {
-            return Err(PyRuntimeError::new_err("restore: only a run that has not started can be restored"));
+            return Err(PyRuntimeError::new_err(
+                "restore: only a run that has not started can be restored",
+            ));
         };
         if current.is_some() || pending.is_some() || relaxing.stats().steps > 0 {
-            return Err(PyRuntimeError::new_err("restore: only a run that has not started can be restored"));
+            return Err(PyRuntimeError::new_err(
+                "restore: only a run that has not started can be restored",
+            ));
         }
         let mut r = crate::restart::Reader::open(data).map_err(to_py_err)?;
         let header = read_header(&mut r).map_err(to_py_err)?;
@@ -476,10 +482,14 @@ impl PyDryingRun {
             }
             let relaxed = peek_relaxed_positions(&r).map_err(to_py_err)?;
             if relaxed.len() != self.radii.len() {
-                return Err(to_py_err(crate::Error::invalid("restart", "inconsistent: particle counts differ")));
+                return Err(to_py_err(crate::Error::invalid(
+                    "restart",
+                    "inconsistent: particle counts differ",
+                )));
             }
             let mut options = self.engine_options.clone();
-            options.skin = options.skin.or(Some(crate::drying::DRYING_SKIN_FACTOR * relaxing.law().cutoff()));
+            options.skin =
+                options.skin.or(Some(crate::drying::DRYING_SKIN_FACTOR * relaxing.law().cutoff()));
             let engine = Engine::with_law(
                 &relaxed,
                 &self.radii,
@@ -489,7 +499,8 @@ impl PyDryingRun {
                 options,
             )
             .map_err(to_py_err)?;
-            let mut run = DryingRun::new(engine, &self.material, self.options.clone()).map_err(to_py_err)?;
+            let mut run =
+                DryingRun::new(engine, &self.material, self.options.clone()).map_err(to_py_err)?;
             run.read_state(&mut r).map_err(to_py_err)?;
             r.end().map_err(to_py_err)?;
             run.set_movie_every(self.movie_every).map_err(to_py_err)?;

@@ -110,9 +110,9 @@ impl Engine {
         self.compute_forces();
         self.stats = stats;
         let same = |a: &[V2], b: &[V2]| {
-            a.iter().zip(b).all(|(x, y)| {
-                x.x.to_bits() == y.x.to_bits() && x.y.to_bits() == y.y.to_bits()
-            })
+            a.iter()
+                .zip(b)
+                .all(|(x, y)| x.x.to_bits() == y.x.to_bits() && x.y.to_bits() == y.y.to_bits())
         };
         if !same(&self.particles.force, &force) || self.dt.to_bits() != dt.to_bits() {
             return Err(mismatch("the forces or the time step rebuilt from it"));
