@@ -8,8 +8,8 @@ directory ``out/members/<id>/`` (read it with :func:`drysusp.load`) and, last, i
 marker ``member.json``; the ensemble writes ``summary.csv``/``summary.json`` (one row per
 member), ``statistics.csv`` (median, mean, coefficient of variation, min and max per grid point)
 and the figures ``curves.png`` and ``events.png``. A member that fails is a row with status
-``failed`` and its message; ``resume=True`` skips the members that hold a marker and reruns the
-others. The physics runs in the Rust engine; nothing here touches particles.
+``failed`` and its message; ``resume=True`` skips the members that hold a marker and continues the
+others from their restart files (docs/restart.md), or reruns them where there is none. The physics runs in the Rust engine; nothing here touches particles.
 
 Units: SI (m, Pa, kg/m^2, s), named in every column header.
 """
@@ -517,7 +517,8 @@ def ensemble(
         scheduler: address of an existing Dask scheduler (``tcp://host:8786``) instead of a
             local cluster; each member then runs on ``threads_per_member`` threads (default 1).
         resume: continue the ensemble in ``out``: members with a completion marker are kept,
-            the others (re)run. Without it ``out`` must not hold an ensemble already. With
+            the others continue from their restart files (or run again where there is none).
+            Without it ``out`` must not hold an ensemble already. With
             ``resume`` and no scene, seeds and grid the stored plan is taken.
         quick: the small ``--quick`` version of the scene (:data:`drysusp.scenefile.QUICK_OVERRIDES`).
         progress: a line per finished member on stderr (done, running, failed, time left).
