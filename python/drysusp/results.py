@@ -216,6 +216,8 @@ class RunWriter:
         (self.directory / "vtk").mkdir(exist_ok=True)
         io.write_json(self.directory / "metadata.json", self.metadata)
         if resume is None:
+            # A fresh run: a restart file left by an earlier run here is not its own.
+            (self.directory / io.RESTART_FILE).unlink(missing_ok=True)
             io.write_json(self.directory / "events.json", Events().to_dict())
             self._curve = io.CurveWriter(self.directory / "curve.csv")
             self._kept_rows = 0

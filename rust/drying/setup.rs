@@ -23,6 +23,19 @@ pub fn drying_engine(
     Engine::with_law(&positions, &radii, relaxed.width(), material, relaxed.law().clone(), options)
 }
 
+/// The engine [`drying_engine`] builds, from relaxed `positions` (input order, m) given apart
+/// from the relaxed engine (`like`: its radii, mold and law): a restart file's drying stage.
+pub fn drying_engine_at(
+    like: &Engine,
+    positions: &[V2],
+    material: &Material,
+    mut options: EngineOptions,
+) -> Result<Engine> {
+    let radii = like.in_input_order(&like.particles().radius);
+    options.skin = options.skin.or(Some(DRYING_SKIN_FACTOR * like.law().cutoff()));
+    Engine::with_law(positions, &radii, like.width(), material, like.law().clone(), options)
+}
+
 /// Default Verlet skin of the drying engine, in units of the force cutoff (the relaxation keeps
 /// the engine's default, `solver::explicit::DEFAULT_SKIN_FACTOR` = 0.25). The skin changes the
 /// work, never the numbers (`docs/engine.md`). Drying moves the surface particles far more than

@@ -487,16 +487,11 @@ impl PyDryingRun {
                     "inconsistent: particle counts differ",
                 )));
             }
-            let mut options = self.engine_options.clone();
-            options.skin =
-                options.skin.or(Some(crate::drying::DRYING_SKIN_FACTOR * relaxing.law().cutoff()));
-            let engine = Engine::with_law(
+            let engine = crate::drying::drying_engine_at(
+                relaxing,
                 &relaxed,
-                &self.radii,
-                relaxing.width(),
                 &self.material,
-                relaxing.law().clone(),
-                options,
+                self.engine_options.clone(),
             )
             .map_err(to_py_err)?;
             let mut run =
