@@ -8,8 +8,8 @@ directory ``out/members/<id>/`` (read it with :func:`drysusp.load`) and, last, i
 marker ``member.json``; the ensemble writes ``summary.csv``/``summary.json`` (one row per
 member), ``statistics.csv`` (median, mean, coefficient of variation, min and max per grid point)
 and the figures ``curves.png`` and ``events.png``. A member that fails is a row with status
-``failed`` and its message; ``resume=True`` skips the members that hold a marker and reruns the
-others. The physics runs in the Rust engine; nothing here touches particles.
+``failed`` and its message; ``resume=True`` skips the members that hold a marker and continues the
+others from their restart files (docs/restart.md), or reruns them where there is none. The physics runs in the Rust engine; nothing here touches particles.
 
 Units: SI (m, Pa, kg/m^2, s), named in every column header.
 """
@@ -317,24 +317,33 @@ def _fill_from_run(row: dict[str, Any], run: Any) -> None:
 def run_member(member: Mapping[str, Any], directory: str, threads: int) -> dict[str, Any]:
     """Runs one member into ``directory`` and returns its summary row; never raises for a failed run.
 
-    A partial directory left by an earlier attempt is removed first. The completion marker
+    A partial directory left by an earlier attempt continues from its restart file (so a killed
+    or preempted member loses at most one checkpoint interval, docs/restart.md); one without a
+    usable restart file is removed and the member runs from the start. The completion marker
     ``member.json`` (the member and its row) is written last, for a finished or failed member;
-    an interrupted member gets none, so a resumed ensemble reruns it.
+    an interrupted member gets none, so a resumed ensemble continues it.
     """
     from . import results
     from ._core import SimulationError
     from .scene import Scene
 
     path = pathlib.Path(directory)
-    if path.exists():
-        shutil.rmtree(path)
-    path.mkdir(parents=True)
     config = copy.deepcopy(member["config"])
     config["solver"]["threads"] = int(threads)
     row = _blank_row(member)
     started = time.perf_counter()
     try:
-        run = Scene.from_config(config).run(progress=False, out=str(path))
+        run = None
+        if (path / io.RESTART_FILE).exists():
+            try:
+                run = Scene.from_config(config).run(progress=False, out=str(path), resume=True)
+            except (io.ResultsError, FileNotFoundError):
+                run = None  # a damaged or foreign restart file: the member starts afresh
+        if run is None:
+            if path.exists():
+                shutil.rmtree(path)
+            path.mkdir(parents=True)
+            run = Scene.from_config(config).run(progress=False, out=str(path))
         row["status"] = "finished" if run.metadata.get("status") == "finished" else "interrupted"
         _fill_from_run(row, run)
     except SimulationError as exc:
@@ -516,7 +525,8 @@ def ensemble(
         scheduler: address of an existing Dask scheduler (``tcp://host:8786``) instead of a
             local cluster; each member then runs on ``threads_per_member`` threads (default 1).
         resume: continue the ensemble in ``out``: members with a completion marker are kept,
-            the others (re)run. Without it ``out`` must not hold an ensemble already. With
+            the others continue from their restart files (or run again where there is none).
+            Without it ``out`` must not hold an ensemble already. With
             ``resume`` and no scene, seeds and grid the stored plan is taken.
         quick: the small ``--quick`` version of the scene (:data:`drysusp.scenefile.QUICK_OVERRIDES`).
         progress: a line per finished member on stderr (done, running, failed, time left).

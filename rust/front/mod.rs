@@ -24,6 +24,7 @@ mod fasthash;
 mod geometry;
 mod measures;
 mod menisci;
+pub(crate) mod restart;
 mod surface;
 
 use fasthash::FastSet;
