@@ -382,4 +382,4 @@ def test_the_relaxation_reports_its_progress_between_chunks():
 def test_the_events_repr_is_one_short_line(small_run):
     run, _ = small_run
     text = repr(run.events)
-    assert "\n" not in text and len(text) < 200 and text.startswith("Events(air_entry=")
+    assert "\n" not in text and len(text) < 200 and text.startswith("Events(breach=")
