@@ -12,7 +12,7 @@ python3 -m venv --clear "$venv"
 "$venv/bin/python" -m pip install --quiet "maturin>=1.9,<2.0" "ruff>=0.6,<1"
 
 cargo fmt --check
-PYO3_PYTHON="$(realpath "$venv/bin/python")" cargo clippy --release --all-targets --features python -- -D warnings
+PYO3_PYTHON="$(realpath -s "$venv/bin/python")" cargo clippy --release --all-targets --features python -- -D warnings
 cargo clippy --release --all-targets -- -D warnings
 "$venv/bin/ruff" check python tests benches scripts
 "$venv/bin/ruff" format --check python tests benches scripts
