@@ -124,6 +124,9 @@ def quick_run(model):
         record_at=[0],
         capillary_forces=model,
         relax_max_steps=50_000,
+        # The scene this check was built on: with gravity the caps happen not to throw a
+        # particle out of it.
+        gravity=False,
     )
     return scene.run(progress=False)
 

@@ -948,13 +948,15 @@ class Ensemble:
         return ax
 
     def plot_events(self) -> Any:
-        """Histograms of the water loss at 40 kPa and the air-entry, crack and end pressures, per grid point."""
+        """Histograms of the water loss at 40 kPa and the breach, knee, air-entry, crack and end pressures, per grid point."""
         import matplotlib.pyplot as plt
         from matplotlib.ticker import MaxNLocator
 
         fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(3.2 * len(QUANTITIES), 3.0))
         labels = {
             "water_loss_at_40kPa": "water loss at 40 kPa [kg/m$^2$]",
+            "breach_pressure": "local breach [kPa]",
+            "knee_pressure": "knee [kPa]",
             "air_entry_pressure": "first air entry [kPa]",
             "crack_pressure": "crack initiation [kPa]",
             "end_pressure": "end [kPa]",
