@@ -381,6 +381,8 @@ def _fig4_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
         ax.plot(
             vals, [y] * len(vals), "o", color="black", label="drysusp (seeds)" if k == 0 else None
         )
+        if not vals:
+            ax.text(102, y, "not reached", ha="right", va="center", fontsize=7)
         if check.paper:
             ax.plot(
                 [check.paper / kPa],
