@@ -62,7 +62,7 @@ macro_rules! dry {
         opts.effects = Effects { capillary: true, ..Effects::relaxation() };
         let de = drying_engine(&e, &m, opts).unwrap();
         let dopts = DryingOptions { rate: 1e8, p_max: 1e5, front_update: FrontUpdate::EveryKSteps(10), capillary: CapillaryModel::Full,
-            curve_every: 250.0, record_at: vec![0.0, 4e3, 1e4, 4e4], height: s.height, film: s.film };
+            curve_every: 250.0, record_at: vec![0.0, 4e3, 1e4, 4e4], height: s.height, film: s.film, programme: Default::default() };
         DryingRun::new(de, &m, dopts).unwrap()
     }};
 }
@@ -82,6 +82,7 @@ fn main() {
             if da || db { break; }
         }
         ratios.sort_by(f64::total_cmp);
+        println!("positions bitwise equal at the end: {}", a.engine().particles().position == b.engine().particles().position);
         println!("drying on {threads} threads: old {ta:.2} s new {tb:.2} s, old/new {:.3}, median chunk ratio {:.3}, steps {}", ta / tb, ratios[ratios.len() / 2], a.steps());
         return;
     }
@@ -99,6 +100,8 @@ fn main() {
     }
     for v in [&mut ta, &mut tb, &mut ratios] { v.sort_by(f64::total_cmp); }
     let m = bursts / 2;
+    let same = a.particles().position == b.particles().position;
+    println!("positions bitwise equal after {bursts} x {n} steps: {same}");
     println!("threads {threads}: old min {:.1} med {:.1} us/step ({:.3e}/s) | new min {:.1} med {:.1} us/step ({:.3e}/s) | old/new median ratio {:.3}",
         ta[0]*1e6, ta[m]*1e6, np/ta[0], tb[0]*1e6, tb[m]*1e6, np/tb[0], ratios[m]);
 }

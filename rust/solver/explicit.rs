@@ -372,16 +372,22 @@ fn pair_sums_of_part(
     let cutoff = law.cutoff();
     out.fill(PairSum::default());
     // Pairs from below the range come first in every member's list order. The entries are sorted
-    // by pair index, and the pairs by their i, so they lead each member's entries.
-    for (k, sum) in (start..end).zip(out.iter_mut()) {
-        for &code in list.entries_of(k) {
-            let p = &list.pairs[(code >> 1) as usize];
-            if p.i as usize >= start {
-                break;
-            }
-            if let Some((f, stiffness)) = pair_force(law, cutoff, p, position) {
-                // x * -1 is exact: the same bits as the owner of i subtracting.
-                sum.add(f * -1.0, stiffness);
+    // by pair index, and the pairs by their i, so they lead each member's entries: a pair is from
+    // below iff its index is below the first pair listed from `start`. Comparing the index
+    // decides without loading the pair (a cache miss per particle, ~12 % of this function's
+    // samples in a drying run, `perf`), and the first part (all of one thread's) has none.
+    let below = list.pair_starts[start];
+    if below > 0 {
+        for (k, sum) in (start..end).zip(out.iter_mut()) {
+            for &code in list.entries_of(k) {
+                if code >> 1 >= below {
+                    break;
+                }
+                let p = &list.pairs[(code >> 1) as usize];
+                if let Some((f, stiffness)) = pair_force(law, cutoff, p, position) {
+                    // x * -1 is exact: the same bits as the owner of i subtracting.
+                    sum.add(f * -1.0, stiffness);
+                }
             }
         }
     }
