@@ -2,11 +2,13 @@
 
 Square specimens of the default scene's kind (4-32 um, 50 % content, seed 1, film 1/4 of the
 height), sides chosen for about N particles each. Per size: the engine's time per particle-step
-on one thread (`drysusp.Simulation(...).step`, effects interparticle + faces + damping at the
-relaxation's damping 2e6 1/s and beta 0.2, the generated packing relaxing, after 200 warm-up steps; median of `--repeats` timings of `--steps` steps), the time of one front at
-10 kPa (`drysusp.front.compute`, median of `--repeats`), and the growth of the process's peak
-memory while the engine was built and stepped (bytes per particle; ru_maxrss, so only sizes
-larger than every one before show it). At the end the exponents of a log-log fit (cost ~ N^b).
+on one thread (`drysusp.Simulation(...).step`, effects interparticle + faces + damping, at the
+relaxation's damping 2e6 1/s and beta 0.2, the generated packing relaxing, after 200 warm-up
+steps; median of `--repeats` timings of `--steps` steps), the time of one front at 10 kPa
+(`drysusp.front.compute`, which includes building the Python `Front`; median of `--repeats`),
+and the growth of the process's peak memory while the engine was built and stepped (bytes per
+particle; ru_maxrss, so only a size larger than every one before shows it). At the end the
+exponents of a log-log fit (cost ~ N^b).
 
     python benches/scaling.py [--sizes 1000 10000 100000] [--steps 200] [--repeats 3]
 """

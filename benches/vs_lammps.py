@@ -97,12 +97,12 @@ def relaxed_disks(cache: Path | None) -> SimpleNamespace:
 class Lammps:
     """The disks in LAMMPS: 2D, gran/hooke, mold faces, viscous damping, nve/sphere."""
 
-    def __init__(self, lammps, disks: SimpleNamespace, inflate: float, dt: float) -> None:
+    def __init__(self, lammps, disks: SimpleNamespace, dt: float) -> None:
         import drysusp  # noqa: PLC0415
 
         m = drysusp.materials.fly_ash()
         n = len(disks.radii)
-        radii = disks.radii + inflate
+        radii = disks.radii
         top = disks.positions[:, 1].max() + 4 * disks.radii.max()
         self.lmp = lmp = lammps.lammps(cmdargs=["-screen", "none", "-log", "none", "-nocite"])
         with tempfile.TemporaryDirectory() as tmp:
@@ -185,7 +185,7 @@ def main() -> None:
     dt = sims[args.threads[0]].dt
     variants = {}
     if lammps is not None:
-        variants["lammps"] = Lammps(lammps, disks, 0.0, dt)
+        variants["lammps"] = Lammps(lammps, disks, dt)
         for name, lmp in variants.items():
             lmp.step(200)
             print(f"{name}: {lmp.contacts()} contacts")
