@@ -747,9 +747,11 @@ def _height_plan(s: Settings) -> list[Case]:
         if s.quick:
             hh = 0.06e-3 + 0.05e-3 * h
             film = hh / 4
-        cases.append(
-            Case(f"H={h}mm", _scene(w, hh, film=film, p_max=s.p_max(45e3)), s.seeds_for(1))
-        )
+        config = _scene(w, hh, film=film, p_max=s.p_max(45e3))
+        # The damped relaxation does not converge on the tallest specimen within its step
+        # limit; FIRE does (docs/performance.md), and every height takes the same method.
+        config["relaxation"]["method"] = "fire"
+        cases.append(Case(f"H={h}mm", config, s.seeds_for(1)))
     return cases
 
 
