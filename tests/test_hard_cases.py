@@ -226,6 +226,8 @@ def test_particle_almost_as_wide_as_the_specimen_lets_air_in_at_4_gamma_over_the
         record_at=(0.0,),
         relax_max_steps=1000,
         front_update="every_step",
+        # The built case: without its weight the particle stays where the snapshot shows it.
+        gravity=False,
     ).run(progress=False)
     assert run.events.end["reason"] == "air_reached_bottom"
     entry = run.events.entries[0]
