@@ -1042,22 +1042,11 @@ def run(
         raise ReproduceError("workers: give either workers or scheduler, not both")
     cluster = None
     if scheduler is None:
-        from distributed import LocalCluster
+        from .ensemble import _Cluster, available_cores
 
-        from .ensemble import _local_cluster_config, available_cores
-
-        n = workers or available_cores()
-        import logging
-
-        with _local_cluster_config():
-            cluster = LocalCluster(
-                n_workers=n,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=":0",
-                silence_logs=logging.ERROR,
-            )
-        scheduler = cluster.scheduler_address
+        # The ensemble runner's local cluster, started once: every case's ensemble joins it.
+        cluster = _Cluster(workers, None, available_cores(), None)
+        scheduler = cluster.cluster.scheduler_address
     verdicts = {}
     try:
         for n in names:

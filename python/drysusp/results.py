@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import pathlib
 from collections.abc import Iterator
 from typing import Any
@@ -61,20 +62,15 @@ class Curve:
     def water_loss_at(self, pressure: float) -> float:
         """Water loss (kg/m^2) when the pressure first reaches ``pressure`` (Pa), interpolated
         linearly between the rows around it (under evaporation control the pressure may fall)."""
-        reached = np.nonzero(self.pressure >= pressure)[0] if len(self) else np.zeros(0, dtype=int)
-        if len(self) == 0 or pressure < self.pressure[0] or len(reached) == 0:
+        from .observables import water_loss_at
+
+        value = water_loss_at(self.pressure, self.water_loss, pressure) if len(self) else math.nan
+        if len(self) == 0 or pressure < self.pressure[0] or math.isnan(value):
             raise ValueError(
                 f"pressure: {pressure} Pa lies outside the recorded range "
                 f"[{self.pressure.min() if len(self) else 'nan'}, {self.pressure.max() if len(self) else 'nan'}] Pa"
             )
-        k = int(reached[0])
-        if k == 0 or self.pressure[k] == pressure:
-            return float(self.water_loss[k])
-        p0, p1 = self.pressure[k - 1], self.pressure[k]
-        return float(
-            self.water_loss[k - 1]
-            + (pressure - p0) / (p1 - p0) * (self.water_loss[k] - self.water_loss[k - 1])
-        )
+        return value
 
 
 @dataclasses.dataclass
