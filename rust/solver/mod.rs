@@ -16,6 +16,4 @@ pub use relax::{
 };
 
 #[cfg(test)]
-mod implicit_tests;
-#[cfg(test)]
 mod tests;

@@ -1,171 +1,20 @@
-//! The implicit quasi-static scheme (paper 2.3, Eq. 6): the capillary pressure rises in steps,
-//! and at each step the particles are moved to equilibrium by an iterative matrix stiffness
-//! method on an imaginary truss. The joints are the particle centres (2N unknowns), the members
-//! the pairs within the force cutoff and the particle-face contacts; the member stiffness is the
-//! secant slope of the force-distance curve (or, as an option, its tangent dF/da); the capillary
-//! forces of the water front at the current positions and, if enabled, the buoyant weights are the
-//! joint loads. In every iteration the connectivity and the water front are rebuilt.
-//!
-//! One iteration (docs/implicit.md):
-//! 1. the front at the current positions (air stays where the previous iteration's front had it);
-//! 2. the residual R = internal + face + capillary + gravity forces on each joint;
-//! 3. convergence: the largest |R_i| below `force_tolerance` x the largest member force (with
-//!    `ForceReference::Initial`, at least the largest member force when drying began), and the
-//!    largest displacement of the last iteration below `displacement_tolerance` x that of the
-//!    first iteration (the paper's two criteria);
-//! 4. the stiffness K (member stiffnesses, plus the geometric stiffness F / d of members in
-//!    tension), regularised by lambda (diag K + k_ref) (Levenberg-Marquardt), solved K d = R by a
-//!    Jacobi-preconditioned conjugate gradient or a sparse Cholesky factorisation;
-//! 5. each particle's displacement clipped to the trust radius, then a backtracking line search
-//!    on |R| (front held): the first of d, d/2, d/4, ... that does not raise |R|.
-//!
-//! A step that does not converge in `max_iterations` is retried from the last equilibrium with
-//! half the pressure increment; below `min_increment` the run ends with a `SimulationError` that
-//! names the pressure and the residual, and the results so far are kept.
-//!
-//! Determinism: everything runs on one thread in the fixed input order of the particles.
+//! The imaginary truss of paper 2.3: joints at the particle centres, members between the pairs
+//! within the force cutoff and the particle-face contacts, its residual, stiffness and potential
+//! energy, and the iteration that moves it to equilibrium at one capillary pressure.
 
 use nalgebra::Vector2;
-use nalgebra_sparse::{factorization::CscCholesky, CooMatrix, CscMatrix, CsrMatrix};
+use nalgebra_sparse::{CooMatrix, CsrMatrix};
 
-use crate::error::{require_positive, Error, Result};
+use super::linear::solve_linear;
+use super::options::{ImplicitOptions, Stiffness};
+use crate::error::Result;
 use crate::forces::capillary::CapillaryModel;
 use crate::forces::faces::{face_gaps, face_potential};
 use crate::forces::InterparticleLaw;
 use crate::front::{self, EntryEvent, Front, FrontInput};
 use crate::neighbors::NeighborList;
-use crate::solver::relax::ForceReference;
 
 type V2 = Vector2<f64>;
-
-/// Member stiffness of the truss.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Stiffness {
-    /// The paper's: the secant slope F(a) / (a - a_z) of the force-distance curve through its
-    /// zero a_z (always >= 0 for the model law).
-    #[default]
-    Secant,
-    /// The tangent dF/da where it is positive, the secant elsewhere (beyond the attraction
-    /// maximum, where the tangent would make K indefinite).
-    Tangent,
-}
-
-impl Stiffness {
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "secant" => Ok(Stiffness::Secant),
-            "tangent" => Ok(Stiffness::Tangent),
-            other => Err(Error::invalid(
-                "implicit_stiffness",
-                format!("must be \"secant\" or \"tangent\", got {other:?}"),
-            )),
-        }
-    }
-}
-
-/// The sparse linear solver of one iteration.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum LinearSolver {
-    /// Jacobi-preconditioned conjugate gradient (the default, docs/implicit.md says why).
-    #[default]
-    Cg,
-    /// Sparse Cholesky factorisation (nalgebra-sparse).
-    Cholesky,
-}
-
-impl LinearSolver {
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "cg" => Ok(LinearSolver::Cg),
-            "cholesky" => Ok(LinearSolver::Cholesky),
-            other => Err(Error::invalid(
-                "implicit_linear_solver",
-                format!("must be \"cg\" or \"cholesky\", got {other:?}"),
-            )),
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ImplicitOptions {
-    /// Pressure increment of a step, Pa (the first one when adaptive).
-    pub increment: f64,
-    /// Grow the increment after easy steps (up to `max_increment`), shrink it after hard ones.
-    pub adaptive: bool,
-    /// Largest increment when adaptive, Pa.
-    pub max_increment: f64,
-    /// Smallest increment the fallback halves down to before the run fails, Pa.
-    pub min_increment: f64,
-    /// Last iteration's largest displacement / the first iteration's.
-    pub displacement_tolerance: f64,
-    /// A last displacement below this (m) also meets the displacement criterion: a flocculating
-    /// packing creeps along its soft modes by about (unbalanced force) / k_ref per iteration
-    /// however small the load step was (docs/implicit.md); the relaxation's tolerance per step.
-    pub displacement_floor: f64,
-    /// Largest unbalanced force / largest member force.
-    pub force_tolerance: f64,
-    /// The largest member force now (the paper's), or at least the one when drying began: the
-    /// relaxed packing's pair forces are pN, of the order of the force step at the hard cutoff,
-    /// so relative to them alone the first steps rarely converge (docs/implicit.md).
-    pub force_reference: ForceReference,
-    /// Iterations per attempt at a step.
-    pub max_iterations: u32,
-    pub stiffness: Stiffness,
-    /// Backtracking line search on |R| (off: every clipped step is taken whole).
-    pub line_search: bool,
-    pub linear_solver: LinearSolver,
-}
-
-impl Default for ImplicitOptions {
-    fn default() -> Self {
-        ImplicitOptions {
-            increment: 500.0,
-            adaptive: true,
-            max_increment: 2000.0,
-            min_increment: 7.8125,
-            displacement_tolerance: 1e-3,
-            displacement_floor: 1e-8,
-            force_tolerance: 1e-3,
-            force_reference: ForceReference::Initial,
-            max_iterations: 200,
-            stiffness: Stiffness::Secant,
-            line_search: true,
-            linear_solver: LinearSolver::Cg,
-        }
-    }
-}
-
-impl ImplicitOptions {
-    pub fn validate(&self) -> Result<()> {
-        require_positive("implicit_increment", self.increment, "Pa")?;
-        require_positive("implicit_max_increment", self.max_increment, "Pa")?;
-        require_positive("implicit_min_increment", self.min_increment, "Pa")?;
-        if self.min_increment > self.increment {
-            return Err(Error::invalid(
-                "implicit_min_increment",
-                format!(
-                    "must not exceed implicit_increment = {} Pa, got {} Pa",
-                    self.increment, self.min_increment
-                ),
-            ));
-        }
-        require_positive(
-            "implicit_displacement_tolerance",
-            self.displacement_tolerance,
-            "(ratio)",
-        )?;
-        require_positive("implicit_force_tolerance", self.force_tolerance, "(ratio)")?;
-        crate::error::require_non_negative(
-            "implicit_displacement_floor",
-            self.displacement_floor,
-            "m",
-        )?;
-        if self.max_iterations == 0 {
-            return Err(Error::invalid("implicit_max_iterations", "must be at least 1"));
-        }
-        Ok(())
-    }
-}
 
 /// Largest trust radius, as a fraction of the smallest particle radius (as the explicit engine's
 /// step limit, `MAX_STEP_FRACTION_OF_RADIUS`): no particle passes through another.
@@ -181,8 +30,6 @@ const ARMIJO: f64 = 1e-4;
 /// Bounds of the line search's step fraction.
 const MIN_FRACTION: f64 = 1.0 / 64.0;
 const MAX_FRACTION: f64 = 4.0;
-/// Relative residual of the conjugate gradient.
-const CG_TOLERANCE: f64 = 1e-10;
 
 /// The truss of one specimen: everything an equilibrium search needs besides the positions.
 #[derive(Debug, Clone)]
@@ -479,25 +326,6 @@ impl Truss {
         CsrMatrix::from(&coo)
     }
 
-    /// Solves K d = R; `None` if the factorisation fails (K not positive definite).
-    fn solve_linear(
-        &self,
-        k: &CsrMatrix<f64>,
-        rhs: &[f64],
-        solver: LinearSolver,
-    ) -> Option<Vec<f64>> {
-        match solver {
-            LinearSolver::Cg => Some(conjugate_gradient(k, rhs, CG_TOLERANCE, 4 * rhs.len() + 100)),
-            LinearSolver::Cholesky => {
-                let csc = CscMatrix::from(k);
-                let chol = CscCholesky::factor(&csc).ok()?;
-                let b = nalgebra::DMatrix::from_column_slice(rhs.len(), 1, rhs);
-                let x = chol.solve(&b);
-                Some(x.column(0).iter().copied().collect())
-            }
-        }
-    }
-
     /// Potential energy of the truss with the loads held, J: the members' and faces' potentials
     /// and the weights' minus the work of `loads` (N) from the origin (Eq. 6's Pi = W_int - W_ext;
     /// its gradient is -R).
@@ -654,7 +482,7 @@ impl Truss {
             }
             let k = self.stiffness(&x, &list, options.stiffness, lambda, &eval.residual, trust_max);
             let rhs: Vec<f64> = eval.residual.iter().flat_map(|r| [r.x, r.y]).collect();
-            let Some(d) = self.solve_linear(&k, &rhs, options.linear_solver) else {
+            let Some(d) = solve_linear(&k, &rhs, options.linear_solver) else {
                 lambda = (lambda * 10.0).min(1e6);
                 continue;
             };
@@ -706,189 +534,5 @@ fn ratio(a: f64, b: f64) -> f64 {
         a / b
     } else {
         f64::INFINITY
-    }
-}
-
-/// y = A x for a CSR matrix, row by row in order.
-fn mat_vec(a: &CsrMatrix<f64>, x: &[f64], y: &mut [f64]) {
-    for (row, out) in a.row_iter().zip(y.iter_mut()) {
-        *out = row.col_indices().iter().zip(row.values()).map(|(&c, &v)| v * x[c]).sum();
-    }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// Jacobi-preconditioned conjugate gradient for a symmetric positive definite `a`: x with
-/// |b - A x| <= `tolerance` |b|, or the best after `max_iterations`.
-pub fn conjugate_gradient(
-    a: &CsrMatrix<f64>,
-    b: &[f64],
-    tolerance: f64,
-    max_iterations: usize,
-) -> Vec<f64> {
-    let n = b.len();
-    let mut inv_diag = vec![1.0; n];
-    for (i, row) in a.row_iter().enumerate() {
-        if let Some(p) = row.col_indices().iter().position(|&c| c == i) {
-            let d = row.values()[p];
-            if d > 0.0 {
-                inv_diag[i] = 1.0 / d;
-            }
-        }
-    }
-    let mut x = vec![0.0; n];
-    let mut r = b.to_vec();
-    let b_norm = dot(b, b).sqrt();
-    if b_norm == 0.0 {
-        return x;
-    }
-    let mut z: Vec<f64> = r.iter().zip(&inv_diag).map(|(r, d)| r * d).collect();
-    let mut p = z.clone();
-    let mut rz = dot(&r, &z);
-    let mut ap = vec![0.0; n];
-    for _ in 0..max_iterations {
-        mat_vec(a, &p, &mut ap);
-        let pap = dot(&p, &ap);
-        if !(pap > 0.0) {
-            break;
-        }
-        let alpha = rz / pap;
-        for i in 0..n {
-            x[i] += alpha * p[i];
-            r[i] -= alpha * ap[i];
-        }
-        if dot(&r, &r).sqrt() <= tolerance * b_norm {
-            break;
-        }
-        for i in 0..n {
-            z[i] = r[i] * inv_diag[i];
-        }
-        let rz_new = dot(&r, &z);
-        let beta = rz_new / rz;
-        rz = rz_new;
-        for i in 0..n {
-            p[i] = z[i] + beta * p[i];
-        }
-    }
-    x
-}
-
-/// The pressure programme of the implicit scheme: steps of the increment (landing on the
-/// snapshot pressures and p_max), each solved by [`Truss::equilibrium`] and recorded by the
-/// drying run as the explicit ramp records its steps.
-#[derive(Debug, Clone)]
-pub struct ImplicitDriver {
-    truss: Truss,
-    options: ImplicitOptions,
-    increment: f64,
-    /// The force criterion's floor, N (set at the first step).
-    reference_floor: Option<f64>,
-    /// Iterations of each converged step, for the report.
-    step_iterations: Vec<u32>,
-}
-
-/// Iterations below which an adaptive step grows the increment by `GROWTH`.
-const EASY_ITERATIONS: u32 = 10;
-const GROWTH: f64 = 1.5;
-
-impl ImplicitDriver {
-    pub fn new(truss: Truss, options: ImplicitOptions) -> Result<Self> {
-        options.validate()?;
-        Ok(ImplicitDriver {
-            truss,
-            increment: options.increment,
-            options,
-            reference_floor: None,
-            step_iterations: Vec::new(),
-        })
-    }
-
-    pub fn truss(&self) -> &Truss {
-        &self.truss
-    }
-
-    /// Iterations of each converged pressure step so far.
-    pub fn step_iterations(&self) -> &[u32] {
-        &self.step_iterations
-    }
-
-    /// Pressure steps until at least `budget` iterations are spent or the run ends; true when it
-    /// has ended. A step that fails at the smallest increment is an error; the run keeps what it
-    /// recorded before.
-    pub fn advance(&mut self, run: &mut crate::drying::DryingRun, budget: u64) -> Result<bool> {
-        let mut used = 0u64;
-        while run.end().is_none() && used < budget {
-            let p0 = run.pressure();
-            let start = run.current_positions();
-            let previous = run.front().cloned();
-            let floor =
-                *self.reference_floor.get_or_insert_with(|| match self.options.force_reference {
-                    ForceReference::Initial => self.truss.largest_member_force(&start),
-                    ForceReference::Current => 0.0,
-                });
-            let mut dp = self.increment;
-            loop {
-                let mut p = (p0 + dp).min(run.p_max());
-                if let Some(r) = run.next_record_pressure() {
-                    if r > p0 && r < p {
-                        p = r;
-                    }
-                }
-                match self.truss.equilibrium(
-                    &start,
-                    p,
-                    None,
-                    previous.as_ref(),
-                    &self.options,
-                    floor,
-                )? {
-                    Ok(eq) => {
-                        used += eq.iterations as u64 + 1;
-                        self.step_iterations.push(eq.iterations);
-                        let fronts = if eq.front.is_some() { eq.iterations as u64 + 1 } else { 0 };
-                        run.settle(
-                            p,
-                            &eq.positions,
-                            eq.front,
-                            &eq.entries,
-                            eq.iterations as u64 + 1,
-                            fronts,
-                        )?;
-                        if self.options.adaptive {
-                            self.increment = if eq.iterations < EASY_ITERATIONS {
-                                (dp * GROWTH).min(self.options.max_increment)
-                            } else {
-                                dp
-                            };
-                        }
-                        break;
-                    }
-                    Err(nc) => {
-                        used += nc.iterations as u64;
-                        if dp * 0.5 < self.options.min_increment {
-                            return Err(Error::simulation(
-                                "implicit equilibrium",
-                                None,
-                                Some(run.steps()),
-                                format!(
-                                    "no equilibrium at the capillary pressure {p} Pa (from {p0} Pa, increment {dp} Pa, \
-                                     the smallest allowed is {} Pa) after {} iterations: largest unbalanced force \
-                                     {:e} N = {:e} of the largest member force, displacement ratio {:e}; the results \
-                                     up to {p0} Pa are kept",
-                                    self.options.min_increment, nc.iterations, nc.residual, nc.force_ratio, nc.displacement_ratio
-                                ),
-                            ));
-                        }
-                        dp *= 0.5;
-                        if self.options.adaptive {
-                            self.increment = dp;
-                        }
-                    }
-                }
-            }
-        }
-        Ok(run.end().is_some())
     }
 }

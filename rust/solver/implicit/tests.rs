@@ -3,13 +3,13 @@
 
 use nalgebra::Vector2;
 
+use super::{ImplicitOptions, LinearSolver, Stiffness, Truss};
 use crate::drying::{DryingOptions, DryingRun, FrontUpdate};
 use crate::error::Error;
 use crate::forces::capillary::CapillaryModel;
 use crate::forces::InterparticleLaw;
 use crate::material::Material;
 use crate::solver::explicit::{Effects, Engine, EngineOptions};
-use crate::solver::implicit::{ImplicitOptions, LinearSolver, Stiffness, Truss};
 use crate::solver::relax::{relax, RelaxOptions, RelaxOutcome};
 
 type V2 = Vector2<f64>;
