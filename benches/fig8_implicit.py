@@ -63,6 +63,14 @@ def one_run(scene: Scene) -> dict[str, Any]:
         curve, end = None, None
     wall = time.perf_counter() - started
     out: dict[str, Any] = {"wall_time_s": wall, "error": error}
+    if error is None and "implicit_iterations" in run.metadata:
+        iterations, fire = run.metadata["implicit_iterations"], run.metadata["implicit_fire_steps"]
+        out.update(
+            pressure_steps=len(iterations),
+            truss_iterations=sum(iterations),
+            fire_fallbacks=sum(1 for f in fire if f),
+            fire_steps=sum(fire),
+        )
     if curve is not None:
         out.update(
             pressure_Pa=np.asarray(curve.pressure).tolist(),

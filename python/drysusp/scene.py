@@ -561,9 +561,13 @@ class Scene:
                 relaxation=relax_report,
                 stats=core.stats,
             )
-            # Iterations of each converged pressure step of the implicit scheme.
+            # Truss iterations and FIRE fallback steps of each converged pressure step of the
+            # implicit scheme.
             extra = (
-                {"implicit_iterations": core.implicit_iterations}
+                {
+                    "implicit_iterations": core.implicit_iterations,
+                    "implicit_fire_steps": core.implicit_fire_steps,
+                }
                 if self.options["solver"] == "implicit"
                 else {}
             )

@@ -144,6 +144,7 @@ impl PyDryingRun {
                     line_search: implicit_line_search,
                     linear_solver: LinearSolver::parse(implicit_linear_solver)
                         .map_err(to_py_err)?,
+                    ..Default::default()
                 };
                 o.validate().map_err(to_py_err)?;
                 Some(o)
@@ -626,6 +627,18 @@ impl PyDryingRun {
         match &self.stage {
             Stage::Drying(run) => {
                 run.implicit().map(|d| d.step_iterations().to_vec()).unwrap_or_default()
+            }
+            _ => Vec::new(),
+        }
+    }
+
+    /// Steps of the FIRE fallback of each converged pressure step of the implicit scheme (0 where
+    /// the truss iteration converged by itself; empty otherwise).
+    #[getter]
+    fn implicit_fire_steps(&self) -> Vec<u32> {
+        match &self.stage {
+            Stage::Drying(run) => {
+                run.implicit().map(|d| d.step_fire_steps().to_vec()).unwrap_or_default()
             }
             _ => Vec::new(),
         }

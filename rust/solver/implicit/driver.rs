@@ -1,10 +1,15 @@
 //! The implicit scheme's pressure programme: pressure steps, each solved to equilibrium by the
 //! truss, recorded by the drying run; the adaptive increment and the fallback.
 
-use super::options::ImplicitOptions;
-use super::truss::Truss;
+use nalgebra::Vector2;
+
+use super::options::{Fallback, ImplicitOptions};
+use super::truss::{Equilibrium, NotConverged, Truss};
 use crate::error::{Error, Result};
+use crate::front::Front;
 use crate::solver::relax::ForceReference;
+
+type V2 = Vector2<f64>;
 
 /// The pressure programme of the implicit scheme: steps of the increment (landing on the
 /// snapshot pressures and p_max), each solved by [`Truss::equilibrium`] and recorded by the
@@ -18,6 +23,8 @@ pub struct ImplicitDriver {
     reference_floor: Option<f64>,
     /// Iterations of each converged step, for the report.
     step_iterations: Vec<u32>,
+    /// Steps of the FIRE fallback of each converged step (0: the truss converged).
+    step_fire_steps: Vec<u32>,
 }
 
 /// Iterations below which an adaptive step grows the increment by `GROWTH`.
@@ -33,6 +40,7 @@ impl ImplicitDriver {
             options,
             reference_floor: None,
             step_iterations: Vec::new(),
+            step_fire_steps: Vec::new(),
         })
     }
 
@@ -43,6 +51,49 @@ impl ImplicitDriver {
     /// Iterations of each converged pressure step so far.
     pub fn step_iterations(&self) -> &[u32] {
         &self.step_iterations
+    }
+
+    /// Steps of the FIRE fallback of each converged pressure step so far (0 where the truss
+    /// iteration converged by itself).
+    pub fn step_fire_steps(&self) -> &[u32] {
+        &self.step_fire_steps
+    }
+
+    /// One attempt at the pressure `p` (Pa) from `start`: the truss iteration, then, if it has not
+    /// converged and the fallback is on, FIRE from `start` at the same pressure. A failed attempt
+    /// reports the truss iteration's residual when the fallback is off, else FIRE's, and the
+    /// iterations of both.
+    fn solve_step(
+        &self,
+        start: &[V2],
+        p: f64,
+        previous: Option<&Front>,
+        floor: f64,
+    ) -> Result<std::result::Result<Equilibrium, NotConverged>> {
+        let truss = match self.truss.equilibrium(start, p, None, previous, &self.options, floor)? {
+            Ok(eq) => return Ok(Ok(eq)),
+            Err(nc) => nc,
+        };
+        if self.options.fallback == Fallback::None {
+            return Ok(Err(truss));
+        }
+        let steps = self.options.fallback_steps;
+        Ok(
+            match self.truss.fire_equilibrium(
+                start,
+                p,
+                None,
+                previous,
+                &self.options,
+                floor,
+                steps,
+            )? {
+                Ok(eq) => Ok(Equilibrium { iterations: truss.iterations, ..eq }),
+                Err(fire) => {
+                    Err(NotConverged { iterations: truss.iterations + fire.iterations, ..fire })
+                }
+            },
+        )
     }
 
     /// Pressure steps until at least `budget` iterations are spent or the run ends; true when it
@@ -67,28 +118,17 @@ impl ImplicitDriver {
                         p = r;
                     }
                 }
-                match self.truss.equilibrium(
-                    &start,
-                    p,
-                    None,
-                    previous.as_ref(),
-                    &self.options,
-                    floor,
-                )? {
+                match self.solve_step(&start, p, previous.as_ref(), floor)? {
                     Ok(eq) => {
-                        used += eq.iterations as u64 + 1;
+                        let evaluations = eq.iterations as u64 + 1 + eq.fire_steps as u64;
+                        used += evaluations;
                         self.step_iterations.push(eq.iterations);
-                        let fronts = if eq.front.is_some() { eq.iterations as u64 + 1 } else { 0 };
-                        run.settle(
-                            p,
-                            &eq.positions,
-                            eq.front,
-                            &eq.entries,
-                            eq.iterations as u64 + 1,
-                            fronts,
-                        )?;
+                        self.step_fire_steps.push(eq.fire_steps);
+                        let fronts = if eq.front.is_some() { evaluations } else { 0 };
+                        let easy = eq.fire_steps == 0 && eq.iterations < EASY_ITERATIONS;
+                        run.settle(p, &eq.positions, eq.front, &eq.entries, evaluations, fronts)?;
                         if self.options.adaptive {
-                            self.increment = if eq.iterations < EASY_ITERATIONS {
+                            self.increment = if easy {
                                 (dp * GROWTH).min(self.options.max_increment)
                             } else {
                                 dp

@@ -26,6 +26,7 @@
 //! Determinism: everything runs on one thread in the fixed input order of the particles.
 
 mod driver;
+mod fallback;
 mod linear;
 mod options;
 mod truss;
@@ -35,7 +36,7 @@ mod tests;
 
 pub use driver::ImplicitDriver;
 pub use linear::conjugate_gradient;
-pub use options::{ImplicitOptions, LinearSolver, Stiffness};
+pub use options::{Fallback, ImplicitOptions, LinearSolver, Stiffness};
 pub use truss::{
     member_stiffness, Equilibrium, NotConverged, Truss, CUTOFF_STEPS, TRUST_FRACTION_OF_RADIUS,
 };

@@ -52,6 +52,37 @@ impl LinearSolver {
     }
 }
 
+/// What a pressure step does when the truss iteration has not converged in `max_iterations`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Fallback {
+    /// FIRE on the truss from the last equilibrium at the same pressure (`implicit::fallback`),
+    /// then, if that fails too, the smaller increment.
+    #[default]
+    Fire,
+    /// The paper's: only the smaller increment.
+    None,
+}
+
+impl Fallback {
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "fire" => Ok(Fallback::Fire),
+            "none" => Ok(Fallback::None),
+            other => Err(Error::invalid(
+                "implicit_fallback",
+                format!("must be \"fire\" or \"none\", got {other:?}"),
+            )),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Fallback::Fire => "fire",
+            Fallback::None => "none",
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImplicitOptions {
     /// Pressure increment of a step, Pa (the first one when adaptive).
@@ -80,6 +111,9 @@ pub struct ImplicitOptions {
     /// Backtracking line search on |R| (off: every clipped step is taken whole).
     pub line_search: bool,
     pub linear_solver: LinearSolver,
+    pub fallback: Fallback,
+    /// Steps of the FIRE fallback per attempt at a step.
+    pub fallback_steps: u32,
 }
 
 impl Default for ImplicitOptions {
@@ -97,6 +131,8 @@ impl Default for ImplicitOptions {
             stiffness: Stiffness::Secant,
             line_search: true,
             linear_solver: LinearSolver::Cg,
+            fallback: Fallback::Fire,
+            fallback_steps: 20_000,
         }
     }
 }
@@ -126,6 +162,9 @@ impl ImplicitOptions {
             self.displacement_floor,
             "m",
         )?;
+        if self.fallback == Fallback::Fire && self.fallback_steps == 0 {
+            return Err(Error::invalid("implicit_fallback_steps", "must be at least 1"));
+        }
         if self.max_iterations == 0 {
             return Err(Error::invalid("implicit_max_iterations", "must be at least 1"));
         }

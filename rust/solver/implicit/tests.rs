@@ -3,14 +3,14 @@
 
 use nalgebra::Vector2;
 
-use super::{ImplicitOptions, LinearSolver, Stiffness, Truss};
+use super::{Fallback, ImplicitOptions, LinearSolver, Stiffness, Truss};
 use crate::drying::{DryingOptions, DryingRun, FrontUpdate};
 use crate::error::Error;
 use crate::forces::capillary::CapillaryModel;
 use crate::forces::InterparticleLaw;
 use crate::material::Material;
 use crate::solver::explicit::{Effects, Engine, EngineOptions};
-use crate::solver::relax::{relax, RelaxOptions, RelaxOutcome};
+use crate::solver::relax::{relax, ForceReference, RelaxOptions, RelaxOutcome};
 
 type V2 = Vector2<f64>;
 
@@ -148,6 +148,12 @@ fn a_pressed_row_settles_where_the_relaxed_explicit_engine_does() {
 
 #[test]
 fn a_step_that_cannot_converge_names_the_pressure_and_keeps_the_results() {
+    for fallback in [Fallback::None, Fallback::Fire] {
+        a_step_that_cannot_converge(fallback);
+    }
+}
+
+fn a_step_that_cannot_converge(fallback: Fallback) {
     let m = Material::fly_ash();
     let p =
         crate::solver::scenes::random_packing(0.15e-3, 0.08e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 5)
@@ -174,11 +180,14 @@ fn a_step_that_cannot_converge_names_the_pressure_and_keeps_the_results() {
         film: 0.0,
         programme: Default::default(),
     };
-    // One iteration per attempt and no room to halve: the first step must fail.
+    // One iteration per attempt (and one FIRE step where the fallback is on) and no room to
+    // halve: the first step must fail.
     let implicit = ImplicitOptions {
         max_iterations: 1,
         min_increment: 500.0,
         force_tolerance: 1e-14,
+        fallback,
+        fallback_steps: 1,
         ..Default::default()
     };
     let mut run = DryingRun::new_implicit(engine, &m, drying, implicit).unwrap();
@@ -189,4 +198,114 @@ fn a_step_that_cannot_converge_names_the_pressure_and_keeps_the_results() {
     assert_eq!(run.take_rows().len(), 1, "the p = 0 row is kept");
     assert_eq!(run.take_snapshots().len(), 1, "the p = 0 snapshot is kept");
     assert!(run.end().is_none());
+}
+
+#[test]
+fn the_fire_fallback_settles_chains_at_the_analytic_gaps() {
+    let m = Material::fly_ash();
+    let load = 1e-7;
+    for radii in [vec![5e-6, 7e-6], vec![5e-6, 7e-6, 4e-6]] {
+        let t = truss(&m, &radii, 0.2e-3);
+        let mut y = radii[0] + 1.0e-6;
+        let mut x0 = vec![V2::new(0.1e-3, y)];
+        for k in 1..radii.len() {
+            y += radii[k - 1] + radii[k] + 1.0e-6;
+            x0.push(V2::new(0.1e-3, y));
+        }
+        let mut extra = vec![V2::zeros(); radii.len()];
+        *extra.last_mut().unwrap() = V2::new(0.0, -load);
+        let options = ImplicitOptions { displacement_floor: 1e-16, ..tight() };
+        let eq = t
+            .fire_equilibrium(&x0, 0.0, Some(&extra), None, &options, 0.0, 200_000)
+            .unwrap()
+            .expect("FIRE converges");
+        assert!(eq.fire_steps > 0);
+        let x = eq.positions;
+        let mut gaps = vec![x[0].y - radii[0]];
+        let mut expected = vec![analytic_gap(&t.law, 2.0 * radii[0], load)];
+        for k in 1..radii.len() {
+            gaps.push((x[k] - x[k - 1]).norm() - radii[k] - radii[k - 1]);
+            expected.push(analytic_gap(
+                &t.law,
+                crate::forces::interparticle::effective_radius(radii[k - 1], radii[k]),
+                load,
+            ));
+        }
+        for (g, e) in gaps.iter().zip(&expected) {
+            assert!((g - e).abs() < 1e-12, "{radii:?}: gap {g:e} m vs analytic {e:e} m");
+        }
+    }
+}
+
+/// A small drying scene whose truss iteration is cut to a few iterations, so that the FIRE
+/// fallback has to solve the steps.
+fn fallback_scene(
+    fallback: Fallback,
+) -> (DryingRun, Material, crate::solver::scenes::Packing, EngineOptions) {
+    let m = Material::fly_ash();
+    let p =
+        crate::solver::scenes::random_packing(0.12e-3, 0.06e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 3)
+            .unwrap();
+    let options = EngineOptions {
+        effects: Effects {
+            interparticle: true,
+            faces: true,
+            damping: true,
+            capillary: true,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let engine = Engine::new(&p.positions, &p.radii, p.width, &m, options.clone()).unwrap();
+    let drying = DryingOptions {
+        rate: 1e8,
+        p_max: 8e3,
+        front_update: FrontUpdate::EveryKSteps(10),
+        capillary: CapillaryModel::Full,
+        curve_every: 500.0,
+        record_at: vec![0.0],
+        height: 0.06e-3,
+        film: 0.0,
+        programme: Default::default(),
+    };
+    let implicit = ImplicitOptions {
+        max_iterations: 3,
+        increment: 1000.0,
+        min_increment: 250.0,
+        adaptive: false,
+        fallback,
+        // The paper's reference (the largest member force now), so the balance check below
+        // needs no floor from the unrelaxed start.
+        force_reference: ForceReference::Current,
+        ..Default::default()
+    };
+    (DryingRun::new_implicit(engine, &m, drying, implicit).unwrap(), m, p, options)
+}
+
+#[test]
+fn steps_the_truss_cannot_solve_are_solved_by_fire_and_balance_in_the_explicit_engine() {
+    let (mut without, ..) = fallback_scene(Fallback::None);
+    let err = without.advance(100_000).unwrap_err();
+    assert!(matches!(err, Error::Simulation { .. }), "{err:?}");
+
+    let (mut run, m, packing, options) = fallback_scene(Fallback::Fire);
+    assert!(run.advance(10_000_000).unwrap(), "the run reaches its end");
+    assert_eq!(run.pressure(), 8e3);
+    let fire = run.implicit().unwrap().step_fire_steps().to_vec();
+    assert_eq!(fire.len(), 8, "one converged step per kPa: {fire:?}");
+    assert!(fire.iter().any(|&s| s > 0), "the fallback solved some steps: {fire:?}");
+    // Independent of the truss's own residual: the explicit engine's forces at the recorded
+    // state, with the front's capillary forces as external loads, balance to the criterion.
+    let positions = run.current_positions();
+    let forces = run.front().unwrap().forces.clone();
+    let mut engine = Engine::new(&positions, &packing.radii, packing.width, &m, options).unwrap();
+    engine.set_external_forces(&forces).unwrap();
+    let truss = run.implicit().unwrap().truss();
+    let reference = engine.max_pair_force().max(truss.largest_member_force(&positions));
+    let unbalanced = engine.max_unbalanced_force();
+    let tolerance = ImplicitOptions::default().force_tolerance;
+    assert!(
+        unbalanced <= 1.01 * tolerance * reference + truss.force_resolution(),
+        "unbalanced {unbalanced:e} N, reference {reference:e} N"
+    );
 }

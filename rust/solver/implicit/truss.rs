@@ -51,7 +51,7 @@ pub struct Truss {
     /// Zero a_z of the force law, m.
     zero_gap: f64,
     /// Stiffness scale of the regularisation, N/m.
-    reference_stiffness: f64,
+    pub(super) reference_stiffness: f64,
     /// The resolution of the force criterion, N: `CUTOFF_STEPS` x the force step of the hard
     /// cutoff for the largest pair (0 with a tapered cutoff).
     pub force_resolution: f64,
@@ -71,6 +71,8 @@ pub struct Equilibrium {
     pub force_ratio: f64,
     /// Last displacement / first displacement.
     pub displacement_ratio: f64,
+    /// Steps of the FIRE fallback that found it (0: the truss iteration did).
+    pub fire_steps: u32,
 }
 
 /// An attempt that did not converge: the residual it reached.
@@ -84,10 +86,13 @@ pub struct NotConverged {
 }
 
 /// Forces of the truss at one configuration.
-struct Evaluation {
-    residual: Vec<V2>,
+pub(super) struct Evaluation {
+    pub(super) residual: Vec<V2>,
     /// Largest member force, N.
-    member_max: f64,
+    pub(super) member_max: f64,
+    /// Per joint, the sum of |dF/da| of its members and faces, N/m: a bound on the joint's
+    /// stiffness (Gershgorin) for the stable time step of the FIRE fallback.
+    pub(super) stiffness_bound: Vec<f64>,
 }
 
 /// The zero of the force law between the repulsion and the attraction, m: bisection on F(a)
@@ -213,11 +218,16 @@ impl Truss {
         self.zero_gap
     }
 
-    fn r_min(&self) -> f64 {
+    pub(super) fn r_min(&self) -> f64 {
         self.radii.iter().copied().fold(f64::INFINITY, f64::min)
     }
 
-    fn front_at(&self, x: &[V2], pressure: f64, previous: Option<&Front>) -> Result<Option<Front>> {
+    pub(super) fn front_at(
+        &self,
+        x: &[V2],
+        pressure: f64,
+        previous: Option<&Front>,
+    ) -> Result<Option<Front>> {
         if !self.capillary_on || pressure <= 0.0 {
             return Ok(None);
         }
@@ -226,37 +236,41 @@ impl Truss {
         front::compute(&input, pressure, self.gamma, self.capillary, previous).map(Some)
     }
 
-    fn neighbors(&self, x: &[V2], skin: f64) -> NeighborList {
+    pub(super) fn neighbors(&self, x: &[V2], skin: f64) -> NeighborList {
         let mut list = NeighborList::new(self.law.cutoff(), skin);
         list.build(x, &self.radii, false);
         list
     }
 
     /// Residual forces at `x` with the loads `loads` (N per particle) and the gravity loads.
-    fn evaluate(&self, x: &[V2], list: &NeighborList, loads: &[V2]) -> Evaluation {
+    pub(super) fn evaluate(&self, x: &[V2], list: &NeighborList, loads: &[V2]) -> Evaluation {
         let mut r: Vec<V2> = loads.to_vec();
         let mut member_max = 0.0_f64;
+        let mut bound = vec![0.0_f64; x.len()];
         let cutoff = self.law.cutoff();
         for p in &list.pairs {
             let Some((i, j, a, n, _)) = member(p, x, cutoff) else { continue };
-            let (f, _) = self.law.force(a, p.effective_radius);
+            let (f, df) = self.law.force(a, p.effective_radius);
             r[i] += n * f;
             r[j] -= n * f;
             member_max = member_max.max(f.abs());
+            bound[i] += df.abs();
+            bound[j] += df.abs();
         }
         for (i, xi) in x.iter().enumerate() {
             for (a, towards) in face_gaps(*xi, self.radii[i], self.width) {
                 if a < cutoff {
-                    let (f, _) = self.law.face(a, self.radii[i]);
+                    let (f, df) = self.law.face(a, self.radii[i]);
                     r[i] += towards * f;
                     member_max = member_max.max(f.abs());
+                    bound[i] += df.abs();
                 }
             }
             if let Some(w) = self.weights.get(i) {
                 r[i].y -= w;
             }
         }
-        Evaluation { residual: r, member_max }
+        Evaluation { residual: r, member_max, stiffness_bound: bound }
     }
 
     /// The regularised stiffness matrix (2N x 2N, CSR) at `x`: the members' stiffness K plus, on
@@ -475,6 +489,7 @@ impl Truss {
                     } else {
                         0.0
                     },
+                    fire_steps: 0,
                 }));
             }
             if !unbalanced.is_finite() {
@@ -527,7 +542,7 @@ impl Truss {
     }
 }
 
-fn ratio(a: f64, b: f64) -> f64 {
+pub(super) fn ratio(a: f64, b: f64) -> f64 {
     if a == 0.0 {
         0.0
     } else if b > 0.0 {
