@@ -135,9 +135,6 @@ def summary(run: Any) -> str:
 def write_figures(run: Any, directory: pathlib.Path) -> list[pathlib.Path]:
     """The Fig. 7-style curve, the Fig. 4-style panels and, for a run under evaporation control,
     the Fig. 3-style pressure against real time, as PNGs."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     directory.mkdir(parents=True, exist_ok=True)
@@ -268,6 +265,11 @@ def _show(args: argparse.Namespace) -> int:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    # The command line writes its figures to files and opens no window: the one place the package
+    # picks the matplotlib backend (library code draws on whatever backend its caller has).
+    import matplotlib
+
+    matplotlib.use("Agg")
     if args.command == "run":
         return _run(args)
     if args.command == "show":

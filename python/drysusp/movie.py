@@ -6,7 +6,7 @@ from __future__ import annotations
 import pathlib
 from typing import Any
 
-from . import plotting
+from . import plot
 from .results import load_movie
 
 
@@ -19,9 +19,6 @@ def write(
 ) -> pathlib.Path:
     """Writes ``movie.gif`` (or ``movie.mp4``) of the run in ``directory`` to ``out`` (default:
     the run's directory); one movie frame per recorded frame. Returns the file's path."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib import animation
 
@@ -46,7 +43,7 @@ def write(
         with writer.saving(fig, str(path), dpi=dpi):
             for frame in frames:
                 ax.clear()
-                plotting.draw_arrangement(
+                plot.draw_arrangement(
                     ax,
                     width,
                     height,

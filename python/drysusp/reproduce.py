@@ -367,13 +367,13 @@ def _fig4_checks(runs: Runs, s: Settings) -> list[Check]:
 
 
 def _fig4_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
-    from . import plotting
+    from . import plot
 
     run = runs["W=2mm"][0]
     pressures = [p for p in (0, 20e3, 35e3, 45e3, 56e3)]
     axes = fig.subplots(len(pressures) + 1, 1)
     for ax, p in zip(axes[:-1], pressures):
-        plotting.arrangement(run.snapshots.nearest(p), run.metadata, ax=ax)
+        plot.arrangement(run.snapshots.nearest(p), run.metadata, ax=ax)
         ax.set_xlabel("")
     ax = axes[-1]
     for k, (check, y) in enumerate(zip(checks[:3], (2, 1, 0))):
@@ -603,14 +603,14 @@ def _fig11_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
 
 
 def _fig12_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
-    from . import plotting
+    from . import plot
 
     axes = fig.subplots(len(FIG12_PRESSURES), len(runs), squeeze=False)
     for j, (label, members) in enumerate(runs.items()):
         run = members[0]
         for i, p in enumerate(FIG12_PRESSURES):
             ax = axes[i, j]
-            plotting.arrangement(run.snapshots.nearest(p), run.metadata, ax=ax)
+            plot.arrangement(run.snapshots.nearest(p), run.metadata, ax=ax)
             ax.set_title(f"{label}, {ax.get_title()}", fontsize=7)
             ax.set_xlabel("")
             ax.set_ylabel("")
@@ -673,7 +673,7 @@ def _fig13_checks(runs: Runs, s: Settings) -> list[Check]:
 
 
 def _fig13_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
-    from . import plotting
+    from . import plot
 
     n = max(len(v) for v in runs.values())
     axes = fig.subplots(n, len(runs), squeeze=False)
@@ -681,7 +681,7 @@ def _fig13_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
         for i in range(n):
             ax = axes[i, j]
             if i < len(members):
-                plotting.arrangement(members[i].snapshots.nearest(30e3), members[i].metadata, ax=ax)
+                plot.arrangement(members[i].snapshots.nearest(30e3), members[i].metadata, ax=ax)
                 ax.set_title(f"{label}, {ax.get_title()}", fontsize=7)
             else:
                 ax.set_axis_off()

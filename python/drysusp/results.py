@@ -415,79 +415,56 @@ def load(directory: str | pathlib.Path) -> Run:
 
 
 class RunPlots:
-    """Figures of one run, styled after the paper (Fig. 7 curve, Fig. 4 arrangement)."""
+    """Figures of one run, styled after the paper (Fig. 7 curve, Fig. 4 arrangement); each method
+    calls the function of the same purpose in :mod:`drysusp.plot`."""
 
     def __init__(self, run: Run) -> None:
         self.run = run
 
     def curve(self, ax: Any = None, label: str | None = None, without_film: bool = False) -> Any:
-        """Capillary pressure (kPa) against water loss (kg/m^2), like the paper's Fig. 7."""
-        return plot_curves(
+        """Capillary pressure (kPa) against water loss (kg/m^2), like the paper's Fig. 7; returns
+        the Axes (:func:`drysusp.plot.curves`)."""
+        from . import plot
+
+        return plot.curves(
             [self.run], ax=ax, labels=[label] if label else None, without_film=without_film
         )
 
     def pressure_time(self, ax: Any = None, unit: str = "h") -> Any:
         """Capillary pressure (kPa) against real time, like the paper's Fig. 3; rewettings of
-        controlled curing are marked. ``unit`` "s", "min" or "h". Returns the Axes."""
-        import matplotlib.pyplot as plt
+        controlled curing are marked. ``unit`` "s", "min" or "h". Returns the Axes
+        (:func:`drysusp.plot.pressure_time`)."""
+        from . import plot
 
-        scale = {"s": 1.0, "min": 60.0, "h": 3600.0}
-        if unit not in scale:
-            raise ValueError(f"unit: must be 's', 'min' or 'h', got {unit!r}")
-        if ax is None:
-            _, ax = plt.subplots(figsize=(5.0, 3.5))
-        c = self.run.curve
-        ax.plot(c.real_time / scale[unit], c.pressure / 1e3, color="black", lw=1.0)
-        for i, e in enumerate(self.run.events.rewets):
-            ax.axvline(
-                e["time"] / scale[unit],
-                color="tab:blue",
-                lw=0.6,
-                ls=":",
-                label="rewetting" if i == 0 else None,
-            )
-        ax.set_xlabel(f"time [{unit}]")
-        ax.set_ylabel("capillary pressure [kPa]")
-        ax.set_xlim(left=0.0)
-        ax.set_ylim(bottom=0.0)
-        if self.run.events.rewets:
-            ax.legend(frameon=False)
-        return ax
+        return plot.pressure_time(self.run, ax=ax, unit=unit)
 
     def arrangement(self, pressure: float, ax: Any = None) -> Any:
-        """Particles, water and front of the snapshot nearest ``pressure`` (Pa), like Fig. 4."""
-        from . import plotting
+        """Particles, water and front of the snapshot nearest ``pressure`` (Pa), like Fig. 4;
+        returns the Axes (:func:`drysusp.plot.arrangement`)."""
+        from . import plot
 
-        return plotting.arrangement(self.run.snapshots.nearest(pressure), self.run.metadata, ax=ax)
+        return plot.arrangement(self.run.snapshots.nearest(pressure), self.run.metadata, ax=ax)
 
-    def panels(self, pressures: list[float] | None = None) -> Any:
-        """A column of arrangement panels, one per recorded pressure (the paper's Fig. 4)."""
-        from . import plotting
+    def panels(self, pressures: list[float] | None = None, fig: Any = None) -> Any:
+        """A column of arrangement panels, one per recorded pressure (the paper's Fig. 4);
+        figure-level: returns the Figure (:func:`drysusp.plot.arrangement_panels`)."""
+        from . import plot
 
         snaps = (
             list(self.run.snapshots)
             if pressures is None
             else [self.run.snapshots.nearest(p) for p in pressures]
         )
-        return plotting.arrangement_panels(snaps, self.run.metadata)
+        return plot.arrangement_panels(snaps, self.run.metadata, fig=fig)
 
 
 def plot_curves(
     runs: list[Run], ax: Any = None, labels: list[str] | None = None, without_film: bool = False
 ) -> Any:
-    """Several runs' pressure - water-loss curves on one axes (Fig. 7 style)."""
-    import matplotlib.pyplot as plt
+    """Several runs' pressure - water-loss curves on one axes (Fig. 7 style); returns the Axes.
 
-    if ax is None:
-        _, ax = plt.subplots(figsize=(5.0, 4.0))
-    for i, run in enumerate(runs):
-        loss = run.curve.water_loss_without_film if without_film else run.curve.water_loss
-        label = labels[i] if labels and i < len(labels) else run.metadata.get("label")
-        ax.plot(loss, run.curve.pressure / 1e3, color="black", lw=1.0, label=label)
-    ax.set_xlabel("water loss without film [kg/m$^2$]" if without_film else "water loss [kg/m$^2$]")
-    ax.set_ylabel("capillary pressure [kPa]")
-    ax.set_xlim(left=0.0)
-    ax.set_ylim(bottom=0.0)
-    if labels:
-        ax.legend(frameon=False)
-    return ax
+    The same as :func:`drysusp.plot.curves`, kept under its former name.
+    """
+    from . import plot
+
+    return plot.curves(runs, ax=ax, labels=labels, without_film=without_film)
