@@ -281,7 +281,7 @@ def _blank_row(member: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _fill_from_run(row: dict[str, Any], run: Any) -> None:
-    from .study import loss_at
+    from .study.metrics import loss_at
 
     c = run.curve
     row["water_loss_at_40kPa"] = (

@@ -360,7 +360,7 @@ def ensemble_curves(ensemble: Ensemble, ax: Axes | None = None) -> Axes:
     least to the most water loss. The median and band run up to the lowest end pressure of the
     point's members. Returns the Axes.
     """
-    from .study import _monotone
+    from .study.metrics import _monotone
 
     ax = _axes(ax, (6.0, 4.5))
     members = ensemble.curves()
@@ -454,7 +454,7 @@ def accuracy_pareto(table: StudyTable, fig: Figure | None = None) -> Figure:
     Left: largest water-loss difference (kg/m^2); right: |air-entry error| (kPa). The dashed
     line is the seed-to-seed scatter. Figure-level: returns the Figure.
     """
-    from .study import KNOBS
+    from .study.plan import KNOBS
 
     fig = _figure(fig, (11.0, 4.5))
     axes = fig.subplots(1, 2)

@@ -1,0 +1,119 @@
+"""The study's error measures: one run's outcome (:class:`Outcome`) against the reference's, on
+curves taken as piecewise linear in pressure (SI: Pa, kg/m^2, s)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .plan import LOSS_PRESSURE
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..results import Run
+
+
+def _monotone(pressure: np.ndarray, loss: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    # Curve rows come in pressure order; a repeated pressure (the closing row) keeps its last value.
+    if len(pressure) == 0:
+        return pressure, loss
+    order = np.argsort(pressure, kind="stable")
+    p, w = pressure[order], loss[order]
+    keep = np.append(p[1:] != p[:-1], True)
+    return p[keep], w[keep]
+
+
+def max_curve_difference(
+    p_ref: np.ndarray, w_ref: np.ndarray, p: np.ndarray, w: np.ndarray
+) -> float:
+    """Largest |water-loss difference| (kg/m^2) between two curves over their common pressure range.
+
+    Both curves are taken as piecewise linear in pressure (Pa); the difference is evaluated at
+    every pressure either curve recorded inside the common range [max of starts, min of ends],
+    which is exact for piecewise-linear curves. NaN if the ranges do not overlap.
+    """
+    p_ref, w_ref = _monotone(np.asarray(p_ref, float), np.asarray(w_ref, float))
+    p, w = _monotone(np.asarray(p, float), np.asarray(w, float))
+    if len(p_ref) == 0 or len(p) == 0:
+        return math.nan
+    low, high = max(p_ref[0], p[0]), min(p_ref[-1], p[-1])
+    if high < low:
+        return math.nan
+    grid = np.unique(np.concatenate([p_ref, p, [low, high]]))
+    grid = grid[(grid >= low) & (grid <= high)]
+    return float(np.max(np.abs(np.interp(grid, p_ref, w_ref) - np.interp(grid, p, w))))
+
+
+def loss_at(pressure: np.ndarray, loss: np.ndarray, at: float) -> float:
+    """Water loss (kg/m^2) at pressure ``at`` (Pa), linear along the curve; NaN if not reached."""
+    p, w = _monotone(np.asarray(pressure, float), np.asarray(loss, float))
+    if len(p) == 0 or at < p[0] or at > p[-1]:
+        return math.nan
+    return float(np.interp(at, p, w))
+
+
+@dataclasses.dataclass(frozen=True)
+class Outcome:
+    """What one run yields for the comparison (SI: Pa, kg/m^2, s).
+
+    ``wall_time_s`` is what the user waits (specimen generation, relaxation and drying);
+    ``cpu_time_s`` the process CPU time over all threads, less disturbed by a loaded machine.
+    """
+
+    pressure: np.ndarray
+    water_loss: np.ndarray
+    air_entry_pressure: float
+    end_pressure: float
+    end_reason: str
+    wall_time_s: float
+    cpu_time_s: float
+    steps: int
+    front_evaluations: int
+    relax_steps: int
+
+    @classmethod
+    def from_run(cls, run: Run, wall_time_s: float, cpu_time_s: float = math.nan) -> Outcome:
+        c = run.curve
+        air = run.events.air_entry
+        end = run.events.end
+        relax = run.metadata.get("relaxation") or {}
+        return cls(
+            pressure=np.asarray(c.pressure, float),
+            water_loss=np.asarray(c.water_loss, float),
+            air_entry_pressure=float(air["pressure"]) if air else math.nan,
+            end_pressure=float(end["pressure"])
+            if end
+            else (float(c.pressure[-1]) if len(c) else math.nan),
+            end_reason=str(end["reason"]) if end else "none",
+            wall_time_s=float(wall_time_s),
+            cpu_time_s=float(cpu_time_s),
+            steps=int(c.steps[-1]) if len(c) else 0,
+            front_evaluations=int(c.front_evaluations[-1]) if len(c) else 0,
+            relax_steps=int(relax.get("steps", 0)),
+        )
+
+
+def compare(
+    reference: Outcome, outcome: Outcome, loss_pressure: float = LOSS_PRESSURE
+) -> dict[str, float]:
+    """The four error measures of ``outcome`` against ``reference`` (signed, outcome - reference).
+
+    ``max_water_loss_difference`` (kg/m^2, >= 0) over the common pressure range; the water loss at
+    ``loss_pressure`` and its error (kg/m^2); the air-entry and end pressures and their errors
+    (Pa). A quantity that one of the runs did not reach gives NaN.
+    """
+    w = loss_at(outcome.pressure, outcome.water_loss, loss_pressure)
+    w_ref = loss_at(reference.pressure, reference.water_loss, loss_pressure)
+    return {
+        "max_water_loss_difference": max_curve_difference(
+            reference.pressure, reference.water_loss, outcome.pressure, outcome.water_loss
+        ),
+        "water_loss_at_40kPa": w,
+        "water_loss_at_40kPa_error": w - w_ref,
+        "air_entry_pressure": outcome.air_entry_pressure,
+        "air_entry_error": outcome.air_entry_pressure - reference.air_entry_pressure,
+        "end_pressure": outcome.end_pressure,
+        "end_pressure_error": outcome.end_pressure - reference.end_pressure,
+    }
