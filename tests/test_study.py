@@ -264,3 +264,16 @@ def test_smoke_table_reads_back(tiny, tmp_path):
     assert back.to_markdown() == table.to_markdown()
     back.write(tmp_path)
     assert (tmp_path / "accuracy.csv").read_text() == (out / "accuracy.csv").read_text()
+
+
+def test_the_package_keeps_every_name_of_the_former_module():
+    names = (
+        "COLUMNS ERROR_COLUMNS KNOBS LOSS_PRESSURE Outcome StudyPlan StudyScene StudyTable "
+        "accuracy add_cli compare front_policy loss_at max_curve_difference quick_plan standard_plan"
+    ).split()
+    assert sorted(study.__all__) == sorted(names)
+    assert all(hasattr(study, n) for n in names)
+    from drysusp.study import metrics, plan, runner, table
+
+    assert study.accuracy is runner.accuracy and study.StudyTable is table.StudyTable
+    assert study.Outcome is metrics.Outcome and study.StudyPlan is plan.StudyPlan
