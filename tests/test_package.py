@@ -14,6 +14,13 @@ def test_imports_the_installed_wheel_not_the_source_tree():
     assert "site-packages" in path.parts, path
 
 
+@pytest.mark.skipif(sys.platform == "win32", reason="the extension is _core.pyd there")
+def test_core_is_the_stable_abi_build():
+    # One wheel for every CPython >= 3.10 (pyo3's abi3-py310, Cargo.toml): the extension is
+    # _core.abi3.so, not _core.cpython-3XY-....so.
+    assert pathlib.Path(drysusp._core.__file__).name == "_core.abi3.so"
+
+
 def test_version_matches_the_compiled_core():
     assert drysusp.__version__ == drysusp._core.__version__
     assert drysusp.__version__.count(".") == 2
