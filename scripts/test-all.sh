@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Every test, the way a new user runs them: build the release wheel with maturin, install it into
-# a fresh virtual environment with the test extra, run the Rust tests, compile the benches, check
-# the typed stubs against the compiled module, and run pytest against the installed wheel. The
-# lints come first: formatting and clippy on the Rust (with and without the binding), ruff on the
-# Python.
+# a fresh virtual environment with the test and docs extras, run the Rust tests, compile the
+# benches, check the typed stubs against the compiled module, build the API reference (warnings
+# fail), and run pytest against the installed wheel. The lints come first: formatting and clippy
+# on the Rust (with and without the binding), ruff on the Python.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -20,12 +20,15 @@ cargo clippy --release --all-targets -- -D warnings
 rm -rf dist
 "$venv/bin/maturin" build --release --out dist --interpreter "$venv/bin/python"
 wheel="$(ls dist/drysusp-*.whl | head -n 1)"
-"$venv/bin/python" -m pip install --quiet "${wheel}[test]"
+"$venv/bin/python" -m pip install --quiet "${wheel}[test,docs]"
 
 cargo test --release
 cargo bench --no-run
 
 "$venv/bin/python" -m mypy.stubtest drysusp._core
+
+# The API reference from the docstrings of the installed package; any warning fails.
+"$venv/bin/python" -m sphinx -W -E -q -b html docs/api build/api
 
 # pytest from the repository root imports the installed package: the source lives in python/.
 rc=0
