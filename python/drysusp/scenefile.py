@@ -12,9 +12,13 @@ from __future__ import annotations
 
 import copy
 import math
+import sys
 from typing import Any
 
-import tomllib
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # Python 3.10: the same parser as the tomli package (a dependency there)
+    import tomli as tomllib
 
 # Each key: (type, default, unit, check). check is "positive", "non_negative", "fraction",
 # "beta", "count", or a tuple of allowed strings.
