@@ -59,6 +59,16 @@ class Curve:
     def __len__(self) -> int:
         return len(self.pressure)
 
+    def __repr__(self) -> str:
+        # One line: the arrays are the attributes (``curve.pressure`` etc.), listed in full there.
+        if not len(self):
+            return "Curve(0 rows)"
+        p, w = self.pressure, self.water_loss
+        return (
+            f"Curve({len(self)} rows, {p.min() / 1e3:.3g}-{p.max() / 1e3:.3g} kPa, "
+            f"water loss {w.min():.4g}-{w.max():.4g} kg/m^2, {int(self.steps[-1])} steps)"
+        )
+
     def water_loss_at(self, pressure: float) -> float:
         """Water loss (kg/m^2) when the pressure first reaches ``pressure`` (Pa), interpolated
         linearly between the rows around it (under evaporation control the pressure may fall)."""
@@ -111,6 +121,18 @@ class Events:
             f"{len(self.refills)} refills, {len(self.left_mold)} left the mold, {len(self.rewets)} rewettings)"
         )
 
+    def __str__(self) -> str:
+        """Every event, one per line (``repr`` is the one-line summary)."""
+        lines = [repr(self)]
+        for name in ("breach", "air_entry", "crack", "end"):
+            lines.append(f"{name}: {getattr(self, name)}")
+        lines.append(f"max_speed: {self.max_speed} m/s")
+        for name in ("entries", "refills", "left_mold", "rewets", "jumps"):
+            items = getattr(self, name)
+            lines.append(f"{name}: {len(items)}")
+            lines.extend(f"  {item}" for item in items)
+        return "\n".join(lines)
+
     def to_dict(self) -> dict[str, Any]:
         # Shallow (the values are plain dicts and lists already): `dataclasses.asdict` deep-copies
         # every entry, which cost ~0.4 s of the standard run for the growing list of entries.
@@ -132,6 +154,11 @@ class Snapshots:
 
     def __len__(self) -> int:
         return len(self._items)
+
+    def __repr__(self) -> str:
+        shown = ", ".join(f"{p / 1e3:.3g}" for p in self.pressures[:8])
+        more = f", ... ({len(self) - 8} more)" if len(self) > 8 else ""
+        return f"Snapshots({len(self)} at {shown}{more} kPa)" if len(self) else "Snapshots(none)"
 
     def __iter__(self) -> Iterator[dict[str, np.ndarray]]:
         return iter(self._items)

@@ -73,6 +73,14 @@ class Outcome:
     front_evaluations: int
     relax_steps: int
 
+    def __repr__(self) -> str:
+        # One line: the curve arrays (``pressure``, ``water_loss``) are listed in full there.
+        return (
+            f"Outcome({len(self.pressure)} curve rows, air entry {self.air_entry_pressure / 1e3:.4g} kPa, "
+            f"end {self.end_reason} at {self.end_pressure / 1e3:.4g} kPa, {self.steps} steps, "
+            f"{self.wall_time_s:.1f} s)"
+        )
+
     @classmethod
     def from_run(cls, run: Run, wall_time_s: float, cpu_time_s: float = math.nan) -> Outcome:
         c = run.curve

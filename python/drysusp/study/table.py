@@ -65,6 +65,21 @@ class StudyTable:
     def __len__(self) -> int:
         return len(self.rows)
 
+    def __repr__(self) -> str:
+        counts: dict[str, int] = {}
+        for r in self.rows:
+            counts[str(r["status"])] = counts.get(str(r["status"]), 0) + 1
+        done = ", ".join(f"{n} {status}" for status, n in sorted(counts.items()))
+        return (
+            f"StudyTable({self.plan.name} scene: {len(self)} runs"
+            + (f" ({done})" if done else "")
+            + f"; status {self.metadata.get('status')!r})"
+        )
+
+    def __str__(self) -> str:
+        """The whole table as Markdown (:meth:`to_markdown`)."""
+        return self.to_markdown()
+
     def select(self, knob: str) -> list[dict[str, Any]]:
         """Rows of one knob ("reference" and "seed" are knobs too)."""
         return [r for r in self.rows if r["knob"] == knob]
