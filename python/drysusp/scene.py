@@ -473,7 +473,7 @@ class Scene:
             if writer is not None and self.options["solver"] != "implicit"
             else None
         )
-        bar = _Progress(enabled=progress)
+        bar = _Progress(enabled=progress, p_max=self.options.get("p_max"))
         started = time.perf_counter()
         earlier_wall = float(note["wall_time_s"]) if note is not None else 0.0
         status = "running"
@@ -725,27 +725,61 @@ def _curve_columns() -> tuple[tuple[str, str], ...]:
 
 
 class _Progress:
-    """A one-line progress display on stderr, updated once per chunk of Rust work."""
+    """Progress on stderr, updated once per chunk of Rust work.
 
-    def __init__(self, enabled: bool) -> None:
+    On a terminal a bar per stage (relaxation steps out of the most allowed, then the pressure
+    out of ``p_max``) when tqdm is installed, else a redrawn line; not on a terminal (a log file)
+    a new line every few seconds. tqdm is optional: ``pip install tqdm`` turns the bars on.
+    """
+
+    def __init__(self, enabled: bool, p_max: float | None = None) -> None:
         self.enabled = enabled and sys.stderr is not None
         self._last = 0.0
         # On a terminal the line is redrawn; in a log file a new line every few seconds.
         self._tty = bool(self.enabled and sys.stderr.isatty())
         self._every = 0.2 if self._tty else 5.0
+        self._tqdm = _tqdm() if self._tty else None
+        self._p_max = p_max
+        self._bar: Any = None
+        self._stage = ""
+
+    def _stage_bar(self, stage: str, value: float, **options: Any) -> Any:
+        if self._stage != stage:
+            self._close_bar()
+            self._stage = stage
+            self._bar = self._tqdm(
+                initial=value, file=sys.stderr, dynamic_ncols=True, leave=True, **options
+            )
+        return self._bar
+
+    def _close_bar(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+        self._stage = ""
 
     def note(self, text: str) -> None:
         if self.enabled:
-            # After a redrawn line, on a line of its own; the next stage's timer starts afresh.
-            print(
-                ("\n" if self._tty and self._last > 0 else "") + text, file=sys.stderr, flush=True
-            )
+            if self._bar is not None:
+                self._close_bar()
+                print(text, file=sys.stderr, flush=True)
+            else:
+                # After a redrawn line, on a line of its own; the next stage's timer starts afresh.
+                print(
+                    ("\n" if self._tty and self._last > 0 else "") + text,
+                    file=sys.stderr,
+                    flush=True,
+                )
             self._last = 0.0
 
     def relaxing(self, steps: int, max_steps: int, elapsed: float) -> None:
         if not self.enabled or elapsed - self._last < self._every:
             return
         self._last = elapsed
+        if self._tqdm is not None:
+            bar = self._stage_bar("relaxing", steps, total=max_steps, desc="relaxing", unit="step")
+            bar.update(steps - bar.n)
+            return
         sys.stderr.write(
             f"{chr(13) if self._tty else ''}relaxing: {steps:9d} of at most {max_steps} steps   "
             f"{elapsed:6.1f} s{'' if self._tty else chr(10)}"
@@ -757,6 +791,24 @@ class _Progress:
             return
         self._last = elapsed
         rate = steps / elapsed if elapsed > 0 else 0.0
+        if self._tqdm is not None:
+            kpa = pressure / 1e3
+            shape: dict[str, Any] = (
+                {"unit": "kPa"}
+                if self._p_max is None
+                else {
+                    "total": self._p_max / 1e3,
+                    "bar_format": "{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:.0f} kPa "
+                    "[{elapsed}<{remaining}{postfix}]",
+                }
+            )
+            bar = self._stage_bar("drying", kpa, desc="drying", **shape)
+            bar.set_postfix_str(
+                f"water loss {water_loss:.4f} kg/m^2, {steps} steps, {rate:.0f} steps/s",
+                refresh=False,
+            )
+            bar.update(kpa - bar.n)
+            return
         sys.stderr.write(
             f"{chr(13) if self._tty else ''}p = {pressure / 1e3:7.2f} kPa   water loss = {water_loss:.4f} kg/m^2   "
             f"steps = {steps:9d}   {rate:9.0f} steps/s{'' if self._tty else chr(10)}"
@@ -764,6 +816,17 @@ class _Progress:
         sys.stderr.flush()
 
     def close(self) -> None:
-        if self._tty:
+        if self._bar is not None:
+            self._close_bar()
+        elif self._tty:
             sys.stderr.write("\n")
             sys.stderr.flush()
+
+
+def _tqdm() -> Any:
+    """tqdm's bar class, or None where tqdm is not installed (the line display then)."""
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None
+    return tqdm
