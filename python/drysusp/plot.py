@@ -17,7 +17,7 @@ The methods ``Run.plot.*``, ``Ensemble.plot_*`` and ``StudyTable.plot`` call the
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -37,6 +37,7 @@ __all__ = [
     "accuracy_pareto",
     "arrangement",
     "arrangement_panels",
+    "curve_groups",
     "curves",
     "draw_arrangement",
     "ensemble_curves",
@@ -319,6 +320,38 @@ def curves(
     ax.set_ylim(bottom=0.0)
     if labels:
         ax.legend(frameon=False)
+    return ax
+
+
+def curve_groups(
+    groups: Mapping[str, Sequence[Run]],
+    ax: Axes | None = None,
+    colors: Mapping[str, str] | None = None,
+) -> Axes:
+    """Capillary pressure (kPa) against water loss (kg/m^2) of groups of runs, a colour per group.
+
+    ``groups`` maps a label to its runs (the seeds of one case); the label goes in the legend
+    once. ``colors`` picks a group's colour by label (default: black, red, blue, green, orange,
+    purple in turn). The reproduction figures draw their curves with it. Returns the Axes.
+    """
+    ax = _axes(ax, (5.0, 4.0))
+    palette = ["black", "tab:red", "tab:blue", "tab:green", "tab:orange", "tab:purple"]
+    for i, (label, members) in enumerate(groups.items()):
+        color = (colors or {}).get(label, palette[i % len(palette)])
+        for j, run in enumerate(members):
+            c = run.curve
+            ax.plot(
+                c.water_loss,
+                c.pressure / 1e3,
+                color=color,
+                lw=0.9,
+                label=label if j == 0 else None,
+            )
+    ax.set_xlabel("water loss [kg/m$^2$]")
+    ax.set_ylabel("capillary pressure [kPa]")
+    ax.set_xlim(left=0.0)
+    ax.set_ylim(bottom=0.0)
+    ax.legend(frameon=False, fontsize=7)
     return ax
 
 

@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from . import io, observables, scenefile
+from . import io, observables, plot, scenefile
 
 kPa = 1e3
 
@@ -207,26 +207,6 @@ def _quantity(runs: Sequence[Any], name: str) -> list[float]:
     return [observables.summary(r)[name] for r in runs]
 
 
-def _curve_panel(ax: Any, runs: Runs, colors: dict[str, str] | None = None) -> None:
-    palette = ["black", "tab:red", "tab:blue", "tab:green", "tab:orange", "tab:purple"]
-    for i, (label, members) in enumerate(runs.items()):
-        color = (colors or {}).get(label, palette[i % len(palette)])
-        for j, run in enumerate(members):
-            c = run.curve
-            ax.plot(
-                c.water_loss,
-                c.pressure / kPa,
-                color=color,
-                lw=0.9,
-                label=label if j == 0 else None,
-            )
-    ax.set_xlabel("water loss [kg/m$^2$]")
-    ax.set_ylabel("capillary pressure [kPa]")
-    ax.set_xlim(left=0.0)
-    ax.set_ylim(bottom=0.0)
-    ax.legend(frameon=False, fontsize=7)
-
-
 # Table 1 and Fig. 9: heights 0.1-0.4 mm at 1 mm width.
 
 
@@ -293,7 +273,7 @@ def _table1_checks(runs: Runs, s: Settings) -> list[Check]:
 
 def _table1_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
     ax1, ax2 = fig.subplots(1, 2)
-    _curve_panel(ax1, runs)
+    plot.curve_groups(runs, ax1)
     ax1.set_title("Fig. 9: heights 0.1-0.4 mm, W = 1 mm")
     h = list(TABLE_1)
     for k, (name, style) in enumerate((("total", "o"), ("without film", "s"))):
@@ -367,8 +347,6 @@ def _fig4_checks(runs: Runs, s: Settings) -> list[Check]:
 
 
 def _fig4_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
-    from . import plot
-
     run = runs["W=2mm"][0]
     pressures = [p for p in (0, 20e3, 35e3, 45e3, 56e3)]
     axes = fig.subplots(len(pressures) + 1, 1)
@@ -455,7 +433,7 @@ def _fig7_checks(runs: Runs, s: Settings) -> list[Check]:
 
 def _fig7_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
     ax = fig.subplots()
-    _curve_panel(ax, runs, {"W=1mm": "tab:blue", "W=2mm": "tab:red"})
+    plot.curve_groups(runs, ax, {"W=1mm": "tab:blue", "W=2mm": "tab:red"})
     ax.axhspan(20, 40, color="tab:red", alpha=0.08, label="paper: knee 30 +- 10 kPa")
     for v in checks[0].ours["values"]:
         if v is not None:
@@ -536,9 +514,9 @@ def _fig8_checks(runs: Runs, s: Settings) -> list[Check]:
 
 def _fig8_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
     ax = fig.subplots()
-    _curve_panel(
-        ax,
+    plot.curve_groups(
         runs,
+        ax,
         {"explicit alpha=1e5": "black", "explicit alpha=2e5": "tab:red", "implicit": "tab:blue"},
     )
     ax.set_title("Fig. 8: W = 1 mm; damping and solution scheme")
@@ -598,13 +576,11 @@ def _fig11_checks(runs: Runs, s: Settings) -> list[Check]:
 
 def _fig11_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
     ax = fig.subplots()
-    _curve_panel(ax, runs)
+    plot.curve_groups(runs, ax)
     ax.set_title("Fig. 11: particle size distributions, W = 1 mm, H = 0.2 mm")
 
 
 def _fig12_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
-    from . import plot
-
     axes = fig.subplots(len(FIG12_PRESSURES), len(runs), squeeze=False)
     for j, (label, members) in enumerate(runs.items()):
         run = members[0]
@@ -673,8 +649,6 @@ def _fig13_checks(runs: Runs, s: Settings) -> list[Check]:
 
 
 def _fig13_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
-    from . import plot
-
     n = max(len(v) for v in runs.values())
     axes = fig.subplots(n, len(runs), squeeze=False)
     for j, (label, members) in enumerate(runs.items()):
@@ -731,7 +705,7 @@ def _fig14_checks(runs: Runs, s: Settings) -> list[Check]:
 
 def _fig14_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
     ax = fig.subplots()
-    _curve_panel(ax, runs, {"a0=1.5um": "black", "a0=3um": "tab:red"})
+    plot.curve_groups(runs, ax, {"a0=1.5um": "black", "a0=3um": "tab:red"})
     ax.set_title("Fig. 14: equilibrium distance, W = 2 mm, H = 0.2 mm")
 
 
@@ -791,7 +765,7 @@ def _height_checks(runs: Runs, s: Settings) -> list[Check]:
 
 def _height_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
     ax1, ax2 = fig.subplots(1, 2)
-    _curve_panel(ax1, runs)
+    plot.curve_groups(runs, ax1)
     ax1.set_title("heights 0.2-2 mm, W = 1 mm")
     bare = [v for v in checks[0].ours["values"]]
     ax2.plot(
