@@ -97,3 +97,28 @@ def test_an_implicit_run_is_an_ordinary_run(tmp_path):
     assert len(run.curve) >= 3 and np.all(np.isfinite(run.curve.water_loss))
     names = {s: sorted(f.name for f in (tmp_path / s).rglob("*")) for s in runs}
     assert names["implicit"] == names["explicit"]
+
+
+def test_the_implicit_scheme_dries_to_the_end_and_meets_the_explicit_curve_above_the_knee():
+    """Fig. 8's reading on the tiny specimen: with the FIRE fallback the implicit scheme reaches the
+    end event, some steps needing the fallback, and its water loss at 40 kPa is within 5 % of the
+    explicit scheme's (the schemes differ in the consolidation stage only)."""
+    runs = {s: tiny_scene(solver=s).run(progress=False) for s in ("explicit", "implicit")}
+    run = runs["implicit"]
+    assert run.events.end["reason"] in ("p_max", "air_reached_bottom"), run.events.end
+    fire = run.metadata["implicit_fire_steps"]
+    assert len(fire) == len(run.metadata["implicit_iterations"]) and any(fire), fire
+    ours, theirs = (r.curve.water_loss_at(40 * kPa) for r in (run, runs["explicit"]))
+    assert abs(ours / theirs - 1) < 0.05, (ours, theirs)
+    assert np.all(np.diff(run.curve.water_loss) >= 0), "evaporated water never comes back"
+
+
+def test_the_fallback_option_names_the_parameter():
+    with pytest.raises(ValueError, match="implicit_fallback"):
+        tiny_scene(solver="implicit", implicit_fallback="newton")
+    with pytest.raises(ValueError, match="implicit_fallback_steps"):
+        tiny_scene(solver="implicit", implicit_fallback_steps=0)
+    cfg = scenefile.parse('[solver]\nscheme = "implicit"\n[implicit]\nfallback = "none"\n')
+    assert ds.Scene.from_config(cfg).options["implicit_fallback"] == "none"
+    with pytest.raises(scenefile.SceneError, match="implicit.fallback"):
+        scenefile.parse('[implicit]\nfallback = "newton"\n')

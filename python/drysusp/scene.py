@@ -117,6 +117,8 @@ class Scene:
         implicit_linear_solver: str = "cg",
         implicit_force_reference: str = "initial",
         implicit_displacement_floor: float = 1e-8,
+        implicit_fallback: str = "fire",
+        implicit_fallback_steps: int = 20_000,
         checkpoint_every_s: float | None = DEFAULT_CHECKPOINT_EVERY_S,
         checkpoint_every_steps: int | None = None,
         movie_every_pa: float | None = None,
@@ -156,7 +158,10 @@ class Scene:
         each time the pressure has risen by that many Pa (None: no movie).
         ``implicit_force_reference`` "initial" (the largest member force at least that when
         drying began) or "current" (the paper's), ``implicit_displacement_floor`` m (a last
-        displacement below it meets the displacement criterion too).
+        displacement below it meets the displacement criterion too), ``implicit_fallback``
+        "fire" (a step the truss iteration cannot solve in ``implicit_max_iterations`` is solved
+        by FIRE on the truss, at most ``implicit_fallback_steps`` steps, before the increment is
+        halved) or "none" (the paper's: only the halving).
         Programme: ``control`` "pressure" (the ramp, the paper's scheme) or "evaporation" (water
         leaves at ``evaporation_rate`` kg/m^2 per real second and the pressure is whatever the
         front needs to hold the rest; ``rate`` is then unused); ``time_acceleration`` real seconds
@@ -260,6 +265,8 @@ class Scene:
             implicit_linear_solver=implicit_linear_solver,
             implicit_force_reference=implicit_force_reference,
             implicit_displacement_floor=float(implicit_displacement_floor),
+            implicit_fallback=implicit_fallback,
+            implicit_fallback_steps=int(implicit_fallback_steps),
             checkpoint_every_s=checkpoint_every_s,
             checkpoint_every_steps=checkpoint_every_steps or None,
             movie_every_pa=movie_every_pa,
@@ -332,6 +339,8 @@ class Scene:
             implicit_linear_solver=implicit["linear_solver"],
             implicit_force_reference=implicit["force_reference"],
             implicit_displacement_floor=implicit["displacement_floor_m"],
+            implicit_fallback=implicit["fallback"],
+            implicit_fallback_steps=implicit["fallback_steps"],
             checkpoint_every_s=config["output"]["checkpoint_every_s"],
             checkpoint_every_steps=config["output"]["checkpoint_every_steps"],
             movie_every_pa=config["output"]["movie_every_Pa"],
@@ -397,6 +406,8 @@ class Scene:
             implicit_linear_solver=o["implicit_linear_solver"],
             implicit_force_reference=o["implicit_force_reference"],
             implicit_displacement_floor=o["implicit_displacement_floor"],
+            implicit_fallback=o["implicit_fallback"],
+            implicit_fallback_steps=o["implicit_fallback_steps"],
             movie_every=o["movie_every_pa"],
         )
 

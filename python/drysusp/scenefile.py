@@ -69,6 +69,8 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "linear_solver": (str, "cg", "", ("cg", "cholesky")),
         "force_reference": (str, "initial", "", ("initial", "current")),
         "displacement_floor_m": (float, 1e-8, "m per iteration", "non_negative"),
+        "fallback": (str, "fire", "", ("fire", "none")),
+        "fallback_steps": (int, 20_000, "FIRE steps per attempt", "count"),
     },
     "drying": {
         "rate_Pa_per_s": (float, 1e8, "Pa/s", "positive"),

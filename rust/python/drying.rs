@@ -15,7 +15,7 @@ use crate::drying::{
 };
 use crate::forces::capillary::CapillaryModel;
 use crate::solver::explicit::{Effects, Engine, EngineOptions, TimeStepRule};
-use crate::solver::implicit::{ImplicitOptions, LinearSolver, Stiffness};
+use crate::solver::implicit::{Fallback, ImplicitOptions, LinearSolver, Stiffness};
 use crate::solver::relax::{ForceReference, RelaxMethod, RelaxOptions, Relaxation};
 
 enum Stage {
@@ -78,6 +78,7 @@ impl PyDryingRun {
         implicit_max_increment=2000.0, implicit_min_increment=7.8125, implicit_displacement_tolerance=1e-3,
         implicit_force_tolerance=1e-3, implicit_max_iterations=200, implicit_stiffness="secant", implicit_line_search=true,
         implicit_linear_solver="cg", implicit_force_reference="initial", implicit_displacement_floor=1e-8,
+        implicit_fallback="fire", implicit_fallback_steps=20000,
         movie_every=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -121,6 +122,8 @@ impl PyDryingRun {
         implicit_linear_solver: &str,
         implicit_force_reference: &str,
         implicit_displacement_floor: f64,
+        implicit_fallback: &str,
+        implicit_fallback_steps: u32,
         movie_every: Option<f64>,
     ) -> PyResult<Self> {
         if let Some(every) = movie_every {
@@ -144,7 +147,8 @@ impl PyDryingRun {
                     line_search: implicit_line_search,
                     linear_solver: LinearSolver::parse(implicit_linear_solver)
                         .map_err(to_py_err)?,
-                    ..Default::default()
+                    fallback: Fallback::parse(implicit_fallback).map_err(to_py_err)?,
+                    fallback_steps: implicit_fallback_steps,
                 };
                 o.validate().map_err(to_py_err)?;
                 Some(o)
