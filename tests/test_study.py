@@ -135,6 +135,24 @@ def test_front_policy_rejects_bad_strings_naming_the_parameter(text):
         study.front_policy(text)
 
 
+def test_scheme_strings_become_the_implicit_options():
+    assert study.scheme_options("explicit") == {"solver": "explicit"}
+    assert study.scheme_options("implicit:force_tolerance=1e-2, increment=2000,adaptive=false") == {
+        "solver": "implicit",
+        "implicit_force_tolerance": 1e-2,
+        "implicit_increment": 2000.0,
+        "implicit_adaptive": False,
+    }
+
+
+@pytest.mark.parametrize(
+    "text", ["newton", "explicit:increment=1", "implicit:tolerance=1", "implicit:increment=x"]
+)
+def test_scheme_strings_are_checked_naming_the_parameter(text):
+    with pytest.raises(ValueError, match="scheme"):
+        study.scheme_options(text)
+
+
 def test_bad_knob_and_seed_arguments_are_value_errors():
     with pytest.raises(ValueError, match="knobs"):
         study.accuracy(quick=True, knobs=["temperature"], progress=False)
@@ -180,8 +198,14 @@ def tiny_plan() -> study.StudyPlan:
             threads=None,
             width=0.12e-3,
             relax_max_steps=2000,
+            scheme="explicit",
         ),
-        knobs={"threads": (1,), "skin": (3e-6,), "front_update": ("every_k_steps:10",)},
+        knobs={
+            "threads": (1,),
+            "skin": (3e-6,),
+            "front_update": ("every_k_steps:10",),
+            "scheme": ("implicit:force_tolerance=1e-2",),
+        },
         seeds=(1, 2),
     )
 
@@ -199,6 +223,7 @@ def test_smoke_rows_and_costs(tiny):
         "threads",
         "skin",
         "front_update",
+        "scheme",
         "seed",
     ]
     assert all(r["status"] == "ok" for r in table.rows), [r["message"] for r in table.rows]
@@ -271,7 +296,8 @@ def test_the_package_keeps_every_name_of_the_former_module():
         "COLUMNS ERROR_COLUMNS KNOBS LOSS_PRESSURE Outcome StudyPlan StudyScene StudyTable "
         "accuracy add_cli compare front_policy loss_at max_curve_difference quick_plan standard_plan"
     ).split()
-    assert sorted(study.__all__) == sorted(names)
+    # scheme_options came after the split, with the implicit scheme's knob.
+    assert sorted(study.__all__) == sorted([*names, "scheme_options"])
     assert all(hasattr(study, n) for n in names)
     from drysusp.study import metrics, plan, runner, table
 

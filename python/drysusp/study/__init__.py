@@ -32,6 +32,7 @@ from .plan import (
     StudyScene,
     front_policy,
     quick_plan,
+    scheme_options,
     standard_plan,
 )
 from .runner import accuracy
@@ -53,6 +54,7 @@ __all__ = [
     "loss_at",
     "max_curve_difference",
     "quick_plan",
+    "scheme_options",
     "standard_plan",
 ]
 

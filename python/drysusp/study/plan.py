@@ -17,6 +17,7 @@ KNOBS: tuple[str, ...] = (
     "threads",
     "width",
     "relax_max_steps",
+    "scheme",
 )
 
 #: The pressure at which the water loss is compared (the paper's Table 1 reads 40 kPa), Pa.
@@ -44,7 +45,8 @@ class StudyPlan:
     ``reference`` holds the reference value of every knob: ``beta`` (1), ``rate`` (Pa/s),
     ``front_update`` (a policy string, see :func:`front_policy`), ``cutoff`` (m, None = the
     material default), ``skin`` (m, None = engine default), ``threads`` (None = all cores),
-    ``width`` (m) and ``relax_max_steps``. ``knobs`` maps a knob name to the values tried
+    ``width`` (m), ``relax_max_steps`` and ``scheme`` (a scheme string, see
+    :func:`scheme_options`). ``knobs`` maps a knob name to the values tried
     instead of the reference, one knob at a time. The knobs run at ``seeds[0]``; every seed runs
     the reference, for the seed-to-seed scatter.
     """
@@ -69,6 +71,12 @@ _NUMERICAL_KNOBS: dict[str, tuple[Any, ...]] = {
     ),
     "cutoff": (3e-6, 9e-6),
     "skin": (0.5e-6, 3e-6),
+    # The implicit scheme against the explicit reference, and its tolerance and increment.
+    "scheme": (
+        "implicit",
+        "implicit:force_tolerance=1e-2",
+        "implicit:increment=2000,adaptive=false",
+    ),
 }
 
 
@@ -113,6 +121,57 @@ def _paper_reference(width: float, relax_max_steps: int) -> dict[str, Any]:
         threads=None,
         width=width,
         relax_max_steps=relax_max_steps,
+        scheme="explicit",
+    )
+
+
+#: Options of the implicit scheme a ``scheme`` knob value may set, with their types.
+_SCHEME_KEYS: dict[str, type] = {
+    "force_tolerance": float,
+    "displacement_tolerance": float,
+    "increment": float,
+    "max_increment": float,
+    "max_iterations": int,
+    "stiffness": str,
+    "fallback": str,
+    "adaptive": bool,
+}
+
+
+def scheme_options(value: str) -> dict[str, Any]:
+    """Scene options of a scheme string.
+
+    ``"explicit"`` (the DEM ramp); ``"implicit"`` (the truss scheme at its defaults);
+    ``"implicit:key=value,..."`` with keys among ``force_tolerance``, ``displacement_tolerance``,
+    ``increment`` (Pa), ``max_increment`` (Pa), ``max_iterations``, ``stiffness``, ``fallback``,
+    ``adaptive`` (true/false); each becomes the ``implicit_<key>`` option of ``Scene.drying``.
+    """
+    name, _, args = str(value).partition(":")
+    if name == "explicit" and not args:
+        return {"solver": "explicit"}
+    if name == "implicit":
+        options: dict[str, Any] = {"solver": "implicit"}
+        for item in filter(None, (a.strip() for a in args.split(","))):
+            key, eq, text = item.partition("=")
+            kind = _SCHEME_KEYS.get(key.strip())
+            if not eq or kind is None:
+                break
+            text = text.strip()
+            try:
+                if kind is bool:
+                    if text.lower() not in ("true", "false"):
+                        break
+                    parsed: Any = text.lower() == "true"
+                else:
+                    parsed = kind(text)
+            except ValueError:
+                break
+            options[f"implicit_{key.strip()}"] = parsed
+        else:
+            return options
+    raise ValueError(
+        f"scheme: expected 'explicit', 'implicit' or 'implicit:key=value,...' with keys among "
+        f"{', '.join(_SCHEME_KEYS)}, got {value!r}"
     )
 
 

@@ -18,7 +18,7 @@ from ..materials import Material
 from ..scene import Scene
 from ..specimen import Specimen
 from .metrics import Outcome, compare
-from .plan import KNOBS, StudyPlan, front_policy, quick_plan, standard_plan
+from .plan import KNOBS, StudyPlan, front_policy, quick_plan, scheme_options, standard_plan
 from .table import StudyTable, _row
 
 
@@ -50,6 +50,7 @@ def _run_setting(plan: StudyPlan, setting: dict[str, Any], seed: int) -> Outcome
         skin=None if setting["skin"] is None else float(setting["skin"]),
         relax_max_steps=int(setting["relax_max_steps"]),
         **front_policy(setting["front_update"]),
+        **scheme_options(setting.get("scheme", "explicit")),
     )
     run = drying.run(progress=False)
     wall, cpu = time.perf_counter() - started, time.process_time() - cpu_started
@@ -136,6 +137,8 @@ def accuracy(
             )
     for value in plan.knobs.get("front_update", ()) + (plan.reference["front_update"],):
         front_policy(value)
+    for value in plan.knobs.get("scheme", ()) + (plan.reference.get("scheme", "explicit"),):
+        scheme_options(value)
     metadata: dict[str, Any] = {
         "drysusp_version": _core.__version__,
         "machine": f"{platform.machine()} {platform.processor() or platform.system()}, {os.cpu_count()} cores",
