@@ -482,6 +482,8 @@ def _fig8_checks(runs: Runs, s: Settings) -> list[Check]:
     low = paired(at(base, 15e3), at(damped, 15e3))
     slope_ratio = _stats([_slope(d) / _slope(b) for b, d in zip(base, damped)])
     schemes = _stats([(y - x) / x for x, y in zip(at(base, 40e3), at(implicit, 40e3))])
+    above = _stats([(y - x) / x for x, y in zip(at(base, 50e3), at(implicit, 50e3))])
+    finished = _stats([float(len(implicit))])
     return [
         Check(
             "higher damping: more water loss at 15 kPa (consolidation stage)",
@@ -508,6 +510,22 @@ def _fig8_checks(runs: Runs, s: Settings) -> list[Check]:
             "relative difference within 5 %",
             _within(schemes, 0.0, 0.05, False),
             f"implicit members finished: {len(implicit)}",
+        ),
+        Check(
+            "implicit against explicit: water loss at 50 kPa (above the knee)",
+            "1",
+            0.0,
+            above,
+            "relative difference within 5 %",
+            _within(above, 0.0, 0.05, False),
+        ),
+        Check(
+            "the implicit scheme reaches the end event on every seed",
+            "runs",
+            float(len(base)),
+            finished,
+            "as many as the explicit runs",
+            len(implicit) == len(base) and len(base) > 0,
         ),
     ]
 
