@@ -77,8 +77,13 @@ class Case:
 
     @property
     def key(self) -> str:
+        # The implicit scheme's options do not touch an explicit run: left out of its key, so new
+        # implicit options do not orphan the stored explicit runs.
+        config = dict(self.config)
+        if config.get("solver", {}).get("scheme") == "explicit":
+            config.pop("implicit", None)
         digest = hashlib.sha1(
-            json.dumps([self.config, self.seeds], sort_keys=True).encode()
+            json.dumps([config, self.seeds], sort_keys=True).encode()
         ).hexdigest()[:10]
         slug = "".join(ch if ch.isalnum() or ch in "-._" else "_" for ch in self.label)
         return f"{slug}-{digest}"

@@ -25,11 +25,20 @@ pub struct ImplicitDriver {
     step_iterations: Vec<u32>,
     /// Steps of the FIRE fallback of each converged step (0: the truss converged).
     step_fire_steps: Vec<u32>,
+    /// The last converged step needed the fallback: the truss iteration of the next one gets
+    /// `SHORT_BUDGET_FRACTION` of its iterations.
+    after_fallback: bool,
 }
 
 /// Iterations below which an adaptive step grows the increment by `GROWTH`.
 const EASY_ITERATIONS: u32 = 10;
 const GROWTH: f64 = 1.5;
+/// After a step that needed the FIRE fallback, the truss iteration of the next step gets this
+/// share of `max_iterations` (at least `SHORT_BUDGET_MIN`): in the consolidation stage the truss
+/// rarely converges, and its failed attempts cost far more than the FIRE steps that follow them
+/// (docs/implicit.md). The full budget returns after a step the truss solves by itself.
+const SHORT_BUDGET_FRACTION: u32 = 10;
+const SHORT_BUDGET_MIN: u32 = 10;
 
 impl ImplicitDriver {
     pub fn new(truss: Truss, options: ImplicitOptions) -> Result<Self> {
@@ -41,6 +50,7 @@ impl ImplicitDriver {
             reference_floor: None,
             step_iterations: Vec::new(),
             step_fire_steps: Vec::new(),
+            after_fallback: false,
         })
     }
 
@@ -70,7 +80,13 @@ impl ImplicitDriver {
         previous: Option<&Front>,
         floor: f64,
     ) -> Result<std::result::Result<Equilibrium, NotConverged>> {
-        let truss = match self.truss.equilibrium(start, p, None, previous, &self.options, floor)? {
+        let mut options = self.options;
+        if self.after_fallback && options.fallback == Fallback::Fire {
+            options.max_iterations = (options.max_iterations / SHORT_BUDGET_FRACTION)
+                .max(SHORT_BUDGET_MIN)
+                .min(self.options.max_iterations);
+        }
+        let truss = match self.truss.equilibrium(start, p, None, previous, &options, floor)? {
             Ok(eq) => return Ok(Ok(eq)),
             Err(nc) => nc,
         };
@@ -124,6 +140,7 @@ impl ImplicitDriver {
                         used += evaluations;
                         self.step_iterations.push(eq.iterations);
                         self.step_fire_steps.push(eq.fire_steps);
+                        self.after_fallback = eq.fire_steps > 0;
                         let fronts = if eq.front.is_some() { evaluations } else { 0 };
                         let easy = eq.fire_steps == 0 && eq.iterations < EASY_ITERATIONS;
                         run.settle(p, &eq.positions, eq.front, &eq.entries, evaluations, fronts)?;
