@@ -1,0 +1,223 @@
+//! The engine between steps: its pool, the external forces, placing particles, energies and
+//! the diagnostics and accessors callers read.
+
+use super::*;
+
+impl Engine {
+    /// The engine's dedicated pool when it runs in parallel, so that loops around `step` that
+    /// live outside the engine (the drying programme) can run on one of its workers too.
+    pub fn pool(&self) -> Option<Arc<rayon::ThreadPool>> {
+        if self.parallel {
+            self.pool.clone()
+        } else {
+            None
+        }
+    }
+
+    /// Runs `f` on a worker of the engine's pool, so the parallel passes of many steps do not
+    /// each pay a wake-up of the pool from an outside thread.
+    pub fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Engine) -> R + Send) -> R {
+        match (self.pool.clone(), self.parallel) {
+            (Some(pool), true) => pool.install(|| f(self)),
+            _ => f(self),
+        }
+    }
+
+    /// Per-particle external forces (N) in input (id) order, e.g. the capillary forces of the drying loop; held until
+    /// changed. The forces and the time step are recomputed at once.
+    pub fn set_external_forces(&mut self, forces: &[V2]) -> Result<()> {
+        if forces.len() != self.particles.len() {
+            return Err(Error::invalid(
+                "external_forces",
+                format!(
+                    "must hold one force per particle: {} particles, {} forces",
+                    self.particles.len(),
+                    forces.len()
+                ),
+            ));
+        }
+        if let Some(i) = forces.iter().position(|f| !f.x.is_finite() || !f.y.is_finite()) {
+            // `i` is an input index here: forces come in input (id) order.
+            return Err(Error::invalid(
+                "external_forces",
+                format!("force on particle {i} is not finite (N)"),
+            ));
+        }
+        self.external = Some(self.particles.id.iter().map(|&k| forces[k as usize]).collect());
+        // The positions have not moved: the pair sums stand, only the totals change.
+        self.sum_particle_forces();
+        Ok(())
+    }
+
+    /// The stored particles' velocities (spatial order, m/s), for FIRE's velocity mixing.
+    pub(crate) fn velocities_mut(&mut self) -> &mut [V2] {
+        &mut self.particles.velocity
+    }
+
+    /// Puts the particles at rest at `positions` (input order, m), at pseudo-time `time` (s),
+    /// counting `steps` more steps: the state a solver found by itself (the implicit scheme,
+    /// `solver::implicit`). Neighbours and forces follow the new positions; the external forces
+    /// are kept.
+    pub fn place(&mut self, positions: &[V2], time: f64, steps: u64) -> Result<()> {
+        if positions.len() != self.particles.len() {
+            return Err(Error::invalid(
+                "positions",
+                format!(
+                    "must hold one position per particle: {} particles, {} positions",
+                    self.particles.len(),
+                    positions.len()
+                ),
+            ));
+        }
+        if let Some(i) = positions.iter().position(|p| !p.x.is_finite() || !p.y.is_finite()) {
+            return Err(Error::invalid(
+                "positions",
+                format!("position of particle {i} is not finite (m)"),
+            ));
+        }
+        for (k, &id) in self.particles.id.iter().enumerate() {
+            self.particles.position[k] = positions[id as usize];
+            self.particles.velocity[k] = V2::zeros();
+        }
+        self.time = time;
+        self.dt_previous = None;
+        self.speed_max = 0.0;
+        self.last_step_displacement = 0.0;
+        self.stats.steps += steps;
+        if self.options.effects.interparticle {
+            self.rebuild_neighbors();
+        }
+        self.compute_forces();
+        Ok(())
+    }
+
+    /// Removes the external forces.
+    pub fn clear_external_forces(&mut self) {
+        if self.external.take().is_some() {
+            self.sum_particle_forces();
+        }
+    }
+
+    /// Counts one water-front construction (called by the drying loop).
+    pub fn record_front_evaluation(&mut self) {
+        self.stats.front_evaluations += 1;
+    }
+
+    /// Kinetic, potential, dissipated energy and external work, J. The kinetic energy uses the
+    /// velocity synchronised to the current time (half a kick from the stored half-step velocity).
+    pub fn energy(&self) -> Energy {
+        let p = &self.particles;
+        let alpha = if self.options.effects.damping { self.options.damping } else { 0.0 };
+        let half = 0.5 * self.dt_previous.unwrap_or(0.0);
+        let mut kinetic = 0.0;
+        for i in 0..p.len() {
+            let v = damped_velocity(p.velocity[i], p.force[i], p.inverse_mass[i], alpha, half);
+            kinetic += 0.5 * p.mass[i] * v.norm_squared();
+        }
+        let mut potential = 0.0;
+        if self.options.effects.interparticle {
+            for pair in &self.neighbors.pairs {
+                let d = (p.position[pair.j as usize] - p.position[pair.i as usize]).norm();
+                potential += self.law.potential(d - pair.radius_sum, pair.effective_radius);
+            }
+        }
+        if self.options.effects.faces {
+            for i in 0..p.len() {
+                potential += face_potential(&self.law, p.position[i], p.radius[i], self.width);
+            }
+        }
+        if self.options.effects.gravity {
+            for i in 0..p.len() {
+                potential += gravity_potential(self.weight[i], p.position[i].y);
+            }
+        }
+        Energy {
+            kinetic,
+            potential,
+            dissipated: self.dissipated,
+            external_work: self.external_work,
+        }
+    }
+
+    /// Largest magnitude of a pair force at the current positions, N.
+    pub fn max_pair_force(&self) -> f64 {
+        if !self.options.effects.interparticle {
+            return 0.0;
+        }
+        let (law, position) = (&self.law, &self.particles.position);
+        self.neighbors
+            .pairs
+            .iter()
+            .filter_map(|p| pair_force(law, law.cutoff(), p, position))
+            .map(|(f, _)| f.norm())
+            .fold(0.0, f64::max)
+    }
+
+    /// Largest magnitude of the resultant non-damping force on a particle, N.
+    pub fn max_unbalanced_force(&self) -> f64 {
+        self.force_summary.force_max
+    }
+
+    /// Largest displacement of a particle in the last step, m.
+    pub fn last_step_displacement(&self) -> f64 {
+        self.last_step_displacement
+    }
+
+    /// Largest tangent stiffness over interacting pairs and faces at the current positions, N/m
+    /// (zero when nothing interacts).
+    pub fn max_stiffness(&self) -> f64 {
+        self.force_summary.stiffness_max
+    }
+
+    /// Guard 2's largest travel per step, m: travel_limit x the transition distance, and at most a
+    /// quarter of the skin so the neighbour list stays valid (0 when off).
+    pub fn max_travel(&self) -> f64 {
+        (self.options.travel_limit * self.law.transition()).min(0.25 * self.neighbors.skin)
+    }
+
+    /// `values` (one per stored particle) rearranged into input (id) order.
+    pub fn in_input_order<T: Copy + Default>(&self, values: &[T]) -> Vec<T> {
+        let mut out = vec![T::default(); values.len()];
+        for (k, &id) in self.particles.id.iter().enumerate() {
+            out[id as usize] = values[k];
+        }
+        out
+    }
+
+    /// The stored particles, in the engine's spatial order; `id[k]` is the input index of the
+    /// k-th stored particle.
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+    pub fn law(&self) -> &InterparticleLaw {
+        &self.law
+    }
+    pub fn options(&self) -> &EngineOptions {
+        &self.options
+    }
+    pub fn neighbors(&self) -> &NeighborList {
+        &self.neighbors
+    }
+    pub fn width(&self) -> f64 {
+        self.width
+    }
+    /// Simulated (pseudo-)time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// The time step the next step will take, s (Eq. 8 at the current positions).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+    pub fn mass_min(&self) -> f64 {
+        self.mass_min
+    }
+    /// Stiffness Eq. 8 uses when nothing interacts: |dF/da| of the law at the transition point
+    /// for two particles of the smallest radius, N/m.
+    pub fn reference_stiffness(&self) -> f64 {
+        self.reference_stiffness
+    }
+}

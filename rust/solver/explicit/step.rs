@@ -1,0 +1,276 @@
+//! One step of the engine: the update of velocities and positions (central differences with
+//! Eq. 9 damping), the neighbour-list check, the forces and the next time step.
+
+use super::*;
+
+impl Engine {
+    pub(super) fn rebuild_neighbors(&mut self) {
+        let parallel = self.parallel;
+        let pool = self.pool.clone();
+        let Engine { neighbors, particles, .. } = self;
+        let mut build = || neighbors.build(&particles.position, &particles.radius, parallel);
+        match (pool, parallel) {
+            (Some(p), true) => p.install(build),
+            _ => build(),
+        }
+        if let (Some(pool), true) = (&self.pool, self.parallel) {
+            self.part_starts =
+                balanced_parts(&self.neighbors.pair_starts, pool.current_num_threads());
+        }
+        self.stats.neighbor_rebuilds += 1;
+    }
+
+    /// Forces at the current positions, and the time step that goes with them.
+    pub(super) fn compute_forces(&mut self) {
+        self.particle_pass(true);
+    }
+
+    /// The totals again after a change of the external forces (the positions have not moved, so
+    /// the pair sums stand), and the time step.
+    pub(super) fn sum_particle_forces(&mut self) {
+        self.particle_pass(false);
+    }
+
+    /// The particle pass: each particle adds its pair sum (recomputed if `pairs_moved`), faces,
+    /// gravity and external force; then the time step.
+    pub(super) fn particle_pass(&mut self, pairs_moved: bool) {
+        let effects = self.options.effects;
+        let pairs_on = effects.interparticle && !self.neighbors.pairs.is_empty();
+        let recompute_pairs = pairs_moved && pairs_on;
+        let external_on = self.external.is_some();
+        let parallel = self.parallel;
+        let pool = self.pool.clone();
+        let n = self.particles.len();
+        let per_particle_rule = self.options.time_step_rule == TimeStepRule::PerParticle;
+        let empty: [V2; 0] = [];
+        let Engine {
+            particles,
+            law,
+            neighbors,
+            pair_sums,
+            weight,
+            external,
+            width,
+            part_starts,
+            ..
+        } = self;
+        let mut work = || {
+            let (law, list) = (&*law, &*neighbors);
+            let Particles { position, radius, mass, force, .. } = particles;
+            let inputs = ForceInputs {
+                law,
+                width: *width,
+                position,
+                radius,
+                mass,
+                weight,
+                external: external.as_deref().unwrap_or(&empty),
+                per_particle_rule,
+            };
+            let kernel = select_kernel(pairs_on, effects.faces, effects.gravity, external_on);
+            if recompute_pairs {
+                // One part per thread: its pair sums, then its particles' totals (no barrier
+                // between the two). The summary's max, min and counts do not depend on the split.
+                let run = |((start, forces), (_, sums)): PartOf<'_>| {
+                    pair_sums_of_part(law, list, position, start, sums);
+                    kernel(&inputs, start, sums, forces)
+                };
+                // (One split per array, zipped: a single split returning triples compiled ~10 %
+                // slower on one thread, in-process A/B.)
+                let parts = split_at_starts(part_starts, force)
+                    .into_iter()
+                    .zip(split_at_starts(part_starts, pair_sums));
+                if parallel {
+                    parts
+                        .collect::<Vec<_>>()
+                        .into_par_iter()
+                        .map(run)
+                        .reduce(|| ForceSummary::EMPTY, ForceSummary::merge)
+                } else {
+                    parts.map(run).fold(ForceSummary::EMPTY, ForceSummary::merge)
+                }
+            } else {
+                chunked_pair(parallel, force, pair_sums, PARTICLE_CHUNK, |start, forces, sums| {
+                    kernel(&inputs, start, sums, forces)
+                })
+                .into_iter()
+                .fold(ForceSummary::EMPTY, ForceSummary::merge)
+            }
+        };
+        let summary = match (pool, parallel) {
+            (Some(p), true) => p.install(work),
+            _ => work(),
+        };
+        if recompute_pairs {
+            self.stats.pair_evaluations += self.neighbors.pairs.len() as u64;
+        }
+        self.stats.force_computations += 1;
+        self.stats.face_evaluations += summary.face_evaluations;
+        if effects.gravity {
+            self.stats.gravity_evaluations += n as u64;
+        }
+        if external_on {
+            self.stats.external_force_applications += n as u64;
+        }
+        self.force_summary = summary;
+        self.dt = self.time_step_for(&summary);
+    }
+
+    pub(super) fn time_step_for(&self, s: &ForceSummary) -> f64 {
+        let beta = self.options.beta;
+        let guard = if self.options.stiffness_guard {
+            load_stiffness(self.law.f_p(), s.force_max)
+        } else {
+            0.0
+        };
+        let mut dt = match self.options.time_step_rule {
+            TimeStepRule::Eq8 => {
+                let k = s.stiffness_max.max(guard);
+                let k = if k > 0.0 { k } else { self.reference_stiffness };
+                time_step_eq8(beta, self.mass_min, k)
+            }
+            TimeStepRule::PerParticle => {
+                let mut ratio = s.mass_per_stiffness_min;
+                if guard > 0.0 {
+                    ratio = ratio.min(self.mass_min / guard);
+                }
+                if !ratio.is_finite() {
+                    ratio = self.mass_min / self.reference_stiffness;
+                }
+                time_step_per_particle(beta, ratio)
+            }
+        };
+        if self.options.travel_limit > 0.0 && self.speed_max > 0.0 {
+            dt = dt.min(self.max_travel() / self.speed_max);
+        }
+        if let Some(cap) = self.options.max_time_step {
+            dt = dt.min(cap);
+        }
+        dt
+    }
+
+    /// One central-difference step (Eqs. 7-9). On failure the state of the last finished step is
+    /// kept and the error names the particle, the step and the quantity.
+    pub fn step(&mut self) -> Result<()> {
+        let alpha = if self.options.effects.damping { self.options.damping } else { 0.0 };
+        self.step_with(self.dt, alpha)
+    }
+
+    /// [`Engine::step`] with a time step `dt` (s) and damping `alpha` (1/s) chosen by the caller
+    /// (the FIRE relaxation, `solver::fire`); the same guards apply.
+    pub(crate) fn step_with(&mut self, dt: f64, alpha: f64) -> Result<()> {
+        // Velocities live at half steps; with a changing dt the kick spans the mean of both.
+        let h = match self.dt_previous {
+            Some(prev) => 0.5 * (prev + dt),
+            None => 0.5 * dt,
+        };
+        let step_limit = 0.5 * self.neighbors.skin;
+        let parallel = self.parallel;
+        let pool = self.pool.clone();
+        let empty: [V2; 0] = [];
+        let Engine { particles, neighbors, external, position_next, velocity_next, .. } = self;
+        let (p, n) = (&*particles, &*neighbors);
+        let external = external.as_deref().unwrap_or(&empty);
+        let track_drift = self.options.effects.interparticle;
+        let mut work = || {
+            chunked_pair(
+                parallel,
+                position_next,
+                velocity_next,
+                PARTICLE_CHUNK,
+                |start, out, out_v| {
+                    let mut s = UpdateSummary::EMPTY;
+                    for (offset, (x_new, v_new)) in out.iter_mut().zip(out_v.iter_mut()).enumerate()
+                    {
+                        let i = start + offset;
+                        let v_old = p.velocity[i];
+                        let v = damped_velocity(v_old, p.force[i], p.inverse_mass[i], alpha, h);
+                        let dx = v * dt;
+                        *x_new = p.position[i] + dx;
+                        *v_new = v;
+                        let step_squared = dx.norm_squared();
+                        let limit = (MAX_STEP_FRACTION_OF_RADIUS * p.radius[i]).min(step_limit);
+                        // Written negated so that a NaN displacement fails too.
+                        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                        let too_far = !(step_squared <= limit * limit);
+                        if s.failure.is_none() && too_far {
+                            s.failure = Some((i, step_squared.sqrt()));
+                        }
+                        s.step_max_squared = larger(s.step_max_squared, step_squared);
+                        s.speed_max_squared = larger(s.speed_max_squared, v.norm_squared());
+                        if track_drift {
+                            s.drift_top_squared = keep_top_two(
+                                s.drift_top_squared,
+                                (*x_new - n.reference[i]).norm_squared(),
+                            );
+                        }
+                        if alpha > 0.0 {
+                            s.dissipated += dissipated_energy(alpha, p.mass[i], v_old, v, h);
+                        }
+                        if !external.is_empty() {
+                            s.external_work += external[i].dot(&dx);
+                        }
+                    }
+                    s
+                },
+            )
+        };
+        let summaries = match (pool, parallel) {
+            (Some(pl), true) => pl.install(work),
+            _ => work(),
+        };
+        let mut total = UpdateSummary::EMPTY;
+        for s in &summaries {
+            total.step_max_squared = total.step_max_squared.max(s.step_max_squared);
+            total.speed_max_squared = total.speed_max_squared.max(s.speed_max_squared);
+            total.drift_top_squared = keep_top_two(
+                keep_top_two(total.drift_top_squared, s.drift_top_squared[0]),
+                s.drift_top_squared[1],
+            );
+            total.dissipated += s.dissipated;
+            total.external_work += s.external_work;
+            if total.failure.is_none() {
+                total.failure = s.failure;
+            }
+        }
+        if let Some((i, moved)) = total.failure {
+            let limit = (MAX_STEP_FRACTION_OF_RADIUS * self.particles.radius[i]).min(step_limit);
+            return Err(Error::simulation(
+                "displacement",
+                Some(self.particles.id[i] as usize),
+                Some(self.stats.steps + 1),
+                format!(
+                    "the particle would move {moved:e} m in one step (dt = {dt:e} s), more than the allowed \
+                     {limit:e} m (a quarter of its radius or half the neighbour skin): the forces are too \
+                     large for the time step; reduce beta or check the inputs. The state of step {} is kept",
+                    self.stats.steps
+                ),
+            ));
+        }
+        std::mem::swap(&mut self.particles.position, &mut self.position_next);
+        std::mem::swap(&mut self.particles.velocity, &mut self.velocity_next);
+        self.time += dt;
+        self.dt_previous = Some(dt);
+        self.stats.steps += 1;
+        self.dissipated += total.dissipated;
+        self.external_work += total.external_work;
+        self.last_step_displacement = total.step_max_squared.sqrt();
+        self.speed_max = total.speed_max_squared.sqrt();
+        let [a, b] = total.drift_top_squared;
+        if self.options.effects.interparticle && self.neighbors.needs_rebuild(a.sqrt(), b.sqrt()) {
+            self.rebuild_neighbors();
+        }
+        self.compute_forces();
+        Ok(())
+    }
+
+    /// `n` steps; stops at the first failure with the state of the last finished step.
+    pub fn step_n(&mut self, n: u64) -> Result<()> {
+        self.in_pool(|e| {
+            for _ in 0..n {
+                e.step()?;
+            }
+            Ok(())
+        })
+    }
+}
