@@ -10,6 +10,9 @@ pub enum Error {
     Simulation { quantity: String, particle: Option<usize>, step: Option<u64>, message: String },
     /// The run was stopped from outside (Ctrl-C); the state of the last finished step is kept.
     Interrupted { step: u64 },
+    /// A call made in the wrong stage of a run (e.g. relaxing once drying has begun). Becomes
+    /// `RuntimeError` in Python.
+    Order { call: String, message: String },
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
@@ -17,6 +20,10 @@ pub type Result<T> = std::result::Result<T, Error>;
 impl Error {
     pub fn invalid(parameter: impl Into<String>, message: impl Into<String>) -> Self {
         Error::InvalidInput { parameter: parameter.into(), message: message.into() }
+    }
+
+    pub fn order(call: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Order { call: call.into(), message: message.into() }
     }
 
     pub fn simulation(
@@ -44,6 +51,7 @@ impl fmt::Display for Error {
                 write!(f, ": {message}")
             }
             Error::Interrupted { step } => write!(f, "interrupted after step {step}"),
+            Error::Order { call, message } => write!(f, "{call}: {message}"),
         }
     }
 }

@@ -19,6 +19,7 @@ pub mod neighbors;
 pub mod particles;
 pub mod restart;
 pub mod rng;
+pub mod scene;
 pub mod solver;
 pub mod spatial;
 pub mod specimen;

@@ -54,6 +54,10 @@ pub const DEFAULT_RELAX_DAMPING: f64 = 2.0e6;
 /// the standard case's water loss at 40 kPa by -0.17 % (docs/drying.md, measured).
 pub const DEFAULT_RELAX_BETA: f64 = 0.2;
 
+/// Default snapshot pressures of a scene, Pa.
+pub const DEFAULT_RECORD_AT: [f64; 14] =
+    [0.0, 4e3, 10e3, 15e3, 20e3, 25e3, 30e3, 35e3, 40e3, 45e3, 50e3, 54e3, 55e3, 56e3];
+
 /// The engine options of the relaxation: the drying's, with the relaxation's own damping
 /// (1/s) and Eq. 8 beta, and no capillary forces.
 pub fn relaxation_engine_options(

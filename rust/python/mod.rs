@@ -29,6 +29,7 @@ pub(crate) fn to_py_err(error: Error) -> PyErr {
         Error::InvalidInput { .. } => PyValueError::new_err(error.to_string()),
         Error::Simulation { .. } => SimulationError::new_err(error.to_string()),
         Error::Interrupted { .. } => PyKeyboardInterrupt::new_err(error.to_string()),
+        Error::Order { .. } => PyRuntimeError::new_err(error.to_string()),
     }
 }
 

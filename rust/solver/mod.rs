@@ -12,7 +12,8 @@ pub mod scenes;
 
 pub use explicit::{Effects, Energy, Engine, EngineOptions, Stats, TimeStepRule};
 pub use relax::{
-    relax, ForceReference, RelaxMethod, RelaxOptions, RelaxOutcome, RelaxReport, Relaxation,
+    relax, ForceReference, RelaxMethod, RelaxOptions, RelaxOutcome, RelaxProgress, RelaxReport,
+    Relaxation,
 };
 
 #[cfg(test)]

@@ -133,6 +133,20 @@ pub struct RelaxReport {
     pub force_ratio: f64,
 }
 
+/// Where a relaxation stands between two chunks: the two criteria against their tolerances.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RelaxProgress {
+    /// Steps taken so far, and the limit.
+    pub steps: u64,
+    pub max_steps: u64,
+    /// Largest displacement in the last step, m, and its tolerance.
+    pub displacement: f64,
+    pub displacement_tolerance: f64,
+    /// Largest unbalanced force / reference pair force now, and its tolerance.
+    pub force_ratio: f64,
+    pub force_tolerance: f64,
+}
+
 /// The unbalanced-force criterion: largest resultant / `pair` (the reference pair force, N);
 /// 0 when nothing acts, infinite when a force acts but the reference is zero.
 pub fn force_ratio(engine: &Engine, pair: f64) -> f64 {
@@ -173,6 +187,18 @@ impl Relaxation {
         self.steps
     }
 
+    /// The two criteria now, against their tolerances (reads the engine, changes nothing).
+    pub fn progress(&self, engine: &Engine) -> RelaxProgress {
+        RelaxProgress {
+            steps: self.steps,
+            max_steps: self.options.max_steps,
+            displacement: engine.last_step_displacement(),
+            displacement_tolerance: self.options.displacement_tolerance,
+            force_ratio: self.ratio(engine),
+            force_tolerance: self.options.force_tolerance,
+        }
+    }
+
     /// The progress so far for a restart file (`crate::restart`); the options are the caller's.
     pub fn write_state(&self, w: &mut crate::restart::Writer) {
         w.u64(self.steps);
@@ -204,6 +230,32 @@ impl Relaxation {
             self.initial_pair_force = Some(engine.max_pair_force());
         }
         engine.in_pool(|engine| self.advance_here(engine, budget))
+    }
+
+    /// At most `budget` more steps in chunks of `chunk` steps, with `between(progress)` after
+    /// each chunk that did not finish the relaxation (an error from it stops there, the progress
+    /// kept); `Some(report)` once converged or at the step limit.
+    pub fn advance_in_chunks<E: From<Error>>(
+        &mut self,
+        engine: &mut Engine,
+        budget: u64,
+        chunk: u64,
+        mut between: impl FnMut(&RelaxProgress) -> std::result::Result<(), E>,
+    ) -> std::result::Result<Option<RelaxReport>, E> {
+        let chunk = chunk.max(1);
+        let mut left = budget;
+        loop {
+            let now = chunk.min(left);
+            let done = self.advance(engine, now)?;
+            left -= now;
+            if done.is_some() {
+                return Ok(done);
+            }
+            between(&self.progress(engine))?;
+            if left == 0 {
+                return Ok(None);
+            }
+        }
     }
 
     fn advance_here(&mut self, engine: &mut Engine, budget: u64) -> Result<Option<RelaxReport>> {

@@ -33,6 +33,11 @@ impl Effects {
         Effects { interparticle: true, faces: true, damping: true, ..Default::default() }
     }
 
+    /// A drying scene's: every effect (interparticle, faces, gravity, damping, capillary).
+    pub fn drying() -> Self {
+        Effects { interparticle: true, faces: true, gravity: true, damping: true, capillary: true }
+    }
+
     pub fn from_names<S: AsRef<str>>(names: &[S]) -> Result<Self> {
         let mut e = Effects::default();
         for name in names {
