@@ -376,7 +376,30 @@ def test_the_relaxation_reports_its_progress_between_chunks():
         7000, 1e-30, 1e-30, "initial", progress=seen.append
     )  # runs to the step limit
     assert report["outcome"] == "step_limit" and report["steps"] == 7000
-    assert seen == [2000, 4000, 6000]
+    assert [s["steps"] for s in seen] == [2000, 4000, 6000]
+    # Each report holds both criteria against their tolerances.
+    for state in seen:
+        assert state["max_steps"] == 7000
+        assert state["displacement_tolerance"] == 1e-30 and state["force_tolerance"] == 1e-30
+        assert state["displacement"] > 0 and state["force_ratio"] > 0
+
+
+def test_the_relaxation_progress_line_shows_both_criteria(capsys):
+    from drysusp.scene import _Progress
+
+    state = dict(
+        steps=600,
+        max_steps=1000,
+        displacement=2.5e-9,
+        displacement_tolerance=1e-9,
+        force_ratio=0.02,
+        force_tolerance=1e-3,
+    )
+    _Progress(True).relaxing(600, 1000, 6.0, state)  # not a terminal: one line
+    assert capsys.readouterr().err == (
+        "relaxing:       600 of at most 1000 steps   displacement 2.50e-09 m (< 1e-09)   "
+        "force ratio 2.00e-02 (< 1e-03)      6.0 s\n"
+    )
 
 
 def test_the_events_repr_is_one_short_line(small_run):

@@ -337,7 +337,7 @@ class DryingRun:
         force_tolerance: float,
         force_reference: str,
         method: str = "damped",
-        progress: Callable[[int], object] | None = None,
+        progress: Callable[[dict[str, float]], object] | None = None,
         budget: int | None = None,
     ) -> dict[str, object] | None: ...
     def start_drying(self) -> None: ...

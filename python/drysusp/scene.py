@@ -506,19 +506,21 @@ class Scene:
                         o["relax_force_tolerance"],
                         o["relax_force_reference"],
                         o["relax_method"],
-                        progress=lambda steps: bar.relaxing(
-                            steps, o["relax_max_steps"], time.perf_counter() - started
+                        progress=lambda state: bar.relaxing(
+                            state["steps"], state["max_steps"], time.perf_counter() - started, state
                         ),
                         budget=budget,
                     )
-                    if relax_report is None:
-                        bar.relaxing(
-                            core.stats["steps"], o["relax_max_steps"], time.perf_counter() - started
-                        )
-                        if checkpoints is not None and checkpoints.due(core.stats["steps"]):
-                            checkpoint(core.stats["steps"])
+                    if (
+                        relax_report is None
+                        and checkpoints is not None
+                        and checkpoints.due(core.stats["steps"])
+                    ):
+                        checkpoint(core.stats["steps"])
                 bar.note(
-                    f"relaxation: {relax_report['outcome']} after {relax_report['steps']} steps"
+                    f"relaxation: {relax_report['outcome']} after {relax_report['steps']} steps "
+                    f"(displacement {relax_report['displacement']:.2e} m, "
+                    f"force ratio {relax_report['force_ratio']:.2e})"
                 )
                 core.start_drying()
             assert relax_report is not None
@@ -742,12 +744,23 @@ class _Progress:
             )
             self._last = 0.0
 
-    def relaxing(self, steps: int, max_steps: int, elapsed: float) -> None:
+    def relaxing(
+        self, steps: int, max_steps: int, elapsed: float, criteria: dict[str, Any] | None = None
+    ) -> None:
+        """``criteria``: the core's relaxation progress (displacement and force_ratio with their
+        tolerances), shown after the steps."""
         if not self.enabled or elapsed - self._last < self._every:
             return
         self._last = elapsed
+        shown = (
+            ""
+            if criteria is None
+            else f"   displacement {criteria['displacement']:.2e} m "
+            f"(< {criteria['displacement_tolerance']:.0e})   force ratio "
+            f"{criteria['force_ratio']:.2e} (< {criteria['force_tolerance']:.0e})"
+        )
         sys.stderr.write(
-            f"{chr(13) if self._tty else ''}relaxing: {steps:9d} of at most {max_steps} steps   "
+            f"{chr(13) if self._tty else ''}relaxing: {steps:9d} of at most {max_steps} steps{shown}   "
             f"{elapsed:6.1f} s{'' if self._tty else chr(10)}"
         )
         sys.stderr.flush()

@@ -13,6 +13,7 @@ use crate::error::Error;
 mod drying;
 mod front;
 mod material;
+mod records;
 mod simulation;
 mod specimen;
 
@@ -30,6 +31,12 @@ pub(crate) fn to_py_err(error: Error) -> PyErr {
         Error::Simulation { .. } => SimulationError::new_err(error.to_string()),
         Error::Interrupted { .. } => PyKeyboardInterrupt::new_err(error.to_string()),
         Error::Order { .. } => PyRuntimeError::new_err(error.to_string()),
+    }
+}
+
+impl From<Error> for PyErr {
+    fn from(error: Error) -> PyErr {
+        to_py_err(error)
     }
 }
 

@@ -11,7 +11,8 @@ use super::material::PyMaterial;
 use super::to_py_err;
 use crate::error::{require_positive, Error};
 use crate::solver::{
-    Effects, Engine, EngineOptions, ForceReference, RelaxOptions, Relaxation, TimeStepRule,
+    Effects, Engine, EngineOptions, ForceReference, RelaxOptions, RelaxProgress, Relaxation,
+    TimeStepRule,
 };
 
 /// About this many particle-steps run between two checks for Ctrl-C.
@@ -139,13 +140,11 @@ impl PySimulation {
         };
         let mut relaxation = Relaxation::new(options).map_err(to_py_err)?;
         let chunk = self.chunk_steps();
-        let report = loop {
-            let engine = &mut self.engine;
-            if let Some(r) = py.detach(|| relaxation.advance(engine, chunk)).map_err(to_py_err)? {
-                break r;
-            }
-            py.check_signals()?;
-        };
+        let engine = &mut self.engine;
+        let between = |_: &RelaxProgress| Python::attach(|py| py.check_signals());
+        let report =
+            py.detach(|| relaxation.advance_in_chunks(engine, u64::MAX, chunk, between))?;
+        let Some(report) = report else { unreachable!("an unlimited budget ends in a report") };
         let d = PyDict::new(py);
         d.set_item("converged", report.outcome == crate::solver::RelaxOutcome::Converged)?;
         d.set_item("reason", report.outcome.name())?;
