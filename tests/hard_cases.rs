@@ -5,12 +5,13 @@
 use nalgebra::Vector2;
 use proptest::prelude::*;
 
-use drysusp::drying::{DryingOptions, DryingRun, FrontUpdate};
+use drysusp::drying::{DryingOptions, FrontUpdate};
 use drysusp::forces::capillary::CapillaryModel;
 use drysusp::forces::InterparticleLaw;
 use drysusp::front::{self, FrontInput};
+use drysusp::scene::{RelaxationOptions, SceneOptions, SceneRun};
 use drysusp::solver::scenes::random_packing;
-use drysusp::solver::{Effects, Engine, EngineOptions};
+use drysusp::solver::{Effects, Engine, EngineOptions, RelaxOptions};
 use drysusp::{Error, Material};
 
 type V2 = Vector2<f64>;
@@ -331,33 +332,36 @@ fn drying_curve(threads: usize) -> (Vec<[f64; 3]>, Vec<V2>) {
     let p = random_packing(0.12e-3, 0.08e-3, 20e-6, 4e-6, 24e-6, 0.4, 0.5e-6, 7).unwrap();
     let m = Material::fly_ash();
     let effects = Effects::from_names(&["interparticle", "faces", "damping", "capillary"]).unwrap();
-    let engine = Engine::new(
-        &p.positions,
-        &p.radii,
-        p.width,
-        &m,
-        EngineOptions { effects, threads: Some(threads), ..Default::default() },
-    )
-    .unwrap();
-    let options = DryingOptions {
-        rate: 1e10,
-        p_max: 60e3,
-        front_update: FrontUpdate::EveryStep,
-        capillary: CapillaryModel::Full,
-        curve_every: 1e3,
-        record_at: vec![],
-        height: p.height,
-        film: 20e-6,
-        programme: Default::default(),
+    let relaxation = RelaxationOptions::default();
+    let options = SceneOptions {
+        engine: EngineOptions { effects, threads: Some(threads), ..Default::default() },
+        relaxation: RelaxationOptions {
+            stop: RelaxOptions { max_steps: 3000, ..relaxation.stop },
+            ..relaxation
+        },
+        drying: DryingOptions {
+            rate: 1e10,
+            p_max: 60e3,
+            front_update: FrontUpdate::EveryStep,
+            capillary: CapillaryModel::Full,
+            curve_every: 1e3,
+            record_at: vec![],
+            height: p.height,
+            film: 20e-6,
+            programme: Default::default(),
+        },
+        ..Default::default()
     };
-    let mut run = DryingRun::new(engine, &m, options).unwrap();
-    while !run.advance(200).unwrap() {}
-    let rows = run
-        .take_rows()
-        .iter()
-        .map(|r| [r.pressure, r.water_loss, r.max_unbalanced_force])
-        .collect();
-    (rows, run.current_positions())
+    // The core's scene runner: relaxation, then drying, in chunks.
+    let mut run = SceneRun::new(&p.positions, &p.radii, p.width, &m, options).unwrap();
+    let mut rows = Vec::new();
+    run.run(200, |run| {
+        let taken = run.drying_mut().map(|d| d.take_rows()).unwrap_or_default();
+        rows.extend(taken.iter().map(|r| [r.pressure, r.water_loss, r.max_unbalanced_force]));
+        Ok::<(), Error>(())
+    })
+    .unwrap();
+    (rows, run.drying().unwrap().current_positions())
 }
 
 /// Determinism: a drying run is bitwise the same on 1 and 2 threads and when repeated.
