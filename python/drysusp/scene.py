@@ -117,6 +117,8 @@ class Scene:
         implicit_linear_solver: str = "cg",
         implicit_force_reference: str = "initial",
         implicit_displacement_floor: float = 1e-8,
+        implicit_fallback: str = "fire",
+        implicit_fallback_steps: int = 20_000,
         checkpoint_every_s: float | None = DEFAULT_CHECKPOINT_EVERY_S,
         checkpoint_every_steps: int | None = None,
         movie_every_pa: float | None = None,
@@ -156,7 +158,10 @@ class Scene:
         each time the pressure has risen by that many Pa (None: no movie).
         ``implicit_force_reference`` "initial" (the largest member force at least that when
         drying began) or "current" (the paper's), ``implicit_displacement_floor`` m (a last
-        displacement below it meets the displacement criterion too).
+        displacement below it meets the displacement criterion too), ``implicit_fallback``
+        "fire" (a step the truss iteration cannot solve in ``implicit_max_iterations`` is solved
+        by FIRE on the truss, at most ``implicit_fallback_steps`` steps, before the increment is
+        halved) or "none" (the paper's: only the halving).
         Programme: ``control`` "pressure" (the ramp, the paper's scheme) or "evaporation" (water
         leaves at ``evaporation_rate`` kg/m^2 per real second and the pressure is whatever the
         front needs to hold the rest; ``rate`` is then unused); ``time_acceleration`` real seconds
@@ -260,6 +265,8 @@ class Scene:
             implicit_linear_solver=implicit_linear_solver,
             implicit_force_reference=implicit_force_reference,
             implicit_displacement_floor=float(implicit_displacement_floor),
+            implicit_fallback=implicit_fallback,
+            implicit_fallback_steps=int(implicit_fallback_steps),
             checkpoint_every_s=checkpoint_every_s,
             checkpoint_every_steps=checkpoint_every_steps or None,
             movie_every_pa=movie_every_pa,
@@ -332,6 +339,8 @@ class Scene:
             implicit_linear_solver=implicit["linear_solver"],
             implicit_force_reference=implicit["force_reference"],
             implicit_displacement_floor=implicit["displacement_floor_m"],
+            implicit_fallback=implicit["fallback"],
+            implicit_fallback_steps=implicit["fallback_steps"],
             checkpoint_every_s=config["output"]["checkpoint_every_s"],
             checkpoint_every_steps=config["output"]["checkpoint_every_steps"],
             movie_every_pa=config["output"]["movie_every_Pa"],
@@ -397,6 +406,8 @@ class Scene:
             implicit_linear_solver=o["implicit_linear_solver"],
             implicit_force_reference=o["implicit_force_reference"],
             implicit_displacement_floor=o["implicit_displacement_floor"],
+            implicit_fallback=o["implicit_fallback"],
+            implicit_fallback_steps=o["implicit_fallback_steps"],
             movie_every=o["movie_every_pa"],
         )
 
@@ -473,7 +484,7 @@ class Scene:
             if writer is not None and self.options["solver"] != "implicit"
             else None
         )
-        bar = _Progress(enabled=progress)
+        bar = _Progress(enabled=progress, p_max=self.options.get("p_max"))
         started = time.perf_counter()
         earlier_wall = float(note["wall_time_s"]) if note is not None else 0.0
         status = "running"
@@ -563,9 +574,13 @@ class Scene:
                 relaxation=relax_report,
                 stats=core.stats,
             )
-            # Iterations of each converged pressure step of the implicit scheme.
+            # Truss iterations and FIRE fallback steps of each converged pressure step of the
+            # implicit scheme.
             extra = (
-                {"implicit_iterations": core.implicit_iterations}
+                {
+                    "implicit_iterations": core.implicit_iterations,
+                    "implicit_fire_steps": core.implicit_fire_steps,
+                }
                 if self.options["solver"] == "implicit"
                 else {}
             )
@@ -727,21 +742,51 @@ def _curve_columns() -> tuple[tuple[str, str], ...]:
 
 
 class _Progress:
-    """A one-line progress display on stderr, updated once per chunk of Rust work."""
+    """Progress on stderr, updated once per chunk of Rust work.
 
-    def __init__(self, enabled: bool) -> None:
+    On a terminal a bar per stage (relaxation steps out of the most allowed, then the pressure
+    out of ``p_max``) when tqdm is installed, else a redrawn line; not on a terminal (a log file)
+    a new line every few seconds. tqdm is optional: ``pip install tqdm`` turns the bars on.
+    """
+
+    def __init__(self, enabled: bool, p_max: float | None = None) -> None:
         self.enabled = enabled and sys.stderr is not None
         self._last = 0.0
         # On a terminal the line is redrawn; in a log file a new line every few seconds.
         self._tty = bool(self.enabled and sys.stderr.isatty())
         self._every = 0.2 if self._tty else 5.0
+        self._tqdm = _tqdm() if self._tty else None
+        self._p_max = p_max
+        self._bar: Any = None
+        self._stage = ""
+
+    def _stage_bar(self, stage: str, value: float, **options: Any) -> Any:
+        if self._stage != stage:
+            self._close_bar()
+            self._stage = stage
+            self._bar = self._tqdm(
+                initial=value, file=sys.stderr, dynamic_ncols=True, leave=True, **options
+            )
+        return self._bar
+
+    def _close_bar(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+        self._stage = ""
 
     def note(self, text: str) -> None:
         if self.enabled:
-            # After a redrawn line, on a line of its own; the next stage's timer starts afresh.
-            print(
-                ("\n" if self._tty and self._last > 0 else "") + text, file=sys.stderr, flush=True
-            )
+            if self._bar is not None:
+                self._close_bar()
+                print(text, file=sys.stderr, flush=True)
+            else:
+                # After a redrawn line, on a line of its own; the next stage's timer starts afresh.
+                print(
+                    ("\n" if self._tty and self._last > 0 else "") + text,
+                    file=sys.stderr,
+                    flush=True,
+                )
             self._last = 0.0
 
     def relaxing(
@@ -759,6 +804,12 @@ class _Progress:
             f"(< {criteria['displacement_tolerance']:.0e})   force ratio "
             f"{criteria['force_ratio']:.2e} (< {criteria['force_tolerance']:.0e})"
         )
+        if self._tqdm is not None:
+            bar = self._stage_bar("relaxing", steps, total=max_steps, desc="relaxing", unit="step")
+            if shown:
+                bar.set_postfix_str(shown.strip(), refresh=False)
+            bar.update(steps - bar.n)
+            return
         sys.stderr.write(
             f"{chr(13) if self._tty else ''}relaxing: {steps:9d} of at most {max_steps} steps{shown}   "
             f"{elapsed:6.1f} s{'' if self._tty else chr(10)}"
@@ -770,6 +821,24 @@ class _Progress:
             return
         self._last = elapsed
         rate = steps / elapsed if elapsed > 0 else 0.0
+        if self._tqdm is not None:
+            kpa = pressure / 1e3
+            shape: dict[str, Any] = (
+                {"unit": "kPa"}
+                if self._p_max is None
+                else {
+                    "total": self._p_max / 1e3,
+                    "bar_format": "{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:.0f} kPa "
+                    "[{elapsed}<{remaining}{postfix}]",
+                }
+            )
+            bar = self._stage_bar("drying", kpa, desc="drying", **shape)
+            bar.set_postfix_str(
+                f"water loss {water_loss:.4f} kg/m^2, {steps} steps, {rate:.0f} steps/s",
+                refresh=False,
+            )
+            bar.update(kpa - bar.n)
+            return
         sys.stderr.write(
             f"{chr(13) if self._tty else ''}p = {pressure / 1e3:7.2f} kPa   water loss = {water_loss:.4f} kg/m^2   "
             f"steps = {steps:9d}   {rate:9.0f} steps/s{'' if self._tty else chr(10)}"
@@ -777,6 +846,17 @@ class _Progress:
         sys.stderr.flush()
 
     def close(self) -> None:
-        if self._tty:
+        if self._bar is not None:
+            self._close_bar()
+        elif self._tty:
             sys.stderr.write("\n")
             sys.stderr.flush()
+
+
+def _tqdm() -> Any:
+    """tqdm's bar class, or None where tqdm is not installed (the line display then)."""
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None
+    return tqdm

@@ -12,9 +12,13 @@ from __future__ import annotations
 
 import copy
 import math
+import sys
 from typing import Any
 
-import tomllib
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # Python 3.10: the same parser as the tomli package (a dependency there)
+    import tomli as tomllib
 
 # Each key: (type, default, unit, check). check is "positive", "non_negative", "fraction",
 # "beta", "count", or a tuple of allowed strings.
@@ -65,6 +69,8 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "linear_solver": (str, "cg", "", ("cg", "cholesky")),
         "force_reference": (str, "initial", "", ("initial", "current")),
         "displacement_floor_m": (float, 1e-8, "m per iteration", "non_negative"),
+        "fallback": (str, "fire", "", ("fire", "none")),
+        "fallback_steps": (int, 20_000, "FIRE steps per attempt", "count"),
     },
     "drying": {
         "rate_Pa_per_s": (float, 1e8, "Pa/s", "positive"),

@@ -53,6 +53,7 @@ impl PyDryingRun {
         implicit_max_increment=2000.0, implicit_min_increment=7.8125, implicit_displacement_tolerance=1e-3,
         implicit_force_tolerance=1e-3, implicit_max_iterations=200, implicit_stiffness="secant", implicit_line_search=true,
         implicit_linear_solver="cg", implicit_force_reference="initial", implicit_displacement_floor=1e-8,
+        implicit_fallback="fire", implicit_fallback_steps=20000,
         movie_every=None))]
     fn new(
         positions: PyReadonlyArray2<'_, f64>,
@@ -95,6 +96,8 @@ impl PyDryingRun {
         implicit_linear_solver: &str,
         implicit_force_reference: &str,
         implicit_displacement_floor: f64,
+        implicit_fallback: &str,
+        implicit_fallback_steps: u32,
         movie_every: Option<f64>,
     ) -> PyResult<Self> {
         let solver = match solver.parse::<Solver>()? {
@@ -112,6 +115,8 @@ impl PyDryingRun {
                 stiffness: implicit_stiffness.parse()?,
                 line_search: implicit_line_search,
                 linear_solver: implicit_linear_solver.parse()?,
+                fallback: implicit_fallback.parse()?,
+                fallback_steps: implicit_fallback_steps,
             }),
         };
         let positions = vectors(&positions, "positions")?;
@@ -277,6 +282,14 @@ impl PyDryingRun {
     fn implicit_iterations(&self) -> Vec<u32> {
         let driver = self.run.drying().and_then(|d| d.implicit());
         driver.map(|d| d.step_iterations().to_vec()).unwrap_or_default()
+    }
+
+    /// Steps of the FIRE fallback of each converged pressure step of the implicit scheme (0 where
+    /// the truss iteration converged by itself; empty otherwise).
+    #[getter]
+    fn implicit_fire_steps(&self) -> Vec<u32> {
+        let driver = self.run.drying().and_then(|d| d.implicit());
+        driver.map(|d| d.step_fire_steps().to_vec()).unwrap_or_default()
     }
 
     /// Steps since drying began.

@@ -10,7 +10,7 @@ use crate::error::{require_positive, Error, Result};
 use crate::evaporation::Control;
 use crate::forces::capillary::CapillaryModel;
 use crate::solver::explicit::{Effects, EngineOptions, TimeStepRule};
-use crate::solver::implicit::{ImplicitOptions, LinearSolver, Stiffness};
+use crate::solver::implicit::{Fallback, ImplicitOptions, LinearSolver, Stiffness};
 use crate::solver::relax::{ForceReference, RelaxMethod, RelaxOptions};
 
 /// Every option of a scene run.
@@ -178,7 +178,8 @@ from_str_by_parse!(
     RelaxMethod,
     ForceReference,
     Stiffness,
-    LinearSolver
+    LinearSolver,
+    Fallback
 );
 
 /// The front-update policy by name ("every_step", "every_k_steps" or "displacement") with the

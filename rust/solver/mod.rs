@@ -17,6 +17,4 @@ pub use relax::{
 };
 
 #[cfg(test)]
-mod implicit_tests;
-#[cfg(test)]
 mod tests;

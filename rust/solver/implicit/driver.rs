@@ -1,0 +1,165 @@
+//! The implicit scheme's pressure programme: pressure steps, each solved to equilibrium by the
+//! truss, recorded by the drying run; the adaptive increment and the fallback.
+
+use nalgebra::Vector2;
+
+use super::options::{Fallback, ImplicitOptions};
+use super::truss::{Equilibrium, NotConverged, Truss};
+use crate::error::{Error, Result};
+use crate::front::Front;
+use crate::solver::relax::ForceReference;
+
+type V2 = Vector2<f64>;
+
+/// The pressure programme of the implicit scheme: steps of the increment (landing on the
+/// snapshot pressures and p_max), each solved by [`Truss::equilibrium`] and recorded by the
+/// drying run as the explicit ramp records its steps.
+#[derive(Debug, Clone)]
+pub struct ImplicitDriver {
+    truss: Truss,
+    options: ImplicitOptions,
+    increment: f64,
+    /// The force criterion's floor, N (set at the first step).
+    reference_floor: Option<f64>,
+    /// Iterations of each converged step, for the report.
+    step_iterations: Vec<u32>,
+    /// Steps of the FIRE fallback of each converged step (0: the truss converged).
+    step_fire_steps: Vec<u32>,
+}
+
+/// Iterations below which an adaptive step grows the increment by `GROWTH`.
+const EASY_ITERATIONS: u32 = 10;
+const GROWTH: f64 = 1.5;
+
+impl ImplicitDriver {
+    pub fn new(truss: Truss, options: ImplicitOptions) -> Result<Self> {
+        options.validate()?;
+        Ok(ImplicitDriver {
+            truss,
+            increment: options.increment,
+            options,
+            reference_floor: None,
+            step_iterations: Vec::new(),
+            step_fire_steps: Vec::new(),
+        })
+    }
+
+    pub fn truss(&self) -> &Truss {
+        &self.truss
+    }
+
+    /// Iterations of each converged pressure step so far.
+    pub fn step_iterations(&self) -> &[u32] {
+        &self.step_iterations
+    }
+
+    /// Steps of the FIRE fallback of each converged pressure step so far (0 where the truss
+    /// iteration converged by itself).
+    pub fn step_fire_steps(&self) -> &[u32] {
+        &self.step_fire_steps
+    }
+
+    /// One attempt at the pressure `p` (Pa) from `start`: the truss iteration, then, if it has not
+    /// converged and the fallback is on, FIRE from `start` at the same pressure. A failed attempt
+    /// reports the truss iteration's residual when the fallback is off, else FIRE's, and the
+    /// iterations of both.
+    fn solve_step(
+        &self,
+        start: &[V2],
+        p: f64,
+        previous: Option<&Front>,
+        floor: f64,
+    ) -> Result<std::result::Result<Equilibrium, NotConverged>> {
+        let truss = match self.truss.equilibrium(start, p, None, previous, &self.options, floor)? {
+            Ok(eq) => return Ok(Ok(eq)),
+            Err(nc) => nc,
+        };
+        if self.options.fallback == Fallback::None {
+            return Ok(Err(truss));
+        }
+        let steps = self.options.fallback_steps;
+        Ok(
+            match self.truss.fire_equilibrium(
+                start,
+                p,
+                None,
+                previous,
+                &self.options,
+                floor,
+                steps,
+            )? {
+                Ok(eq) => Ok(Equilibrium { iterations: truss.iterations, ..eq }),
+                Err(fire) => {
+                    Err(NotConverged { iterations: truss.iterations + fire.iterations, ..fire })
+                }
+            },
+        )
+    }
+
+    /// Pressure steps until at least `budget` iterations are spent or the run ends; true when it
+    /// has ended. A step that fails at the smallest increment is an error; the run keeps what it
+    /// recorded before.
+    pub fn advance(&mut self, run: &mut crate::drying::DryingRun, budget: u64) -> Result<bool> {
+        let mut used = 0u64;
+        while run.end().is_none() && used < budget {
+            let p0 = run.pressure();
+            let start = run.current_positions();
+            let previous = run.front().cloned();
+            let floor =
+                *self.reference_floor.get_or_insert_with(|| match self.options.force_reference {
+                    ForceReference::Initial => self.truss.largest_member_force(&start),
+                    ForceReference::Current => 0.0,
+                });
+            let mut dp = self.increment;
+            loop {
+                let mut p = (p0 + dp).min(run.p_max());
+                if let Some(r) = run.next_record_pressure() {
+                    if r > p0 && r < p {
+                        p = r;
+                    }
+                }
+                match self.solve_step(&start, p, previous.as_ref(), floor)? {
+                    Ok(eq) => {
+                        let evaluations = eq.iterations as u64 + 1 + eq.fire_steps as u64;
+                        used += evaluations;
+                        self.step_iterations.push(eq.iterations);
+                        self.step_fire_steps.push(eq.fire_steps);
+                        let fronts = if eq.front.is_some() { evaluations } else { 0 };
+                        let easy = eq.fire_steps == 0 && eq.iterations < EASY_ITERATIONS;
+                        run.settle(p, &eq.positions, eq.front, &eq.entries, evaluations, fronts)?;
+                        if self.options.adaptive {
+                            self.increment = if easy {
+                                (dp * GROWTH).min(self.options.max_increment)
+                            } else {
+                                dp
+                            };
+                        }
+                        break;
+                    }
+                    Err(nc) => {
+                        used += nc.iterations as u64;
+                        if dp * 0.5 < self.options.min_increment {
+                            return Err(Error::simulation(
+                                "implicit equilibrium",
+                                None,
+                                Some(run.steps()),
+                                format!(
+                                    "no equilibrium at the capillary pressure {p} Pa (from {p0} Pa, increment {dp} Pa, \
+                                     the smallest allowed is {} Pa) after {} iterations: largest unbalanced force \
+                                     {:e} N = {:e} of the largest member force, displacement ratio {:e}; the results \
+                                     up to {p0} Pa are kept",
+                                    self.options.min_increment, nc.iterations, nc.residual, nc.force_ratio, nc.displacement_ratio
+                                ),
+                            ));
+                        }
+                        dp *= 0.5;
+                        if self.options.adaptive {
+                            self.increment = dp;
+                        }
+                    }
+                }
+            }
+        }
+        Ok(run.end().is_some())
+    }
+}
