@@ -66,23 +66,49 @@ macro_rules! dry {
         DryingRun::new(de, &m, dopts).unwrap()
     }};
 }
+// This checkout runs its scenes through the core's scene runner (relaxation, then drying);
+// the older commit may predate it, so it keeps the sequence spelled out above. Same numbers.
+macro_rules! dry_scene {
+    ($threads:expr) => {{
+        use new::material::Material;
+        use new::scene::{RelaxationOptions, SceneOptions, SceneRun};
+        use new::solver::{Effects, EngineOptions, RelaxOptions, ForceReference};
+        use new::specimen::generator::GeneratorOptions;
+        use new::specimen::{Psd, Specimen};
+        use new::drying::{DryingOptions, FrontUpdate, DEFAULT_RELAX_DAMPING};
+        use new::forces::capillary::CapillaryModel;
+        let m = Material::fly_ash();
+        let psd = Psd::preset("4-32").unwrap();
+        let s = Specimen::generate(2e-3, 2e-4, &psd, 0.5, 5e-5, 1, &GeneratorOptions::default()).unwrap();
+        let engine = EngineOptions { effects: Effects { capillary: true, ..Effects::relaxation() }, beta: 0.1, damping: 1e5, threads: Some($threads), ..Default::default() };
+        let stop = RelaxOptions { displacement_tolerance: 1e-9, force_tolerance: 1e-3, max_steps: 200_000, force_reference: ForceReference::Initial, ..Default::default() };
+        let relaxation = RelaxationOptions { damping: DEFAULT_RELAX_DAMPING, beta: 0.2, stop };
+        let drying = DryingOptions { rate: 1e8, p_max: 1e5, front_update: FrontUpdate::EveryKSteps(10), capillary: CapillaryModel::Full,
+            curve_every: 250.0, record_at: vec![0.0, 4e3, 1e4, 4e4], height: s.height, film: s.film, programme: Default::default() };
+        let options = SceneOptions { engine, relaxation, drying, ..Default::default() };
+        let mut run = SceneRun::new(&s.positions, &s.radii, s.width, &m, options).unwrap();
+        run.relax(u64::MAX, |_| Ok::<(), new::Error>(())).unwrap();
+        run.start_drying().unwrap();
+        run
+    }};
+}
 
 fn main() {
     if std::env::var("MODE").as_deref() == Ok("dry") {
         let threads: usize = std::env::var("THREADS").ok().map(|s| s.parse().unwrap()).unwrap_or(2);
         let chunk: u64 = std::env::var("CHUNK").ok().map(|s| s.parse().unwrap()).unwrap_or(2000);
         let mut a = dry!(old, threads);
-        let mut b = dry!(new, threads);
+        let mut b = dry_scene!(threads);
         let (mut ta, mut tb, mut ratios) = (0.0, 0.0, vec![]);
         loop {
             let t = Instant::now(); let da = a.advance(chunk).unwrap(); let x = t.elapsed().as_secs_f64();
             let t = Instant::now(); let db = b.advance(chunk).unwrap(); let y = t.elapsed().as_secs_f64();
             ta += x; tb += y; ratios.push(x / y);
-            assert_eq!(a.steps(), b.steps());
+            assert_eq!(a.steps(), b.drying().unwrap().steps());
             if da || db { break; }
         }
         ratios.sort_by(f64::total_cmp);
-        println!("positions bitwise equal at the end: {}", a.engine().particles().position == b.engine().particles().position);
+        println!("positions bitwise equal at the end: {}", a.engine().particles().position == b.engine().unwrap().particles().position);
         println!("drying on {threads} threads: old {ta:.2} s new {tb:.2} s, old/new {:.3}, median chunk ratio {:.3}, steps {}", ta / tb, ratios[ratios.len() / 2], a.steps());
         return;
     }
