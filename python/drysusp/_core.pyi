@@ -2,7 +2,7 @@
 # One section per concern; keep each section's names in the order of its binding file.
 
 from collections.abc import Callable, Sequence
-from typing import final
+from typing import Any, final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -278,7 +278,7 @@ class Simulation:
 
 # --- drying (rust/python/drying.rs) ---
 
-__all__ += ["DEFAULT_RELAX_BETA", "DEFAULT_RELAX_DAMPING", "DryingRun"]
+__all__ += ["DEFAULT_RELAX_BETA", "DEFAULT_RELAX_DAMPING", "DryingRun", "scene_defaults"]
 
 DEFAULT_RELAX_BETA: float
 DEFAULT_RELAX_DAMPING: float
@@ -362,3 +362,5 @@ class DryingRun:
     def steps(self) -> int: ...
     @property
     def stats(self) -> dict[str, int]: ...
+
+def scene_defaults() -> dict[str, Any]: ...

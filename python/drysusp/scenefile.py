@@ -15,6 +15,8 @@ import math
 import sys
 from typing import Any
 
+from . import _core
+
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # Python 3.10: the same parser as the tomli package (a dependency there)
@@ -22,6 +24,9 @@ else:  # Python 3.10: the same parser as the tomli package (a dependency there)
 
 # Each key: (type, default, unit, check). check is "positive", "non_negative", "fraction",
 # "beta", "count", or a tuple of allowed strings.
+# The defaults of the scene's options are the Rust core's (``_core.scene_defaults``).
+_D = _core.scene_defaults()
+
 SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
     "specimen": {
         "width_m": (float, 2e-3, "m", "positive"),
@@ -36,59 +41,89 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "preset": (str, "fly_ash", "", ("fly_ash", "cement_paste")),
     },
     "solver": {
-        "beta": (float, 0.1, "", "beta"),
-        "damping_per_s": (float, 1e5, "1/s", "non_negative"),
+        "beta": (float, _D["beta"], "", "beta"),
+        "damping_per_s": (float, _D["damping"], "1/s", "non_negative"),
         "threads": (int, 0, "0 = all cores", "non_negative"),
-        "gravity": (bool, True, "", None),
-        "scheme": (str, "explicit", "", ("explicit", "implicit")),
+        "gravity": (bool, _D["gravity"], "", None),
+        "scheme": (str, _D["solver"], "", ("explicit", "implicit")),
     },
     "relaxation": {
-        "max_steps": (int, 200_000, "steps", "count"),
-        "damping_per_s": (float, 2e6, "1/s", "non_negative"),
-        "beta": (float, 0.2, "", "beta"),
-        "displacement_tolerance_m": (float, 1e-9, "m per step", "positive"),
-        "force_tolerance": (float, 1e-3, "fraction of the largest pair force", "positive"),
-        "method": (str, "damped", "", ("damped", "fire")),
+        "max_steps": (int, _D["relax_max_steps"], "steps", "count"),
+        "damping_per_s": (float, _D["relax_damping"], "1/s", "non_negative"),
+        "beta": (float, _D["relax_beta"], "", "beta"),
+        "displacement_tolerance_m": (
+            float,
+            _D["relax_displacement_tolerance"],
+            "m per step",
+            "positive",
+        ),
+        "force_tolerance": (
+            float,
+            _D["relax_force_tolerance"],
+            "fraction of the largest pair force",
+            "positive",
+        ),
+        "method": (str, _D["relax_method"], "", ("damped", "fire")),
     },
     # The implicit scheme (solver.scheme = "implicit"; docs/implicit.md).
     "implicit": {
-        "increment_Pa": (float, 500.0, "Pa", "positive"),
-        "adaptive": (bool, True, "", None),
-        "max_increment_Pa": (float, 2000.0, "Pa", "positive"),
-        "min_increment_Pa": (float, 7.8125, "Pa", "positive"),
+        "increment_Pa": (float, _D["implicit_increment"], "Pa", "positive"),
+        "adaptive": (bool, _D["implicit_adaptive"], "", None),
+        "max_increment_Pa": (float, _D["implicit_max_increment"], "Pa", "positive"),
+        "min_increment_Pa": (float, _D["implicit_min_increment"], "Pa", "positive"),
         "displacement_tolerance": (
             float,
-            1e-3,
+            _D["implicit_displacement_tolerance"],
             "last / first iteration's largest displacement",
             "positive",
         ),
-        "force_tolerance": (float, 1e-3, "largest unbalanced / largest member force", "positive"),
-        "max_iterations": (int, 200, "iterations per attempt", "count"),
-        "stiffness": (str, "secant", "", ("secant", "tangent")),
-        "line_search": (bool, True, "", None),
-        "linear_solver": (str, "cg", "", ("cg", "cholesky")),
-        "force_reference": (str, "initial", "", ("initial", "current")),
-        "displacement_floor_m": (float, 1e-8, "m per iteration", "non_negative"),
-        "fallback": (str, "fire", "", ("fire", "none")),
-        "fallback_steps": (int, 20_000, "FIRE steps per attempt", "count"),
+        "force_tolerance": (
+            float,
+            _D["implicit_force_tolerance"],
+            "largest unbalanced / largest member force",
+            "positive",
+        ),
+        "max_iterations": (int, _D["implicit_max_iterations"], "iterations per attempt", "count"),
+        "stiffness": (str, _D["implicit_stiffness"], "", ("secant", "tangent")),
+        "line_search": (bool, _D["implicit_line_search"], "", None),
+        "linear_solver": (str, _D["implicit_linear_solver"], "", ("cg", "cholesky")),
+        "force_reference": (str, _D["implicit_force_reference"], "", ("initial", "current")),
+        "displacement_floor_m": (
+            float,
+            _D["implicit_displacement_floor"],
+            "m per iteration",
+            "non_negative",
+        ),
+        "fallback": (str, _D["implicit_fallback"], "", ("fire", "none")),
+        "fallback_steps": (int, _D["implicit_fallback_steps"], "FIRE steps per attempt", "count"),
     },
     "drying": {
-        "rate_Pa_per_s": (float, 1e8, "Pa/s", "positive"),
-        "p_max_Pa": (float, 100e3, "Pa", "positive"),
+        "rate_Pa_per_s": (float, _D["rate"], "Pa/s", "positive"),
+        "p_max_Pa": (float, _D["p_max"], "Pa", "positive"),
         "record_at_Pa": (
             list,
-            [0.0, 4e3, 10e3, 15e3, 20e3, 25e3, 30e3, 35e3, 40e3, 45e3, 50e3, 54e3, 55e3, 56e3],
+            _D["record_at"],
             "Pa",
             None,
         ),
-        "front_update": (str, "every_k_steps", "", ("every_step", "every_k_steps", "displacement")),
-        "front_every_k_steps": (int, 10, "steps", "count"),
-        "front_displacement_m": (float, 0.1e-6, "m", "positive"),
-        "capillary_forces": (str, "balanced", "", ("balanced", "full", "pressure_only")),
-        "curve_every_Pa": (float, 250.0, "Pa", "positive"),
-        "control": (str, "pressure", "", ("pressure", "evaporation")),
-        "evaporation_rate_kg_per_m2_s": (float, 0.5 / 3600.0, "kg/m^2/s", "positive"),
-        "time_acceleration": (float, 1.0, "real s per pseudo s", "positive"),
+        "front_update": (
+            str,
+            _D["front_update"],
+            "",
+            ("every_step", "every_k_steps", "displacement"),
+        ),
+        "front_every_k_steps": (int, _D["front_every_k_steps"], "steps", "count"),
+        "front_displacement_m": (float, _D["front_displacement"], "m", "positive"),
+        "capillary_forces": (
+            str,
+            _D["capillary_forces"],
+            "",
+            ("balanced", "full", "pressure_only"),
+        ),
+        "curve_every_Pa": (float, _D["curve_every"], "Pa", "positive"),
+        "control": (str, _D["control"], "", ("pressure", "evaporation")),
+        "evaporation_rate_kg_per_m2_s": (float, _D["evaporation_rate"], "kg/m^2/s", "positive"),
+        "time_acceleration": (float, _D["time_acceleration"], "real s per pseudo s", "positive"),
         "time_max_s": (float, 0.0, "s (0 = none)", "non_negative"),
     },
     # Restart files and movie frames (docs/restart.md); they change no result.
@@ -101,7 +136,7 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "enabled": (bool, False, "", None),
         "threshold_Pa": (float, 40e3, "Pa", "positive"),
         "rewet_to_Pa": (float, 20e3, "Pa", "positive"),
-        "rewet_rate_kg_per_m2_s": (float, 1e-4, "kg/m^2/s", "positive"),
+        "rewet_rate_kg_per_m2_s": (float, _D["curing_rewet_rate"], "kg/m^2/s", "positive"),
     },
 }
 

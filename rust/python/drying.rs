@@ -310,8 +310,67 @@ impl PyDryingRun {
     }
 }
 
+/// The scene's default options, keyed by the keyword names of ``drysusp.Scene.drying`` (SI
+/// units; ``curing_rewet_rate`` the default of ``curing["rewet_rate"]``), from the core's
+/// `SceneOptions::default()`: the one place they are defined.
+#[pyfunction]
+fn scene_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    use crate::scene::*;
+    let o = SceneOptions::default();
+    let (e, r, d, i) = (&o.engine, &o.relaxation, &o.drying, ImplicitOptions::default());
+    let every_k = match d.front_update {
+        crate::drying::FrontUpdate::EveryKSteps(k) => k,
+        _ => DEFAULT_FRONT_EVERY_K_STEPS,
+    };
+    let out = PyDict::new(py);
+    out.set_item("p_max", d.p_max)?;
+    out.set_item("rate", d.rate)?;
+    out.set_item("record_at", d.record_at.clone())?;
+    out.set_item("front_update", front_update_name(d.front_update))?;
+    out.set_item("front_every_k_steps", every_k)?;
+    out.set_item("front_displacement", DEFAULT_FRONT_DISPLACEMENT)?;
+    out.set_item("capillary_forces", d.capillary.name())?;
+    out.set_item("curve_every", d.curve_every)?;
+    out.set_item("beta", e.beta)?;
+    out.set_item("damping", e.damping)?;
+    out.set_item("threads", e.threads)?;
+    out.set_item("gravity", e.effects.gravity)?;
+    out.set_item("skin", e.skin)?;
+    out.set_item("time_step_rule", e.time_step_rule.name())?;
+    out.set_item("relax_max_steps", r.stop.max_steps)?;
+    out.set_item("relax_damping", r.damping)?;
+    out.set_item("relax_beta", r.beta)?;
+    out.set_item("relax_displacement_tolerance", r.stop.displacement_tolerance)?;
+    out.set_item("relax_force_tolerance", r.stop.force_tolerance)?;
+    out.set_item("relax_force_reference", r.stop.force_reference.name())?;
+    out.set_item("control", control_name(d.programme.control))?;
+    out.set_item("evaporation_rate", DEFAULT_EVAPORATION_RATE)?;
+    out.set_item("time_acceleration", d.programme.time_acceleration)?;
+    out.set_item("time_max", d.programme.time_max)?;
+    out.set_item("relax_method", r.stop.method.name())?;
+    out.set_item("solver", o.solver.name())?;
+    out.set_item("implicit_increment", i.increment)?;
+    out.set_item("implicit_adaptive", i.adaptive)?;
+    out.set_item("implicit_max_increment", i.max_increment)?;
+    out.set_item("implicit_min_increment", i.min_increment)?;
+    out.set_item("implicit_displacement_tolerance", i.displacement_tolerance)?;
+    out.set_item("implicit_force_tolerance", i.force_tolerance)?;
+    out.set_item("implicit_max_iterations", i.max_iterations)?;
+    out.set_item("implicit_stiffness", stiffness_name(i.stiffness))?;
+    out.set_item("implicit_line_search", i.line_search)?;
+    out.set_item("implicit_linear_solver", linear_solver_name(i.linear_solver))?;
+    out.set_item("implicit_force_reference", i.force_reference.name())?;
+    out.set_item("implicit_displacement_floor", i.displacement_floor)?;
+    out.set_item("implicit_fallback", i.fallback.name())?;
+    out.set_item("implicit_fallback_steps", i.fallback_steps)?;
+    out.set_item("movie_every_pa", o.movie_every)?;
+    out.set_item("curing_rewet_rate", DEFAULT_REWET_RATE)?;
+    Ok(out)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyDryingRun>()?;
+    m.add_function(wrap_pyfunction!(scene_defaults, m)?)?;
     m.add("DEFAULT_RELAX_DAMPING", crate::drying::DEFAULT_RELAX_DAMPING)?;
     m.add("DEFAULT_RELAX_BETA", crate::drying::DEFAULT_RELAX_BETA)?;
     Ok(())

@@ -148,7 +148,7 @@ impl Default for DryingOptions {
         DryingOptions {
             rate: 1e8,
             p_max: 100e3,
-            front_update: FrontUpdate::EveryKSteps(10),
+            front_update: FrontUpdate::EveryKSteps(DEFAULT_FRONT_EVERY_K_STEPS),
             capillary: CapillaryModel::Balanced,
             curve_every: 250.0,
             record_at: DEFAULT_RECORD_AT.to_vec(),
@@ -181,6 +181,48 @@ from_str_by_parse!(
     LinearSolver,
     Fallback
 );
+
+/// Scene defaults that no option struct holds until chosen: the distance of the displacement
+/// front-update policy (m), the steps of the every-k-steps one, the evaporation rate of the
+/// evaporation control (0.5 kg/m^2/h, a typical laboratory drying rate, in kg/m^2/s) and the
+/// water added while rewetting (kg/m^2/s: fogging, a few seconds bring the pressure down).
+pub const DEFAULT_FRONT_DISPLACEMENT: f64 = 0.1e-6;
+pub const DEFAULT_FRONT_EVERY_K_STEPS: u64 = 10;
+pub const DEFAULT_EVAPORATION_RATE: f64 = 0.5 / 3600.0;
+pub const DEFAULT_REWET_RATE: f64 = 1e-4;
+
+/// The name of a front-update policy, as [`front_update`] reads it.
+pub fn front_update_name(policy: FrontUpdate) -> &'static str {
+    match policy {
+        FrontUpdate::EveryStep => "every_step",
+        FrontUpdate::EveryKSteps(_) => "every_k_steps",
+        FrontUpdate::Displacement(_) => "displacement",
+    }
+}
+
+/// The name of a control, as [`control`] reads it.
+pub fn control_name(control: Control) -> &'static str {
+    match control {
+        Control::Pressure => "pressure",
+        Control::Evaporation { .. } => "evaporation",
+    }
+}
+
+/// The name of a member stiffness, as `Stiffness::parse` reads it.
+pub fn stiffness_name(stiffness: Stiffness) -> &'static str {
+    match stiffness {
+        Stiffness::Secant => "secant",
+        Stiffness::Tangent => "tangent",
+    }
+}
+
+/// The name of a linear solver, as `LinearSolver::parse` reads it.
+pub fn linear_solver_name(solver: LinearSolver) -> &'static str {
+    match solver {
+        LinearSolver::Cg => "cg",
+        LinearSolver::Cholesky => "cholesky",
+    }
+}
 
 /// The front-update policy by name ("every_step", "every_k_steps" or "displacement") with the
 /// policy's parameter: `k` steps or `displacement` m.

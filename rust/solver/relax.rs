@@ -65,6 +65,14 @@ impl ForceReference {
             )),
         }
     }
+
+    /// The name `parse` reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            ForceReference::Current => "current",
+            ForceReference::Initial => "initial",
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
