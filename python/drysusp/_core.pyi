@@ -2,7 +2,7 @@
 # One section per concern; keep each section's names in the order of its binding file.
 
 from collections.abc import Callable, Sequence
-from typing import final
+from typing import Any, final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -278,7 +278,7 @@ class Simulation:
 
 # --- drying (rust/python/drying.rs) ---
 
-__all__ += ["DEFAULT_RELAX_BETA", "DEFAULT_RELAX_DAMPING", "DryingRun"]
+__all__ += ["DEFAULT_RELAX_BETA", "DEFAULT_RELAX_DAMPING", "DryingRun", "scene_defaults"]
 
 DEFAULT_RELAX_BETA: float
 DEFAULT_RELAX_DAMPING: float
@@ -339,7 +339,7 @@ class DryingRun:
         force_tolerance: float,
         force_reference: str,
         method: str = "damped",
-        progress: Callable[[int], object] | None = None,
+        progress: Callable[[dict[str, float]], object] | None = None,
         budget: int | None = None,
     ) -> dict[str, object] | None: ...
     def start_drying(self) -> None: ...
@@ -362,3 +362,5 @@ class DryingRun:
     def steps(self) -> int: ...
     @property
     def stats(self) -> dict[str, int]: ...
+
+def scene_defaults() -> dict[str, Any]: ...

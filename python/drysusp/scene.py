@@ -24,29 +24,16 @@ from .materials import Material
 from .results import Curve, Events, Run, RunWriter, Snapshots
 from .specimen import Specimen
 
-DEFAULT_RECORD_AT = (
-    0.0,
-    4e3,
-    10e3,
-    15e3,
-    20e3,
-    25e3,
-    30e3,
-    35e3,
-    40e3,
-    45e3,
-    50e3,
-    54e3,
-    55e3,
-    56e3,
-)
+#: The scene's default options, defined once in the Rust core (``_core.scene_defaults``).
+_DEFAULTS = _core.scene_defaults()
+DEFAULT_RECORD_AT = tuple(_DEFAULTS["record_at"])
 FRONT_UPDATES = ("every_step", "every_k_steps", "displacement")
 CAPILLARY_FORCES = ("balanced", "full", "pressure_only")
 CONTROLS = ("pressure", "evaporation")
 #: 0.5 kg/m^2/h in kg/m^2/s, a typical laboratory drying rate.
-DEFAULT_EVAPORATION_RATE = 0.5 / 3600.0
+DEFAULT_EVAPORATION_RATE = _DEFAULTS["evaporation_rate"]
 #: Water added while rewetting, kg/m^2/s (fogging: a few seconds bring the pressure down).
-DEFAULT_REWET_RATE = 1e-4
+DEFAULT_REWET_RATE = _DEFAULTS["curing_rewet_rate"]
 RELAX_METHODS = ("damped", "fire")
 #: Default wall time between two restart files, s.
 DEFAULT_CHECKPOINT_EVERY_S = 10.0
@@ -77,48 +64,48 @@ class Scene:
         cls,
         specimen: Specimen,
         material: Material,
-        p_max: float = 100e3,
-        rate: float = 1e8,
+        p_max: float = _DEFAULTS["p_max"],
+        rate: float = _DEFAULTS["rate"],
         record_at: Sequence[float] = DEFAULT_RECORD_AT,
-        front_update: str = "every_k_steps",
+        front_update: str = _DEFAULTS["front_update"],
         *,
-        front_every_k_steps: int = 10,
-        front_displacement: float = 0.1e-6,
-        capillary_forces: str = "balanced",
-        curve_every: float = 250.0,
-        beta: float = 0.1,
-        damping: float = 1e5,
+        front_every_k_steps: int = _DEFAULTS["front_every_k_steps"],
+        front_displacement: float = _DEFAULTS["front_displacement"],
+        capillary_forces: str = _DEFAULTS["capillary_forces"],
+        curve_every: float = _DEFAULTS["curve_every"],
+        beta: float = _DEFAULTS["beta"],
+        damping: float = _DEFAULTS["damping"],
         threads: int | None = None,
-        gravity: bool = True,
+        gravity: bool = _DEFAULTS["gravity"],
         skin: float | None = None,
-        time_step_rule: str = "eq8",
-        relax_max_steps: int = 200_000,
-        relax_damping: float = _core.DEFAULT_RELAX_DAMPING,
-        relax_beta: float = _core.DEFAULT_RELAX_BETA,
-        relax_displacement_tolerance: float = 1e-9,
-        relax_force_tolerance: float = 1e-3,
-        relax_force_reference: str = "initial",
-        control: str = "pressure",
+        time_step_rule: str = _DEFAULTS["time_step_rule"],
+        relax_max_steps: int = _DEFAULTS["relax_max_steps"],
+        relax_damping: float = _DEFAULTS["relax_damping"],
+        relax_beta: float = _DEFAULTS["relax_beta"],
+        relax_displacement_tolerance: float = _DEFAULTS["relax_displacement_tolerance"],
+        relax_force_tolerance: float = _DEFAULTS["relax_force_tolerance"],
+        relax_force_reference: str = _DEFAULTS["relax_force_reference"],
+        control: str = _DEFAULTS["control"],
         evaporation_rate: float = DEFAULT_EVAPORATION_RATE,
-        time_acceleration: float = 1.0,
+        time_acceleration: float = _DEFAULTS["time_acceleration"],
         curing: dict[str, float] | None = None,
         time_max: float | None = None,
-        relax_method: str = "damped",
-        solver: str = "explicit",
-        implicit_increment: float = 500.0,
-        implicit_adaptive: bool = True,
-        implicit_max_increment: float = 2000.0,
-        implicit_min_increment: float = 7.8125,
-        implicit_displacement_tolerance: float = 1e-3,
-        implicit_force_tolerance: float = 1e-3,
-        implicit_max_iterations: int = 200,
-        implicit_stiffness: str = "secant",
-        implicit_line_search: bool = True,
-        implicit_linear_solver: str = "cg",
-        implicit_force_reference: str = "initial",
-        implicit_displacement_floor: float = 1e-8,
-        implicit_fallback: str = "fire",
-        implicit_fallback_steps: int = 20_000,
+        relax_method: str = _DEFAULTS["relax_method"],
+        solver: str = _DEFAULTS["solver"],
+        implicit_increment: float = _DEFAULTS["implicit_increment"],
+        implicit_adaptive: bool = _DEFAULTS["implicit_adaptive"],
+        implicit_max_increment: float = _DEFAULTS["implicit_max_increment"],
+        implicit_min_increment: float = _DEFAULTS["implicit_min_increment"],
+        implicit_displacement_tolerance: float = _DEFAULTS["implicit_displacement_tolerance"],
+        implicit_force_tolerance: float = _DEFAULTS["implicit_force_tolerance"],
+        implicit_max_iterations: int = _DEFAULTS["implicit_max_iterations"],
+        implicit_stiffness: str = _DEFAULTS["implicit_stiffness"],
+        implicit_line_search: bool = _DEFAULTS["implicit_line_search"],
+        implicit_linear_solver: str = _DEFAULTS["implicit_linear_solver"],
+        implicit_force_reference: str = _DEFAULTS["implicit_force_reference"],
+        implicit_displacement_floor: float = _DEFAULTS["implicit_displacement_floor"],
+        implicit_fallback: str = _DEFAULTS["implicit_fallback"],
+        implicit_fallback_steps: int = _DEFAULTS["implicit_fallback_steps"],
         checkpoint_every_s: float | None = DEFAULT_CHECKPOINT_EVERY_S,
         checkpoint_every_steps: int | None = None,
         movie_every_pa: float | None = None,
@@ -517,19 +504,21 @@ class Scene:
                         o["relax_force_tolerance"],
                         o["relax_force_reference"],
                         o["relax_method"],
-                        progress=lambda steps: bar.relaxing(
-                            steps, o["relax_max_steps"], time.perf_counter() - started
+                        progress=lambda state: bar.relaxing(
+                            state["steps"], state["max_steps"], time.perf_counter() - started, state
                         ),
                         budget=budget,
                     )
-                    if relax_report is None:
-                        bar.relaxing(
-                            core.stats["steps"], o["relax_max_steps"], time.perf_counter() - started
-                        )
-                        if checkpoints is not None and checkpoints.due(core.stats["steps"]):
-                            checkpoint(core.stats["steps"])
+                    if (
+                        relax_report is None
+                        and checkpoints is not None
+                        and checkpoints.due(core.stats["steps"])
+                    ):
+                        checkpoint(core.stats["steps"])
                 bar.note(
-                    f"relaxation: {relax_report['outcome']} after {relax_report['steps']} steps"
+                    f"relaxation: {relax_report['outcome']} after {relax_report['steps']} steps "
+                    f"(displacement {relax_report['displacement']:.2e} m, "
+                    f"force ratio {relax_report['force_ratio']:.2e})"
                 )
                 core.start_drying()
             assert relax_report is not None
@@ -787,16 +776,29 @@ class _Progress:
                 )
             self._last = 0.0
 
-    def relaxing(self, steps: int, max_steps: int, elapsed: float) -> None:
+    def relaxing(
+        self, steps: int, max_steps: int, elapsed: float, criteria: dict[str, Any] | None = None
+    ) -> None:
+        """``criteria``: the core's relaxation progress (displacement and force_ratio with their
+        tolerances), shown after the steps."""
         if not self.enabled or elapsed - self._last < self._every:
             return
         self._last = elapsed
+        shown = (
+            ""
+            if criteria is None
+            else f"   displacement {criteria['displacement']:.2e} m "
+            f"(< {criteria['displacement_tolerance']:.0e})   force ratio "
+            f"{criteria['force_ratio']:.2e} (< {criteria['force_tolerance']:.0e})"
+        )
         if self._tqdm is not None:
             bar = self._stage_bar("relaxing", steps, total=max_steps, desc="relaxing", unit="step")
+            if shown:
+                bar.set_postfix_str(shown.strip(), refresh=False)
             bar.update(steps - bar.n)
             return
         sys.stderr.write(
-            f"{chr(13) if self._tty else ''}relaxing: {steps:9d} of at most {max_steps} steps   "
+            f"{chr(13) if self._tty else ''}relaxing: {steps:9d} of at most {max_steps} steps{shown}   "
             f"{elapsed:6.1f} s{'' if self._tty else chr(10)}"
         )
         sys.stderr.flush()
