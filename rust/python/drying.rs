@@ -356,9 +356,9 @@ fn scene_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     out.set_item("implicit_displacement_tolerance", i.displacement_tolerance)?;
     out.set_item("implicit_force_tolerance", i.force_tolerance)?;
     out.set_item("implicit_max_iterations", i.max_iterations)?;
-    out.set_item("implicit_stiffness", stiffness_name(i.stiffness))?;
+    out.set_item("implicit_stiffness", i.stiffness.name())?;
     out.set_item("implicit_line_search", i.line_search)?;
-    out.set_item("implicit_linear_solver", linear_solver_name(i.linear_solver))?;
+    out.set_item("implicit_linear_solver", i.linear_solver.name())?;
     out.set_item("implicit_force_reference", i.force_reference.name())?;
     out.set_item("implicit_displacement_floor", i.displacement_floor)?;
     out.set_item("implicit_fallback", i.fallback.name())?;

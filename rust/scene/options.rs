@@ -208,22 +208,6 @@ pub fn control_name(control: Control) -> &'static str {
     }
 }
 
-/// The name of a member stiffness, as `Stiffness::parse` reads it.
-pub fn stiffness_name(stiffness: Stiffness) -> &'static str {
-    match stiffness {
-        Stiffness::Secant => "secant",
-        Stiffness::Tangent => "tangent",
-    }
-}
-
-/// The name of a linear solver, as `LinearSolver::parse` reads it.
-pub fn linear_solver_name(solver: LinearSolver) -> &'static str {
-    match solver {
-        LinearSolver::Cg => "cg",
-        LinearSolver::Cholesky => "cholesky",
-    }
-}
-
 /// The front-update policy by name ("every_step", "every_k_steps" or "displacement") with the
 /// policy's parameter: `k` steps or `displacement` m.
 pub fn front_update(name: &str, k: u64, displacement: f64) -> Result<FrontUpdate> {

@@ -17,6 +17,14 @@ pub enum Stiffness {
 }
 
 impl Stiffness {
+    /// The name `parse` reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stiffness::Secant => "secant",
+            Stiffness::Tangent => "tangent",
+        }
+    }
+
     pub fn parse(name: &str) -> Result<Self> {
         match name {
             "secant" => Ok(Stiffness::Secant),
@@ -40,6 +48,14 @@ pub enum LinearSolver {
 }
 
 impl LinearSolver {
+    /// The name `parse` reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            LinearSolver::Cg => "cg",
+            LinearSolver::Cholesky => "cholesky",
+        }
+    }
+
     pub fn parse(name: &str) -> Result<Self> {
         match name {
             "cg" => Ok(LinearSolver::Cg),
