@@ -12,8 +12,8 @@
 //! The pseudo-dynamics: joint masses m_i = k_ref (r_i / r_min)^2 (N/m times the square of a
 //! dimensionless time), so R_i / m_i is a length and the time step is dimensionless; the stable
 //! step follows the stiffest joint, dt_crit = min_i sqrt(2 m_i / S_i) with S_i the sum of |dF/da|
-//! of the joint's members (a Gershgorin bound); FIRE's step stays within
-//! [`DT_MIN`, `DT_MAX`] times it. No joint moves more than the truss's trust radius in a step.
+//! of the joint's members (a Gershgorin bound, so dt_crit <= 2 / omega_max); FIRE's step stays
+//! within [`DT_MIN`, `DT_MAX`] times it. No joint moves more than the truss's trust radius in a step.
 //!
 //! Determinism: one thread, sums in input order.
 
@@ -27,8 +27,11 @@ use crate::solver::fire::{ALPHA_START, F_ALPHA, F_DEC, F_INC, N_MIN};
 
 type V2 = Vector2<f64>;
 
-/// Largest FIRE step, in units of the stability limit dt_crit.
-pub const DT_MAX: f64 = 0.5;
+/// Largest FIRE step, in units of dt_crit: dt_crit itself, since the Gershgorin bound makes it at
+/// most 2 / omega_max, the stability limit of the semi-implicit Euler step (measured: 1.0 takes
+/// the quick specimen to 100 kPa in 27 200 FIRE steps against 42 629 with 0.5; 2.0 fails at
+/// 1 kPa).
+pub const DT_MAX: f64 = 1.0;
 /// Smallest FIRE step, in units of dt_crit.
 pub const DT_MIN: f64 = 0.005;
 /// First FIRE step, in units of dt_crit.
