@@ -289,7 +289,7 @@ class Front:
         """
         import matplotlib.pyplot as plt
 
-        from .plotting import draw_arrangement
+        from .plot import draw_arrangement
 
         if ax is None:
             _, ax = plt.subplots(figsize=(8.0, 8.0 * self.height / self.width + 0.6))

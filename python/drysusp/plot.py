@@ -140,6 +140,56 @@ def force_law(
     return ax
 
 
+# --- a specimen in its mold --------------------------------------------------------------------
+
+
+def specimen(
+    positions: np.ndarray,
+    radii: np.ndarray,
+    width: float,
+    height: float,
+    film: float = 0.0,
+    ax: Axes | None = None,
+    *,
+    color: str = "0.35",
+) -> Axes:
+    """Draws particles at ``positions`` (N x 2, m) with ``radii`` (m) in a mold ``width`` x
+    ``height`` (m): the faces solid, the rim (initial water level) blue and the lower edge of a
+    bleeding film of thickness ``film`` (m) dashed. Returns the Axes (mm, equal aspect)."""
+    from matplotlib.collections import EllipseCollection
+
+    aspect = height / width
+    ax = _axes(ax, (10.0, max(1.5, 10.0 * aspect + 0.8)))
+    scale = 1e3  # m -> mm
+    w, h = width * scale, height * scale
+    diameters = 2.0 * np.asarray(radii, dtype=np.float64) * scale
+    if len(diameters) > 0:
+        ax.add_collection(
+            EllipseCollection(
+                diameters,
+                diameters,
+                np.zeros_like(diameters),
+                units="xy",
+                offsets=np.asarray(positions, dtype=np.float64) * scale,
+                offset_transform=ax.transData,
+                facecolors=color,
+                edgecolors="none",
+            )
+        )
+    ax.plot([0.0, 0.0, w, w], [h, 0.0, 0.0, h], color="black", linewidth=1.2)
+    ax.plot([0.0, w], [h, h], color="tab:blue", linewidth=0.8, label="rim / initial water level")
+    if film > 0.0:
+        y = h - film * scale
+        ax.plot([0.0, w], [y, y], color="tab:blue", linewidth=0.6, linestyle="--", label="film")
+    margin = 0.02 * max(w, h)
+    ax.set_xlim(-margin, w + margin)
+    ax.set_ylim(-margin, h + margin)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    return ax
+
+
 # --- arrangements with water and front (Fig. 4 style) ------------------------------------------
 
 

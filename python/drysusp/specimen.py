@@ -346,39 +346,8 @@ class Specimen:
         The mold faces are solid lines, the rim (initial water level) a blue line and the lower
         edge of the bleeding film a dashed line.
         """
-        import matplotlib.pyplot as plt
-        from matplotlib.collections import EllipseCollection
+        from . import plot
 
-        if ax is None:
-            aspect = self.height / self.width
-            _, ax = plt.subplots(figsize=(10.0, max(1.5, 10.0 * aspect + 0.8)))
-        scale = 1e3  # m -> mm
-        w, h = self.width * scale, self.height * scale
-        diameters = 2.0 * self.radii * scale
-        if len(self) > 0:
-            ax.add_collection(
-                EllipseCollection(
-                    diameters,
-                    diameters,
-                    np.zeros_like(diameters),
-                    units="xy",
-                    offsets=self.positions * scale,
-                    offset_transform=ax.transData,
-                    facecolors=color,
-                    edgecolors="none",
-                )
-            )
-        ax.plot([0.0, 0.0, w, w], [h, 0.0, 0.0, h], color="black", linewidth=1.2)
-        ax.plot(
-            [0.0, w], [h, h], color="tab:blue", linewidth=0.8, label="rim / initial water level"
+        return plot.specimen(
+            self.positions, self.radii, self.width, self.height, self.film, ax, color=color
         )
-        if self.film > 0.0:
-            y = h - self.film * scale
-            ax.plot([0.0, w], [y, y], color="tab:blue", linewidth=0.6, linestyle="--", label="film")
-        margin = 0.02 * max(w, h)
-        ax.set_xlim(-margin, w + margin)
-        ax.set_ylim(-margin, h + margin)
-        ax.set_aspect("equal")
-        ax.set_xlabel("x (mm)")
-        ax.set_ylabel("y (mm)")
-        return ax
