@@ -89,3 +89,14 @@ def test_only_the_command_line_picks_the_backend():
         if "matplotlib.use(" in p.read_text(encoding="utf-8")
     )
     assert switching == ["cli.py"]
+
+
+def test_specimen_plot_draws_every_particle_in_mm_through_the_plot_module():
+    spec = drysusp.Specimen.generate(0.2e-3, 0.1e-3, "4-32", 0.45, 25e-6, 1)
+    ax = spec.plot()
+    (discs,) = [c for c in ax.collections if isinstance(c, EllipseCollection)]
+    assert len(discs.get_offsets()) == len(spec)
+    assert np.allclose(discs.get_offsets(), spec.positions * 1e3)
+    given = plt.subplots()[1]
+    assert plot.specimen(spec.positions, spec.radii, spec.width, spec.height, ax=given) is given
+    plt.close("all")
