@@ -146,17 +146,16 @@ fn a_pressed_row_settles_where_the_relaxed_explicit_engine_does() {
     assert!(apart < 1e-9, "implicit and relaxed explicit states {apart:e} m apart");
 }
 
-#[test]
-fn a_step_that_cannot_converge_names_the_pressure_and_keeps_the_results() {
-    for fallback in [Fallback::None, Fallback::Fire] {
-        a_step_that_cannot_converge(fallback);
-    }
-}
-
-fn a_step_that_cannot_converge(fallback: Fallback) {
+/// A random packing of 4-32 um particles (`width` x `height` m, `seed`) in an engine with the
+/// forces of a drying run without gravity, with its material, packing and options.
+fn small_engine(
+    width: f64,
+    height: f64,
+    seed: u64,
+) -> (Engine, Material, crate::solver::scenes::Packing, EngineOptions) {
     let m = Material::fly_ash();
     let p =
-        crate::solver::scenes::random_packing(0.15e-3, 0.08e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 5)
+        crate::solver::scenes::random_packing(width, height, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, seed)
             .unwrap();
     let options = EngineOptions {
         effects: Effects {
@@ -168,18 +167,35 @@ fn a_step_that_cannot_converge(fallback: Fallback) {
         },
         ..Default::default()
     };
-    let engine = Engine::new(&p.positions, &p.radii, p.width, &m, options).unwrap();
-    let drying = DryingOptions {
+    let engine = Engine::new(&p.positions, &p.radii, p.width, &m, options.clone()).unwrap();
+    (engine, m, p, options)
+}
+
+/// A fast pressure ramp to `p_max` (Pa) on a specimen of `height` (m), rows every `curve_every` Pa.
+fn small_drying(height: f64, p_max: f64, curve_every: f64) -> DryingOptions {
+    DryingOptions {
         rate: 1e8,
-        p_max: 100e3,
+        p_max,
         front_update: FrontUpdate::EveryKSteps(10),
         capillary: CapillaryModel::Full,
-        curve_every: 250.0,
+        curve_every,
         record_at: vec![0.0],
-        height: 0.08e-3,
+        height,
         film: 0.0,
         programme: Default::default(),
-    };
+    }
+}
+
+#[test]
+fn a_step_that_cannot_converge_names_the_pressure_and_keeps_the_results() {
+    for fallback in [Fallback::None, Fallback::Fire] {
+        a_step_that_cannot_converge(fallback);
+    }
+}
+
+fn a_step_that_cannot_converge(fallback: Fallback) {
+    let (engine, m, _, _) = small_engine(0.15e-3, 0.08e-3, 5);
+    let drying = small_drying(0.08e-3, 100e3, 250.0);
     // One iteration per attempt (and one FIRE step where the fallback is on) and no room to
     // halve: the first step must fail.
     let implicit = ImplicitOptions {
@@ -242,32 +258,8 @@ fn the_fire_fallback_settles_chains_at_the_analytic_gaps() {
 fn fallback_scene(
     fallback: Fallback,
 ) -> (DryingRun, Material, crate::solver::scenes::Packing, EngineOptions) {
-    let m = Material::fly_ash();
-    let p =
-        crate::solver::scenes::random_packing(0.12e-3, 0.06e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 3)
-            .unwrap();
-    let options = EngineOptions {
-        effects: Effects {
-            interparticle: true,
-            faces: true,
-            damping: true,
-            capillary: true,
-            ..Default::default()
-        },
-        ..Default::default()
-    };
-    let engine = Engine::new(&p.positions, &p.radii, p.width, &m, options.clone()).unwrap();
-    let drying = DryingOptions {
-        rate: 1e8,
-        p_max: 8e3,
-        front_update: FrontUpdate::EveryKSteps(10),
-        capillary: CapillaryModel::Full,
-        curve_every: 500.0,
-        record_at: vec![0.0],
-        height: 0.06e-3,
-        film: 0.0,
-        programme: Default::default(),
-    };
+    let (engine, m, p, options) = small_engine(0.12e-3, 0.06e-3, 3);
+    let drying = small_drying(0.06e-3, 8e3, 500.0);
     let implicit = ImplicitOptions {
         max_iterations: 3,
         increment: 1000.0,
