@@ -46,12 +46,13 @@ fn analytic_gap(law: &InterparticleLaw, r_eff: f64, load: f64) -> f64 {
     a_ps - ((f_ps + load) / law.f_p()).sqrt()
 }
 
-/// A vertical chain of `radii` standing on the mold bottom, the top one pressed down by `load`.
+/// A vertical chain of `radii` standing on the mold bottom, the top one pressed down by `load`
+/// (N), solved by `solve(truss, start, loads)` (the positions it returns): the gaps from the
+/// bottom up (m), and the force law.
 fn chain_gaps(
     radii: &[f64],
     load: f64,
-    stiffness: Stiffness,
-    solver: LinearSolver,
+    solve: impl Fn(&Truss, &[V2], &[V2]) -> Vec<V2>,
 ) -> (Vec<f64>, InterparticleLaw) {
     let m = Material::fly_ash();
     let t = truss(&m, radii, 0.2e-3);
@@ -63,15 +64,26 @@ fn chain_gaps(
     }
     let mut extra = vec![V2::zeros(); radii.len()];
     *extra.last_mut().unwrap() = V2::new(0.0, -load);
-    let options = ImplicitOptions { stiffness, linear_solver: solver, ..tight() };
-    let eq =
-        t.equilibrium(&x0, 0.0, Some(&extra), None, &options, 0.0).unwrap().expect("converges");
-    let x = eq.positions;
+    let x = solve(&t, &x0, &extra);
     let mut gaps = vec![x[0].y - radii[0]];
     for k in 1..radii.len() {
         gaps.push((x[k] - x[k - 1]).norm() - radii[k] - radii[k - 1]);
     }
     (gaps, t.law.clone())
+}
+
+/// The analytic gaps of that chain: the bottom face acts with R = 2 r, each pair with its
+/// effective radius.
+fn analytic_chain_gaps(law: &InterparticleLaw, radii: &[f64], load: f64) -> Vec<f64> {
+    let mut expected = vec![analytic_gap(law, 2.0 * radii[0], load)];
+    for k in 1..radii.len() {
+        expected.push(analytic_gap(
+            law,
+            crate::forces::interparticle::effective_radius(radii[k - 1], radii[k]),
+            load,
+        ));
+    }
+    expected
 }
 
 #[test]
@@ -82,17 +94,14 @@ fn two_and_three_particle_chains_settle_at_the_analytic_gaps() {
         (vec![5e-6, 7e-6, 4e-6], Stiffness::Secant, LinearSolver::Cg),
         (vec![5e-6, 7e-6, 4e-6], Stiffness::Tangent, LinearSolver::Cholesky),
     ] {
-        let (gaps, law) = chain_gaps(&radii, load, stiffness, solver);
-        // The bottom face acts with R = 2 r, each pair with its effective radius.
-        let mut expected = vec![analytic_gap(&law, 2.0 * radii[0], load)];
-        for k in 1..radii.len() {
-            expected.push(analytic_gap(
-                &law,
-                crate::forces::interparticle::effective_radius(radii[k - 1], radii[k]),
-                load,
-            ));
-        }
-        for (g, e) in gaps.iter().zip(&expected) {
+        let options = ImplicitOptions { stiffness, linear_solver: solver, ..tight() };
+        let (gaps, law) = chain_gaps(&radii, load, |t, x0, extra| {
+            t.equilibrium(x0, 0.0, Some(extra), None, &options, 0.0)
+                .unwrap()
+                .expect("converges")
+                .positions
+        });
+        for (g, e) in gaps.iter().zip(&analytic_chain_gaps(&law, &radii, load)) {
             assert!(
                 (g - e).abs() < 1e-13,
                 "{radii:?} {stiffness:?}: gap {g:e} m vs analytic {e:e} m"
@@ -218,36 +227,18 @@ fn a_step_that_cannot_converge(fallback: Fallback) {
 
 #[test]
 fn the_fire_fallback_settles_chains_at_the_analytic_gaps() {
-    let m = Material::fly_ash();
     let load = 1e-7;
+    let options = ImplicitOptions { displacement_floor: 1e-16, ..tight() };
     for radii in [vec![5e-6, 7e-6], vec![5e-6, 7e-6, 4e-6]] {
-        let t = truss(&m, &radii, 0.2e-3);
-        let mut y = radii[0] + 1.0e-6;
-        let mut x0 = vec![V2::new(0.1e-3, y)];
-        for k in 1..radii.len() {
-            y += radii[k - 1] + radii[k] + 1.0e-6;
-            x0.push(V2::new(0.1e-3, y));
-        }
-        let mut extra = vec![V2::zeros(); radii.len()];
-        *extra.last_mut().unwrap() = V2::new(0.0, -load);
-        let options = ImplicitOptions { displacement_floor: 1e-16, ..tight() };
-        let eq = t
-            .fire_equilibrium(&x0, 0.0, Some(&extra), None, &options, 0.0, 200_000)
-            .unwrap()
-            .expect("FIRE converges");
-        assert!(eq.fire_steps > 0);
-        let x = eq.positions;
-        let mut gaps = vec![x[0].y - radii[0]];
-        let mut expected = vec![analytic_gap(&t.law, 2.0 * radii[0], load)];
-        for k in 1..radii.len() {
-            gaps.push((x[k] - x[k - 1]).norm() - radii[k] - radii[k - 1]);
-            expected.push(analytic_gap(
-                &t.law,
-                crate::forces::interparticle::effective_radius(radii[k - 1], radii[k]),
-                load,
-            ));
-        }
-        for (g, e) in gaps.iter().zip(&expected) {
+        let (gaps, law) = chain_gaps(&radii, load, |t, x0, extra| {
+            let eq = t
+                .fire_equilibrium(x0, 0.0, Some(extra), None, &options, 0.0, 200_000)
+                .unwrap()
+                .expect("FIRE converges");
+            assert!(eq.fire_steps > 0);
+            eq.positions
+        });
+        for (g, e) in gaps.iter().zip(&analytic_chain_gaps(&law, &radii, load)) {
             assert!((g - e).abs() < 1e-12, "{radii:?}: gap {g:e} m vs analytic {e:e} m");
         }
     }
