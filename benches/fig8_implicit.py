@@ -8,7 +8,8 @@ water loss compared at 40 kPa and above the knee (docs/implicit.md).
 
 Each run relaxes first (the scene's relaxation, ``--relax-method``), then dries. An implicit run
 that stops with a SimulationError keeps its curve up to the last converged pressure; the summary
-says so. Writes ``summary.json`` and ``fig8.png`` under ``--out``.
+says so. Writes ``summary.json`` (per implicit run also its pressure steps, truss iterations, and
+the steps solved by the FIRE fallback with their FIRE steps) and ``fig8.png`` under ``--out``.
 """
 
 from __future__ import annotations
