@@ -329,7 +329,7 @@ class DryingRun:
         implicit_force_reference: str = "initial",
         implicit_displacement_floor: float = 1e-8,
         implicit_fallback: str = "fire",
-        implicit_fallback_steps: int = 20000,
+        implicit_fallback_steps: int = 100000,
         movie_every: float | None = None,
     ) -> DryingRun: ...
     def relax(

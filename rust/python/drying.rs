@@ -53,7 +53,7 @@ impl PyDryingRun {
         implicit_max_increment=2000.0, implicit_min_increment=7.8125, implicit_displacement_tolerance=1e-3,
         implicit_force_tolerance=1e-3, implicit_max_iterations=200, implicit_stiffness="secant", implicit_line_search=true,
         implicit_linear_solver="cg", implicit_force_reference="initial", implicit_displacement_floor=1e-8,
-        implicit_fallback="fire", implicit_fallback_steps=20000,
+        implicit_fallback="fire", implicit_fallback_steps=100000,
         movie_every=None))]
     fn new(
         positions: PyReadonlyArray2<'_, f64>,

@@ -148,7 +148,7 @@ impl Default for ImplicitOptions {
             line_search: true,
             linear_solver: LinearSolver::Cg,
             fallback: Fallback::Fire,
-            fallback_steps: 20_000,
+            fallback_steps: 100_000,
         }
     }
 }
