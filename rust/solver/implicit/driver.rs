@@ -25,9 +25,6 @@ pub struct ImplicitDriver {
     step_iterations: Vec<u32>,
     /// Steps of the FIRE fallback of each converged step (0: the truss converged).
     step_fire_steps: Vec<u32>,
-    /// The last converged step needed the fallback: the truss iteration of the next one gets
-    /// `SHORT_BUDGET_FRACTION` of its iterations.
-    after_fallback: bool,
 }
 
 /// Iterations below which an adaptive step grows the increment by `GROWTH`.
@@ -50,7 +47,6 @@ impl ImplicitDriver {
             reference_floor: None,
             step_iterations: Vec::new(),
             step_fire_steps: Vec::new(),
-            after_fallback: false,
         })
     }
 
@@ -81,7 +77,9 @@ impl ImplicitDriver {
         floor: f64,
     ) -> Result<std::result::Result<Equilibrium, NotConverged>> {
         let mut options = self.options;
-        if self.after_fallback && options.fallback == Fallback::Fire {
+        // The last converged step needed the fallback: a short truss attempt.
+        let after_fallback = self.step_fire_steps.last().is_some_and(|&s| s > 0);
+        if after_fallback && options.fallback == Fallback::Fire {
             options.max_iterations = (options.max_iterations / SHORT_BUDGET_FRACTION)
                 .max(SHORT_BUDGET_MIN)
                 .min(self.options.max_iterations);
@@ -140,7 +138,6 @@ impl ImplicitDriver {
                         used += evaluations;
                         self.step_iterations.push(eq.iterations);
                         self.step_fire_steps.push(eq.fire_steps);
-                        self.after_fallback = eq.fire_steps > 0;
                         let fronts = if eq.front.is_some() { evaluations } else { 0 };
                         let easy = eq.fire_steps == 0 && eq.iterations < EASY_ITERATIONS;
                         run.settle(p, &eq.positions, eq.front, &eq.entries, evaluations, fronts)?;

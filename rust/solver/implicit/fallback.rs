@@ -76,20 +76,7 @@ impl Truss {
             displacement_ratio: f64::INFINITY,
         };
         for step in 0..=max_steps {
-            let new_front = self.front_at(&x, pressure, front.as_ref().or(previous))?;
-            if let Some(f) = &new_front {
-                entries.extend(f.entry_events.iter().copied());
-            }
-            front = new_front;
-            let mut loads = match &front {
-                Some(f) => f.forces.clone(),
-                None => vec![V2::zeros(); n],
-            };
-            if let Some(extra) = extra {
-                for (l, e) in loads.iter_mut().zip(extra) {
-                    *l += e;
-                }
-            }
+            let loads = self.loads_at(&x, pressure, &mut front, previous, extra, &mut entries)?;
             if crate::drying::max_displacement(&x, &built_at) > 0.5 * skin {
                 list = self.neighbors(&x, skin);
                 built_at.clone_from(&x);

@@ -236,6 +236,35 @@ impl Truss {
         front::compute(&input, pressure, self.gamma, self.capillary, previous).map(Some)
     }
 
+    /// The joint loads at `x` (m) and `pressure` (Pa): the capillary forces of a front rebuilt
+    /// there (replacing `front`, with it, or else `previous`, as the air it keeps; its air
+    /// entries appended to `entries`) plus the `extra` loads (N).
+    pub(super) fn loads_at(
+        &self,
+        x: &[V2],
+        pressure: f64,
+        front: &mut Option<Front>,
+        previous: Option<&Front>,
+        extra: Option<&[V2]>,
+        entries: &mut Vec<EntryEvent>,
+    ) -> Result<Vec<V2>> {
+        let new_front = self.front_at(x, pressure, front.as_ref().or(previous))?;
+        if let Some(f) = &new_front {
+            entries.extend(f.entry_events.iter().copied());
+        }
+        *front = new_front;
+        let mut loads = match front {
+            Some(f) => f.forces.clone(),
+            None => vec![V2::zeros(); x.len()],
+        };
+        if let Some(extra) = extra {
+            for (l, e) in loads.iter_mut().zip(extra) {
+                *l += e;
+            }
+        }
+        Ok(loads)
+    }
+
     pub(super) fn neighbors(&self, x: &[V2], skin: f64) -> NeighborList {
         let mut list = NeighborList::new(self.law.cutoff(), skin);
         list.build(x, &self.radii, false);
@@ -444,20 +473,7 @@ impl Truss {
             displacement_ratio: f64::INFINITY,
         };
         for iteration in 1..=options.max_iterations {
-            let new_front = self.front_at(&x, pressure, front.as_ref().or(previous))?;
-            if let Some(f) = &new_front {
-                entries.extend(f.entry_events.iter().copied());
-            }
-            front = new_front;
-            let mut loads = match (&front, extra) {
-                (Some(f), _) => f.forces.clone(),
-                (None, _) => vec![V2::zeros(); n],
-            };
-            if let Some(extra) = extra {
-                for (l, e) in loads.iter_mut().zip(extra) {
-                    *l += e;
-                }
-            }
+            let loads = self.loads_at(&x, pressure, &mut front, previous, extra, &mut entries)?;
             let list = self.neighbors(&x, skin);
             let eval = self.evaluate(&x, &list, &loads);
             let unbalanced = eval.residual.iter().map(|r| r.norm()).fold(0.0, f64::max);
