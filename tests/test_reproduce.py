@@ -100,3 +100,33 @@ def test_bad_input_names_the_parameter(tmp_path, kwargs, message) -> None:
     target = kwargs.pop("target")
     with pytest.raises(reproduce.ReproduceError, match=message):
         reproduce.run(target, tmp_path, **kwargs)
+
+
+def _height_values(per_mm: float, scale_by_rate: dict[float, float]) -> dict:
+    return {
+        (h, rate): per_mm * h * scale_by_rate[rate]
+        for h in reproduce.HEIGHTS_MM
+        for rate in reproduce.HEIGHT_RATES
+    }
+
+
+def test_the_height_verdict_on_constructed_values() -> None:
+    rates = reproduce.HEIGHT_RATES
+    # Linear in H and the same at every rate: both linearity checks and the convergence pass.
+    checks = reproduce.height_verdict(_height_values(0.04, {r: 1.0 for r in rates}))
+    assert [c.passed for c in checks] == [True, True, True]
+    assert checks[0].ours["median"] == pytest.approx(1.0)
+    assert checks[1].ours["values"] == pytest.approx([0.0] * len(reproduce.HEIGHTS_MM))
+    # The last halving still moves every height by 5 %: not converged.
+    moving = {rates[0]: 1.0, rates[1]: 1.0, rates[2]: 1.05}
+    checks = reproduce.height_verdict(_height_values(0.04, moving))
+    assert checks[1].passed is False
+    assert checks[1].ours["median"] == pytest.approx(0.05)
+    # The tallest specimen at a third of the line fails the linearity; a missing run fails it too.
+    bent = _height_values(0.04, {r: 1.0 for r in rates})
+    bent[(2.0, rates[0])] /= 3
+    checks = reproduce.height_verdict(bent)
+    assert checks[0].passed is False and checks[0].ours["median"] == pytest.approx(1 / 3)
+    bent[(2.0, rates[-1])] = None
+    checks = reproduce.height_verdict(bent)
+    assert checks[2].passed is False and checks[1].passed is False
