@@ -736,10 +736,13 @@ def _fig14_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
 
 HEIGHTS_MM = (0.2, 0.5, 1.0, 2.0)
 #: The ramp rates (Pa/s of pseudo time) of the height study's convergence test: the paper's, then
-#: halvings. The linearity is checked at the paper's rate and at the slowest.
-HEIGHT_RATES = (1e8, 5e7, 2.5e7)
-#: The 40 kPa value counts as converged in the rate when the last halving moves it by at most this.
-RATE_CONVERGED = 0.02
+#: halvings; the specimens below 1 mm stop at the third (measured: converged there within 3 %,
+#: docs/reproduction.md), the taller ones go one halving further. The linearity is checked at the
+#: paper's rate and at each height's slowest.
+HEIGHT_RATES = (1e8, 5e7, 2.5e7, 1.25e7)
+#: The 40 kPa value counts as converged in the rate when the last halving moves it by at most this
+#: (Table 1's own tolerance).
+RATE_CONVERGED = 0.03
 
 
 def _height_label(h: float, rate: float) -> str:
@@ -751,7 +754,7 @@ def _height_rates(s: Settings, h: float) -> tuple[float, ...]:
     # The machinery check halves the rate once, on the tallest specimen only.
     if s.quick:
         return HEIGHT_RATES[:2] if h == HEIGHTS_MM[-1] else HEIGHT_RATES[:1]
-    return HEIGHT_RATES
+    return HEIGHT_RATES if h >= 1.0 else HEIGHT_RATES[:3]
 
 
 def _height_plan(s: Settings) -> list[Case]:
@@ -799,11 +802,14 @@ def height_verdict(
     (height mm, rate Pa/s) run (None: not reached): the linearity at the paper's rate and, in the
     full study, at the slowest; and the convergence in the rate (the last halving's change)."""
 
-    def line(rate: float) -> Check:
-        ours = _linearity([bare.get((h, rate)) for h in HEIGHTS_MM])
+    settings = Settings(quick=quick, seeds=None)
+
+    def line(rates: list[float], label: str) -> Check:
+        ours = _linearity([bare.get((h, r)) for h, r in zip(HEIGHTS_MM, rates)])
+        ours["rates_Pa_per_s"] = rates
         m = ours["median"]
         return Check(
-            f"linearity at {rate:g} Pa/s: water loss without film at 40 kPa, H = "
+            f"linearity at {label}: water loss without film at 40 kPa, H = "
             f"{HEIGHTS_MM[-1]} mm over the line through the two lowest heights",
             "1",
             1.0,
@@ -813,7 +819,6 @@ def height_verdict(
             "Table 1 extrapolates linearly in H to 40-100 mm",
         )
 
-    settings = Settings(quick=quick, seeds=None)
     changes: list[float | None] = []
     studied = [h for h in HEIGHTS_MM if len(_height_rates(settings, h)) > 1]
     for h in studied:
@@ -824,7 +829,7 @@ def height_verdict(
     conv["heights_mm"] = studied
     converged = bool(changes) and all(c is not None and abs(c) <= RATE_CONVERGED for c in changes)
     checks = [
-        line(HEIGHT_RATES[0]),
+        line([HEIGHT_RATES[0]] * len(HEIGHTS_MM), f"{HEIGHT_RATES[0]:g} Pa/s"),
         Check(
             "convergence in the ramp rate: change of the water loss without film at 40 kPa "
             "over the last halving of the rate, per height",
@@ -837,7 +842,8 @@ def height_verdict(
         ),
     ]
     if not quick:
-        checks.append(line(HEIGHT_RATES[-1]))
+        slowest = [_height_rates(settings, h)[-1] for h in HEIGHTS_MM]
+        checks.append(line(slowest, "each height's slowest rate"))
     return checks
 
 
@@ -853,7 +859,7 @@ def _height_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
     paper_rate = {k: v for k, v in runs.items() if "rate=" not in k}
     plot.curve_groups(paper_rate, ax1)
     ax1.set_title("heights 0.2-2 mm, W = 1 mm, 1e8 Pa/s")
-    for rate, style in zip(HEIGHT_RATES, ("o-", "s--", "^:")):
+    for rate, style in zip(HEIGHT_RATES, ("o-", "s--", "^:", "v-.")):
         bare = [_bare_at_40(runs, h, rate) for h in HEIGHTS_MM]
         if any(v is not None for v in bare):
             ax2.plot(
