@@ -118,7 +118,7 @@ def test_the_height_verdict_on_constructed_values() -> None:
     assert checks[0].ours["median"] == pytest.approx(1.0)
     assert checks[1].ours["values"] == pytest.approx([0.0] * len(reproduce.HEIGHTS_MM))
     # The last halving still moves every height by 5 %: not converged.
-    moving = {rates[0]: 1.0, rates[1]: 1.0, rates[2]: 1.05, rates[3]: 1.05**2}
+    moving = {rates[0]: 1.0, rates[1]: 1.0, rates[2]: 1.0, rates[3]: 1.05}
     checks = reproduce.height_verdict(_height_values(0.04, moving))
     assert checks[1].passed is False
     assert checks[1].ours["median"] == pytest.approx(0.05)

@@ -736,9 +736,7 @@ def _fig14_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
 
 HEIGHTS_MM = (0.2, 0.5, 1.0, 2.0)
 #: The ramp rates (Pa/s of pseudo time) of the height study's convergence test: the paper's, then
-#: halvings; the specimens below 1 mm stop at the third (measured: converged there within 3 %,
-#: docs/reproduction.md), the taller ones go one halving further. The linearity is checked at the
-#: paper's rate and at each height's slowest.
+#: halvings. The linearity is checked at the paper's rate and at the slowest.
 HEIGHT_RATES = (1e8, 5e7, 2.5e7, 1.25e7)
 #: The 40 kPa value counts as converged in the rate when the last halving moves it by at most this
 #: (Table 1's own tolerance).
@@ -754,7 +752,7 @@ def _height_rates(s: Settings, h: float) -> tuple[float, ...]:
     # The machinery check halves the rate once, on the tallest specimen only.
     if s.quick:
         return HEIGHT_RATES[:2] if h == HEIGHTS_MM[-1] else HEIGHT_RATES[:1]
-    return HEIGHT_RATES if h >= 1.0 else HEIGHT_RATES[:3]
+    return HEIGHT_RATES
 
 
 def _height_plan(s: Settings) -> list[Case]:
@@ -842,8 +840,7 @@ def height_verdict(
         ),
     ]
     if not quick:
-        slowest = [_height_rates(settings, h)[-1] for h in HEIGHTS_MM]
-        checks.append(line(slowest, "each height's slowest rate"))
+        checks.append(line([HEIGHT_RATES[-1]] * len(HEIGHTS_MM), f"{HEIGHT_RATES[-1]:g} Pa/s"))
     return checks
 
 
