@@ -748,9 +748,9 @@ def _height_label(h: float, rate: float) -> str:
     return f"H={h}mm" if rate == HEIGHT_RATES[0] else f"H={h}mm rate={rate:g}"
 
 
-def _height_rates(s: Settings, h: float) -> tuple[float, ...]:
+def _height_rates(quick: bool, h: float) -> tuple[float, ...]:
     # The machinery check halves the rate once, on the tallest specimen only.
-    if s.quick:
+    if quick:
         return HEIGHT_RATES[:2] if h == HEIGHTS_MM[-1] else HEIGHT_RATES[:1]
     return HEIGHT_RATES
 
@@ -762,7 +762,7 @@ def _height_plan(s: Settings) -> list[Case]:
         if s.quick:
             hh = 0.06e-3 + 0.05e-3 * h
             film = hh / 4
-        for rate in _height_rates(s, h):
+        for rate in _height_rates(s.quick, h):
             config = _scene(w, hh, film=film, p_max=s.p_max(45e3), rate=rate)
             # The damped relaxation does not converge on the tallest specimen within its step
             # limit; FIRE does (docs/performance.md), and every height takes the same method.
@@ -800,8 +800,6 @@ def height_verdict(
     (height mm, rate Pa/s) run (None: not reached): the linearity at the paper's rate and, in the
     full study, at the slowest; and the convergence in the rate (the last halving's change)."""
 
-    settings = Settings(quick=quick, seeds=None)
-
     def line(rates: list[float], label: str) -> Check:
         ours = _linearity([bare.get((h, r)) for h, r in zip(HEIGHTS_MM, rates)])
         ours["rates_Pa_per_s"] = rates
@@ -818,9 +816,9 @@ def height_verdict(
         )
 
     changes: list[float | None] = []
-    studied = [h for h in HEIGHTS_MM if len(_height_rates(settings, h)) > 1]
+    studied = [h for h in HEIGHTS_MM if len(_height_rates(quick, h)) > 1]
     for h in studied:
-        rates = _height_rates(settings, h)
+        rates = _height_rates(quick, h)
         a, b = bare.get((h, rates[-2])), bare.get((h, rates[-1]))
         changes.append(b / a - 1 if a and b is not None else None)
     conv = _stats([math.nan if c is None else c for c in changes])
@@ -846,15 +844,17 @@ def height_verdict(
 
 def _height_checks(runs: Runs, s: Settings) -> list[Check]:
     bare = {
-        (h, rate): _bare_at_40(runs, h, rate) for h in HEIGHTS_MM for rate in _height_rates(s, h)
+        (h, rate): _bare_at_40(runs, h, rate)
+        for h in HEIGHTS_MM
+        for rate in _height_rates(s.quick, h)
     }
     return height_verdict(bare, s.quick)
 
 
 def _height_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
     ax1, ax2 = fig.subplots(1, 2)
-    paper_rate = {k: v for k, v in runs.items() if "rate=" not in k}
-    plot.curve_groups(paper_rate, ax1)
+    labels = [_height_label(h, HEIGHT_RATES[0]) for h in HEIGHTS_MM]
+    plot.curve_groups({k: runs[k] for k in labels if k in runs}, ax1)
     ax1.set_title("heights 0.2-2 mm, W = 1 mm, 1e8 Pa/s")
     for rate, style in zip(HEIGHT_RATES, ("o-", "s--", "^:", "v-.")):
         bare = [_bare_at_40(runs, h, rate) for h in HEIGHTS_MM]
