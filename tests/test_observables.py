@@ -69,6 +69,14 @@ def test_water_loss_at_interpolates_and_reports_nan_when_not_reached() -> None:
     assert math.isnan(observables.water_loss_at(p, w, 60e3))
 
 
+def test_value_at_takes_the_first_crossing_of_a_falling_and_rising_pressure() -> None:
+    # The pressure dips after an air entry; the value is read where it *first* reaches 30 kPa.
+    p = np.array([0.0, 20e3, 40e3, 25e3, 35e3])
+    notch = np.array([0.0, 2e-6, 6e-6, 9e-6, 12e-6])
+    assert observables.value_at(p, notch, 30e3) == pytest.approx(4e-6)
+    assert observables.value_at(p, notch, 0.0) == 0.0
+
+
 @pytest.mark.parametrize("pressure", [5e3, 20e3, 45e3])
 def test_front_notch_matches_a_binning_of_the_air_boundary(pressure: float) -> None:
     spec = ds.Specimen.generate(

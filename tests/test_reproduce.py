@@ -130,3 +130,19 @@ def test_the_height_verdict_on_constructed_values() -> None:
     bent[(2.0, rates[-1])] = None
     checks = reproduce.height_verdict(bent)
     assert checks[2].passed is False and checks[1].passed is False
+
+
+def test_the_table_writes_pressures_in_kpa_and_lengths_in_um() -> None:
+    def check(unit: str, value: float) -> dict:
+        ours = {"median": value, "min": value, "max": value, "n": 1, "not_reached": 0}
+        return {
+            "name": unit,
+            "unit": unit,
+            "paper": None,
+            "ours": ours,
+            "tolerance": "",
+            "pass": None,
+        }
+
+    rows = reproduce.table({"checks": [check("Pa", 35e3), check("m", -1.028e-6)]}).splitlines()
+    assert "| 35 kPa |" in rows[2] and "| -1.03 um |" in rows[3]

@@ -44,11 +44,11 @@ def _rising(pressure: np.ndarray) -> np.ndarray:
     return np.nonzero(keep)[0]
 
 
-def water_loss_at(pressure: np.ndarray, water_loss: np.ndarray, at: float) -> float:
-    """Water loss (kg/m^2) when ``pressure`` (Pa) first reaches ``at`` (Pa), linear between rows;
-    NaN if it never does."""
+def value_at(pressure: np.ndarray, values: np.ndarray, at: float) -> float:
+    """A curve column (``values``, its own unit) when ``pressure`` (Pa) first reaches ``at`` (Pa),
+    linear between rows; NaN if it never does."""
     p = np.asarray(pressure, dtype=np.float64)
-    w = np.asarray(water_loss, dtype=np.float64)
+    w = np.asarray(values, dtype=np.float64)
     reached = np.nonzero(p >= at)[0]
     if len(reached) == 0:
         return math.nan
@@ -56,6 +56,12 @@ def water_loss_at(pressure: np.ndarray, water_loss: np.ndarray, at: float) -> fl
     if k == 0 or p[k] == at:
         return float(w[k])
     return float(w[k - 1] + (at - p[k - 1]) / (p[k] - p[k - 1]) * (w[k] - w[k - 1]))
+
+
+def water_loss_at(pressure: np.ndarray, water_loss: np.ndarray, at: float) -> float:
+    """Water loss (kg/m^2) when ``pressure`` (Pa) first reaches ``at`` (Pa), linear between rows;
+    NaN if it never does."""
+    return value_at(pressure, water_loss, at)
 
 
 def knee_pressure(

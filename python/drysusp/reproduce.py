@@ -639,17 +639,22 @@ def _entries_below(run: Any, p: float) -> int:
     return sum(1 for e in run.events.entries if e["pressure"] <= p)
 
 
+def _notch_at(run: Any, p: float) -> float:
+    return observables.value_at(run.curve.pressure, run.curve.notch_depth, p)
+
+
+def _median_difference(large: list[float], small: list[float]) -> dict[str, Any]:
+    a, b = _stats(large)["median"], _stats(small)["median"]
+    return _stats([] if a is None or b is None else [a - b])
+
+
 def _fig13_checks(runs: Runs, s: Settings) -> list[Check]:
     small, large = runs["a0=1.5um c=50%"], runs["a0=3um c=40%"]
-    es, el = (_stats(_quantity(m, "air_entry_pressure")) for m in (small, large))
-    gs, gl = (_stats([_entries_below(r, 30e3) for r in m]) for m in (small, large))
-    d_entry = _stats(
-        [] if es["median"] is None or el["median"] is None else [el["median"] - es["median"]]
+    d_entry = _median_difference(
+        _quantity(large, "air_entry_pressure"), _quantity(small, "air_entry_pressure")
     )
-    d_gaps = _stats(
-        [gl["median"] - gs["median"]]
-        if gs["median"] is not None and gl["median"] is not None
-        else []
+    d_gaps = _median_difference(
+        [_entries_below(r, 30e3) for r in large], [_entries_below(r, 30e3) for r in small]
     )
     return [
         Check(
@@ -667,6 +672,28 @@ def _fig13_checks(runs: Runs, s: Settings) -> list[Check]:
             d_gaps,
             "> 0",
             d_gaps["median"] is not None and d_gaps["median"] > 0,
+        ),
+        Check(
+            "air entries up to p_max, median difference (3 um minus 1.5 um)",
+            "1",
+            None,
+            _median_difference(
+                [len(r.events.entries) for r in large], [len(r.events.entries) for r in small]
+            ),
+            "",
+            None,
+            "another reading of the figure's gaps, shown without a check",
+        ),
+        Check(
+            "deepest notch of the front at 30 kPa, median difference (3 um minus 1.5 um)",
+            "m",
+            None,
+            _median_difference(
+                [_notch_at(r, 30e3) for r in large], [_notch_at(r, 30e3) for r in small]
+            ),
+            "",
+            None,
+            "the gaps as the arrangement pictures show them, shown without a check",
         ),
     ]
 
@@ -1142,7 +1169,11 @@ def table(verdict: dict[str, Any]) -> str:
             return "-"
         if isinstance(v, str):
             return v
-        return f"{v / kPa:.3g} kPa" if unit == "Pa" else f"{v:.4g}"
+        if unit == "Pa":
+            return f"{v / kPa:.3g} kPa"
+        if unit == "m":
+            return f"{v * 1e6:.3g} um"
+        return f"{v:.4g}"
 
     lines = [
         "| quantity | paper | ours: median (min-max, n) | tolerance | verdict |",
