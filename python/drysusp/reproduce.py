@@ -1039,6 +1039,10 @@ def _write_data(path: pathlib.Path, runs: dict[str, list[Any]]) -> None:
             w.writerow([r[n] for n in names])
 
 
+#: Figure size (inches) of the targets whose panels are arrangements; the others are (8, 6).
+FIGURE_SIZES = {"fig4": (8.0, 12.0), "fig12": (10.0, 6.5), "fig13": (8.0, 12.0)}
+
+
 def run_target(
     name: str,
     out: str | os.PathLike[str],
@@ -1077,9 +1081,7 @@ def run_target(
     if not missing:
         import matplotlib.figure
 
-        fig = matplotlib.figure.Figure(
-            figsize=(8.0, 6.0) if name not in ("fig4", "fig12", "fig13") else (8.0, 12.0)
-        )
+        fig = matplotlib.figure.Figure(figsize=FIGURE_SIZES.get(name, (8.0, 6.0)))
         target.draw(runs, checks, fig)
         fig.suptitle(target.caption, fontsize=8)
         fig.tight_layout()
