@@ -10,6 +10,7 @@ import pathlib
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from drysusp import reproduce
@@ -45,6 +46,21 @@ def test_every_target_writes_data_figure_and_verdict(quick_all) -> None:
         for case in on_disk["cases"]:
             assert (out / case["runs"] / "summary.json").exists()
         assert reproduce.table(on_disk).count("\n") == len(on_disk["checks"]) + 1
+
+
+def test_the_height_slope_is_each_seeds_fit_over_table_1s_heights(quick_all) -> None:
+    out, verdicts = quick_all
+    with (out / "table1" / "data.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    key = "water_loss_without_film_at_40kPa [kg/m^2]"
+    by_seed: dict[str, list[float]] = {}
+    for row in rows:
+        by_seed.setdefault(row["seed"], []).append(float(row[key]))
+    expected = [float(np.polyfit(list(reproduce.TABLE_1), v, 1)[0]) for v in by_seed.values()]
+    slope = verdicts["table1"]["checks"][-1]
+    assert slope["name"].startswith("height slope")
+    assert slope["ours"]["values"] == pytest.approx(expected, rel=1e-12)
+    assert slope["ours"]["median"] == pytest.approx(float(np.median(expected)), rel=1e-12)
 
 
 def test_targets_share_the_runs_of_one_case(quick_all) -> None:

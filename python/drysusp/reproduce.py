@@ -220,14 +220,30 @@ def _table1_plan(s: Settings) -> list[Case]:
     for h in TABLE_1:
         w, hh, film = s.size(1e-3, h * 1e-3)
         cases.append(
-            Case(f"H={h}mm", _scene(w, hh, film=film, p_max=s.p_max(60e3)), s.seeds_for(1))
+            Case(f"H={h}mm", _scene(w, hh, film=film, p_max=s.p_max(60e3)), s.seeds_for(5))
         )
     return cases
 
 
+def _seed_slopes(runs: Runs) -> list[float]:
+    """Each seed's least-squares slope (kg/m^2 per mm) of the water loss without film at 40 kPa
+    over Table 1's heights; a seed missing at any height is left out."""
+    by_seed: dict[int, list[float]] = {}
+    for label in runs:
+        for member in runs[label]:
+            seed = int(member.metadata["specimen"]["seed"])
+            v = observables.summary(member)["water_loss_without_film_at_40kPa"]
+            by_seed.setdefault(seed, []).append(v)
+    heights = list(TABLE_1)
+    return [
+        float(np.polyfit(heights, v, 1)[0])
+        for _, v in sorted(by_seed.items())
+        if len(v) == len(heights) and all(math.isfinite(x) for x in v)
+    ]
+
+
 def _table1_checks(runs: Runs, s: Settings) -> list[Check]:
     checks = []
-    heights, without = [], []
     for (h, (_, total, bare)), label in zip(TABLE_1.items(), runs):
         t = _stats(_quantity(runs[label], "water_loss_at_40kPa"))
         b = _stats(_quantity(runs[label], "water_loss_without_film_at_40kPa"))
@@ -251,23 +267,16 @@ def _table1_checks(runs: Runs, s: Settings) -> list[Check]:
                 _within(b, bare, 0.25, True),
             )
         )
-        if b["median"] is not None:
-            heights.append(h)
-            without.append(b["median"])
     paper_slope = float(np.polyfit(list(TABLE_1), [v[2] for v in TABLE_1.values()], 1)[0])
-    ours: dict[str, Any] = {"median": None, "values": without, "n": len(without), "not_reached": 0}
-    passed = False
-    if len(heights) >= 2:
-        slope = float(np.polyfit(heights, without, 1)[0])
-        ours.update(median=slope)
-        passed = abs(slope - paper_slope) <= 0.15 * abs(paper_slope)
+    slopes = _stats(_seed_slopes(runs))
+    passed = _within(slopes, paper_slope, 0.15, True)
     checks.append(
         Check(
             "height slope of the water loss without film at 40 kPa",
             "kg/m^2 per mm",
             paper_slope,
-            ours,
-            "15 %",
+            slopes,
+            "15 %, median of the seeds' slopes",
             passed,
             "the paper extrapolates this slope to 40-100 mm: "
             + ", ".join(f"{k} mm -> {v} kg/m^2" for k, v in TABLE_1_EXTRAPOLATED.items()),
