@@ -9,6 +9,7 @@ import os
 import pathlib
 import subprocess
 import sys
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -118,32 +119,41 @@ def test_bad_input_names_the_parameter(tmp_path, kwargs, message) -> None:
         reproduce.run(target, tmp_path, **kwargs)
 
 
-def _height_values(per_mm: float, scale_by_rate: dict[float, float]) -> dict:
-    return {
-        (h, rate): per_mm * h * scale_by_rate[rate]
-        for h in reproduce.HEIGHTS_MM
-        for rate in reproduce.HEIGHT_RATES
-    }
+def _height_values(per_mm: float, last_halving: float = 1.0) -> dict:
+    """Linear in H at every rate; each height's slowest rate scaled by ``last_halving``."""
+    values = {}
+    for h in reproduce.HEIGHTS_MM:
+        rates = reproduce._height_rates(False, h)
+        for rate in rates:
+            values[(h, rate)] = per_mm * h * (last_halving if rate == rates[-1] else 1.0)
+    return values
 
 
 def test_the_height_verdict_on_constructed_values() -> None:
     rates = reproduce.HEIGHT_RATES
+    tallest = reproduce.HEIGHTS_MM[-1]
+    # The tallest specimen is halved once more than the others.
+    assert reproduce._height_rates(False, tallest)[-1] == reproduce.TALLEST_EXTRA_RATES[-1]
     # Linear in H and the same at every rate: both linearity checks and the convergence pass.
-    checks = reproduce.height_verdict(_height_values(0.04, {r: 1.0 for r in rates}))
+    checks = reproduce.height_verdict(_height_values(0.04))
     assert [c.passed for c in checks] == [True, True, True]
     assert checks[0].ours["median"] == pytest.approx(1.0)
     assert checks[1].ours["values"] == pytest.approx([0.0] * len(reproduce.HEIGHTS_MM))
     # The last halving still moves every height by 5 %: not converged.
-    moving = {rates[0]: 1.0, rates[1]: 1.0, rates[2]: 1.0, rates[3]: 1.05}
-    checks = reproduce.height_verdict(_height_values(0.04, moving))
+    checks = reproduce.height_verdict(_height_values(0.04, 1.05))
     assert checks[1].passed is False
     assert checks[1].ours["median"] == pytest.approx(0.05)
+    # Only the tallest moves over its extra halving: the convergence reads that one, not 1.25e7.
+    moving = _height_values(0.04)
+    moving[(tallest, reproduce.TALLEST_EXTRA_RATES[-1])] *= 1.05
+    checks = reproduce.height_verdict(moving)
+    assert checks[1].passed is False and checks[1].ours["values"][-1] == pytest.approx(0.05)
     # The tallest specimen at a third of the line fails the linearity; a missing run fails it too.
-    bent = _height_values(0.04, {r: 1.0 for r in rates})
-    bent[(2.0, rates[0])] /= 3
+    bent = _height_values(0.04)
+    bent[(tallest, rates[0])] /= 3
     checks = reproduce.height_verdict(bent)
     assert checks[0].passed is False and checks[0].ours["median"] == pytest.approx(1 / 3)
-    bent[(2.0, rates[-1])] = None
+    bent[(tallest, reproduce.TALLEST_EXTRA_RATES[-1])] = None
     checks = reproduce.height_verdict(bent)
     assert checks[2].passed is False and checks[1].passed is False
 
@@ -162,3 +172,17 @@ def test_the_table_writes_pressures_in_kpa_and_lengths_in_um() -> None:
 
     rows = reproduce.table({"checks": [check("Pa", 35e3), check("m", -1.028e-6)]}).splitlines()
     assert "| 35 kPa |" in rows[2] and "| -1.03 um |" in rows[3]
+
+
+def test_members_are_paired_by_seed_when_one_is_missing() -> None:
+    def run(seed: int, scheme: str) -> SimpleNamespace:
+        return SimpleNamespace(metadata={"specimen": {"seed": seed}}, scheme=scheme)
+
+    explicit = [run(k, "explicit") for k in (1, 2, 3, 4, 5)]
+    implicit = [run(1, "implicit"), run(3, "implicit")]  # seed 2 failed
+    pairs = reproduce._same_seeds(explicit, implicit)
+    assert [(a.metadata["specimen"]["seed"], b.metadata["specimen"]["seed"]) for a, b in pairs] == [
+        (1, 1),
+        (3, 3),
+    ]
+    assert all(a.scheme == "explicit" and b.scheme == "implicit" for a, b in pairs)

@@ -208,6 +208,10 @@ class Target:
     draw: Callable[[Runs, list[Check], Any], None]
 
 
+def _seed(run: Any) -> int:
+    return int(run.metadata["specimen"]["seed"])
+
+
 def _quantity(runs: Sequence[Any], name: str) -> list[float]:
     return [observables.summary(r)[name] for r in runs]
 
@@ -231,9 +235,8 @@ def _seed_slopes(runs: Runs) -> list[float]:
     by_seed: dict[int, list[float]] = {}
     for label in runs:
         for member in runs[label]:
-            seed = int(member.metadata["specimen"]["seed"])
             v = observables.summary(member)["water_loss_without_film_at_40kPa"]
-            by_seed.setdefault(seed, []).append(v)
+            by_seed.setdefault(_seed(member), []).append(v)
     heights = list(TABLE_1)
     return [
         float(np.polyfit(heights, v, 1)[0])
@@ -459,19 +462,30 @@ def _fig7_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
 # Fig. 8: damping 1e5 and 2e5 1/s and the implicit scheme at 1 mm.
 
 
+#: Fig. 8's implicit members (the explicit ones follow the issue's five seeds per direction).
+IMPLICIT_SEEDS = 3
+
+
 def _fig8_plan(s: Settings) -> list[Case]:
     w, h, film = s.size(1e-3, 0.2e-3)
     p = s.p_max(60e3)
     return [
-        Case("explicit alpha=1e5", _scene(w, h, film=film, p_max=p), s.seeds_for(3)),
-        Case("explicit alpha=2e5", _scene(w, h, film=film, p_max=p, damping=2e5), s.seeds_for(3)),
+        Case("explicit alpha=1e5", _scene(w, h, film=film, p_max=p), s.seeds_for(5)),
+        Case("explicit alpha=2e5", _scene(w, h, film=film, p_max=p, damping=2e5), s.seeds_for(5)),
+        # The implicit scheme costs about 100 explicit runs per seed (docs/implicit.md).
         Case(
             "implicit",
             _scene(w, h, film=film, p_max=p, scheme="implicit"),
-            s.seeds_for(3),
+            s.seeds_for(IMPLICIT_SEEDS),
             required=False,
         ),
     ]
+
+
+def _same_seeds(a: list[Any], b: list[Any]) -> list[tuple[Any, Any]]:
+    """The members of two cases paired by specimen seed (a seed missing from either is left out)."""
+    by_seed = {_seed(r): r for r in b}
+    return [(r, by_seed[_seed(r)]) for r in a if _seed(r) in by_seed]
 
 
 def _slope(run: Any, lo: float = 40e3, hi: float = 55e3) -> float:
@@ -487,16 +501,15 @@ def _fig8_checks(runs: Runs, s: Settings) -> list[Check]:
         runs["implicit"],
     )
 
-    def at(members: list[Any], p: float) -> list[float]:
-        return [observables.water_loss_at(r.curve.pressure, r.curve.water_loss, p) for r in members]
+    def at(run: Any, p: float) -> float:
+        return observables.water_loss_at(run.curve.pressure, run.curve.water_loss, p)
 
-    def paired(a: list[float], b: list[float]) -> dict[str, Any]:
-        return _stats([y - x for x, y in zip(a, b)])
-
-    low = paired(at(base, 15e3), at(damped, 15e3))
-    slope_ratio = _stats([_slope(d) / _slope(b) for b, d in zip(base, damped)])
-    schemes = _stats([(y - x) / x for x, y in zip(at(base, 40e3), at(implicit, 40e3))])
-    above = _stats([(y - x) / x for x, y in zip(at(base, 50e3), at(implicit, 50e3))])
+    low = _stats([at(d, 15e3) - at(b, 15e3) for b, d in _same_seeds(base, damped)])
+    slope_ratio = _stats([_slope(d) / _slope(b) for b, d in _same_seeds(base, damped)])
+    pairs = _same_seeds(base, implicit)
+    schemes = _stats([(at(i, 40e3) - at(b, 40e3)) / at(b, 40e3) for b, i in pairs])
+    above = _stats([(at(i, 50e3) - at(b, 50e3)) / at(b, 50e3) for b, i in pairs])
+    planned = len(s.seeds_for(IMPLICIT_SEEDS))
     finished = _stats([float(len(implicit))])
     return [
         Check(
@@ -536,10 +549,10 @@ def _fig8_checks(runs: Runs, s: Settings) -> list[Check]:
         Check(
             "the implicit scheme reaches the end event on every seed",
             "runs",
-            float(len(base)),
+            float(planned),
             finished,
-            "as many as the explicit runs",
-            len(implicit) == len(base) and len(base) > 0,
+            "every planned seed",
+            len(implicit) == planned,
         ),
     ]
 
@@ -774,6 +787,8 @@ HEIGHTS_MM = (0.2, 0.5, 1.0, 2.0)
 #: The ramp rates (Pa/s of pseudo time) of the height study's convergence test: the paper's, then
 #: halvings. The linearity is checked at the paper's rate and at the slowest.
 HEIGHT_RATES = (1e8, 5e7, 2.5e7, 1.25e7)
+#: One more halving for the tallest specimen only: at 1.25e7 Pa/s it still moved by 25 %.
+TALLEST_EXTRA_RATES = (6.25e6,)
 #: The 40 kPa value counts as converged in the rate when the last halving moves it by at most this
 #: (Table 1's own tolerance).
 RATE_CONVERGED = 0.03
@@ -786,9 +801,10 @@ def _height_label(h: float, rate: float) -> str:
 
 def _height_rates(quick: bool, h: float) -> tuple[float, ...]:
     # The machinery check halves the rate once, on the tallest specimen only.
+    tallest = h == HEIGHTS_MM[-1]
     if quick:
-        return HEIGHT_RATES[:2] if h == HEIGHTS_MM[-1] else HEIGHT_RATES[:1]
-    return HEIGHT_RATES
+        return HEIGHT_RATES[:2] if tallest else HEIGHT_RATES[:1]
+    return HEIGHT_RATES + TALLEST_EXTRA_RATES if tallest else HEIGHT_RATES
 
 
 def _height_plan(s: Settings) -> list[Case]:
@@ -870,11 +886,14 @@ def height_verdict(
             conv,
             f"within {RATE_CONVERGED:g} at every height",
             converged,
-            "halvings of the paper's 1e8 Pa/s: " + ", ".join(f"{r:g}" for r in HEIGHT_RATES[1:]),
+            "halvings of the paper's 1e8 Pa/s: "
+            + ", ".join(f"{r:g}" for r in HEIGHT_RATES[1:] + TALLEST_EXTRA_RATES)
+            + f" (the last for {HEIGHTS_MM[-1]} mm only)",
         ),
     ]
     if not quick:
-        checks.append(line([HEIGHT_RATES[-1]] * len(HEIGHTS_MM), f"{HEIGHT_RATES[-1]:g} Pa/s"))
+        slowest = [_height_rates(quick, h)[-1] for h in HEIGHTS_MM]
+        checks.append(line(slowest, "each height's slowest rate"))
     return checks
 
 
@@ -892,7 +911,7 @@ def _height_draw(runs: Runs, checks: list[Check], fig: Any) -> None:
     labels = [_height_label(h, HEIGHT_RATES[0]) for h in HEIGHTS_MM]
     plot.curve_groups({k: runs[k] for k in labels if k in runs}, ax1)
     ax1.set_title("heights 0.2-2 mm, W = 1 mm, 1e8 Pa/s")
-    for rate, style in zip(HEIGHT_RATES, ("o-", "s--", "^:", "v-.")):
+    for rate, style in zip(HEIGHT_RATES + TALLEST_EXTRA_RATES, ("o-", "s--", "^:", "v-.", "D")):
         bare = [_bare_at_40(runs, h, rate) for h in HEIGHTS_MM]
         if any(v is not None for v in bare):
             ax2.plot(
