@@ -617,7 +617,9 @@ def ensemble(
                 )
                 futures[future] = member
             writer.write(rows)
-            for future in as_completed(list(futures)):
+            # The loop of this call's client: the default client may be another thread's
+            # (reproduce runs its cases side by side; dask/distributed#4357).
+            for future in as_completed(list(futures), loop=cluster.client.loop):
                 member = futures[future]
                 try:
                     row = future.result()

@@ -1011,35 +1011,63 @@ TARGETS: dict[str, Target] = {
 # --- running ------------------------------------------------------------------------------------
 
 
-def _run_cases(
-    cases: list[Case], out: pathlib.Path, scheduler: str, progress: bool
-) -> tuple[dict[str, list[Any]], dict[str, list[str]]]:
-    """The finished members' runs and the other members' messages, by case label."""
+def _run_case(
+    case: Case, out: pathlib.Path, scheduler: str, progress: bool
+) -> tuple[list[Any], list[str]]:
+    """One case's finished members' runs, in seed order, and the other members' messages."""
     from . import results
     from .ensemble import ensemble
 
-    runs: dict[str, list[Any]] = {}
-    failures: dict[str, list[str]] = {}
-    for case in cases:
-        directory = out / "runs" / case.key
-        ens = ensemble(
-            case.config,
-            seeds=case.seeds,
-            out=directory,
-            scheduler=scheduler,
-            resume=True,
-            progress=progress,
-            plots=False,
-        )
-        members, failed = [], []
-        for row in ens.rows:
-            path = directory / "members" / row["id"]
-            if row["status"] == "finished" and (path / "metadata.json").exists():
-                members.append(results.load(path))
-            else:
-                failed.append(f"{row['id']}: {row['status']} {row.get('message', '')}".strip())
-        runs[case.label] = members
-        failures[case.label] = failed
+    directory = out / "runs" / case.key
+    ens = ensemble(
+        case.config,
+        seeds=case.seeds,
+        out=directory,
+        scheduler=scheduler,
+        resume=True,
+        progress=progress,
+        plots=False,
+    )
+    members, failed = [], []
+    for row in ens.rows:
+        path = directory / "members" / row["id"]
+        if row["status"] == "finished" and (path / "metadata.json").exists():
+            members.append(results.load(path))
+        else:
+            failed.append(f"{row['id']}: {row['status']} {row.get('message', '')}".strip())
+    return members, failed
+
+
+def _run_cases(
+    cases: list[Case], out: pathlib.Path, scheduler: str, progress: bool
+) -> tuple[dict[str, list[Any]], dict[str, list[str]]]:
+    """The finished members' runs and the other members' messages, by case label.
+
+    The cases go to the cluster together (one driver thread each), so a target of many
+    one-seed cases, like the height study, keeps every worker busy instead of one."""
+    import threading
+
+    results: list[Any] = [None] * len(cases)
+
+    def work(k: int) -> None:
+        try:
+            results[k] = _run_case(cases[k], out, scheduler, progress)
+        except BaseException as exc:  # handed to the main thread below
+            results[k] = exc
+
+    # Daemon threads: on Ctrl-C the main thread leaves at once; the members that finished have
+    # their files and markers already, and --resume goes on from there.
+    threads = [threading.Thread(target=work, args=(k,), daemon=True) for k in range(len(cases))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        while t.is_alive():
+            t.join(timeout=0.5)
+    for r in results:
+        if isinstance(r, BaseException):
+            raise r
+    runs = {c.label: members for c, (members, _) in zip(cases, results)}
+    failures = {c.label: failed for c, (_, failed) in zip(cases, results)}
     return runs, failures
 
 
