@@ -1047,13 +1047,13 @@ def _run_cases(
     one-seed cases, like the height study, keeps every worker busy instead of one."""
     import threading
 
-    results: list[Any] = [None] * len(cases)
+    outcomes: list[Any] = [None] * len(cases)
 
     def work(k: int) -> None:
         try:
-            results[k] = _run_case(cases[k], out, scheduler, progress)
+            outcomes[k] = _run_case(cases[k], out, scheduler, progress)
         except BaseException as exc:  # handed to the main thread below
-            results[k] = exc
+            outcomes[k] = exc
 
     # Daemon threads: on Ctrl-C the main thread leaves at once; the members that finished have
     # their files and markers already, and --resume goes on from there.
@@ -1063,11 +1063,11 @@ def _run_cases(
     for t in threads:
         while t.is_alive():
             t.join(timeout=0.5)
-    for r in results:
+    for r in outcomes:
         if isinstance(r, BaseException):
             raise r
-    runs = {c.label: members for c, (members, _) in zip(cases, results)}
-    failures = {c.label: failed for c, (_, failed) in zip(cases, results)}
+    runs = {c.label: members for c, (members, _) in zip(cases, outcomes)}
+    failures = {c.label: failed for c, (_, failed) in zip(cases, outcomes)}
     return runs, failures
 
 
