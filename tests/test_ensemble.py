@@ -357,6 +357,8 @@ def test_ensemble_arguments_are_checked_before_any_work(tmp_path):
         drysusp.ensemble(seeds="1", out=tmp_path, workers=2, scheduler="tcp://127.0.0.1:1")
     with pytest.raises(ValueError, match="workers: must be an integer >= 1"):
         drysusp.ensemble(seeds="1", out=tmp_path, workers=0)
+    with pytest.raises(ValueError, match="priority: must be an integer"):
+        drysusp.ensemble(seeds="1", out=tmp_path, priority=0.5)
     with pytest.raises(ValueError, match="seeds: give the seeds"):
         drysusp.ensemble(out=tmp_path)
     assert not (tmp_path / "ensemble.json").exists()

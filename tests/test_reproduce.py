@@ -72,6 +72,19 @@ def test_targets_share_the_runs_of_one_case(quick_all) -> None:
     assert len(list((out / "runs").iterdir())) == len(runs)
 
 
+def test_the_report_has_a_row_and_a_table_per_target(quick_all) -> None:
+    out, verdicts = quick_all
+    text = (out / "report.md").read_text()
+    assert text == reproduce.report(out)
+    for name, v in verdicts.items():
+        row = next(line for line in text.splitlines() if line.startswith(f"| {name} (quick) |"))
+        checks = [c["pass"] for c in v["checks"]]
+        assert f"{checks.count(True)} / {checks.count(False)} / {checks.count(None)}" in row
+        assert f"## {name}: {v['caption']}" in text
+        assert reproduce.table(v) in text
+        assert f"]({name}/figure.png)" in text
+
+
 def test_a_repeated_call_resumes_and_gives_the_same_verdict(quick_all) -> None:
     out, verdicts = quick_all
     markers = sorted((out / "runs").glob("*/members/*/member.json"))
@@ -117,6 +130,63 @@ def test_bad_input_names_the_parameter(tmp_path, kwargs, message) -> None:
     target = kwargs.pop("target")
     with pytest.raises(reproduce.ReproduceError, match=message):
         reproduce.run(target, tmp_path, **kwargs)
+
+
+def _fake_cases(*labels: str, scheme: str = "explicit", width: float = 1e-3) -> list:
+    return [reproduce.Case(label, reproduce._scene(width, scheme=scheme), [1]) for label in labels]
+
+
+def test_the_cases_of_all_targets_run_once_each_costliest_first(monkeypatch, tmp_path) -> None:
+    import threading
+
+    gate = threading.Event()
+    calls: list[tuple[str, int]] = []
+
+    def fake_run_case(case, out, scheduler, progress, priority=0):
+        calls.append((case.label, priority))
+        if case.label == "slow":
+            gate.wait(timeout=30)
+        return [case.label], []
+
+    monkeypatch.setattr(reproduce, "_run_case", fake_run_case)
+    shared = _fake_cases("shared", width=0.5e-3)
+    plans = {
+        "a": shared,
+        "b": [*shared, *_fake_cases("slow", scheme="implicit")],
+        "c": _fake_cases("wide", width=2e-3),
+    }
+    done = []
+    for name, runs, failures in reproduce._run_plans(plans, tmp_path, "tcp://none", False):
+        done.append(name)
+        if name != "b":
+            assert not gate.is_set()  # yielded while "b"'s slow case still runs
+        if done == ["a", "c"] or done == ["c", "a"]:
+            gate.set()
+        assert runs == {label: [label] for label in runs} and set(runs) == set(failures)
+    assert done[-1] == "b" and set(done) == {"a", "b", "c"}
+    assert sorted(label for label, _ in calls) == ["shared", "slow", "wide"]  # shared runs once
+    by_label = dict(calls)
+    assert by_label["slow"] > by_label["wide"] > by_label["shared"]  # implicit, then larger area
+
+
+def test_a_failing_case_stops_the_call_with_its_error(monkeypatch, tmp_path) -> None:
+    def fake_run_case(case, out, scheduler, progress, priority=0):
+        raise RuntimeError(f"case {case.label} broke")
+
+    monkeypatch.setattr(reproduce, "_run_case", fake_run_case)
+    plans = {"a": _fake_cases("x")}
+    with pytest.raises(RuntimeError, match="case x broke"):
+        list(reproduce._run_plans(plans, tmp_path, "tcp://none", False))
+
+
+def test_the_paper_plans_give_the_implicit_and_tallest_slowest_cases_the_top_priority() -> None:
+    settings = reproduce.Settings(quick=False, seeds=None)
+    cases = [c for t in reproduce.TARGETS.values() for c in t.plan(settings)]
+    ranked = sorted(cases, key=lambda c: reproduce._cost_estimate(c.config), reverse=True)
+    top = {c.label for c in ranked[:2]}
+    assert "implicit" in top
+    tallest = reproduce._height_label(reproduce.HEIGHTS_MM[-1], reproduce.TALLEST_EXTRA_RATES[-1])
+    assert tallest in top
 
 
 def _height_values(per_mm: float, last_halving: float = 1.0) -> dict:

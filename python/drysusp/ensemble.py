@@ -510,6 +510,7 @@ def ensemble(
     quick: bool = False,
     progress: bool = True,
     plots: bool = True,
+    priority: int = 0,
 ) -> Ensemble:
     """Runs a scene over ``seeds`` x ``grid`` on Dask and returns the :class:`Ensemble`.
 
@@ -531,6 +532,8 @@ def ensemble(
         quick: the small ``--quick`` version of the scene (:data:`drysusp.scenefile.QUICK_OVERRIDES`).
         progress: a line per finished member on stderr (done, running, failed, time left).
         plots: write ``curves.png`` and ``events.png`` at the end.
+        priority: the Dask priority of this ensemble's members: where several ensembles share
+            one cluster, the waiting members of the highest priority start first.
     """
     if workers is not None and scheduler is not None:
         raise EnsembleError(
@@ -541,6 +544,8 @@ def ensemble(
             isinstance(value, bool) or not isinstance(value, int) or value < 1
         ):
             raise EnsembleError(f"{name}: must be an integer >= 1, got {value!r}")
+    if isinstance(priority, bool) or not isinstance(priority, int):
+        raise EnsembleError(f"priority: must be an integer, got {priority!r}")
     directory = pathlib.Path(out)
     plan_path = directory / PLAN_FILE
     stored = _read_plan(plan_path) if plan_path.exists() else None
@@ -614,6 +619,7 @@ def ensemble(
                     cluster.threads,
                     key=f"drysusp-member-{token}-{member['id']}",
                     pure=False,
+                    priority=priority,
                 )
                 futures[future] = member
             writer.write(rows)

@@ -12,9 +12,13 @@ call), and writes into ``DIR/<target>/``:
 - ``verdict.json``: each checked quantity with the paper's value, ours (median, min, max, the
   values), the tolerance and pass/fail; ``"pass": null`` marks a quantity shown without a check.
 
+and ``DIR/report.md``, every verdict in the directory on one page (:func:`report`).
+
 The runs live in ``DIR/runs/<case>/`` (an ensemble directory each), shared by the targets that
 use the same case with the same seeds, and resumed when the call is repeated: a killed
-reproduction loses at most the members that were running.
+reproduction loses at most the members that were running. The cases of all the call's targets
+run side by side, the costliest first; each target's files are written as soon as its own
+cases have finished.
 
 ``--quick`` shrinks every specimen (0.2 or 0.4 mm x about 0.1 mm), ramps ten times faster and
 runs fewer seeds, to check the machinery (files, schema, figure), not the physics: its verdicts
@@ -35,7 +39,7 @@ import os
 import pathlib
 import sys
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -1011,8 +1015,18 @@ TARGETS: dict[str, Target] = {
 # --- running ------------------------------------------------------------------------------------
 
 
+def _cost_estimate(config: Mapping[str, Any]) -> float:
+    """A member's rough cost, only to order the cases (longest first): the specimen's area times
+    the ramp's pseudo-time, a hundred times more for the implicit scheme (docs/implicit.md: one
+    implicit run costs 50-100 explicit ones)."""
+    specimen, drying = config["specimen"], config["drying"]
+    ramp = drying["p_max_Pa"] / drying["rate_Pa_per_s"]
+    scheme = 100.0 if config["solver"]["scheme"] == "implicit" else 1.0
+    return specimen["width_m"] * specimen["height_m"] * ramp * scheme
+
+
 def _run_case(
-    case: Case, out: pathlib.Path, scheduler: str, progress: bool
+    case: Case, out: pathlib.Path, scheduler: str, progress: bool, priority: int = 0
 ) -> tuple[list[Any], list[str]]:
     """One case's finished members' runs, in seed order, and the other members' messages."""
     from . import results
@@ -1027,6 +1041,7 @@ def _run_case(
         resume=True,
         progress=progress,
         plots=False,
+        priority=priority,
     )
     members, failed = [], []
     for row in ens.rows:
@@ -1038,37 +1053,54 @@ def _run_case(
     return members, failed
 
 
-def _run_cases(
-    cases: list[Case], out: pathlib.Path, scheduler: str, progress: bool
-) -> tuple[dict[str, list[Any]], dict[str, list[str]]]:
-    """The finished members' runs and the other members' messages, by case label.
+def _run_plans(
+    plans: dict[str, list[Case]], out: pathlib.Path, scheduler: str, progress: bool
+) -> Iterator[tuple[str, Runs, dict[str, list[str]]]]:
+    """Runs the cases of every target together; yields ``(target, runs, failures)`` (by case
+    label) as soon as a target's cases have all finished.
 
-    The cases go to the cluster together (one driver thread each), so a target of many
-    one-seed cases, like the height study, keeps every worker busy instead of one."""
+    Each distinct case (targets that share one run it once) has a driver thread, and every
+    member goes to the one cluster. The costliest cases' members have the highest priority
+    (:func:`_cost_estimate`), so the long ones do not start last and leave workers idle at the
+    end; a target of many one-seed cases, like the height study, keeps every worker busy."""
+    import queue
     import threading
 
-    outcomes: list[Any] = [None] * len(cases)
+    unique: dict[str, Case] = {}
+    for cases in plans.values():
+        for case in cases:
+            unique.setdefault(case.key, case)
+    order = sorted(unique, key=lambda k: _cost_estimate(unique[k].config))
+    priority = {key: rank for rank, key in enumerate(order)}
+    done: queue.Queue[tuple[str, Any]] = queue.Queue()
 
-    def work(k: int) -> None:
+    def work(key: str) -> None:
         try:
-            outcomes[k] = _run_case(cases[k], out, scheduler, progress)
+            outcome: Any = _run_case(unique[key], out, scheduler, progress, priority[key])
         except BaseException as exc:  # handed to the main thread below
-            outcomes[k] = exc
+            outcome = exc
+        done.put((key, outcome))
 
     # Daemon threads: on Ctrl-C the main thread leaves at once; the members that finished have
-    # their files and markers already, and --resume goes on from there.
-    threads = [threading.Thread(target=work, args=(k,), daemon=True) for k in range(len(cases))]
-    for t in threads:
-        t.start()
-    for t in threads:
-        while t.is_alive():
-            t.join(timeout=0.5)
-    for r in outcomes:
-        if isinstance(r, BaseException):
-            raise r
-    runs = {c.label: members for c, (members, _) in zip(cases, outcomes)}
-    failures = {c.label: failed for c, (_, failed) in zip(cases, outcomes)}
-    return runs, failures
+    # their files and markers already, and a repeated call resumes from there.
+    for key in reversed(order):
+        threading.Thread(target=work, args=(key,), daemon=True).start()
+    outcomes: dict[str, tuple[list[Any], list[str]]] = {}
+    waiting = dict(plans)
+    while waiting:
+        for name in [n for n, cases in waiting.items() if all(c.key in outcomes for c in cases)]:
+            cases = waiting.pop(name)
+            runs = {c.label: outcomes[c.key][0] for c in cases}
+            yield name, runs, {c.label: outcomes[c.key][1] for c in cases}
+        if not waiting:
+            break
+        try:
+            key, outcome = done.get(timeout=0.5)  # a timeout, so that Ctrl-C is seen
+        except queue.Empty:
+            continue
+        if isinstance(outcome, BaseException):
+            raise outcome
+        outcomes[key] = outcome
 
 
 def _write_data(path: pathlib.Path, runs: dict[str, list[Any]]) -> None:
@@ -1099,32 +1131,21 @@ def _write_data(path: pathlib.Path, runs: dict[str, list[Any]]) -> None:
 FIGURE_SIZES = {"fig4": (8.0, 12.0), "fig12": (10.0, 6.5), "fig13": (8.0, 12.0)}
 
 
-def run_target(
+def _verdict(
     name: str,
-    out: str | os.PathLike[str],
-    *,
-    seeds: int | None = None,
-    quick: bool = False,
-    scheduler: str,
-    progress: bool = True,
+    cases: list[Case],
+    runs: Runs,
+    failures: dict[str, list[str]],
+    settings: Settings,
+    root: pathlib.Path,
+    wall: float,
 ) -> dict[str, Any]:
-    """Runs one target on the cluster at ``scheduler`` and writes its files; returns the verdict."""
+    """A target's checks, data, figure and verdict from its finished runs; returns the verdict."""
     import matplotlib
 
-    if name not in TARGETS:
-        raise ReproduceError(f"target: expected one of {', '.join(TARGETS)} or all, got {name!r}")
     target = TARGETS[name]
-    settings = Settings(quick=quick, seeds=seeds)
-    root = pathlib.Path(out)
     where = root / name
     where.mkdir(parents=True, exist_ok=True)
-    started = time.perf_counter()
-    cases = target.plan(settings)
-    if quick:
-        for case in cases:
-            _quicken(case.config)
-    runs, failures = _run_cases(cases, root, scheduler, progress)
-    wall = time.perf_counter() - started
     required = {c.label for c in cases if c.required}
     missing = [label for label, members in runs.items() if not members and label in required]
     checks = (
@@ -1149,7 +1170,7 @@ def run_target(
         "format_version": 1,
         "target": name,
         "caption": target.caption,
-        "quick": quick,
+        "quick": settings.quick,
         "cases": [
             {
                 "label": c.label,
@@ -1163,6 +1184,7 @@ def run_target(
         "checks": [c.to_json() for c in checks],
         "pass": bool(checked) and all(checked),
         "figure": figure.name if figure else None,
+        # From the start of the call: in ``all`` the targets' cases run side by side.
         "wall_time_s": wall,
         "matplotlib": matplotlib.__version__,
     }
@@ -1170,6 +1192,52 @@ def run_target(
     verdict = json.loads(json.dumps(verdict, default=io._json_default))
     io.write_json(where / "verdict.json", verdict)
     return verdict
+
+
+def _run_targets(
+    names: list[str],
+    out: str | os.PathLike[str],
+    seeds: int | None,
+    quick: bool,
+    scheduler: str,
+    progress: bool,
+) -> dict[str, dict[str, Any]]:
+    settings = Settings(quick=quick, seeds=seeds)
+    root = pathlib.Path(out)
+    started = time.perf_counter()
+    plans = {}
+    for name in names:
+        plans[name] = TARGETS[name].plan(settings)
+        if quick:
+            for case in plans[name]:
+                _quicken(case.config)
+    verdicts = {}
+    for name, runs, failures in _run_plans(plans, root, scheduler, progress):
+        wall = time.perf_counter() - started
+        verdicts[name] = _verdict(name, plans[name], runs, failures, settings, root, wall)
+        write_report(root)
+        if progress:
+            v = verdicts[name]
+            print(
+                f"reproduce {name}: {'pass' if v['pass'] else 'FAIL'} ({wall:.0f} s into the call)",
+                file=sys.stderr,
+            )
+    return {name: verdicts[name] for name in names}
+
+
+def run_target(
+    name: str,
+    out: str | os.PathLike[str],
+    *,
+    seeds: int | None = None,
+    quick: bool = False,
+    scheduler: str,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Runs one target on the cluster at ``scheduler`` and writes its files; returns the verdict."""
+    if name not in TARGETS:
+        raise ReproduceError(f"target: expected one of {', '.join(TARGETS)} or all, got {name!r}")
+    return _run_targets([name], out, seeds, quick, scheduler, progress)[name]
 
 
 def run(
@@ -1201,22 +1269,11 @@ def run(
         # The ensemble runner's local cluster, started once: every case's ensemble joins it.
         cluster = _Cluster(workers, None, available_cores(), None)
         scheduler = cluster.cluster.scheduler_address
-    verdicts = {}
     try:
-        for n in names:
-            verdicts[n] = run_target(
-                n, out, seeds=seeds, quick=quick, scheduler=scheduler, progress=progress
-            )
-            if progress:
-                v = verdicts[n]
-                print(
-                    f"reproduce {n}: {'pass' if v['pass'] else 'FAIL'} ({v['wall_time_s']:.0f} s)",
-                    file=sys.stderr,
-                )
+        return _run_targets(names, out, seeds, quick, scheduler, progress)
     finally:
         if cluster is not None:
             cluster.close()
-    return verdicts
 
 
 def table(verdict: dict[str, Any]) -> str:
@@ -1252,13 +1309,55 @@ def table(verdict: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def report(out: str | os.PathLike[str]) -> str:
+    """Every verdict in ``out`` (the targets in :data:`TARGETS` order) as one Markdown page: a
+    summary row per target, then its caption, figure and :func:`table`."""
+    root = pathlib.Path(out)
+    verdicts = [
+        json.loads(path.read_text(encoding="utf-8"))
+        for path in (root / name / "verdict.json" for name in TARGETS)
+        if path.exists()
+    ]
+    lines = [
+        f"# drysusp reproduce: {root.name}",
+        "",
+        "| target | verdict | checks passed / failed / shown | members finished | "
+        "wall time from the call's start |",
+        "|---|---|---|---|---|",
+    ]
+    for v in verdicts:
+        checks = [c["pass"] for c in v["checks"]]
+        members = sum(c["finished"] for c in v["cases"])
+        planned = sum(len(c["seeds"]) for c in v["cases"])
+        lines.append(
+            f"| {v['target']}{' (quick)' if v['quick'] else ''} | "
+            f"{'pass' if v['pass'] else '**fail**'} | "
+            f"{checks.count(True)} / {checks.count(False)} / {checks.count(None)} | "
+            f"{members} of {planned} | {v['wall_time_s']:.0f} s |"
+        )
+    for v in verdicts:
+        lines += ["", f"## {v['target']}: {v['caption']}", ""]
+        if v["figure"]:
+            lines += [f"![{v['target']}]({v['target']}/{v['figure']})", ""]
+        lines.append(table(v))
+    return "\n".join(lines) + "\n"
+
+
+def write_report(out: str | os.PathLike[str]) -> pathlib.Path:
+    """Writes :func:`report` to ``out/report.md`` (each call that finishes a target rewrites it)."""
+    path = pathlib.Path(out) / "report.md"
+    path.write_text(report(out), encoding="utf-8")
+    return path
+
+
 def add_cli(subparsers: Any) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
         "reproduce",
         help="run a figure or table of the paper and set it beside the published values",
         description=(
             "Runs the paper's settings for TARGET through the ensemble runner and writes "
-            "DIR/<target>/{data.csv,figure.png,verdict.json} (docs/reproduction.md)."
+            "DIR/<target>/{data.csv,figure.png,verdict.json} and DIR/report.md "
+            "(docs/reproduction.md)."
         ),
     )
     p.add_argument("target", choices=[*TARGETS, "all"])
@@ -1300,4 +1399,14 @@ def cli(args: argparse.Namespace) -> int:
     return 0
 
 
-__all__ = ["TARGETS", "Case", "Check", "ReproduceError", "run", "run_target", "table"]
+__all__ = [
+    "TARGETS",
+    "Case",
+    "Check",
+    "ReproduceError",
+    "report",
+    "run",
+    "run_target",
+    "table",
+    "write_report",
+]
