@@ -70,6 +70,10 @@ def test_targets_share_the_runs_of_one_case(quick_all) -> None:
     assert verdicts["fig12"]["cases"] == verdicts["fig11"]["cases"]
     runs = {c["runs"] for v in verdicts.values() for c in v["cases"]}
     assert len(list((out / "runs").iterdir())) == len(runs)
+    # Table 1's 0.2 mm case and Fig. 8's explicit alpha = 1e5 are one scene with one directory.
+    table1 = {c["label"]: c["runs"] for c in verdicts["table1"]["cases"]}
+    fig8 = {c["label"]: c["runs"] for c in verdicts["fig8"]["cases"]}
+    assert fig8["explicit alpha=1e5"] == table1["H=0.2mm"]
 
 
 def test_the_report_has_a_row_and_a_table_per_target(quick_all) -> None:
@@ -156,7 +160,7 @@ def test_the_cases_of_all_targets_run_once_each_costliest_first(monkeypatch, tmp
         "c": _fake_cases("wide", width=2e-3),
     }
     done = []
-    for name, runs, failures in reproduce._run_plans(plans, tmp_path, "tcp://none", False):
+    for name, runs, failures, _ in reproduce._run_plans(plans, tmp_path, "tcp://none", False):
         done.append(name)
         if name != "b":
             assert not gate.is_set()  # yielded while "b"'s slow case still runs
@@ -167,6 +171,26 @@ def test_the_cases_of_all_targets_run_once_each_costliest_first(monkeypatch, tmp
     assert sorted(label for label, _ in calls) == ["shared", "slow", "wide"]  # shared runs once
     by_label = dict(calls)
     assert by_label["slow"] > by_label["wide"] > by_label["shared"]  # implicit, then larger area
+
+
+def test_one_scene_under_two_labels_runs_once_in_one_directory(monkeypatch, tmp_path) -> None:
+    calls = []
+
+    def fake_run_case(case, directory, scheduler, progress, priority=0):
+        calls.append(directory)
+        return [case.label], []
+
+    monkeypatch.setattr(reproduce, "_run_case", fake_run_case)
+    plans = {"a": _fake_cases("first"), "b": _fake_cases("second")}
+    got = {
+        name: (runs, dirs)
+        for name, runs, _, dirs in reproduce._run_plans(plans, tmp_path, "tcp://none", False)
+    }
+    assert calls == [tmp_path / "runs" / plans["a"][0].key]
+    assert got["b"] == ({"second": ["first"]}, {"second": calls[0]})
+    # A later call finds that directory for either label.
+    calls[0].mkdir(parents=True)
+    assert reproduce._runs_directory(plans["b"][0], tmp_path) == calls[0]
 
 
 def test_a_failing_case_stops_the_call_with_its_error(monkeypatch, tmp_path) -> None:

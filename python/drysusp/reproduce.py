@@ -14,8 +14,9 @@ call), and writes into ``DIR/<target>/``:
 
 and ``DIR/report.md``, every verdict in the directory on one page (:func:`report`).
 
-The runs live in ``DIR/runs/<case>/`` (an ensemble directory each), shared by the targets that
-use the same case with the same seeds, and resumed when the call is repeated: a killed
+The runs live in ``DIR/runs/<label>-<digest>/`` (an ensemble directory each; the digest is that
+of the scene table and seeds), shared by every case of the same scene and seeds whatever its
+label, and resumed when the call is repeated: a killed
 reproduction loses at most the members that were running. The cases of all the call's targets
 run side by side, the costliest first; each target's files are written as soon as its own
 cases have finished.
@@ -80,17 +81,20 @@ class Case:
     required: bool = True
 
     @property
-    def key(self) -> str:
-        # The implicit scheme's options do not touch an explicit run: left out of its key, so new
-        # implicit options do not orphan the stored explicit runs.
+    def digest(self) -> str:
+        """What the runs depend on, the scene table and the seeds, not the label."""
+        # The implicit scheme's options do not touch an explicit run: left out of its digest, so
+        # new implicit options do not orphan the stored explicit runs.
         config = dict(self.config)
         if config.get("solver", {}).get("scheme") == "explicit":
             config.pop("implicit", None)
-        digest = hashlib.sha1(
-            json.dumps([config, self.seeds], sort_keys=True).encode()
-        ).hexdigest()[:10]
+        text = json.dumps([config, self.seeds], sort_keys=True)
+        return hashlib.sha1(text.encode()).hexdigest()[:10]
+
+    @property
+    def key(self) -> str:
         slug = "".join(ch if ch.isalnum() or ch in "-._" else "_" for ch in self.label)
-        return f"{slug}-{digest}"
+        return f"{slug}-{self.digest}"
 
 
 @dataclasses.dataclass
@@ -1025,14 +1029,21 @@ def _cost_estimate(config: Mapping[str, Any]) -> float:
     return specimen["width_m"] * specimen["height_m"] * ramp * scheme
 
 
+def _runs_directory(case: Case, out: pathlib.Path) -> pathlib.Path:
+    """Where a case runs: ``out/runs/<label>-<digest>``, or the directory of the same scene and
+    seeds under another label where there is one (two targets that plan one scene under two
+    names, like Table 1's H = 0.2 mm and Fig. 8's explicit alpha = 1e5, run it once)."""
+    existing = sorted(d for d in (out / "runs").glob(f"*-{case.digest}") if d.is_dir())
+    return existing[0] if existing else out / "runs" / case.key
+
+
 def _run_case(
-    case: Case, out: pathlib.Path, scheduler: str, progress: bool, priority: int = 0
+    case: Case, directory: pathlib.Path, scheduler: str, progress: bool, priority: int = 0
 ) -> tuple[list[Any], list[str]]:
     """One case's finished members' runs, in seed order, and the other members' messages."""
     from . import results
     from .ensemble import ensemble
 
-    directory = out / "runs" / case.key
     ens = ensemble(
         case.config,
         seeds=case.seeds,
@@ -1055,43 +1066,49 @@ def _run_case(
 
 def _run_plans(
     plans: dict[str, list[Case]], out: pathlib.Path, scheduler: str, progress: bool
-) -> Iterator[tuple[str, Runs, dict[str, list[str]]]]:
-    """Runs the cases of every target together; yields ``(target, runs, failures)`` (by case
-    label) as soon as a target's cases have all finished.
+) -> Iterator[tuple[str, Runs, dict[str, list[str]], dict[str, pathlib.Path]]]:
+    """Runs the cases of every target together; yields ``(target, runs, failures,
+    directories)`` (each by case label) as soon as a target's cases have all finished.
 
-    Each distinct case (targets that share one run it once) has a driver thread, and every
-    member goes to the one cluster. The costliest cases' members have the highest priority
-    (:func:`_cost_estimate`), so the long ones do not start last and leave workers idle at the
-    end; a target of many one-seed cases, like the height study, keeps every worker busy."""
+    Each distinct scene and seeds (targets that share one run it once, under whichever label
+    comes first) has a driver thread, and every member goes to the one cluster. The costliest
+    cases' members have the highest priority (:func:`_cost_estimate`), so the long ones do not
+    start last and leave workers idle at the end; a target of many one-seed cases, like the
+    height study, keeps every worker busy."""
     import queue
     import threading
 
     unique: dict[str, Case] = {}
     for cases in plans.values():
         for case in cases:
-            unique.setdefault(case.key, case)
-    order = sorted(unique, key=lambda k: _cost_estimate(unique[k].config))
-    priority = {key: rank for rank, key in enumerate(order)}
+            unique.setdefault(case.digest, case)
+    directory = {d: _runs_directory(case, out) for d, case in unique.items()}
+    order = sorted(unique, key=lambda d: _cost_estimate(unique[d].config))
+    priority = {d: rank for rank, d in enumerate(order)}
     done: queue.Queue[tuple[str, Any]] = queue.Queue()
 
-    def work(key: str) -> None:
+    def work(d: str) -> None:
         try:
-            outcome: Any = _run_case(unique[key], out, scheduler, progress, priority[key])
+            outcome: Any = _run_case(unique[d], directory[d], scheduler, progress, priority[d])
         except BaseException as exc:  # handed to the main thread below
             outcome = exc
-        done.put((key, outcome))
+        done.put((d, outcome))
 
     # Daemon threads: on Ctrl-C the main thread leaves at once; the members that finished have
     # their files and markers already, and a repeated call resumes from there.
-    for key in reversed(order):
-        threading.Thread(target=work, args=(key,), daemon=True).start()
+    for d in reversed(order):
+        threading.Thread(target=work, args=(d,), daemon=True).start()
     outcomes: dict[str, tuple[list[Any], list[str]]] = {}
     waiting = dict(plans)
     while waiting:
-        for name in [n for n, cases in waiting.items() if all(c.key in outcomes for c in cases)]:
+        for name in [n for n, cases in waiting.items() if all(c.digest in outcomes for c in cases)]:
             cases = waiting.pop(name)
-            runs = {c.label: outcomes[c.key][0] for c in cases}
-            yield name, runs, {c.label: outcomes[c.key][1] for c in cases}
+            yield (
+                name,
+                {c.label: outcomes[c.digest][0] for c in cases},
+                {c.label: outcomes[c.digest][1] for c in cases},
+                {c.label: directory[c.digest] for c in cases},
+            )
         if not waiting:
             break
         try:
@@ -1136,6 +1153,7 @@ def _verdict(
     cases: list[Case],
     runs: Runs,
     failures: dict[str, list[str]],
+    directories: dict[str, pathlib.Path],
     settings: Settings,
     root: pathlib.Path,
     wall: float,
@@ -1175,7 +1193,7 @@ def _verdict(
             {
                 "label": c.label,
                 "seeds": c.seeds,
-                "runs": f"runs/{c.key}",
+                "runs": directories[c.label].relative_to(root).as_posix(),
                 "finished": len(runs[c.label]),
                 "not_finished": failures[c.label],
             }
@@ -1212,9 +1230,11 @@ def _run_targets(
             for case in plans[name]:
                 _quicken(case.config)
     verdicts = {}
-    for name, runs, failures in _run_plans(plans, root, scheduler, progress):
+    for name, runs, failures, directories in _run_plans(plans, root, scheduler, progress):
         wall = time.perf_counter() - started
-        verdicts[name] = _verdict(name, plans[name], runs, failures, settings, root, wall)
+        verdicts[name] = _verdict(
+            name, plans[name], runs, failures, directories, settings, root, wall
+        )
         write_report(root)
         if progress:
             v = verdicts[name]
