@@ -1112,12 +1112,12 @@ def _run_plans(
         if not waiting:
             break
         try:
-            key, outcome = done.get(timeout=0.5)  # a timeout, so that Ctrl-C is seen
+            d, outcome = done.get(timeout=0.5)  # a timeout, so that Ctrl-C is seen
         except queue.Empty:
             continue
         if isinstance(outcome, BaseException):
             raise outcome
-        outcomes[key] = outcome
+        outcomes[d] = outcome
 
 
 def _write_data(path: pathlib.Path, runs: dict[str, list[Any]]) -> None:
