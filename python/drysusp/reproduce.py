@@ -1366,7 +1366,7 @@ def report(out: str | os.PathLike[str]) -> str:
 def write_report(out: str | os.PathLike[str]) -> pathlib.Path:
     """Writes :func:`report` to ``out/report.md`` (each call that finishes a target rewrites it)."""
     path = pathlib.Path(out) / "report.md"
-    path.write_text(report(out), encoding="utf-8")
+    io.write_text(path, report(out))  # atomic: a killed call leaves the former report whole
     return path
 
 
