@@ -9,6 +9,7 @@
 // Index loops over parallel per-particle arrays read like the equations they implement.
 #![allow(clippy::needless_range_loop)]
 
+pub mod cracks;
 pub mod drying;
 pub mod error;
 pub mod evaporation;
