@@ -284,8 +284,8 @@ impl OpeningReference {
             .filter(|&k| {
                 value(k).is_some_and(|d| {
                     d >= threshold
-                        && (k == 0 || value(k - 1).is_none_or(|left| d >= left))
-                        && value(k + 1).is_none_or(|right| d >= right)
+                        && (k == 0 || value(k - 1).map_or(true, |left| d >= left))
+                        && value(k + 1).map_or(true, |right| d >= right)
                 })
             })
             .collect();
