@@ -13,7 +13,9 @@
 //!   evaporated so far (the pressure programme cannot take water back; docs/drying.md);
 //! - left the mold: a particle's centre rises above the rim;
 //! - local breach: at a curve row, the front's deepest notch below its mean surface level is
-//!   at least `BREACH_DEPTH` largest particle diameters deep (`front::Notch`).
+//!   at least `BREACH_DEPTH` largest particle diameters deep (`front::Notch`);
+//! - first gap, first deep gap: the first curve row whose crack-opening profile has a gap (a
+//!   deep one), `cracks::opening`.
 //!
 //! Water accounting: the curve's water loss is the evaporated water, the largest geometric
 //! deficit seen so far, which can only grow; the geometric deficit of the current front is a
@@ -21,6 +23,7 @@
 
 use nalgebra::Vector2;
 
+use crate::cracks::OpeningReference;
 use crate::error::{Error, Result};
 use crate::evaporation::pressure_for_deficit;
 pub use crate::evaporation::{Control, Curing};
@@ -82,6 +85,12 @@ pub struct DryingRun {
     notch_column: f64,
     breach_depth: f64,
     breach: Option<Breach>,
+    /// The crack-opening measure's reference (the state drying began from), the largest
+    /// diameter (m), and the first gap and first deep gap.
+    opening: OpeningReference,
+    d_max: f64,
+    first_gap: Option<GapEvent>,
+    first_deep_gap: Option<GapEvent>,
     /// Evaporation control: the target deficit is `schedule.1 + schedule.2 x (t - schedule.0)`
     /// (real time t s, kg/m^2, kg/m^2/s): evaporation, or water added while rewetting.
     schedule: (f64, f64, f64),
@@ -122,6 +131,8 @@ impl DryingRun {
         let n = radii.len();
         let r_min = radii.iter().copied().fold(f64::INFINITY, f64::min);
         let r_max = radii.iter().copied().fold(0.0, f64::max);
+        let opening =
+            OpeningReference::new(&positions, &radii, engine.width(), engine.law().cutoff())?;
         let mut run = DryingRun {
             cutoff: engine.law().cutoff(),
             engine,
@@ -154,6 +165,10 @@ impl DryingRun {
             notch_column: r_min,
             breach_depth: BREACH_DEPTH * 2.0 * r_max,
             breach: None,
+            opening,
+            d_max: 2.0 * r_max,
+            first_gap: None,
+            first_deep_gap: None,
             schedule: (
                 0.0,
                 0.0,
@@ -301,6 +316,18 @@ impl DryingRun {
     /// The local breach, if the front has had a notch `BREACH_DEPTH` d_max deep.
     pub fn breach(&self) -> Option<&Breach> {
         self.breach.as_ref()
+    }
+    /// The first curve row with a gap of the opening profile (docs/drying.md).
+    pub fn first_gap(&self) -> Option<&GapEvent> {
+        self.first_gap.as_ref()
+    }
+    /// The first curve row with a deep gap.
+    pub fn first_deep_gap(&self) -> Option<&GapEvent> {
+        self.first_deep_gap.as_ref()
+    }
+    /// The crack-opening measure's reference.
+    pub fn opening_reference(&self) -> &OpeningReference {
+        &self.opening
     }
     /// Largest particle speed over the run so far, m/s.
     pub fn max_speed(&self) -> f64 {

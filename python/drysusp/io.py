@@ -41,6 +41,13 @@ CURVE_COLUMNS: tuple[tuple[str, str], ...] = (
     ("above_rim", "1"),
     ("real_time", "s"),
     ("notch_depth", "m"),
+    ("crack_opening", "m"),
+    ("gaps", "1"),
+    ("deep_gaps", "1"),
+    ("stress_ratio", "1"),
+    ("widest_throat", "m"),
+    ("face_opening_left", "m"),
+    ("face_opening_right", "m"),
 )
 CURVE_HEADER = [f"{name} [{unit}]" for name, unit in CURVE_COLUMNS]
 FORMAT_VERSION = 1

@@ -29,7 +29,12 @@ class Curve:
     largest particle speed at the row; ``above_rim`` the particles whose centre is above the rim;
     ``real_time`` s (pseudo time x the scene's time acceleration); ``notch_depth`` m the depth of
     the front's deepest notch below its mean surface level (the local breach, docs/drying.md;
-    NaN in files written before it existed). Under evaporation control the
+    NaN in files written before it existed). The crack observables (docs/drying.md, "Cracks"):
+    ``crack_opening`` m the largest opening of the surface band along the mold, ``gaps`` and
+    ``deep_gaps`` the gaps of that profile, ``stress_ratio`` K0 = sigma_xx / sigma_yy of the
+    skeleton's top band, ``widest_throat`` m the widest closed throat on the front (air enters
+    where it reaches 2r = 4 gamma / p), ``face_opening_left`` / ``_right`` m the band's separation
+    from each side face; NaN in files written before they existed. Under evaporation control the
     water loss is the control (net of rewetting) and the pressure may fall.
     """
 
@@ -45,6 +50,13 @@ class Curve:
     above_rim: np.ndarray
     real_time: np.ndarray
     notch_depth: np.ndarray
+    crack_opening: np.ndarray
+    gaps: np.ndarray
+    deep_gaps: np.ndarray
+    stress_ratio: np.ndarray
+    widest_throat: np.ndarray
+    face_opening_left: np.ndarray
+    face_opening_right: np.ndarray
 
     @classmethod
     def from_columns(cls, columns: dict[str, np.ndarray]) -> Curve:
@@ -106,6 +118,10 @@ class Events:
     rewets: list[dict[str, Any]] = dataclasses.field(default_factory=list)
     #: Evaporation control: the deficit jumps (a pore drained at once) with pressure and step.
     jumps: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    #: The first curve row whose crack-opening profile has a gap, and the first with a deep gap
+    #: (pressure Pa, step, x m, opening m, deep_opening m; docs/drying.md).
+    first_gap: dict[str, Any] | None = None
+    first_deep_gap: dict[str, Any] | None = None
 
     def __repr__(self) -> str:
         def kpa(e: dict[str, Any] | None) -> str:
@@ -117,14 +133,14 @@ class Events:
             else f"{self.end['reason']} at {self.end['pressure'] / 1e3:.3g} kPa"
         )
         return (
-            f"Events(breach={kpa(self.breach)}, air_entry={kpa(self.air_entry)}, crack={kpa(self.crack)}, end={end}; {len(self.entries)} entries, "
+            f"Events(first_gap={kpa(self.first_gap)}, first_deep_gap={kpa(self.first_deep_gap)}, breach={kpa(self.breach)}, air_entry={kpa(self.air_entry)}, crack={kpa(self.crack)}, end={end}; {len(self.entries)} entries, "
             f"{len(self.refills)} refills, {len(self.left_mold)} left the mold, {len(self.rewets)} rewettings)"
         )
 
     def __str__(self) -> str:
         """Every event, one per line (``repr`` is the one-line summary)."""
         lines = [repr(self)]
-        for name in ("breach", "air_entry", "crack", "end"):
+        for name in ("first_gap", "first_deep_gap", "breach", "air_entry", "crack", "end"):
             lines.append(f"{name}: {getattr(self, name)}")
         lines.append(f"max_speed: {self.max_speed} m/s")
         for name in ("entries", "refills", "left_mold", "rewets", "jumps"):

@@ -32,8 +32,9 @@ pub struct Skeleton<'a> {
     pub faces: bool,
 }
 
-/// The mean stress of one layer [bottom, top), Pa per unit depth (N/m^2: forces N per m of
-/// depth over areas m^2 per m), compression positive.
+/// The mean stress of one layer [bottom, top), compression positive, in N/m: the model's
+/// forces are N per particle (no depth), so sum f l / A is a force per unit length; divide by a
+/// depth for Pa. K0 is a ratio and needs no depth.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LayerStress {
     pub bottom: f64,

@@ -1,7 +1,8 @@
-//! The records when they are due: curve rows (with the local breach), snapshots and movie
-//! frames.
+//! The records when they are due: curve rows (with the local breach, the crack opening and
+//! the skeleton stress), snapshots and movie frames.
 
 use super::*;
+use crate::cracks::{profile_edges, surface_level, LayerStress, Opening, Skeleton};
 
 impl DryingRun {
     pub(super) fn push_frame(&mut self) {
@@ -53,6 +54,11 @@ impl DryingRun {
                 position: n.position,
             });
         }
+        let positions = self.current_positions();
+        let opening = self.opening.measure(&positions);
+        self.note_gaps(&opening);
+        let stress_ratio = self.skeleton_stress(&positions).last().map_or(f64::NAN, |l| l.ratio());
+        let widest_throat = self.front.as_ref().and_then(|f| f.widest_throat()).unwrap_or(f64::NAN);
         self.rows.push(CurveRow {
             pressure: self.pressure,
             water_loss: self.evaporated,
@@ -66,7 +72,59 @@ impl DryingRun {
             above_rim,
             real_time: self.real_time(),
             notch_depth,
+            crack_opening: opening.largest(),
+            gaps: opening.gaps.len() as u64,
+            deep_gaps: opening.deep_gaps() as u64,
+            stress_ratio,
+            widest_throat,
+            face_opening_left: opening.left_face,
+            face_opening_right: opening.right_face,
         });
+    }
+
+    /// The first gap and the first deep gap (the widest of the row's, when several appear).
+    fn note_gaps(&mut self, opening: &Opening) {
+        let (pressure, step) = (self.pressure, self.steps());
+        let event = |deep_only: bool| {
+            opening
+                .gaps
+                .iter()
+                .filter(|g| g.deep || !deep_only)
+                .max_by(|a, b| a.opening.total_cmp(&b.opening))
+                .map(|g| GapEvent {
+                    pressure,
+                    step,
+                    x: g.x,
+                    opening: g.opening,
+                    deep_opening: g.deep_opening,
+                })
+        };
+        if self.first_gap.is_none() {
+            self.first_gap = event(false);
+        }
+        if self.first_deep_gap.is_none() {
+            self.first_deep_gap = event(true);
+        }
+    }
+
+    /// The skeleton stress at `positions` (input order, m) by layer, bottom first: layers one
+    /// d_max thick below the top band (`BAND_DEPTH` d_max under the current mean surface).
+    pub fn skeleton_stress(&self, positions: &[V2]) -> Vec<LayerStress> {
+        let effects = self.engine.options().effects;
+        let width = self.engine.width();
+        let skeleton = Skeleton {
+            positions,
+            radii: &self.radii,
+            width,
+            law: self.engine.law(),
+            interparticle: effects.interparticle,
+            faces: effects.faces,
+        };
+        let surface = surface_level(positions, &self.radii, width, self.d_max);
+        let highest =
+            positions.iter().zip(&self.radii).map(|(p, r)| p.y + r).fold(f64::MIN, f64::max);
+        let band = crate::cracks::opening::BAND_DEPTH * self.d_max;
+        skeleton.layers(&profile_edges(surface, highest, band, self.d_max))
     }
 
     pub(super) fn push_snapshot(&mut self, requested: f64) {
@@ -74,12 +132,17 @@ impl DryingRun {
             Some(f) => f.forces.clone(),
             None => vec![V2::zeros(); self.radii.len()],
         };
+        let positions = self.current_positions();
+        let opening = self.opening.measure(&positions);
+        let stress = self.skeleton_stress(&positions);
         self.snapshots.push(Snapshot {
             requested,
             pressure: self.pressure,
-            positions: self.current_positions(),
+            positions,
             forces,
             front: self.front.clone(),
+            opening,
+            stress,
         });
     }
 }

@@ -3,6 +3,7 @@
 
 use nalgebra::Vector2;
 
+use crate::cracks::{LayerStress, Opening};
 use crate::front::{EntryEvent, Front};
 
 type V2 = Vector2<f64>;
@@ -47,6 +48,31 @@ pub struct CurveRow {
     /// Depth of the deepest notch of the air front below its mean surface level, m
     /// (`front::Notch`; 0 before the first front).
     pub notch_depth: f64,
+    /// Largest opening of the surface band along the mold, m (`cracks::Opening::largest`; NaN
+    /// in a mold too narrow for a cut).
+    pub crack_opening: f64,
+    /// Gaps of the opening profile, and how many of them are deep.
+    pub gaps: u64,
+    pub deep_gaps: u64,
+    /// K0 = sigma_xx / sigma_yy of the skeleton's top band (`cracks::stress`; NaN unloaded).
+    pub stress_ratio: f64,
+    /// Widest closed throat on the front, m (`Front::widest_throat`; NaN where none can open).
+    pub widest_throat: f64,
+    /// Separation of the surface band from the left and the right face, m.
+    pub face_opening_left: f64,
+    pub face_opening_right: f64,
+}
+
+/// The first curve row with a gap of the opening profile (or a deep one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GapEvent {
+    /// Pressure of the row, Pa.
+    pub pressure: f64,
+    pub step: u64,
+    /// The gap's cut, its opening and the deep band's opening there, m.
+    pub x: f64,
+    pub opening: f64,
+    pub deep_opening: f64,
 }
 
 /// The local breach (the paper's Fig. 4): a notch of the air front reaching deeper than
@@ -139,6 +165,10 @@ pub struct Snapshot {
     pub forces: Vec<V2>,
     /// The front, `None` at p = 0 (flat water at the rim).
     pub front: Option<Front>,
+    /// The opening profile of the surface band.
+    pub opening: Opening,
+    /// The skeleton stress by layer, bottom first (the last is the top band).
+    pub stress: Vec<LayerStress>,
 }
 
 /// A movie frame: the arrangement and the last front at a pressure (SI units).

@@ -112,6 +112,16 @@ impl DryingRun {
             w.f64(b.depth);
             w.v2(b.position);
         }
+        for gap in [&self.first_gap, &self.first_deep_gap] {
+            w.bool(gap.is_some());
+            if let Some(g) = gap {
+                w.f64(g.pressure);
+                w.u64(g.step);
+                for v in [g.x, g.opening, g.deep_opening] {
+                    w.f64(v);
+                }
+            }
+        }
         w.f64(self.schedule.0);
         w.f64(self.schedule.1);
         w.f64(self.schedule.2);
@@ -157,6 +167,12 @@ impl DryingRun {
         if self.initial_positions.len() != n || self.front_positions.len() != n {
             return Err(invalid("inconsistent: particle counts differ"));
         }
+        self.opening = crate::cracks::OpeningReference::new(
+            &self.initial_positions,
+            &self.radii,
+            self.engine.width(),
+            self.cutoff,
+        )?;
         self.front_pressure = r.f64()?;
         self.steps_since_front = r.u64()?;
         self.next_curve_pressure = r.f64()?;
@@ -220,6 +236,20 @@ impl DryingRun {
             }),
             false => None,
         };
+        let mut read_gap = || -> Result<Option<GapEvent>> {
+            Ok(match r.bool()? {
+                true => Some(GapEvent {
+                    pressure: r.f64()?,
+                    step: r.u64()?,
+                    x: r.f64()?,
+                    opening: r.f64()?,
+                    deep_opening: r.f64()?,
+                }),
+                false => None,
+            })
+        };
+        self.first_gap = read_gap()?;
+        self.first_deep_gap = read_gap()?;
         self.schedule = (r.f64()?, r.f64()?, r.f64()?);
         let rewetting = r.bool()?;
         let state = (r.f64()?, r.f64()?, r.f64()?);

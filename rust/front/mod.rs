@@ -191,6 +191,13 @@ impl Front {
         self.next_entry
     }
 
+    /// The widest closed throat on the front that can open (m): the gap 4 gamma / p of the
+    /// throat that sets [`Front::next_entry_pressure`]; it is below the entry width
+    /// 2r = 4 gamma / p now, and air enters when the two meet. None where no throat can open.
+    pub fn widest_throat(&self) -> Option<f64> {
+        self.next_entry.map(|p| 4.0 * self.gamma / p)
+    }
+
     /// The boundary of the air region as closed polylines (m), one per loop, with arcs sampled
     /// at about `points_per_radian` points per radian (for drawing; crossing menisci are drawn
     /// whole and fill correctly with the non-zero rule).

@@ -226,7 +226,7 @@ impl PyDryingRun {
         Ok(py.detach(|| run.advance(max_steps))?)
     }
 
-    /// Curve rows recorded since the last call, (K, 12) float64 in the column order of
+    /// Curve rows recorded since the last call, (K, 19) float64 in the column order of
     /// ``drysusp.io.CURVE_COLUMNS``.
     fn take_rows<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let rows = self.run.drying_mut().map(|d| d.take_rows()).unwrap_or_default();

@@ -5,16 +5,17 @@ use numpy::{PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::drying::{CurveRow, DryingRun, Entry, Frame, Snapshot};
+use crate::cracks::{Gap, Opening};
+use crate::drying::{CurveRow, DryingRun, Entry, Frame, GapEvent, Snapshot};
 use crate::scene::SceneRun;
 
 /// Columns of a curve row, in the order of ``drysusp.io.CURVE_COLUMNS``.
-const CURVE_COLUMNS: usize = 12;
+const CURVE_COLUMNS: usize = 19;
 
 /// Sampling of the front's arcs in a movie frame (points per radian): enough to draw.
 const FRAME_POINTS_PER_RADIAN: f64 = 8.0;
 
-/// Curve rows as a (K, 12) float64 array.
+/// Curve rows as a (K, 19) float64 array.
 pub(super) fn rows_array<'py>(
     py: Python<'py>,
     rows: &[CurveRow],
@@ -35,6 +36,13 @@ pub(super) fn rows_array<'py>(
                 r.above_rim as f64,
                 r.real_time,
                 r.notch_depth,
+                r.crack_opening,
+                r.gaps as f64,
+                r.deep_gaps as f64,
+                r.stress_ratio,
+                r.widest_throat,
+                r.face_opening_left,
+                r.face_opening_right,
             ]
         })
         .collect();
@@ -67,7 +75,43 @@ pub(super) fn snapshot_dict<'py>(
     if let Some(front) = &s.front {
         super::front::front_arrays(py, front, &d)?;
     }
+    opening_arrays(py, &s.opening, &d)?;
+    let layers: Vec<f64> =
+        s.stress.iter().flat_map(|l| [l.bottom, l.top, l.xx, l.yy, l.xy]).collect();
+    let count = s.stress.len();
+    d.set_item("stress_layers", numpy::PyArray1::from_vec(py, layers).reshape([count, 5])?)?;
     Ok(d)
+}
+
+/// The opening profile of a snapshot: the cuts, the openings of both bands, the face
+/// separations, noise and threshold, and the gaps.
+fn opening_arrays(py: Python<'_>, o: &Opening, d: &Bound<'_, PyDict>) -> PyResult<()> {
+    d.set_item("opening_cuts", numpy::PyArray1::from_slice(py, &o.cuts))?;
+    d.set_item("opening", numpy::PyArray1::from_slice(py, &o.delta))?;
+    d.set_item("deep_opening", numpy::PyArray1::from_slice(py, &o.deep_delta))?;
+    d.set_item("face_opening", numpy::PyArray1::from_vec(py, vec![o.left_face, o.right_face]))?;
+    d.set_item("opening_noise", o.noise)?;
+    d.set_item("opening_threshold", o.threshold)?;
+    let column = |f: fn(&Gap) -> f64| -> Vec<f64> { o.gaps.iter().map(f).collect() };
+    d.set_item("gap_x", numpy::PyArray1::from_vec(py, column(|g| g.x)))?;
+    d.set_item("gap_opening", numpy::PyArray1::from_vec(py, column(|g| g.opening)))?;
+    d.set_item("gap_deep_opening", numpy::PyArray1::from_vec(py, column(|g| g.deep_opening)))?;
+    d.set_item("gap_deep", numpy::PyArray1::from_vec(py, o.gaps.iter().map(|g| g.deep).collect()))?;
+    d.set_item(
+        "gap_broken_bonds",
+        numpy::PyArray1::from_vec(py, o.gaps.iter().map(|g| g.broken_bonds as i64).collect()),
+    )?;
+    Ok(())
+}
+
+fn gap_event_dict<'py>(py: Python<'py>, g: &GapEvent) -> PyResult<Bound<'py, PyDict>> {
+    let e = PyDict::new(py);
+    e.set_item("pressure", g.pressure)?;
+    e.set_item("step", g.step)?;
+    e.set_item("x", g.x)?;
+    e.set_item("opening", g.opening)?;
+    e.set_item("deep_opening", g.deep_opening)?;
+    Ok(e)
 }
 
 /// A movie frame: pressure, water loss, step, positions and the last front's air boundary as
@@ -111,7 +155,8 @@ fn dict<'py>(py: Python<'py>, items: &[(&str, Bound<'py, PyAny>)]) -> PyResult<B
     Ok(d)
 }
 
-/// The events so far: air_entry, crack, end, breach (dicts or None), the lists of entries,
+/// The events so far: air_entry, crack, end, breach, first_gap, first_deep_gap (dicts or None),
+/// the lists of entries,
 /// refills, particles that left the mold, rewets and jumps, and the largest speed.
 pub(super) fn events_dict<'py>(
     py: Python<'py>,
@@ -126,7 +171,9 @@ pub(super) fn events_dict<'py>(
             d.set_item(key, Vec::<i64>::new())?;
         }
         d.set_item("max_speed", 0.0)?;
-        d.set_item("breach", py.None())?;
+        for key in ["breach", "first_gap", "first_deep_gap"] {
+            d.set_item(key, py.None())?;
+        }
         for key in ["rewets", "jumps"] {
             d.set_item(key, Vec::<i64>::new())?;
         }
@@ -184,6 +231,8 @@ pub(super) fn events_dict<'py>(
         Ok::<_, PyErr>(e)
     });
     d.set_item("breach", breach.transpose()?)?;
+    d.set_item("first_gap", run.first_gap().map(|g| gap_event_dict(py, g)).transpose()?)?;
+    d.set_item("first_deep_gap", run.first_deep_gap().map(|g| gap_event_dict(py, g)).transpose()?)?;
     let rewets: PyResult<Vec<_>> = run
         .rewets()
         .iter()
