@@ -15,8 +15,13 @@ All take and return SI units (Pa, kg/m^2, m). NaN means "not reached in this run
   at least ``depth`` below its mean surface level (the local breach of Fig. 4; the runs record
   the notch depth every curve row, and their ``events.breach`` uses one largest particle
   diameter).
-- ``summary(run)``: all of them for one run, with air entry, crack, end and the particles above
-  the rim.
+- ``opening_rate(curve, from_pressure)``: how fast the largest crack opening grows with the
+  pressure after ``from_pressure`` (m/Pa): the least-squares slope of ``crack_opening`` against
+  the pressure over the rows from ``from_pressure`` to the run's highest pressure (the paper's
+  "this breach is later widened", read after the first gap).
+- ``summary(run)``: all of them for one run, with air entry, crack, end, the first gap and the
+  first deep gap of the crack-opening profile, the crack opening, gaps, K0 of the top band and
+  the widest throat at ``CRACK_PRESSURE``, and the particles above the rim.
 """
 
 from __future__ import annotations
@@ -31,6 +36,8 @@ LOSS_PRESSURE = 40e3
 #: The knee construction's fit window (Pa) and departure (fraction).
 KNEE_FIT = (40e3, 55e3)
 KNEE_DEPARTURE = 0.02
+#: The pressure at which the crack observables are read (the paper's Fig. 13 pictures), Pa.
+CRACK_PRESSURE = 30e3
 
 
 def _rising(pressure: np.ndarray) -> np.ndarray:
@@ -109,6 +116,28 @@ def breach_pressure(pressure: np.ndarray, notch_depth: np.ndarray, depth: float)
     return float(np.asarray(pressure)[hit[0]]) if len(hit) else math.nan
 
 
+def count_at(pressure: np.ndarray, counts: np.ndarray, at: float) -> float:
+    """A count column (gaps, entries) at the first row whose pressure reaches ``at`` (Pa), not
+    interpolated; NaN if none does (or in a file written before the column existed)."""
+    reached = np.nonzero(np.asarray(pressure, dtype=np.float64) >= at)[0]
+    return float(np.asarray(counts, dtype=np.float64)[reached[0]]) if len(reached) else math.nan
+
+
+def opening_rate(pressure: np.ndarray, crack_opening: np.ndarray, from_pressure: float) -> float:
+    """Least-squares slope (m/Pa) of ``crack_opening`` (m) against ``pressure`` (Pa) over the rows
+    at or above ``from_pressure`` where the pressure is still rising; NaN with fewer than two such
+    rows or a NaN ``from_pressure``."""
+    if not math.isfinite(from_pressure):
+        return math.nan
+    keep = _rising(pressure)
+    p = np.asarray(pressure, dtype=np.float64)[keep]
+    w = np.asarray(crack_opening, dtype=np.float64)[keep]
+    sel = (p >= from_pressure) & np.isfinite(w)
+    if np.count_nonzero(sel) < 2 or np.ptp(p[sel]) == 0:
+        return math.nan
+    return float(np.polyfit(p[sel], w[sel], 1)[0])
+
+
 def _pressure(event: Any) -> float:
     return float(event["pressure"]) if event else math.nan
 
@@ -128,6 +157,16 @@ def summary(run: Any) -> dict[str, Any]:
         "breach_pressure": _pressure(ev.breach),
         "air_entry_pressure": _pressure(ev.air_entry),
         "crack_pressure": _pressure(ev.crack),
+        "first_gap_pressure": _pressure(ev.first_gap),
+        "first_deep_gap_pressure": _pressure(ev.first_deep_gap),
+        "crack_opening_at_30kPa": value_at(c.pressure, c.crack_opening, CRACK_PRESSURE),
+        "gaps_at_30kPa": count_at(c.pressure, c.gaps, CRACK_PRESSURE),
+        "deep_gaps_at_30kPa": count_at(c.pressure, c.deep_gaps, CRACK_PRESSURE),
+        "stress_ratio_at_30kPa": value_at(c.pressure, c.stress_ratio, CRACK_PRESSURE),
+        "widest_throat_at_30kPa": value_at(c.pressure, c.widest_throat, CRACK_PRESSURE),
+        "opening_rate_after_first_gap": opening_rate(
+            c.pressure, c.crack_opening, _pressure(ev.first_gap)
+        ),
         "end_pressure": _pressure(ev.end),
         "end_reason": str(ev.end["reason"]) if ev.end else "",
         "entries": len(ev.entries),
