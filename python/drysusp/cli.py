@@ -8,6 +8,8 @@ import pathlib
 import sys
 from typing import Any
 
+import numpy as np
+
 from . import __version__
 
 
@@ -177,6 +179,19 @@ def summary(run: Any) -> str:
             )
         else:
             lines.append(f"{label}: none")
+    for name, label in (("first_gap", "first gap"), ("first_deep_gap", "first deep gap")):
+        e = getattr(ev, name)
+        lines.append(
+            f"{label}: {e['pressure'] / 1e3:.2f} kPa at x = {e['x'] * 1e3:.3f} mm, opening {e['opening'] * 1e6:.2f} um"
+            if e
+            else f"{label}: none"
+        )
+    if len(c) and np.isfinite(c.crack_opening[-1]):
+        lines.append(
+            f"crack opening: largest {np.nanmax(c.crack_opening) * 1e6:.2f} um; at the end {c.crack_opening[-1] * 1e6:.2f} um, "
+            f"K0 of the top band {c.stress_ratio[-1]:.3f}, widest throat {c.widest_throat[-1] * 1e6:.2f} um "
+            f"(air enters where it reaches 2r = 4 gamma / p)"
+        )
     if ev.end:
         lines.append(
             f"end: {ev.end['reason']} at {ev.end['pressure'] / 1e3:.2f} kPa after {ev.end['step']} steps"
@@ -216,6 +231,11 @@ def write_figures(run: Any, directory: pathlib.Path) -> list[pathlib.Path]:
     if len(run.snapshots):
         fig = run.plot.panels()
         path = directory / "arrangement.png"
+        fig.savefig(path, dpi=110, bbox_inches="tight")
+        plt.close(fig)
+        written.append(path)
+        fig = run.plot.cracks()
+        path = directory / "cracks.png"
         fig.savefig(path, dpi=110, bbox_inches="tight")
         plt.close(fig)
         written.append(path)

@@ -500,6 +500,37 @@ class RunPlots:
         )
         return plot.arrangement_panels(snaps, self.run.metadata, fig=fig)
 
+    def crack_opening(self, pressures: list[float] | None = None, ax: Any = None) -> Any:
+        """The crack opening along the surface, delta(x), at the recorded pressures (or the
+        snapshots nearest ``pressures``, Pa) with the gaps marked; returns the Axes
+        (:func:`drysusp.plot.crack_opening`)."""
+        from . import plot
+
+        return plot.crack_opening(list(self.run.snapshots), ax=ax, pressures=pressures or ())
+
+    def stress(self, pressures: list[float] | None = None, ax: Any = None) -> Any:
+        """K0 = sigma_xx / sigma_yy of the skeleton against depth; returns the Axes
+        (:func:`drysusp.plot.stress`)."""
+        from . import plot
+
+        return plot.stress(list(self.run.snapshots), ax=ax, pressures=pressures or ())
+
+    def zoom(
+        self, pressure: float, x: float, half_width: float | None = None, ax: Any = None
+    ) -> Any:
+        """The arrangement of the snapshot nearest ``pressure`` (Pa) zoomed on ``x`` (m); returns
+        the Axes (:func:`drysusp.plot.arrangement_zoom`)."""
+        from . import plot
+
+        return plot.arrangement_zoom(self.run.snapshots.nearest(pressure), x, half_width, ax=ax)
+
+    def cracks(self, pressure: float | None = None, fig: Any = None) -> Any:
+        """Opening profiles, K0 by depth and the arrangement zoomed on the first gap and the first
+        air entry; figure-level: returns the Figure (:func:`drysusp.plot.crack_panels`)."""
+        from . import plot
+
+        return plot.crack_panels(self.run, pressure=pressure, fig=fig)
+
 
 def plot_curves(
     runs: list[Run], ax: Any = None, labels: list[str] | None = None, without_film: bool = False
