@@ -368,6 +368,50 @@ def _fig4_checks(runs: Runs, s: Settings) -> list[Check]:
         Check(
             "particles above the rim (most at once)", "1", 0, above, "0", (above["max"] or 0) == 0
         ),
+        *_crack_checks(members),
+    ]
+
+
+def _crack_checks(members: Sequence[Any]) -> list[Check]:
+    """Fig. 4's breach and its widening read off the crack-opening profile (docs/drying.md)."""
+    deep = _stats(_quantity(members, "first_deep_gap_pressure"))
+    rate = _stats(_quantity(members, "opening_rate_after_first_gap"))
+    return [
+        Check(
+            "first deep gap of the crack-opening profile (the breach as an opening)",
+            "Pa",
+            35e3,
+            deep,
+            "35 +- 10 kPa, median",
+            _within(deep, 35e3, 10e3, False),
+            "not reached = no deep gap by p_max",
+        ),
+        Check(
+            "first gap of the crack-opening profile",
+            "Pa",
+            None,
+            _stats(_quantity(members, "first_gap_pressure")),
+            "",
+            None,
+            "the paper gives no separate value",
+        ),
+        Check(
+            "the opening widens after the first gap (d crack_opening / dp, median)",
+            "m/Pa",
+            "> 0",
+            rate,
+            "> 0, median of the seeds with a gap",
+            rate["median"] is not None and rate["median"] > 0,
+        ),
+        Check(
+            "K0 = sigma_xx / sigma_yy of the top band at 30 kPa",
+            "1",
+            None,
+            _stats(_quantity(members, "stress_ratio_at_30kPa")),
+            "",
+            None,
+            "the drive that widens a crack is about (1 - K0) p",
+        ),
     ]
 
 
@@ -669,6 +713,12 @@ def _entries_below(run: Any, p: float) -> int:
     return sum(1 for e in run.events.entries if e["pressure"] <= p)
 
 
+def _gaps_per_mm(run: Any) -> float:
+    """Gaps of the crack-opening profile per mm of mold width at ``observables.CRACK_PRESSURE``."""
+    width_mm = float(run.metadata["specimen"]["width"]) * 1e3
+    return observables.summary(run)["gaps_at_30kPa"] / width_mm
+
+
 def _notch_at(run: Any, p: float) -> float:
     return observables.value_at(run.curve.pressure, run.curve.notch_depth, p)
 
@@ -685,6 +735,9 @@ def _fig13_checks(runs: Runs, s: Settings) -> list[Check]:
     )
     d_gaps = _median_difference(
         [_entries_below(r, 30e3) for r in large], [_entries_below(r, 30e3) for r in small]
+    )
+    d_profile_gaps = _median_difference(
+        [_gaps_per_mm(r) for r in large], [_gaps_per_mm(r) for r in small]
     )
     return [
         Check(
@@ -713,6 +766,26 @@ def _fig13_checks(runs: Runs, s: Settings) -> list[Check]:
             "",
             None,
             "another reading of the figure's gaps, shown without a check",
+        ),
+        Check(
+            "larger a0: more gaps of the crack-opening profile per mm at 30 kPa (median difference)",
+            "1/mm",
+            "> 0",
+            d_profile_gaps,
+            "> 0",
+            d_profile_gaps["median"] is not None and d_profile_gaps["median"] > 0,
+            "the gaps as openings between the surface particles (docs/drying.md)",
+        ),
+        Check(
+            "larger a0: first gap of the crack-opening profile, median difference",
+            "Pa",
+            None,
+            _median_difference(
+                _quantity(large, "first_gap_pressure"), _quantity(small, "first_gap_pressure")
+            ),
+            "",
+            None,
+            "shown without a check",
         ),
         Check(
             "deepest notch of the front at 30 kPa, median difference (3 um minus 1.5 um)",
