@@ -132,7 +132,9 @@ def test_an_older_results_directory_loads_and_plots(run, tmp_path) -> None:
     curve = io.read_curve(tmp_path / "old" / "curve.csv")
     old = io.CURVE_HEADER[: -len(CRACK_COLUMNS)]
     rows = np.column_stack([curve[n] for n, _ in io.CURVE_COLUMNS[: len(old)]])
-    text = ",".join(old) + "\n" + "\n".join(",".join(repr(float(v)) for v in r) for r in rows) + "\n"
+    text = (
+        ",".join(old) + "\n" + "\n".join(",".join(repr(float(v)) for v in r) for r in rows) + "\n"
+    )
     (tmp_path / "old" / "curve.csv").write_text(text)
     for path in (tmp_path / "old" / "snapshots").glob("*.npz"):
         with np.load(path) as data:
