@@ -5,7 +5,7 @@ Conventions, the same for every function here:
 * A function that draws one panel takes ``ax`` (a matplotlib Axes; ``None``: a new figure
   through pyplot) and returns the Axes it drew into.
 * A figure-level function, one that needs several panels (:func:`arrangement_panels`,
-  :func:`ensemble_events`, :func:`accuracy_pareto`), takes ``fig`` instead (a matplotlib
+  :func:`ensemble_events`, :func:`accuracy_pareto`, :func:`crack_panels`), takes ``fig`` instead (a matplotlib
   Figure; ``None``: a new figure through pyplot) and returns the Figure.
 * Nothing here chooses the matplotlib backend: that is the caller's (the ``drysusp`` command
   line picks a non-interactive one, since it only writes files).

@@ -133,7 +133,7 @@ class Events:
             else f"{self.end['reason']} at {self.end['pressure'] / 1e3:.3g} kPa"
         )
         return (
-            f"Events(first_gap={kpa(self.first_gap)}, first_deep_gap={kpa(self.first_deep_gap)}, breach={kpa(self.breach)}, air_entry={kpa(self.air_entry)}, crack={kpa(self.crack)}, end={end}; {len(self.entries)} entries, "
+            f"Events(breach={kpa(self.breach)}, first_gap={kpa(self.first_gap)}, deep_gap={kpa(self.first_deep_gap)}, air_entry={kpa(self.air_entry)}, crack={kpa(self.crack)}, end={end}; {len(self.entries)} entries, "
             f"{len(self.refills)} refills, {len(self.left_mold)} left the mold, {len(self.rewets)} rewettings)"
         )
 
