@@ -157,16 +157,8 @@ def test_a_restored_core_carries_the_gap_events_on() -> None:
     the next chunks with the same rows and events (the reference band is rebuilt, the events are
     in the file)."""
     scene = _scene(record_at=(0,))
-    o = scene.options
-    relax = (
-        o["relax_max_steps"],
-        o["relax_displacement_tolerance"],
-        o["relax_force_tolerance"],
-        o["relax_force_reference"],
-        o["relax_method"],
-    )
     a = scene._core_run()
-    a.relax(*relax)
+    a.relax(*scene._relax_arguments())
     a.start_drying()
     chunk = 2000
     saved, rows, events = [], [], []

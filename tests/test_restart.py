@@ -283,16 +283,8 @@ def test_evaporation_control_and_a_rewetting_in_progress_are_restored():
         curing={"threshold": 200.0, "rewet_to": 100.0},
         time_max=100.0,
     )
-    o = scene.options
-    relax = (
-        o["relax_max_steps"],
-        o["relax_displacement_tolerance"],
-        o["relax_force_tolerance"],
-        o["relax_force_reference"],
-        o["relax_method"],
-    )
     a = scene._core_run()
-    a.relax(*relax)
+    a.relax(*scene._relax_arguments())
     a.start_drying()
     chunk = 50
     saved, rows, events, pressures = [], [], [], []

@@ -345,6 +345,17 @@ class Scene:
         """The paper's Fig. 4 case (or its small ``quick`` version)."""
         return cls.from_config(scenefile.default(quick=quick))
 
+    def _relax_arguments(self) -> tuple[Any, ...]:
+        """The relaxation options in the order the core's ``relax`` takes them."""
+        o = self.options
+        return (
+            o["relax_max_steps"],
+            o["relax_displacement_tolerance"],
+            o["relax_force_tolerance"],
+            o["relax_force_reference"],
+            o["relax_method"],
+        )
+
     def _core_run(self) -> Any:
         o = self.options
         effects = ["interparticle", "faces", "damping", "capillary"] + (
@@ -494,16 +505,11 @@ class Scene:
 
         try:
             if core.stage == "relaxing":
-                o = self.options
                 while relax_report is None:
                     steps = core.stats["steps"]
                     budget = checkpoints.budget(RELAX_BUDGET, steps) if checkpoints else None
                     relax_report = core.relax(
-                        o["relax_max_steps"],
-                        o["relax_displacement_tolerance"],
-                        o["relax_force_tolerance"],
-                        o["relax_force_reference"],
-                        o["relax_method"],
+                        *self._relax_arguments(),
                         progress=lambda state: bar.relaxing(
                             state["steps"], state["max_steps"], time.perf_counter() - started, state
                         ),

@@ -10,6 +10,16 @@ fn law() -> (InterparticleLaw, Material) {
     (InterparticleLaw::new(&m).unwrap(), m)
 }
 
+/// Every interaction on: pairs and faces.
+fn full<'a>(
+    positions: &'a [V2],
+    radii: &'a [f64],
+    width: f64,
+    law: &'a InterparticleLaw,
+) -> Skeleton<'a> {
+    Skeleton { positions, radii, width, law, interparticle: true, faces: true }
+}
+
 /// The gap (m) at which the law pushes with `push` N (F = -push), by bisection on the
 /// repulsive branch below the equilibrium distance.
 fn gap_for_push(f: impl Fn(f64) -> f64, push: f64, a_eq: f64) -> f64 {
@@ -43,14 +53,7 @@ fn a_column_under_gravity_carries_the_weight_above_each_height() {
         positions.push(V2::new(0.5 * width, y));
     }
     let radii = vec![radius; count];
-    let skeleton = Skeleton {
-        positions: &positions,
-        radii: &radii,
-        width,
-        law: &law,
-        interparticle: true,
-        faces: true,
-    };
+    let skeleton = full(&positions, &radii, width, &law);
     let top = y + radius;
     let edges: Vec<f64> = (0..=7).map(|k| top * k as f64 / 7.0).collect();
     // Integral over [a, b] of the weight of the disks whose centre is above each height.
@@ -93,14 +96,7 @@ fn a_rectangular_lattice_under_biaxial_load() {
         }
     }
     let radii = vec![radius; positions.len()];
-    let skeleton = Skeleton {
-        positions: &positions,
-        radii: &radii,
-        width,
-        law: &law,
-        interparticle: true,
-        faces: true,
-    };
+    let skeleton = full(&positions, &radii, width, &law);
     // One layer from the lowest to the highest centre row: every horizontal bond inside, every
     // vertical one wholly inside.
     let (y0, y1) = (margin - 1e-12, margin + (ny - 1) as f64 * sy + 1e-12);
