@@ -233,7 +233,9 @@ def draw_arrangement(
         )
         air = PathPatch(Path(vertices, codes), facecolor="white", edgecolor="none", zorder=1)
         ax.add_patch(air)
-        air.set_clip_path(mold)
+        # As a path, not the Rectangle shortcut: that replaces the axes' clip box, and a zoomed
+        # panel's air then covers its neighbours.
+        air.set_clip_path(mold.get_path(), mold.get_transform())
     positions = np.asarray(positions, dtype=np.float64).reshape(-1, 2) * MM
     radii = np.asarray(radii, dtype=np.float64).ravel() * MM
     # One collection for all particles and one per arc kind: thousands of separate patches
@@ -446,7 +448,6 @@ def arrangement_zoom(
     ax = arrangement(snapshot, ax=ax)
     ax.set_xlim((x - half) * MM, (x + half) * MM)
     ax.set_ylim((top - 1.2 * half) * MM, (top + 0.2 * half) * MM)
-    ax.set_adjustable("datalim")
     ax.set_title(title or f"{ax.get_title()}, around x = {x * MM:.3f} mm", fontsize="small")
     return ax
 
@@ -485,7 +486,8 @@ def crack_panels(run: Run, pressure: float | None = None, fig: Figure | None = N
             else:
                 ax.set_axis_off()
                 ax.text(0.5, 0.5, f"no {name}", ha="center", transform=ax.transAxes)
-    fig.tight_layout()
+    # Fixed spacing: the equal-aspect zooms defeat tight and constrained layout alike.
+    fig.subplots_adjust(left=0.08, right=0.97, bottom=0.06, top=0.95, hspace=0.45, wspace=0.25)
     return fig
 
 
