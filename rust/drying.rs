@@ -209,6 +209,17 @@ impl DryingRun {
                 "the implicit scheme steps the pressure: it needs control = \"pressure\"",
             ));
         }
+        if material.friction > 0.0 {
+            // Its truss solves for equilibrium states; a tangential history has no place there.
+            return Err(Error::invalid(
+                "friction",
+                format!(
+                    "the implicit scheme models frictionless central forces; friction = {} needs \
+                     the explicit scheme (solver scheme = \"explicit\") or friction = 0",
+                    material.friction
+                ),
+            ));
+        }
         let weights = match engine.options().effects.gravity {
             true => engine
                 .in_input_order(&engine.particles().radius)

@@ -76,6 +76,12 @@ pub struct Material {
     /// means a hard cutoff. The force is multiplied by the cubic smoothstep
     /// S(u) = 1 - 3u^2 + 2u^3, u = (a - (cutoff - taper)) / taper, on the last `taper` of the range.
     pub cutoff_taper: f64,
+    /// Coulomb friction coefficient mu of contacts in the repulsive branch, dimensionless; 0 (the
+    /// default, the paper's model) means frictionless central forces and no rotation.
+    pub friction: f64,
+    /// Tangential spring stiffness as a fraction of the contact's normal stiffness |dF/da|,
+    /// dimensionless (used only with friction > 0).
+    pub tangential_stiffness_ratio: f64,
 }
 
 /// Default interaction cutoff in units of the 2D equilibrium distance.
@@ -101,6 +107,8 @@ impl Material {
             transition_distance: None,
             cutoff: None,
             cutoff_taper: 0.0,
+            friction: 0.0,
+            tangential_stiffness_ratio: crate::forces::friction::DEFAULT_TANGENTIAL_STIFFNESS_RATIO,
         }
     }
 
@@ -146,6 +154,12 @@ impl Material {
             require_positive("cutoff", c, "m")?;
         }
         require_non_negative("cutoff_taper", self.cutoff_taper, "m")?;
+        require_non_negative("friction", self.friction, "(coefficient, dimensionless)")?;
+        require_positive(
+            "tangential_stiffness_ratio",
+            self.tangential_stiffness_ratio,
+            "(fraction of the normal stiffness, dimensionless)",
+        )?;
         let transition = self.transition_point();
         let cutoff = self.cutoff_distance();
         if !cutoff.is_finite() {

@@ -156,6 +156,8 @@ MATERIAL_FLOAT_KEYS = (
     "transition_distance",
     "cutoff",
     "cutoff_taper",
+    "friction",
+    "tangential_stiffness_ratio",
 )
 MATERIAL_STRING_KEYS = {"mapping": ("scale", "shift")}
 

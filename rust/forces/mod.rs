@@ -4,6 +4,7 @@ pub mod bodies;
 pub mod capillary;
 pub mod damping;
 pub mod faces;
+pub mod friction;
 pub mod gravity;
 pub mod interparticle;
 

@@ -19,7 +19,7 @@ pub struct PyMaterial {
     pub law: InterparticleLaw,
 }
 
-const FLOAT_FIELDS: [&str; 13] = [
+const FLOAT_FIELDS: [&str; 15] = [
     "hamaker",
     "zeta",
     "electrolyte_concentration",
@@ -33,6 +33,8 @@ const FLOAT_FIELDS: [&str; 13] = [
     "f_p",
     "equilibrium_distance",
     "cutoff_taper",
+    "friction",
+    "tangential_stiffness_ratio",
 ];
 
 fn float_field<'a>(m: &'a mut Material, name: &str) -> Option<&'a mut f64> {
@@ -50,6 +52,8 @@ fn float_field<'a>(m: &'a mut Material, name: &str) -> Option<&'a mut f64> {
         "f_p" => &mut m.f_p,
         "equilibrium_distance" => &mut m.equilibrium_distance,
         "cutoff_taper" => &mut m.cutoff_taper,
+        "friction" => &mut m.friction,
+        "tangential_stiffness_ratio" => &mut m.tangential_stiffness_ratio,
         _ => return None,
     })
 }
@@ -157,14 +161,19 @@ impl PyMaterial {
     fn __repr__(&self) -> String {
         format!(
             "Material(hamaker={:e} J, zeta={} V, electrolyte_concentration={} mol/m^3, density_solid={} kg/m^3, \
-             f_p={:e} N/m^2, mapping={:?}, equilibrium_distance={:e} m)",
+             f_p={:e} N/m^2, mapping={:?}, equilibrium_distance={:e} m{})",
             self.inner.hamaker,
             self.inner.zeta,
             self.inner.electrolyte_concentration,
             self.inner.density_solid,
             self.inner.f_p,
             self.inner.mapping.name(),
-            self.inner.equilibrium_distance
+            self.inner.equilibrium_distance,
+            if self.inner.friction > 0.0 {
+                format!(", friction={}", self.inner.friction)
+            } else {
+                String::new()
+            }
         )
     }
 
@@ -230,6 +239,16 @@ impl PyMaterial {
     #[getter]
     fn cutoff_taper(&self) -> f64 {
         self.inner.cutoff_taper
+    }
+    /// Coulomb friction coefficient mu, dimensionless (0: the paper's frictionless model).
+    #[getter]
+    fn friction(&self) -> f64 {
+        self.inner.friction
+    }
+    /// Tangential spring stiffness / the contact's normal stiffness, dimensionless.
+    #[getter]
+    fn tangential_stiffness_ratio(&self) -> f64 {
+        self.inner.tangential_stiffness_ratio
     }
     #[getter]
     fn transition_distance(&self) -> f64 {

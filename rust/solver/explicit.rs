@@ -30,6 +30,7 @@ use crate::particles::Particles;
 
 type V2 = Vector2<f64>;
 
+mod friction;
 mod kernel;
 mod options;
 mod restart;
@@ -37,6 +38,7 @@ mod state;
 mod step;
 mod time_step;
 
+use friction::{frictional_sums_of_part, Friction};
 use kernel::*;
 pub use options::*;
 pub use time_step::{load_stiffness, time_step_eq8, time_step_per_particle};
@@ -90,6 +92,8 @@ pub struct Engine {
     /// Largest speed after the last step, m/s.
     speed_max: f64,
     force_summary: ForceSummary,
+    /// Spin and tangential history, only when the material has friction.
+    friction: Option<Friction>,
 }
 
 impl Engine {
@@ -185,7 +189,9 @@ impl Engine {
             // A law that is flat at the transition: fall back to the parabola's scale.
             _ => law.f_p() * law.transition(),
         };
+        let friction = Friction::for_material(material, &particles);
         let mut engine = Engine {
+            friction,
             mass_min: particles.min_mass(),
             particles,
             neighbors: NeighborList::new(law.cutoff(), skin),
@@ -222,5 +228,7 @@ impl Engine {
     }
 }
 
+#[cfg(test)]
+mod friction_tests;
 #[cfg(test)]
 mod split_tests;

@@ -123,8 +123,10 @@ impl Fire {
         let dt = self.scale * engine.dt();
         engine.step_with(dt, 0.0)?;
         let forces: Vec<V2> = engine.particles().force.clone();
+        // With friction the spin's power counts too (it is reset with the velocities).
+        let spin_power = engine.spin_power();
         let velocities = engine.velocities_mut();
-        let (mut power, mut v2, mut f2) = (0.0, 0.0, 0.0);
+        let (mut power, mut v2, mut f2) = (spin_power, 0.0, 0.0);
         for (v, f) in velocities.iter().zip(&forces) {
             power += f.dot(v);
             v2 += v.norm_squared();
@@ -144,6 +146,7 @@ impl Fire {
             }
         } else {
             velocities.iter_mut().for_each(|v| *v = V2::zeros());
+            engine.stop_spin();
             self.positive_steps = 0;
             self.scale = (self.scale * F_DEC).max(self.options.dt_min);
             self.alpha = ALPHA_START;

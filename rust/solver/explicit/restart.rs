@@ -48,6 +48,9 @@ impl Engine {
         w.bool(self.external.is_some());
         w.v2s(self.external.as_deref().unwrap_or(&[]));
         w.v2s(&self.neighbors.reference);
+        if let Some(f) = &self.friction {
+            f.write_state(w);
+        }
     }
 
     /// Puts this engine (built from the same inputs and options) into the state that
@@ -104,6 +107,10 @@ impl Engine {
         if self.options.effects.interparticle && !reference.is_empty() {
             self.particles.position = reference;
             self.rebuild_neighbors();
+        }
+        let pairs = self.neighbors.pairs.len();
+        if let Some(f) = &mut self.friction {
+            f.read_state(r, pairs)?;
         }
         self.particles.position = position;
         self.particles.velocity = velocity;

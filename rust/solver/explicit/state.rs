@@ -84,11 +84,67 @@ impl Engine {
         self.speed_max = 0.0;
         self.last_step_displacement = 0.0;
         self.stats.steps += steps;
+        if let Some(f) = &mut self.friction {
+            f.reset();
+        }
         if self.options.effects.interparticle {
             self.rebuild_neighbors();
         }
         self.compute_forces();
         Ok(())
+    }
+
+    /// Angular velocities at the last half step (rad/s, counter-clockwise, storage order), when
+    /// the material has friction.
+    pub fn spins(&self) -> Option<&[f64]> {
+        self.friction.as_ref().map(|f| f.spin.as_slice())
+    }
+
+    /// Sets the angular velocities (rad/s, input order): a disk launched spinning. An error
+    /// without friction, where disks do not turn.
+    pub fn set_spins(&mut self, spins: &[f64]) -> Result<()> {
+        let n = self.particles.len();
+        let Some(f) = &mut self.friction else {
+            return Err(Error::invalid(
+                "spins",
+                "the material has no friction, so disks do not turn",
+            ));
+        };
+        if spins.len() != n || spins.iter().any(|w| !w.is_finite()) {
+            return Err(Error::invalid("spins", format!("must hold {n} finite values (rad/s)")));
+        }
+        for (k, &id) in self.particles.id.iter().enumerate() {
+            f.spin[k] = spins[id as usize];
+        }
+        Ok(())
+    }
+
+    /// Sets the velocities (m/s, input order) of particles at their current positions.
+    pub fn set_velocities(&mut self, velocities: &[V2]) -> Result<()> {
+        let n = self.particles.len();
+        if velocities.len() != n || velocities.iter().any(|v| !v.x.is_finite() || !v.y.is_finite())
+        {
+            return Err(Error::invalid(
+                "velocities",
+                format!("must hold {n} finite vectors (m/s)"),
+            ));
+        }
+        for (k, &id) in self.particles.id.iter().enumerate() {
+            self.particles.velocity[k] = velocities[id as usize];
+        }
+        Ok(())
+    }
+
+    /// FIRE's power from spin, sum of torque x spin, W (0 without friction).
+    pub(crate) fn spin_power(&self) -> f64 {
+        self.friction.as_ref().map_or(0.0, |f| f.power())
+    }
+
+    /// Stops every disk's spin (FIRE's restart).
+    pub(crate) fn stop_spin(&mut self) {
+        if let Some(f) = &mut self.friction {
+            f.stop();
+        }
     }
 
     /// Removes the external forces.
@@ -130,6 +186,17 @@ impl Engine {
             for i in 0..p.len() {
                 potential += gravity_potential(self.weight[i], p.position[i].y);
             }
+        }
+        if let Some(f) = &self.friction {
+            let (spin, stored) = f.energy(
+                &self.law,
+                &self.neighbors.pairs,
+                (&p.position, &p.radius),
+                self.width,
+                (alpha, half),
+            );
+            kinetic += spin;
+            potential += stored;
         }
         Energy {
             kinetic,

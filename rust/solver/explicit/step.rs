@@ -7,6 +7,10 @@ impl Engine {
     pub(super) fn rebuild_neighbors(&mut self) {
         let parallel = self.parallel;
         let pool = self.pool.clone();
+        let old_pairs: Vec<(u32, u32)> = match &self.friction {
+            Some(_) => self.neighbors.pairs.iter().map(|p| (p.i, p.j)).collect(),
+            None => Vec::new(),
+        };
         let Engine { neighbors, particles, .. } = self;
         let mut build = || neighbors.build(&particles.position, &particles.radius, parallel);
         match (pool, parallel) {
@@ -17,25 +21,39 @@ impl Engine {
             self.part_starts =
                 balanced_parts(&self.neighbors.pair_starts, pool.current_num_threads());
         }
+        if let Some(f) = &mut self.friction {
+            f.follow_rebuild(&old_pairs, &self.neighbors.pairs);
+        }
         self.stats.neighbor_rebuilds += 1;
     }
 
     /// Forces at the current positions, and the time step that goes with them.
+    /// (The tangential history, with friction, is held: see `friction`.)
     pub(super) fn compute_forces(&mut self) {
-        self.particle_pass(true);
+        self.particle_pass(true, 0.0);
+    }
+
+    /// Forces after a step of `dt` (s): with friction, the contacts' slip over the step moves
+    /// their tangential springs.
+    fn compute_forces_after_step(&mut self, dt: f64) {
+        self.particle_pass(true, dt);
     }
 
     /// The totals again after a change of the external forces (the positions have not moved, so
     /// the pair sums stand), and the time step.
     pub(super) fn sum_particle_forces(&mut self) {
-        self.particle_pass(false);
+        self.particle_pass(false, 0.0);
     }
 
     /// The particle pass: each particle adds its pair sum (recomputed if `pairs_moved`), faces,
-    /// gravity and external force; then the time step.
-    pub(super) fn particle_pass(&mut self, pairs_moved: bool) {
+    /// gravity and external force; then the time step. With friction, the pair pass is the
+    /// frictional one, with the slip rates acting over `slip_interval` (s).
+    pub(super) fn particle_pass(&mut self, pairs_moved: bool, slip_interval: f64) {
         let effects = self.options.effects;
-        let pairs_on = effects.interparticle && !self.neighbors.pairs.is_empty();
+        // With friction the pair sums also hold the faces' tangential forces.
+        let with_friction = self.friction.is_some() && (effects.interparticle || effects.faces);
+        let frictional = pairs_moved && with_friction;
+        let pairs_on = (effects.interparticle && !self.neighbors.pairs.is_empty()) || with_friction;
         let recompute_pairs = pairs_moved && pairs_on;
         let external_on = self.external.is_some();
         let parallel = self.parallel;
@@ -52,11 +70,12 @@ impl Engine {
             external,
             width,
             part_starts,
+            friction,
             ..
         } = self;
         let mut work = || {
             let (law, list) = (&*law, &*neighbors);
-            let Particles { position, radius, mass, force, .. } = particles;
+            let Particles { position, velocity, radius, mass, force, .. } = particles;
             let inputs = ForceInputs {
                 law,
                 width: *width,
@@ -68,7 +87,34 @@ impl Engine {
                 per_particle_rule,
             };
             let kernel = select_kernel(pairs_on, effects.faces, effects.gravity, external_on);
-            if recompute_pairs {
+            if let (true, Some(friction)) = (frictional, friction.as_mut()) {
+                let (finputs, fparts) = friction.pass_parts(
+                    law,
+                    list,
+                    (position, velocity, radius),
+                    *width,
+                    (effects.interparticle, effects.faces),
+                    slip_interval,
+                    part_starts,
+                );
+                let run = |(((start, forces), (_, sums)), fpart): (PartOf<'_>, _)| {
+                    frictional_sums_of_part(&finputs, start, sums, fpart);
+                    kernel(&inputs, start, sums, forces)
+                };
+                let parts = split_at_starts(part_starts, force)
+                    .into_iter()
+                    .zip(split_at_starts(part_starts, pair_sums))
+                    .zip(fparts);
+                if parallel {
+                    parts
+                        .collect::<Vec<_>>()
+                        .into_par_iter()
+                        .map(run)
+                        .reduce(|| ForceSummary::EMPTY, ForceSummary::merge)
+                } else {
+                    parts.map(run).fold(ForceSummary::EMPTY, ForceSummary::merge)
+                }
+            } else if recompute_pairs {
                 // One part per thread: its pair sums, then its particles' totals (no barrier
                 // between the two). The summary's max, min and counts do not depend on the split.
                 let run = |((start, forces), (_, sums)): PartOf<'_>| {
@@ -103,6 +149,9 @@ impl Engine {
         };
         if recompute_pairs {
             self.stats.pair_evaluations += self.neighbors.pairs.len() as u64;
+        }
+        if let (true, Some(f)) = (frictional, &mut self.friction) {
+            self.dissipated += f.commit();
         }
         self.stats.force_computations += 1;
         self.stats.face_evaluations += summary.face_evaluations;
@@ -249,6 +298,9 @@ impl Engine {
         }
         std::mem::swap(&mut self.particles.position, &mut self.position_next);
         std::mem::swap(&mut self.particles.velocity, &mut self.velocity_next);
+        if let Some(f) = &mut self.friction {
+            self.dissipated += f.spin_step(alpha, h);
+        }
         self.time += dt;
         self.dt_previous = Some(dt);
         self.stats.steps += 1;
@@ -260,7 +312,7 @@ impl Engine {
         if self.options.effects.interparticle && self.neighbors.needs_rebuild(a.sqrt(), b.sqrt()) {
             self.rebuild_neighbors();
         }
-        self.compute_forces();
+        self.compute_forces_after_step(dt);
         Ok(())
     }
 
