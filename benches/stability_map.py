@@ -12,6 +12,11 @@ literal Eq. 8 without them) and damping alpha (1/s), every beta of the grid is t
 
 The largest stable beta is the largest grid value below which every beta was stable.
 
+``--friction MU`` maps the same cases with Coulomb friction (``material.friction = MU``). Its
+tangential springs follow their contacts' normal stiffness, so their energy budget closes only to
+about 10 % (docs/forces.md); a relax case then counts as stable when it stays finite and its
+kinetic + potential energy never ends above its start (friction and damping only take energy out).
+
     python benches/stability_map.py            # reduced scene: the --quick scene (0.2 x 0.1 mm)
     python benches/stability_map.py --full     # the paper's 2 mm x 0.2 mm scene (slow: hours)
     python benches/stability_map.py --full --no-dry   # its relaxation cases only (minutes)
@@ -75,7 +80,11 @@ def relax_case(
     scale = max(abs(start), e["dissipated"])
     error = abs(now - start) / scale
     finite = bool(np.all(np.isfinite(sim.positions)) and np.all(np.isfinite(sim.velocities)))
-    stable = finite and error < 1e-2
+    if material.friction > 0:
+        gained = (e["kinetic"] + e["potential"] - e["external_work"] - start) / abs(start)
+        stable = finite and gained <= 1e-2
+    else:
+        stable = finite and error < 1e-2
     return {
         "stable": stable,
         "runs": finite,
@@ -148,12 +157,15 @@ def main() -> None:
         action="store_true",
         help="relaxation cases only (the full drying runs are the slow part)",
     )
+    parser.add_argument(
+        "--friction", type=float, default=0.0, help="Coulomb's mu of the material (default 0)"
+    )
     parser.add_argument("--json", default="stability_map.json")
     args = parser.parse_args()
 
     config = scenefile.default(quick=not args.full)
     spec = config["specimen"]
-    material = drysusp.materials.fly_ash()
+    material = drysusp.materials.fly_ash(friction=args.friction)
     specimens = [
         Specimen.generate(
             spec["width_m"], spec["height_m"], spec["psd"], spec["content"], spec["film_m"], seed
@@ -162,9 +174,16 @@ def main() -> None:
     ]
     print(
         f"scene: {spec['width_m'] * 1e3:.3g} mm x {spec['height_m'] * 1e3:.3g} mm, psd {spec['psd']}, "
-        f"content {spec['content']}, {[len(s) for s in specimens]} particles, steps {args.steps}, rate {args.rate:g} Pa/s"
+        f"content {spec['content']}, {[len(s) for s in specimens]} particles, steps {args.steps}, "
+        f"rate {args.rate:g} Pa/s, friction {args.friction:g}"
     )
-    record: dict[str, Any] = {"scene": spec, "steps": args.steps, "rate": args.rate, "cases": []}
+    record: dict[str, Any] = {
+        "scene": spec,
+        "steps": args.steps,
+        "rate": args.rate,
+        "friction": args.friction,
+        "cases": [],
+    }
     rows = []
     for rule in ("eq8", "per_particle"):
         for guards in (True, False):

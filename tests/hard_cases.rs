@@ -329,8 +329,11 @@ fn runaway_stops_with_a_named_simulation_error() {
 }
 
 fn drying_curve(threads: usize) -> (Vec<[f64; 3]>, Vec<V2>) {
+    drying_curve_of(threads, &Material::fly_ash())
+}
+
+fn drying_curve_of(threads: usize, m: &Material) -> (Vec<[f64; 3]>, Vec<V2>) {
     let p = random_packing(0.12e-3, 0.08e-3, 20e-6, 4e-6, 24e-6, 0.4, 0.5e-6, 7).unwrap();
-    let m = Material::fly_ash();
     let effects = Effects::from_names(&["interparticle", "faces", "damping", "capillary"]).unwrap();
     let relaxation = RelaxationOptions::default();
     let options = SceneOptions {
@@ -353,7 +356,7 @@ fn drying_curve(threads: usize) -> (Vec<[f64; 3]>, Vec<V2>) {
         ..Default::default()
     };
     // The core's scene runner: relaxation, then drying, in chunks.
-    let mut run = SceneRun::new(&p.positions, &p.radii, p.width, &m, options).unwrap();
+    let mut run = SceneRun::new(&p.positions, &p.radii, p.width, m, options).unwrap();
     let mut rows = Vec::new();
     run.run(200, |run| {
         let taken = run.drying_mut().map(|d| d.take_rows()).unwrap_or_default();
@@ -373,6 +376,33 @@ fn drying_run_is_bitwise_equal_on_one_and_two_threads() {
     assert!(one.0.len() > 3);
     assert_eq!(one, two);
     assert_eq!(two, again);
+}
+
+/// Friction (stick-slip, a classic source of instability): a packing released from overlaps with
+/// mu = 0.5 and tangential springs 3.5x stiffer than the default (as stiff as 3.5 normal
+/// contacts: the time step must shrink for them), undamped, stays finite and never gains energy;
+/// a frictional drying run finishes with the same numbers when repeated.
+#[test]
+fn friction_with_stiff_tangential_springs_stays_stable() {
+    let p = random_packing(0.15e-3, 0.08e-3, 0.0, 4e-6, 32e-6, 0.45, 0.5e-6, 3).unwrap();
+    let m = Material { friction: 0.5, tangential_stiffness_ratio: 1.0, ..Material::fly_ash() };
+    let mut e =
+        Engine::new(&p.positions, &p.radii, p.width, &m, options(&["interparticle", "faces"]))
+            .unwrap();
+    let start = e.energy().kinetic + e.energy().potential;
+    let mut highest = start;
+    for _ in 0..30 {
+        run_and_track(&mut e, 100);
+        assert!(all_finite(&e) && e.spins().unwrap().iter().all(|w| w.is_finite()));
+        highest = highest.max(e.energy().kinetic + e.energy().potential);
+    }
+    assert!(highest <= start * (1.0 + 1e-6), "energy rose from {start:e} to {highest:e} J");
+    assert!(e.energy().dissipated > 0.0);
+    let m = Material { friction: 0.5, ..Material::fly_ash() };
+    let once = drying_curve_of(1, &m);
+    assert!(once.0.len() > 3);
+    assert_eq!(once, drying_curve_of(1, &m));
+    assert_ne!(once, drying_curve(1), "friction changes the run");
 }
 
 /// Random packings for the front properties: up to eight disks inside a mold.

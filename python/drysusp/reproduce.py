@@ -185,6 +185,8 @@ def _quicken(config: dict[str, Any]) -> None:
 class Settings:
     quick: bool
     seeds: int | None
+    #: Scene-file values every case takes instead of the paper's (:func:`parse_vary`).
+    vary: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def seeds_for(self, paper: int) -> list[int]:
         n = self.seeds if self.seeds is not None else (min(paper, 2) if self.quick else paper)
@@ -1262,6 +1264,7 @@ def _verdict(
         "target": name,
         "caption": target.caption,
         "quick": settings.quick,
+        "vary": settings.vary,
         "cases": [
             {
                 "label": c.label,
@@ -1285,6 +1288,36 @@ def _verdict(
     return verdict
 
 
+def parse_vary(vary: Mapping[str, Any] | Sequence[str] | None) -> dict[str, Any]:
+    """Scene-file values that every case of a reproduction takes instead of its own, from
+    ``{"material.friction": 0.3}`` or CLI items ``["material.friction=0.3", ...]`` (one value
+    per key, typed by the scene schema as a grid axis is)."""
+    from .ensemble import EnsembleError, parse_grid
+
+    if not vary:
+        return {}
+    if isinstance(vary, str):
+        vary = [vary]
+    try:
+        if isinstance(vary, Mapping):
+            grid = parse_grid({k: [v] for k, v in vary.items()})
+        else:
+            grid = parse_grid(list(vary))
+    except EnsembleError as exc:
+        raise ReproduceError(f"vary: {str(exc).removeprefix('grid ')}") from None
+    for key, values in grid.items():
+        if len(values) != 1:
+            raise ReproduceError(f"vary {key}: one value per key, got {values!r}")
+    return {key: values[0] for key, values in grid.items()}
+
+
+def _apply_vary(config: dict[str, Any], vary: Mapping[str, Any]) -> None:
+    for key, value in vary.items():
+        table, _, name = key.partition(".")
+        config.setdefault(table, {})[name] = value
+    scenefile.validate(config)
+
+
 def _run_targets(
     names: list[str],
     out: str | os.PathLike[str],
@@ -1292,16 +1325,22 @@ def _run_targets(
     quick: bool,
     scheduler: str,
     progress: bool,
+    vary: Mapping[str, Any] | None = None,
 ) -> dict[str, dict[str, Any]]:
-    settings = Settings(quick=quick, seeds=seeds)
+    settings = Settings(quick=quick, seeds=seeds, vary=dict(vary or {}))
     root = pathlib.Path(out)
     started = time.perf_counter()
     plans = {}
     for name in names:
         plans[name] = TARGETS[name].plan(settings)
-        if quick:
-            for case in plans[name]:
+        for case in plans[name]:
+            if quick:
                 _quicken(case.config)
+            if settings.vary:
+                try:
+                    _apply_vary(case.config, settings.vary)
+                except scenefile.SceneError as exc:
+                    raise ReproduceError(f"vary: {exc}") from None
     verdicts = {}
     for name, runs, failures, directories in _run_plans(plans, root, scheduler, progress):
         wall = time.perf_counter() - started
@@ -1326,11 +1365,12 @@ def run_target(
     quick: bool = False,
     scheduler: str,
     progress: bool = True,
+    vary: Mapping[str, Any] | Sequence[str] | None = None,
 ) -> dict[str, Any]:
     """Runs one target on the cluster at ``scheduler`` and writes its files; returns the verdict."""
     if name not in TARGETS:
         raise ReproduceError(f"target: expected one of {', '.join(TARGETS)} or all, got {name!r}")
-    return _run_targets([name], out, seeds, quick, scheduler, progress)[name]
+    return _run_targets([name], out, seeds, quick, scheduler, progress, parse_vary(vary))[name]
 
 
 def run(
@@ -1342,11 +1382,15 @@ def run(
     workers: int | None = None,
     scheduler: str | None = None,
     progress: bool = True,
+    vary: Mapping[str, Any] | Sequence[str] | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Runs ``target`` (a name of :data:`TARGETS`, or ``"all"``) into ``out``; returns the
     verdicts by target. ``seeds``: members per case (default: the paper's count, 1-2 with
     ``quick``); ``workers``: processes of the local cluster (default one per core);
-    ``scheduler``: an existing Dask cluster instead."""
+    ``scheduler``: an existing Dask cluster instead; ``vary``: scene-file values every case
+    takes instead of the paper's, e.g. ``{"material.friction": 0.3}`` (a sensitivity study: its
+    verdicts say how the paper's reading fares under the change, docs/reproduction.md)."""
+    vary = parse_vary(vary)
     names = list(TARGETS) if target == "all" else [target]
     for n in names:
         if n not in TARGETS:
@@ -1363,7 +1407,7 @@ def run(
         cluster = _Cluster(workers, None, available_cores(), None)
         scheduler = cluster.cluster.scheduler_address
     try:
-        return _run_targets(names, out, seeds, quick, scheduler, progress)
+        return _run_targets(names, out, seeds, quick, scheduler, progress, vary)
     finally:
         if cluster is not None:
             cluster.close()
@@ -1402,6 +1446,11 @@ def table(verdict: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _vary_note(verdict: Mapping[str, Any]) -> str:
+    vary = verdict.get("vary") or {}
+    return " (" + ", ".join(f"{k} = {v}" for k, v in vary.items()) + ")" if vary else ""
+
+
 def report(out: str | os.PathLike[str]) -> str:
     """Every verdict in ``out`` (the targets in :data:`TARGETS` order) as one Markdown page: a
     summary row per target, then its caption, figure and :func:`table`."""
@@ -1423,13 +1472,13 @@ def report(out: str | os.PathLike[str]) -> str:
         members = sum(c["finished"] for c in v["cases"])
         planned = sum(len(c["seeds"]) for c in v["cases"])
         lines.append(
-            f"| {v['target']}{' (quick)' if v['quick'] else ''} | "
+            f"| {v['target']}{' (quick)' if v['quick'] else ''}{_vary_note(v)} | "
             f"{'pass' if v['pass'] else '**fail**'} | "
             f"{checks.count(True)} / {checks.count(False)} / {checks.count(None)} | "
             f"{members} of {planned} | {v['wall_time_s']:.0f} s |"
         )
     for v in verdicts:
-        lines += ["", f"## {v['target']}: {v['caption']}", ""]
+        lines += ["", f"## {v['target']}{_vary_note(v)}: {v['caption']}", ""]
         if v["figure"]:
             lines += [f"![{v['target']}]({v['target']}/{v['figure']})", ""]
         lines.append(table(v))
@@ -1469,6 +1518,14 @@ def add_cli(subparsers: Any) -> argparse.ArgumentParser:
     g = p.add_mutually_exclusive_group()
     g.add_argument("--workers", type=int, default=None, help="local worker processes")
     g.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
+    p.add_argument(
+        "--vary",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a scene-file value every case takes instead of the paper's, e.g. "
+        "material.friction=0.3 or drying.capillary_forces=full (repeatable)",
+    )
     p.add_argument("--no-progress", action="store_true")
     return p
 
@@ -1483,6 +1540,7 @@ def cli(args: argparse.Namespace) -> int:
             workers=args.workers,
             scheduler=args.scheduler,
             progress=not args.no_progress,
+            vary=args.vary,
         )
     except (ReproduceError, scenefile.SceneError) as exc:
         print(f"drysusp reproduce: {exc}", file=sys.stderr)
@@ -1499,6 +1557,7 @@ __all__ = [
     "ReproduceError",
     "report",
     "run",
+    "parse_vary",
     "run_target",
     "table",
     "write_report",
