@@ -8,6 +8,8 @@
 //! `relaxation_step_standard_specimen` runs 100 steps per iteration on the specimen of the
 //! default scene as the generator builds it (3196 particles, touching), the way the relaxation
 //! and the drying loop run: long chunks of steps inside the engine's pool.
+//! `friction_step_standard_specimen` is the same on one thread at mu = 0 and mu = 0.3: what the
+//! frictional pair pass (spin, tangential history) costs when a scene asks for it.
 
 use std::time::Duration;
 
@@ -33,8 +35,12 @@ fn engine_for(p: &Packing, threads: usize) -> Engine {
 }
 
 fn engine_with(p: &Packing, options: EngineOptions) -> Engine {
-    let mut e = Engine::new(&p.positions, &p.radii, p.width, &Material::fly_ash(), options)
-        .expect("valid scene");
+    engine_of(p, &Material::fly_ash(), options)
+}
+
+fn engine_of(p: &Packing, material: &Material, options: EngineOptions) -> Engine {
+    let mut e =
+        Engine::new(&p.positions, &p.radii, p.width, material, options).expect("valid scene");
     // Past the first transient, as in a running relaxation.
     e.step_n(200).expect("stable");
     e
@@ -95,6 +101,36 @@ fn relaxation_step_standard(c: &mut Criterion) {
     group.finish();
 }
 
+fn friction_step_standard(c: &mut Criterion) {
+    const LONG: u64 = 100;
+    let packing = standard_specimen();
+    let n = packing.positions.len() as u64;
+    let mut group = c.benchmark_group("friction_step_standard_specimen");
+    group.throughput(Throughput::Elements(LONG * n));
+    group
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(5))
+        .sample_size(20);
+    for mu in [0.0, 0.3] {
+        let material = Material { friction: mu, ..Material::fly_ash() };
+        let mut e = engine_of(
+            &packing,
+            &material,
+            EngineOptions {
+                effects: Effects::relaxation(),
+                threads: Some(1),
+                damping: drysusp::drying::DEFAULT_RELAX_DAMPING,
+                beta: drysusp::drying::DEFAULT_RELAX_BETA,
+                ..Default::default()
+            },
+        );
+        group.bench_with_input(BenchmarkId::new("mu", mu), &mu, |b, _| {
+            b.iter(|| e.step_n(LONG).expect("stable"))
+        });
+    }
+    group.finish();
+}
+
 fn scaling(c: &mut Criterion) {
     let mut group = c.benchmark_group("relaxation_step_scaling_1_thread");
     group
@@ -113,5 +149,11 @@ fn scaling(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, relaxation_step, relaxation_step_standard, scaling);
+criterion_group!(
+    benches,
+    relaxation_step,
+    relaxation_step_standard,
+    friction_step_standard,
+    scaling
+);
 criterion_main!(benches);
