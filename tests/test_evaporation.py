@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import drysusp as ds
-from drysusp import kPa
+from drysusp import kPa, observables, scenefile
 
 RATE = 0.5 / 3600.0  # kg/m^2/s: 0.5 kg/m^2/h
 ACCELERATION = 1e6
@@ -136,3 +136,57 @@ def test_water_loss_at_a_pressure_is_read_where_the_pressure_first_reaches_it():
     assert curve.water_loss_at(55e3) == pytest.approx(0.03 + 35 / 40 * 0.01)
     with pytest.raises(ValueError, match="pressure"):
         curve.water_loss_at(70e3)
+
+
+def test_the_default_time_scale_gives_evaporation_the_ramps_cost():
+    """time_acceleration = "auto" (the default): evaporation control on a 0.3 mm x 0.12 mm
+    specimen reaches 40 kPa in steps of the order of the pressure ramp's (measured 8304 against
+    18982) with the same water loss; at 1 real s per pseudo s it would take days and warns."""
+    import warnings
+
+    spec = ds.Specimen.generate(0.3e-3, 0.12e-3, "4-32", 0.5, 30e-6, 1)
+    runs = {}
+    for control in ("pressure", "evaporation"):
+        scene = ds.Scene.drying(
+            spec, ds.materials.fly_ash(), p_max=45e3, record_at=[0], control=control
+        )
+        runs[control] = scene.run(progress=False)
+    ramp, evap = runs["pressure"], runs["evaporation"]
+    assert evap.metadata["scene"]["time_acceleration"] == "auto"
+    used = evap.metadata["scene"]["time_acceleration_used"]
+    assert used == ds._core.time_acceleration(
+        None,
+        "evaporation",
+        spec.height,
+        spec.film,
+        1000.0,
+        evap.metadata["scene"]["evaporation_rate"],
+        1e8,
+    )
+    assert ramp.metadata["scene"]["time_acceleration_used"] == 1.0
+
+    def steps_to(run, p):
+        return run.curve.steps[np.argmax(run.curve.pressure >= p)]
+
+    ratio = steps_to(evap, 40e3) / steps_to(ramp, 40e3)
+    assert 0.2 < ratio < 5, ratio
+    loss = [
+        observables.water_loss_at(r.curve.pressure, r.curve.water_loss, 40e3) for r in (ramp, evap)
+    ]
+    assert abs(loss[1] / loss[0] - 1) < 0.02, loss
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ds.Scene.drying(spec, ds.materials.fly_ash(), control="evaporation", time_acceleration=1.0)
+    assert any("time_acceleration" in str(w.message) and "auto" in str(w.message) for w in caught)
+    with pytest.raises(ValueError, match="time_acceleration"):
+        ds.Scene.drying(
+            spec, ds.materials.fly_ash(), control="evaporation", time_acceleration="fast"
+        )
+    config = scenefile.parse('[drying]\ncontrol = "evaporation"\ntime_acceleration = "auto"\n')
+    assert config["drying"]["time_acceleration"] == "auto"
+    assert (
+        scenefile.parse("[drying]\ntime_acceleration = 2.0e5\n")["drying"]["time_acceleration"]
+        == 2e5
+    )
+    with pytest.raises(scenefile.SceneError, match="time_acceleration"):
+        scenefile.parse('[drying]\ntime_acceleration = "soon"\n')

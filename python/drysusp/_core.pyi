@@ -368,3 +368,14 @@ class DryingRun:
     def stats(self) -> dict[str, int]: ...
 
 def scene_defaults() -> dict[str, Any]: ...
+def time_acceleration(
+    given: float | None,
+    control: str,
+    height: float,
+    film: float,
+    density_water: float,
+    evaporation_rate: float,
+    rate: float,
+) -> float: ...
+
+COSTLY_TIME_SCALE_FACTOR: float

@@ -149,6 +149,10 @@ def _parse_value(key: str, kind: Any, unit: str, value: Any) -> Any:
     if not isinstance(value, str) or kind is str:
         return value
     text = value.strip()
+    if kind is scenefile.AUTO_OR_FLOAT:
+        kind = str if text == "auto" else float
+        if kind is str:
+            return text
     try:
         if kind is float:
             return float(text)

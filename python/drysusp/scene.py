@@ -14,6 +14,7 @@ import math
 import pathlib
 import sys
 import time
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -42,6 +43,17 @@ RELAX_BUDGET = 2000
 #: Scene options that change no number: a run may resume with other values.
 OUTPUT_OPTIONS = ("threads", "checkpoint_every_s", "checkpoint_every_steps", "movie_every_pa")
 SOLVERS = ("explicit", "implicit")
+
+
+def _time_acceleration(value: Any) -> float | str:
+    """``time_acceleration`` as the scene keeps it: "auto" or a number (real s per pseudo s)."""
+    if value is None or value == "auto":
+        return "auto"
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(
+            f'time_acceleration: expected "auto" or a number (real s per pseudo s), got {value!r}'
+        )
+    return float(value)
 
 
 class Scene:
@@ -87,7 +99,7 @@ class Scene:
         relax_force_reference: str = _DEFAULTS["relax_force_reference"],
         control: str = _DEFAULTS["control"],
         evaporation_rate: float = DEFAULT_EVAPORATION_RATE,
-        time_acceleration: float = _DEFAULTS["time_acceleration"],
+        time_acceleration: float | str = _DEFAULTS["time_acceleration"],
         curing: dict[str, float] | None = None,
         time_max: float | None = None,
         relax_method: str = _DEFAULTS["relax_method"],
@@ -151,9 +163,11 @@ class Scene:
         halved) or "none" (the paper's: only the halving).
         Programme: ``control`` "pressure" (the ramp, the paper's scheme) or "evaporation" (water
         leaves at ``evaporation_rate`` kg/m^2 per real second and the pressure is whatever the
-        front needs to hold the rest; ``rate`` is then unused); ``time_acceleration`` real seconds
-        per pseudo second (real time = pseudo time x it; under evaporation the water leaves at
-        evaporation_rate x it per pseudo second); ``curing`` ``{"threshold": Pa, "rewet_to": Pa}``
+        front needs to hold the rest; ``rate`` then only sets the time scale); ``time_acceleration``
+        real seconds per pseudo second (real time = pseudo time x it; under evaporation the water
+        leaves at evaporation_rate x it per pseudo second), or "auto" (the default): under
+        evaporation control the scale at which the run takes the pseudo time the ramp at ``rate``
+        takes to 40 kPa (``_core.auto_time_acceleration``, docs/drying.md), else 1; ``curing`` ``{"threshold": Pa, "rewet_to": Pa}``
         (and optionally ``"rewet_rate"`` kg/m^2/s, default 1e-4) rewets the surface whenever the
         pressure reaches the threshold, adding water at that rate until the pressure is down to
         ``rewet_to`` (evaporation control, needs ``time_max``); ``time_max`` real seconds after which the run ends.
@@ -235,7 +249,7 @@ class Scene:
             relax_force_reference=relax_force_reference,
             control=control,
             evaporation_rate=float(evaporation_rate),
-            time_acceleration=float(time_acceleration),
+            time_acceleration=_time_acceleration(time_acceleration),
             curing=curing,
             time_max=None if time_max is None else float(time_max),
             relax_method=relax_method,
@@ -260,6 +274,7 @@ class Scene:
         )
         scene = cls(specimen, material, options)
         scene._core_run()  # validates every option in the core before any work starts
+        scene._warn_if_costly()
         return scene
 
     @classmethod
@@ -386,7 +401,7 @@ class Scene:
             record_at=o["record_at"],
             control=o["control"],
             evaporation_rate=o["evaporation_rate"],
-            time_acceleration=o["time_acceleration"],
+            time_acceleration=None if o["time_acceleration"] == "auto" else o["time_acceleration"],
             curing=None
             if o["curing"] is None
             else (o["curing"]["threshold"], o["curing"]["rewet_to"], o["curing"]["rewet_rate"]),
@@ -409,6 +424,45 @@ class Scene:
             movie_every=o["movie_every_pa"],
         )
 
+    def time_scale(self) -> float:
+        """The time scale the run takes, real s per pseudo s (``time_acceleration``, "auto"
+        resolved by the core)."""
+        o = self.options
+        given = o["time_acceleration"]
+        return _core.time_acceleration(
+            None if given == "auto" else float(given),
+            o["control"],
+            self.specimen.height,
+            self.specimen.film,
+            self.material.density_water,
+            o["evaporation_rate"],
+            o["rate"],
+        )
+
+    def _warn_if_costly(self) -> None:
+        """Warns when evaporation control at the given time scale would take far more steps than
+        the pressure ramp (a run of days at time_acceleration = 1)."""
+        o = self.options
+        if o["control"] != "evaporation" or o["time_acceleration"] == "auto":
+            return
+        auto = _core.time_acceleration(
+            None,
+            "evaporation",
+            self.specimen.height,
+            self.specimen.film,
+            self.material.density_water,
+            o["evaporation_rate"],
+            o["rate"],
+        )
+        factor = auto / float(o["time_acceleration"])
+        if factor > _core.COSTLY_TIME_SCALE_FACTOR:
+            warnings.warn(
+                f"time_acceleration: {o['time_acceleration']:g} real s per pseudo s makes this "
+                f"evaporation-controlled run take about {factor:.3g} times the steps of the pressure "
+                f'ramp; time_acceleration="auto" (here {auto:.3g}) gives the ramp\'s cost',
+                stacklevel=3,
+            )
+
     def metadata(self) -> dict[str, Any]:
         """Every parameter needed to rerun, under its Material / Specimen / scene name."""
         spec = self.specimen
@@ -426,7 +480,7 @@ class Scene:
                 "content": float(spec.content),
                 "psd": getattr(spec.psd, "name", None) if spec.psd is not None else None,
             },
-            "scene": dict(self.options),
+            "scene": {**self.options, "time_acceleration_used": self.time_scale()},
             "scene_file": self.config,
             "units": {
                 "length": "m",

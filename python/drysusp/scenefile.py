@@ -27,6 +27,9 @@ else:  # Python 3.10: the same parser as the tomli package (a dependency there)
 # The defaults of the scene's options are the Rust core's (``_core.scene_defaults``).
 _D = _core.scene_defaults()
 
+#: The kind of a key that takes "auto" or a number.
+AUTO_OR_FLOAT = "auto or a number"
+
 SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
     "specimen": {
         "width_m": (float, 2e-3, "m", "positive"),
@@ -123,7 +126,13 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "curve_every_Pa": (float, _D["curve_every"], "Pa", "positive"),
         "control": (str, _D["control"], "", ("pressure", "evaporation")),
         "evaporation_rate_kg_per_m2_s": (float, _D["evaporation_rate"], "kg/m^2/s", "positive"),
-        "time_acceleration": (float, _D["time_acceleration"], "real s per pseudo s", "positive"),
+        # "auto": the scale that makes evaporation control cost what the ramp costs.
+        "time_acceleration": (
+            AUTO_OR_FLOAT,
+            _D["time_acceleration"],
+            "real s per pseudo s",
+            "positive",
+        ),
         "time_max_s": (float, 0.0, "s (0 = none)", "non_negative"),
     },
     # Restart files and movie frames (docs/restart.md); they change no result.
@@ -210,6 +219,10 @@ class SceneError(ValueError):
 
 
 def _check_value(where: str, value: Any, kind: Any, check: Any, unit: str) -> Any:
+    if kind is AUTO_OR_FLOAT:
+        if value == "auto":
+            return value
+        kind = float
     if kind is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise SceneError(

@@ -48,7 +48,7 @@ impl PyDryingRun {
     #[new]
     #[pyo3(signature = (positions, radii, width, height, film, material, *, effects, beta, damping, threads,
         skin, time_step_rule, relax_damping, relax_beta, rate, p_max, front_update, front_every_k_steps, front_displacement,
-        capillary_forces, curve_every, record_at, control = "pressure", evaporation_rate = 0.0, time_acceleration = 1.0,
+        capillary_forces, curve_every, record_at, control = "pressure", evaporation_rate = 0.0, time_acceleration = None,
         curing = None, time_max = None, solver="explicit", implicit_increment=500.0, implicit_adaptive=true,
         implicit_max_increment=2000.0, implicit_min_increment=7.8125, implicit_displacement_tolerance=1e-3,
         implicit_force_tolerance=1e-3, implicit_max_iterations=200, implicit_stiffness="secant", implicit_line_search=true,
@@ -80,7 +80,7 @@ impl PyDryingRun {
         record_at: Vec<f64>,
         control: &str,
         evaporation_rate: f64,
-        time_acceleration: f64,
+        time_acceleration: Option<f64>,
         curing: Option<(f64, f64, f64)>,
         time_max: Option<f64>,
         solver: &str,
@@ -136,7 +136,12 @@ impl PyDryingRun {
             film,
             programme: Programme {
                 control: crate::scene::control(control, evaporation_rate)?,
-                time_acceleration,
+                time_acceleration: crate::scene::time_acceleration(
+                    time_acceleration,
+                    control,
+                    (height, film, material.inner.density_water),
+                    (evaporation_rate, rate),
+                ),
                 curing: curing.map(|(threshold, rewet_to, rewet_rate)| Curing {
                     threshold,
                     rewet_to,
@@ -310,6 +315,29 @@ impl PyDryingRun {
     }
 }
 
+/// The time scale a scene runs at, real s per pseudo s: ``given``, or for None ("auto") the one
+/// that makes evaporation control (``control``) cost what the pressure ramp at ``rate`` (Pa/s)
+/// costs, for a specimen of ``height`` and ``film`` (m), water of ``density_water`` (kg/m^3)
+/// and ``evaporation_rate`` (kg/m^2/s); 1 for "auto" under pressure control (docs/drying.md).
+#[pyfunction]
+#[pyo3(signature = (given, control, height, film, density_water, evaporation_rate, rate))]
+fn time_acceleration(
+    given: Option<f64>,
+    control: &str,
+    height: f64,
+    film: f64,
+    density_water: f64,
+    evaporation_rate: f64,
+    rate: f64,
+) -> f64 {
+    crate::scene::time_acceleration(
+        given,
+        control,
+        (height, film, density_water),
+        (evaporation_rate, rate),
+    )
+}
+
 /// The scene's default options, keyed by the keyword names of ``drysusp.Scene.drying`` (SI
 /// units; ``curing_rewet_rate`` the default of ``curing["rewet_rate"]``), from the core's
 /// `SceneOptions::default()`: the one place they are defined.
@@ -345,7 +373,8 @@ fn scene_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     out.set_item("relax_force_reference", r.stop.force_reference.name())?;
     out.set_item("control", control_name(d.programme.control))?;
     out.set_item("evaporation_rate", DEFAULT_EVAPORATION_RATE)?;
-    out.set_item("time_acceleration", d.programme.time_acceleration)?;
+    // "auto": the time scale of `crate::scene::time_acceleration` (the binding's None).
+    out.set_item("time_acceleration", "auto")?;
     out.set_item("time_max", d.programme.time_max)?;
     out.set_item("relax_method", r.stop.method.name())?;
     out.set_item("solver", o.solver.name())?;
@@ -371,6 +400,8 @@ fn scene_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyDryingRun>()?;
     m.add_function(wrap_pyfunction!(scene_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(time_acceleration, m)?)?;
+    m.add("COSTLY_TIME_SCALE_FACTOR", crate::drying::COSTLY_TIME_SCALE_FACTOR)?;
     m.add("DEFAULT_RELAX_DAMPING", crate::drying::DEFAULT_RELAX_DAMPING)?;
     m.add("DEFAULT_RELAX_BETA", crate::drying::DEFAULT_RELAX_BETA)?;
     Ok(())

@@ -4,8 +4,8 @@
 
 use std::str::FromStr;
 
+use crate::drying::{auto_time_acceleration, DEFAULT_RECORD_AT, DEFAULT_RELAX_DAMPING};
 use crate::drying::{DryingOptions, FrontUpdate, Programme, DEFAULT_RELAX_BETA};
-use crate::drying::{DEFAULT_RECORD_AT, DEFAULT_RELAX_DAMPING};
 use crate::error::{require_positive, Error, Result};
 use crate::evaporation::Control;
 use crate::forces::capillary::CapillaryModel;
@@ -231,5 +231,24 @@ pub fn control(name: &str, evaporation_rate: f64) -> Result<Control> {
             "control",
             format!("must be \"pressure\" or \"evaporation\", got {other:?}"),
         )),
+    }
+}
+
+/// The time scale of a scene: the one given, or without one (`None`, "auto") the one that makes
+/// evaporation control cost what the pressure ramp costs ([`auto_time_acceleration`], from the
+/// specimen's `(height m, film m, density_water kg/m^3)` and the `(evaporation rate kg/m^2/s,
+/// ramp rate Pa/s)`); under pressure control "auto" is 1 (real time = pseudo time).
+pub fn time_acceleration(
+    given: Option<f64>,
+    control: &str,
+    (height, film, density_water): (f64, f64, f64),
+    (evaporation_rate, ramp_rate): (f64, f64),
+) -> f64 {
+    match given {
+        Some(a) => a,
+        None if control == "evaporation" && evaporation_rate > 0.0 && ramp_rate > 0.0 => {
+            auto_time_acceleration(height, film, density_water, evaporation_rate, ramp_rate)
+        }
+        None => 1.0,
     }
 }
