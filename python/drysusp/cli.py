@@ -159,9 +159,40 @@ def _study_accuracy(args: argparse.Namespace) -> int:
     return 130 if table.metadata.get("status") == "interrupted" else 0
 
 
+#: How a drying run can end, in the words of the summary's first line.
+END_REASONS = {
+    "air_reached_bottom": "air reached the mold bottom",
+    "p_max": "reached p_max",
+    "time_max": "reached time_max (real time)",
+}
+
+
+def ending(run: Any) -> str:
+    """The summary's first line: how the run ended (end event, interruption or error)."""
+    status = run.metadata.get("status")
+    c, end = run.curve, run.events.end
+    reached = (
+        f" at {c.pressure[-1] / 1e3:.2f} kPa after {int(c.steps[-1])} drying steps" if len(c) else ""
+    )
+    if status == "interrupted":
+        return f"ended: interrupted{reached}; the results so far are saved (drysusp run --resume DIR)"
+    if status == "failed":
+        return f"ended: error{reached}; the results up to it are saved"
+    if end:
+        reason = END_REASONS.get(end["reason"], end["reason"])
+        return f"ended: {reason} at {end['pressure'] / 1e3:.2f} kPa after {end['step']} steps"
+    return f"ended: {status}{reached}"
+
+
 def summary(run: Any) -> str:
-    """The event summary printed at the end of a run (pressures in kPa)."""
-    lines = []
+    """The event summary printed at the end of a run (pressures in kPa): how it ended first, a
+    relaxation that did not converge next."""
+    from .scene import unrelaxed_message
+
+    lines = [ending(run)]
+    relax = run.metadata.get("relaxation") or {}
+    if relax.get("outcome") not in (None, "converged"):
+        lines.append("WARNING " + unrelaxed_message(relax))
     c = run.curve
     if len(c):
         lines.append(
@@ -191,10 +222,6 @@ def summary(run: Any) -> str:
             f"crack opening: largest {np.nanmax(c.crack_opening) * 1e6:.2f} um; at the end {c.crack_opening[-1] * 1e6:.2f} um, "
             f"K0 of the top band {c.stress_ratio[-1]:.3f}, widest throat {c.widest_throat[-1] * 1e6:.2f} um "
             f"(air enters where it reaches 2r = 4 gamma / p)"
-        )
-    if ev.end:
-        lines.append(
-            f"end: {ev.end['reason']} at {ev.end['pressure'] / 1e3:.2f} kPa after {ev.end['step']} steps"
         )
     lines.append(
         f"particles that left the mold: {len(ev.left_mold)}; largest speed {ev.max_speed:.3g} m/s; "

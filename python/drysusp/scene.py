@@ -45,6 +45,19 @@ OUTPUT_OPTIONS = ("threads", "checkpoint_every_s", "checkpoint_every_steps", "mo
 SOLVERS = ("explicit", "implicit")
 
 
+def unrelaxed_message(report: dict[str, Any]) -> str:
+    """What a relaxation that stopped unconverged means for the run that follows it."""
+    nan = float("nan")
+    return (
+        f"relaxation: not converged ({report.get('outcome')} after {report.get('steps')} steps, "
+        f"force ratio {report.get('force_ratio', nan):.2e} against "
+        f"{report.get('force_tolerance', nan):.0e}, last displacement "
+        f"{report.get('displacement', nan):.2e} m against "
+        f"{report.get('displacement_tolerance', nan):.0e} m): the drying starts from a state "
+        "that is not relaxed; raise relax_max_steps or use relax_method='fire'"
+    )
+
+
 def _time_acceleration(value: Any) -> float | str:
     """``time_acceleration`` as the scene keeps it: "auto" or a number (real s per pseudo s)."""
     if value is None or value == "auto":
@@ -580,6 +593,8 @@ class Scene:
                     f"(displacement {relax_report['displacement']:.2e} m, "
                     f"force ratio {relax_report['force_ratio']:.2e})"
                 )
+                if relax_report["outcome"] != "converged":
+                    warnings.warn(unrelaxed_message(relax_report), stacklevel=2)
                 core.start_drying()
             assert relax_report is not None
             relax_steps = int(relax_report["steps"])

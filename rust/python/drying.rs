@@ -215,6 +215,8 @@ impl PyDryingRun {
         d.set_item("steps", report.steps)?;
         d.set_item("displacement", report.displacement)?;
         d.set_item("force_ratio", report.force_ratio)?;
+        d.set_item("displacement_tolerance", displacement_tolerance)?;
+        d.set_item("force_tolerance", force_tolerance)?;
         d.set_item("method", method)?;
         Ok(Some(d))
     }

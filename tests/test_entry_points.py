@@ -1,0 +1,42 @@
+"""Documented entry points at their defaults (issue 32): how a run ended is the first line of
+the summary, a relaxation that did not converge is loud (a warning and a summary line), and the
+scene's metadata records the relaxation's outcome."""
+
+import copy
+
+import pytest
+
+import drysusp as ds
+from drysusp import cli, kPa
+
+
+def _unrelaxed_scene():
+    spec = ds.Specimen.generate(0.2e-3, 0.1e-3, "4-32", 0.5, 25e-6, 1)
+    return ds.Scene.drying(
+        spec, ds.materials.fly_ash(), p_max=10 * kPa, record_at=[0], relax_max_steps=300
+    )
+
+
+def test_an_unconverged_relaxation_warns_and_heads_the_summary():
+    with pytest.warns(UserWarning, match="relaxation: not converged .* relax_max_steps"):
+        run = _unrelaxed_scene().run(progress=False)
+    assert run.metadata["relaxation"]["outcome"] == "step_limit"
+    lines = cli.summary(run).splitlines()
+    assert lines[0].startswith("ended: reached p_max at 10.00 kPa after ")
+    assert lines[1].startswith("WARNING relaxation: not converged (step_limit after 300 steps")
+    # An interrupted or failed run says so in the same place.
+    for status, words in (("interrupted", "ended: interrupted at"), ("failed", "ended: error at")):
+        other = copy.copy(run)
+        other.metadata = {**run.metadata, "status": status}
+        assert cli.summary(other).splitlines()[0].startswith(words), status
+
+
+def test_a_converged_run_has_no_warning_line():
+    spec = ds.Specimen.generate(0.2e-3, 0.1e-3, "4-32", 0.5, 25e-6, 1)
+    run = ds.Scene.drying(spec, ds.materials.fly_ash(), p_max=10 * kPa, record_at=[0]).run(
+        progress=False
+    )
+    assert run.metadata["relaxation"]["outcome"] == "converged"
+    lines = cli.summary(run).splitlines()
+    assert lines[0].startswith("ended: reached p_max")
+    assert not any(line.startswith("WARNING") for line in lines)
