@@ -40,3 +40,26 @@ def test_a_converged_run_has_no_warning_line():
     lines = cli.summary(run).splitlines()
     assert lines[0].startswith("ended: reached p_max")
     assert not any(line.startswith("WARNING") for line in lines)
+
+
+def test_simulation_at_its_defaults_keeps_a_generated_specimen_in_the_mold():
+    """The default damping "auto": the paper's 1e5 1/s threw 138 of a generated 0.6 mm x 0.2 mm
+    specimen's particles above the rim within 5000 steps; the safe damping the ejection estimate
+    names (8.1e5 1/s here) keeps them all in."""
+    import warnings
+
+    import numpy as np
+
+    spec = ds.Specimen.generate(0.6e-3, 0.2e-3, "4-32", 0.5, 50e-6, 1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ds.EjectionWarning)
+        sim = ds.Simulation(spec, ds.materials.fly_ash())
+    assert sim.damping > ds.simulation.PAPER_DAMPING
+    sim.step(5000)
+    assert int(np.sum(sim.positions[:, 1] > spec.height)) == 0
+    with pytest.warns(ds.EjectionWarning, match="damping"):
+        paper = ds.Simulation(spec, ds.materials.fly_ash(), damping=1e5)
+    assert paper.damping == 1e5
+    # A specimen without stored contact energy runs at the paper's damping.
+    apart = ds.Specimen.generate(0.3e-3, 0.1e-3, "4-32", 0.3, 25e-6, 1, min_gap=2e-6)
+    assert ds.Simulation(apart, ds.materials.fly_ash()).damping == ds.simulation.PAPER_DAMPING

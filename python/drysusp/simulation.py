@@ -95,6 +95,10 @@ def _positive_float(value: Any, name: str, unit: str) -> float:
     return number
 
 
+#: Eq. 9's damping factor in the paper's drying runs, 1/s.
+PAPER_DAMPING = 1e5
+
+
 class Simulation:
     """Explicit DEM run over a specimen.
 
@@ -111,7 +115,11 @@ class Simulation:
     beta
         Time-step factor of Eq. 8, 0 < beta <= 1 (paper: 0.1).
     damping
-        Mass-proportional damping factor alpha of Eq. 9, 1/s (paper: 1e5), used with ``"damping"``.
+        Mass-proportional damping factor alpha of Eq. 9, 1/s, used with ``"damping"``; ``"auto"``
+        (the default): the paper's 1e5 (:data:`PAPER_DAMPING`), or, where the state's stored
+        contact energy could throw particles above the rim at it (a generated specimen touches),
+        the least damping under which none can (:meth:`ejection_risk`'s ``safe_damping``). The
+        damping used is :attr:`damping`. A drying scene relaxes and dries with its own dampings.
     threads
         Worker threads (``None``: rayon's default). Results are bitwise the same for any count.
     skin
@@ -136,7 +144,7 @@ class Simulation:
         material: Material,
         effects: Sequence[str] = ("interparticle", "faces", "damping"),
         beta: float = 0.1,
-        damping: float = 1e5,
+        damping: float | str = "auto",
         threads: int | None = None,
         *,
         skin: float | None = None,
@@ -174,22 +182,36 @@ class Simulation:
             raise ValueError(
                 f"radii: must have one radius per position: {positions.shape[0]} positions, {radii.shape[0]} radii"
             )
-        self._core = _core.Simulation(
-            positions,
-            radii,
-            _positive_float(specimen.width, "width", "m"),
-            _positive_float(specimen.height, "height", "m"),
-            material,
-            names,
-            float(beta),
-            float(damping),
-            threads,
-            skin=None if skin is None else float(skin),
-            time_step_rule=time_step_rule,
-            max_time_step=None if max_time_step is None else float(max_time_step),
-            stiffness_guard=bool(stiffness_guard),
-            travel_limit=float(travel_limit),
-        )
+        auto = isinstance(damping, str) and damping == "auto"
+        if not auto and (isinstance(damping, (str, bool)) or not isinstance(damping, (int, float))):
+            raise TypeError(f'damping: expected "auto" or a number (1/s), got {damping!r}')
+
+        def build(alpha: float) -> Any:
+            return _core.Simulation(
+                positions,
+                radii,
+                _positive_float(specimen.width, "width", "m"),
+                _positive_float(specimen.height, "height", "m"),
+                material,
+                names,
+                float(beta),
+                alpha,
+                threads,
+                skin=None if skin is None else float(skin),
+                time_step_rule=time_step_rule,
+                max_time_step=None if max_time_step is None else float(max_time_step),
+                stiffness_guard=bool(stiffness_guard),
+                travel_limit=float(travel_limit),
+            )
+
+        self._core = build(PAPER_DAMPING if auto else float(damping))
+        #: The damping factor alpha of Eq. 9 the engine runs with, 1/s.
+        self.damping = PAPER_DAMPING if auto else float(damping)
+        if auto and "damping" in names:
+            safe = self._core.ejection_risk()[4]
+            if safe > PAPER_DAMPING:
+                self._core = build(safe)
+                self.damping = safe
         self.material = material
         if ejection_check not in EJECTION_CHECKS:
             raise ValueError(
@@ -200,7 +222,7 @@ class Simulation:
             if risk:
                 message = (
                     f"damping: {len(risk.particles)} particles could be thrown above the rim by their stored "
-                    f"contact energy at damping {float(damping):.3g} 1/s (particle {risk.worst} up to "
+                    f"contact energy at damping {self.damping:.3g} 1/s (particle {risk.worst} up to "
                     f"{risk.height_above_rim:.3g} m above it, launched at {risk.launch_speed:.3g} m/s); use "
                     f"damping >= {risk.safe_damping:.3g} 1/s for a first relaxation, or generate the specimen "
                     f"with a larger min_gap (m)"
