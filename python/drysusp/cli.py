@@ -172,10 +172,14 @@ def ending(run: Any) -> str:
     status = run.metadata.get("status")
     c, end = run.curve, run.events.end
     reached = (
-        f" at {c.pressure[-1] / 1e3:.2f} kPa after {int(c.steps[-1])} drying steps" if len(c) else ""
+        f" at {c.pressure[-1] / 1e3:.2f} kPa after {int(c.steps[-1])} drying steps"
+        if len(c)
+        else ""
     )
     if status == "interrupted":
-        return f"ended: interrupted{reached}; the results so far are saved (drysusp run --resume DIR)"
+        return (
+            f"ended: interrupted{reached}; the results so far are saved (drysusp run --resume DIR)"
+        )
     if status == "failed":
         return f"ended: error{reached}; the results up to it are saved"
     if end:

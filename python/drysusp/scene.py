@@ -35,7 +35,7 @@ CONTROLS = ("pressure", "evaporation")
 DEFAULT_EVAPORATION_RATE = _DEFAULTS["evaporation_rate"]
 #: Water added while rewetting, kg/m^2/s (fogging: a few seconds bring the pressure down).
 DEFAULT_REWET_RATE = _DEFAULTS["curing_rewet_rate"]
-RELAX_METHODS = ("damped", "fire")
+RELAX_METHODS = ("damped", "fire", "damped_then_fire")
 #: Default wall time between two restart files, s.
 DEFAULT_CHECKPOINT_EVERY_S = 10.0
 #: Steps per relaxation call between two chances to write a restart file.
@@ -154,7 +154,8 @@ class Scene:
         its Eq. 8 beta (0.2: the overdamped relaxation takes half the steps of 0.1), tolerances:
         displacement per step (m) and unbalanced / largest pair force,
         the latter taken "initial" (at the start of relaxation) or "current"; ``relax_method``
-        "damped" (the damped dynamics) or "fire" (FIRE, docs/implicit.md), same criteria.
+        "damped" (the damped dynamics), "fire" (FIRE, docs/implicit.md) or "damped_then_fire" (the
+        default: damped, and FIRE from the 50 000th step if not converged by then), same criteria.
         ``solver`` "explicit" (the pressure ramp of the DEM engine) or "implicit" (pressure steps,
         each solved to equilibrium by the secant truss of paper 2.3, docs/implicit.md):
         ``implicit_increment`` Pa per step (the first one if ``implicit_adaptive``; adaptive steps

@@ -66,7 +66,7 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
             "fraction of the largest pair force",
             "positive",
         ),
-        "method": (str, _D["relax_method"], "", ("damped", "fire")),
+        "method": (str, _D["relax_method"], "", ("damped", "fire", "damped_then_fire")),
     },
     # The implicit scheme (solver.scheme = "implicit"; docs/implicit.md).
     "implicit": {

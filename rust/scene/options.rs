@@ -10,8 +10,9 @@ use crate::error::{require_positive, Error, Result};
 use crate::evaporation::Control;
 use crate::forces::capillary::CapillaryModel;
 use crate::solver::explicit::{Effects, EngineOptions, TimeStepRule};
+use crate::solver::fire::FireOptions;
 use crate::solver::implicit::{Fallback, ImplicitOptions, LinearSolver, Stiffness};
-use crate::solver::relax::{ForceReference, RelaxMethod, RelaxOptions};
+use crate::solver::relax::{ForceReference, RelaxMethod, RelaxOptions, DAMPED_STEPS_BEFORE_FIRE};
 
 /// Every option of a scene run.
 #[derive(Debug, Clone, PartialEq)]
@@ -82,7 +83,10 @@ impl Default for RelaxationOptions {
                 force_tolerance: SCENE_RELAX_FORCE_TOLERANCE,
                 max_steps: SCENE_RELAX_MAX_STEPS,
                 force_reference: ForceReference::Initial,
-                method: RelaxMethod::Damped,
+                method: RelaxMethod::DampedThenFire {
+                    after: DAMPED_STEPS_BEFORE_FIRE,
+                    fire: FireOptions::default(),
+                },
             },
         }
     }

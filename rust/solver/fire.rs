@@ -162,7 +162,9 @@ mod tests {
     use crate::drying::{relaxation_engine_options, DEFAULT_RELAX_BETA, DEFAULT_RELAX_DAMPING};
     use crate::material::Material;
     use crate::solver::explicit::{Effects, EngineOptions};
-    use crate::solver::relax::{relax, ForceReference, RelaxMethod, RelaxOptions, RelaxOutcome};
+    use crate::solver::relax::{
+        relax, ForceReference, RelaxMethod, RelaxOptions, RelaxOutcome, Relaxation,
+    };
     use crate::solver::scenes::random_packing;
 
     fn relaxation_options() -> EngineOptions {
@@ -235,5 +237,59 @@ mod tests {
         assert!(uf <= ud, "potential energy FIRE {uf:e} J vs damped {ud:e} J");
         assert!(rf.force_ratio <= rd.force_ratio, "{rf:?} vs {rd:?}");
         assert!(ff * 3 < fd, "FIRE {ff} force passes vs damped {fd}");
+    }
+
+    #[test]
+    fn damped_then_fire_keeps_a_damped_relaxation_and_finishes_a_stalled_one_with_fire() {
+        let m = Material::fly_ash();
+        let p = random_packing(0.2e-3, 0.1e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 2).unwrap();
+        let engine =
+            || Engine::new(&p.positions, &p.radii, p.width, &m, relaxation_options()).unwrap();
+        let mut damped = engine();
+        let rd = relax(&mut damped, criteria(RelaxMethod::Damped)).unwrap();
+        assert_eq!(rd.outcome, RelaxOutcome::Converged);
+        // Converged before the turn: the damped path, bit for bit.
+        let late =
+            RelaxMethod::DampedThenFire { after: rd.steps + 1, fire: FireOptions::default() };
+        let mut e = engine();
+        assert_eq!(relax(&mut e, criteria(late)).unwrap(), rd);
+        assert_eq!(e.particles().position, damped.particles().position);
+        // A step limit far below the damped relaxation's steps: damped alone stops unconverged,
+        // the turn to FIRE at a quarter of it converges within it.
+        let limit = rd.steps / 2;
+        let mut alone = engine();
+        let stalled = RelaxOptions { max_steps: limit, ..criteria(RelaxMethod::Damped) };
+        assert_eq!(relax(&mut alone, stalled).unwrap().outcome, RelaxOutcome::StepLimit);
+        let early = RelaxMethod::DampedThenFire { after: limit / 4, fire: FireOptions::default() };
+        let mut e = engine();
+        let r = relax(&mut e, RelaxOptions { max_steps: limit, ..criteria(early) }).unwrap();
+        assert_eq!(r.outcome, RelaxOutcome::Converged, "{r:?} (damped alone took {})", rd.steps);
+        // A restart taken after the turn continues the same FIRE.
+        let mut a = engine();
+        let mut relaxation =
+            Relaxation::new(RelaxOptions { max_steps: limit, ..criteria(early) }).unwrap();
+        assert!(relaxation.advance(&mut a, limit / 4 + 3).unwrap().is_none());
+        let mut w = crate::restart::Writer::new();
+        relaxation.write_state(&mut w);
+        a.write_state(&mut w);
+        let bytes = w.into_raw();
+        let mut reader = crate::restart::Reader::raw(&bytes);
+        let mut b = engine();
+        let mut resumed =
+            Relaxation::new(RelaxOptions { max_steps: limit, ..criteria(early) }).unwrap();
+        resumed.read_state(&mut reader).unwrap();
+        b.read_state(&mut reader).unwrap();
+        let ra = relax_rest(&mut relaxation, &mut a);
+        let rb = relax_rest(&mut resumed, &mut b);
+        assert_eq!(ra, rb);
+        assert_eq!(a.particles().position, b.particles().position);
+    }
+
+    fn relax_rest(r: &mut Relaxation, e: &mut Engine) -> crate::solver::relax::RelaxReport {
+        loop {
+            if let Some(report) = r.advance(e, u64::MAX).unwrap() {
+                return report;
+            }
+        }
     }
 }

@@ -19,7 +19,15 @@ pub enum RelaxMethod {
     Damped,
     /// FIRE (`solver::fire`): undamped steps with velocity mixing and an adaptive time step.
     Fire(FireOptions),
+    /// The damped dynamics for `after` steps, then FIRE if not converged by then: a packing that
+    /// relaxes in the damped dynamics keeps its path bit for bit, one whose damped relaxation
+    /// stalls (a tall specimen's slowly drifting flocs) finishes with FIRE.
+    DampedThenFire { after: u64, fire: FireOptions },
 }
+
+/// Damped steps before `DampedThenFire` turns to FIRE: 1.65x the 30 278 steps the standard
+/// scene's damped relaxation takes, so that scene never reaches it.
+pub const DAMPED_STEPS_BEFORE_FIRE: u64 = 50_000;
 
 impl RelaxMethod {
     /// "damped" or "fire" (FIRE with its default time-step bounds).
@@ -27,9 +35,13 @@ impl RelaxMethod {
         match name {
             "damped" => Ok(RelaxMethod::Damped),
             "fire" => Ok(RelaxMethod::Fire(FireOptions::default())),
+            "damped_then_fire" => Ok(RelaxMethod::DampedThenFire {
+                after: DAMPED_STEPS_BEFORE_FIRE,
+                fire: FireOptions::default(),
+            }),
             other => Err(Error::invalid(
                 "relax_method",
-                format!("must be \"damped\" or \"fire\", got {other:?}"),
+                format!("must be \"damped\", \"fire\" or \"damped_then_fire\", got {other:?}"),
             )),
         }
     }
@@ -38,6 +50,7 @@ impl RelaxMethod {
         match self {
             RelaxMethod::Damped => "damped",
             RelaxMethod::Fire(_) => "fire",
+            RelaxMethod::DampedThenFire { .. } => "damped_then_fire",
         }
     }
 }
@@ -106,8 +119,11 @@ impl RelaxOptions {
         if self.max_steps == 0 {
             return Err(Error::invalid("max_steps", "must be at least 1"));
         }
-        if let RelaxMethod::Fire(fire) = self.method {
-            fire.validate()?;
+        match self.method {
+            RelaxMethod::Fire(fire) | RelaxMethod::DampedThenFire { fire, .. } => {
+                fire.validate()?
+            }
+            RelaxMethod::Damped => {}
         }
         Ok(())
     }
@@ -185,7 +201,7 @@ impl Relaxation {
         options.validate()?;
         let fire = match options.method {
             RelaxMethod::Fire(f) => Some(Fire::new(f)?),
-            RelaxMethod::Damped => None,
+            RelaxMethod::Damped | RelaxMethod::DampedThenFire { .. } => None,
         };
         Ok(Relaxation { options, steps: 0, initial_pair_force: None, fire })
     }
@@ -222,6 +238,11 @@ impl Relaxation {
         self.steps = r.u64()?;
         self.initial_pair_force = r.opt_f64()?;
         let fire = r.bool()?;
+        if let (RelaxMethod::DampedThenFire { fire: options, .. }, true, None) =
+            (self.options.method, fire, &self.fire)
+        {
+            self.fire = Some(Fire::new(options)?); // saved after the turn to FIRE
+        }
         match (&mut self.fire, fire) {
             (Some(f), true) => f.read_state(r),
             (None, false) => Ok(()),
@@ -270,6 +291,11 @@ impl Relaxation {
         for _ in 0..budget {
             if self.steps >= self.options.max_steps {
                 return Ok(Some(self.report(engine, RelaxOutcome::StepLimit)));
+            }
+            if let RelaxMethod::DampedThenFire { after, fire } = self.options.method {
+                if self.fire.is_none() && self.steps >= after {
+                    self.fire = Some(Fire::new(fire)?);
+                }
             }
             match &mut self.fire {
                 Some(fire) => fire.step(engine)?,
