@@ -30,12 +30,41 @@ pub fn water_tolerance(target: f64) -> f64 {
 /// Rewetting of the surface when the pressure reaches a threshold (the paper's Fig. 3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Curing {
-    /// Pressure at which the surface is rewetted, Pa.
+    /// Pressure at which the surface is rewetted, Pa; with `relative_to_entry`, the fraction of
+    /// the current front's next entry pressure (0 < threshold <= 1).
     pub threshold: f64,
-    /// Pressure the rewetting brings the water back to, Pa (below the threshold).
+    /// Pressure the rewetting brings the water back to, Pa (below the threshold); with
+    /// `relative_to_entry`, a fraction of the entry pressure as `threshold` is.
     pub rewet_to: f64,
     /// Water added at the surface while rewetting, kg/m^2 per real second (evaporation stops).
     pub rewet_rate: f64,
+    /// Threshold and rewet_to relative to the pressure at which the front's widest throat would
+    /// let air in (`Front::next_entry_pressure`), so that they follow the scene rather than a
+    /// pressure measured on another one.
+    pub relative_to_entry: bool,
+}
+
+impl Curing {
+    /// The pressure at which rewetting starts for a front whose next entry pressure is
+    /// `next_entry` (Pa; None: no throat can open, so no rewetting is needed), Pa.
+    pub fn start_pressure(&self, next_entry: Option<f64>) -> f64 {
+        match (self.relative_to_entry, next_entry) {
+            (false, _) => self.threshold,
+            (true, Some(entry)) => self.threshold * entry,
+            (true, None) => f64::INFINITY,
+        }
+    }
+
+    /// The pressure a rewetting that started at `started_at` (Pa) brings the water back to, Pa.
+    /// Relative: rewet_to / threshold of the start pressure (rewet_to x the entry pressure when
+    /// it started right at the threshold).
+    pub fn end_pressure(&self, started_at: f64) -> f64 {
+        if self.relative_to_entry {
+            self.rewet_to / self.threshold * started_at
+        } else {
+            self.rewet_to
+        }
+    }
 }
 
 /// What drives the drying.

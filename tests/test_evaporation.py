@@ -190,3 +190,46 @@ def test_the_default_time_scale_gives_evaporation_the_ramps_cost():
     )
     with pytest.raises(scenefile.SceneError, match="time_acceleration"):
         scenefile.parse('[drying]\ntime_acceleration = "soon"\n')
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_the_curing_example_keeps_air_out_at_a_quick_size(seed):
+    """benches/curing.toml on the quick specimen: the thresholds relative to the front's own
+    entry pressure (0.8 and 0.4) keep air out for 300 s of real time, while the same scene
+    uncured lets it in (measured at 68.7 and 56.6 kPa for seeds 1 and 2)."""
+    config = scenefile.load(str(pathlib.Path(__file__).parents[1] / "benches" / "curing.toml"))
+    for table, values in scenefile.QUICK_OVERRIDES.items():
+        config[table].update(values)
+    config["specimen"]["seed"] = seed
+    config["drying"]["time_max_s"] = 300.0
+    cured = ds.Scene.from_config(scenefile.validate(config)).run(progress=False)
+    assert cured.events.air_entry is None, cured.events.air_entry
+    assert len(cured.events.rewets) >= 1
+    assert cured.events.end["reason"] == "time_max"
+    assert not cured.events.left_mold
+    config["curing"]["enabled"] = False
+    uncured = ds.Scene.from_config(scenefile.validate(config)).run(progress=False)
+    assert uncured.events.air_entry is not None
+
+
+def test_relative_curing_thresholds_are_checked():
+    spec = ds.Specimen.generate(0.2e-3, 0.1e-3, "4-32", 0.5, 25e-6, 1)
+    for curing, name in (
+        ({"threshold": 1.2, "rewet_to": 0.4, "relative_to_entry": True}, "curing.threshold"),
+        ({"threshold": 0.5, "rewet_to": 0.6, "relative_to_entry": True}, "curing.rewet_to"),
+        ({"threshold": 0.5, "rewet_to": 0.2, "relative_to_entry": "yes"}, "relative_to_entry"),
+    ):
+        with pytest.raises(ValueError, match=name):
+            ds.Scene.drying(
+                spec, ds.materials.fly_ash(), control="evaporation", curing=curing, time_max=10.0
+            )
+    config = scenefile.parse("[curing]\nenabled = true\nthreshold_of_entry = 0.7\n")
+    scene = ds.Scene.from_config(
+        {**config, "drying": {**config["drying"], "control": "evaporation", "time_max_s": 10.0}}
+    )
+    assert scene.options["curing"] == {
+        "threshold": 0.7,
+        "rewet_to": 0.4,
+        "rewet_rate": scene.options["curing"]["rewet_rate"],
+        "relative_to_entry": True,
+    }

@@ -58,6 +58,20 @@ def unrelaxed_message(report: dict[str, Any]) -> str:
     )
 
 
+def _curing_from_table(table: dict[str, Any]) -> dict[str, Any] | None:
+    """The ``curing`` option from a scene file's ``[curing]`` table: the thresholds in Pa, or,
+    where ``threshold_of_entry`` is set (> 0), as fractions of the front's next entry pressure."""
+    if not table["enabled"]:
+        return None
+    relative = table["threshold_of_entry"] > 0
+    return {
+        "threshold": table["threshold_of_entry"] if relative else table["threshold_Pa"],
+        "rewet_to": table["rewet_to_of_entry"] if relative else table["rewet_to_Pa"],
+        "rewet_rate": table["rewet_rate_kg_per_m2_s"],
+        "relative_to_entry": relative,
+    }
+
+
 def _time_acceleration(value: Any) -> float | str:
     """``time_acceleration`` as the scene keeps it: "auto" or a number (real s per pseudo s)."""
     if value is None or value == "auto":
@@ -181,7 +195,8 @@ class Scene:
         real seconds per pseudo second (real time = pseudo time x it; under evaporation the water
         leaves at evaporation_rate x it per pseudo second), or "auto" (the default): under
         evaporation control the scale at which the run takes the pseudo time the ramp at ``rate``
-        takes to 40 kPa (``_core.auto_time_acceleration``, docs/drying.md), else 1; ``curing`` ``{"threshold": Pa, "rewet_to": Pa}``
+        takes to 40 kPa (``_core.auto_time_acceleration``, docs/drying.md), else 1; ``curing`` ``{"threshold": Pa, "rewet_to": Pa}`` (with ``"relative_to_entry": True`` both are
+        fractions of the pressure at which the current front's widest throat would let air in)
         (and optionally ``"rewet_rate"`` kg/m^2/s, default 1e-4) rewets the surface whenever the
         pressure reaches the threshold, adding water at that rate until the pressure is down to
         ``rewet_to`` (evaporation control, needs ``time_max``); ``time_max`` real seconds after which the run ends.
@@ -195,12 +210,21 @@ class Scene:
                 "threshold",
                 "rewet_to",
                 "rewet_rate",
+                "relative_to_entry",
             }:
                 raise ValueError(
-                    f"curing: expected a dict with keys 'threshold', 'rewet_to' (Pa) and optionally "
+                    f"curing: expected a dict with keys 'threshold', 'rewet_to' (Pa, or fractions of "
+                    f"the entry pressure with 'relative_to_entry': True) and optionally "
                     f"'rewet_rate' (kg/m^2/s), got {curing!r}"
                 )
-            curing = {"rewet_rate": DEFAULT_REWET_RATE, **{k: float(v) for k, v in curing.items()}}
+            relative = curing.get("relative_to_entry", False)
+            if not isinstance(relative, bool):
+                raise ValueError(f"curing: 'relative_to_entry' must be True or False, got {relative!r}")
+            curing = {
+                "rewet_rate": DEFAULT_REWET_RATE,
+                **{k: float(v) for k, v in curing.items() if k != "relative_to_entry"},
+                "relative_to_entry": relative,
+            }
         if not isinstance(specimen, Specimen):
             raise TypeError(f"specimen: expected a drysusp.Specimen, got {type(specimen).__name__}")
         if not isinstance(material, Material):
@@ -332,15 +356,7 @@ class Scene:
             evaporation_rate=dry["evaporation_rate_kg_per_m2_s"],
             time_acceleration=dry["time_acceleration"],
             time_max=dry["time_max_s"] or None,
-            curing=(
-                {
-                    "threshold": config["curing"]["threshold_Pa"],
-                    "rewet_to": config["curing"]["rewet_to_Pa"],
-                    "rewet_rate": config["curing"]["rewet_rate_kg_per_m2_s"],
-                }
-                if config["curing"]["enabled"]
-                else None
-            ),
+            curing=_curing_from_table(config["curing"]),
             relax_method=relax["method"],
             solver=solver["scheme"],
             implicit_increment=implicit["increment_Pa"],
@@ -418,7 +434,12 @@ class Scene:
             time_acceleration=None if o["time_acceleration"] == "auto" else o["time_acceleration"],
             curing=None
             if o["curing"] is None
-            else (o["curing"]["threshold"], o["curing"]["rewet_to"], o["curing"]["rewet_rate"]),
+            else (
+                o["curing"]["threshold"],
+                o["curing"]["rewet_to"],
+                o["curing"]["rewet_rate"],
+                o["curing"].get("relative_to_entry", False),
+            ),
             time_max=o["time_max"],
             solver=o["solver"],
             implicit_increment=o["implicit_increment"],

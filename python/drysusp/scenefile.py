@@ -146,6 +146,9 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "threshold_Pa": (float, 40e3, "Pa", "positive"),
         "rewet_to_Pa": (float, 20e3, "Pa", "positive"),
         "rewet_rate_kg_per_m2_s": (float, _D["curing_rewet_rate"], "kg/m^2/s", "positive"),
+        # Fractions of the front's next entry pressure; threshold_of_entry > 0 replaces the Pa keys.
+        "threshold_of_entry": (float, 0.0, "(fraction of the entry pressure)", "non_negative"),
+        "rewet_to_of_entry": (float, 0.4, "(fraction of the entry pressure)", "positive"),
     },
 }
 

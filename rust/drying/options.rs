@@ -132,14 +132,24 @@ impl DryingOptions {
             if g.control == Control::Pressure {
                 return Err(Error::invalid("curing", "needs control = \"evaporation\" (under pressure control the pressure cannot fall)"));
             }
-            require_positive("curing.threshold", c.threshold, "Pa")?;
-            require_positive("curing.rewet_to", c.rewet_to, "Pa")?;
+            let unit = if c.relative_to_entry { "(fraction of the entry pressure)" } else { "Pa" };
+            require_positive("curing.threshold", c.threshold, unit)?;
+            require_positive("curing.rewet_to", c.rewet_to, unit)?;
             require_positive("curing.rewet_rate", c.rewet_rate, "kg/m^2/s")?;
+            if c.relative_to_entry && c.threshold > 1.0 {
+                return Err(Error::invalid(
+                    "curing.threshold",
+                    format!(
+                        "relative to the entry pressure it must be at most 1 (air enters at 1), got {}",
+                        c.threshold
+                    ),
+                ));
+            }
             if c.rewet_to >= c.threshold {
                 return Err(Error::invalid(
                     "curing.rewet_to",
                     format!(
-                        "must lie below the threshold {} Pa, got {} Pa",
+                        "must lie below the threshold {} {unit}, got {} {unit}",
                         c.threshold, c.rewet_to
                     ),
                 ));

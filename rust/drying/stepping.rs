@@ -117,6 +117,19 @@ impl DryingRun {
         )?;
         let Some(found) = found else { return Ok(false) };
         self.search_evaluations += found.evaluations as u64;
+        if let Some(curing) = self.options.programme.curing {
+            // Relative curing rewets before air enters: a step that would reach the threshold
+            // or open a throat is not taken, and the rewetting starts from the current state.
+            let next_entry = self.front.as_ref().and_then(|f| f.next_entry_pressure());
+            if curing.relative_to_entry
+                && self.rewetting.is_none()
+                && (!found.entry_events.is_empty()
+                    || found.pressure >= curing.start_pressure(next_entry))
+            {
+                self.start_rewetting(curing)?;
+                return Ok(true);
+            }
+        }
         for &p in &found.jumps {
             self.jumps.push((p, self.steps()));
         }
@@ -136,24 +149,12 @@ impl DryingRun {
     /// cleared when it starts, so every pore the front leaves to water refills.
     pub(super) fn cure(&mut self, curing: Curing) -> Result<()> {
         let now = self.real_time();
+        let next_entry = self.front.as_ref().and_then(|f| f.next_entry_pressure());
         match self.rewetting {
-            None if self.pressure >= curing.threshold => {
-                self.rewetting = Some((now, self.pressure, self.evaporated));
-                self.schedule = (now, self.evaporated, -curing.rewet_rate);
-                self.push_row();
-                let positions = self.current_positions();
-                let input = self.front_input(&positions);
-                let front = front::compute(
-                    &input,
-                    self.pressure,
-                    self.gamma,
-                    self.options.capillary,
-                    None,
-                )?;
-                let p = self.pressure;
-                self.accept_front(front, positions, p, &[])?;
+            None if self.pressure >= curing.start_pressure(next_entry) => {
+                self.start_rewetting(curing)?;
             }
-            Some((start, before, deficit)) if self.pressure <= curing.rewet_to => {
+            Some((start, before, deficit)) if self.pressure <= curing.end_pressure(before) => {
                 self.rewetting = None;
                 let Control::Evaporation { rate } = self.options.programme.control else {
                     return Ok(());
@@ -172,6 +173,21 @@ impl DryingRun {
             _ => {}
         }
         Ok(())
+    }
+
+    /// Starts a rewetting at the current pressure: water is added from now on, and the front is
+    /// built afresh with its drainage marks cleared (the refilling rule).
+    fn start_rewetting(&mut self, curing: Curing) -> Result<()> {
+        let now = self.real_time();
+        self.rewetting = Some((now, self.pressure, self.evaporated));
+        self.schedule = (now, self.evaporated, -curing.rewet_rate);
+        self.push_row();
+        let positions = self.current_positions();
+        let input = self.front_input(&positions);
+        let front =
+            front::compute(&input, self.pressure, self.gamma, self.options.capillary, None)?;
+        let p = self.pressure;
+        self.accept_front(front, positions, p, &[])
     }
 
     pub(super) fn step(&mut self) -> Result<()> {

@@ -81,7 +81,7 @@ impl PyDryingRun {
         control: &str,
         evaporation_rate: f64,
         time_acceleration: Option<f64>,
-        curing: Option<(f64, f64, f64)>,
+        curing: Option<(f64, f64, f64, bool)>,
         time_max: Option<f64>,
         solver: &str,
         implicit_increment: f64,
@@ -121,35 +121,34 @@ impl PyDryingRun {
         };
         let positions = vectors(&positions, "positions")?;
         let radii: Vec<f64> = radii.as_array().to_vec();
-        let drying = DryingOptions {
-            rate,
-            p_max,
-            front_update: crate::scene::front_update(
-                front_update,
-                front_every_k_steps,
-                front_displacement,
-            )?,
-            capillary: capillary_forces.parse()?,
-            curve_every,
-            record_at,
-            height,
-            film,
-            programme: Programme {
-                control: crate::scene::control(control, evaporation_rate)?,
-                time_acceleration: crate::scene::time_acceleration(
-                    time_acceleration,
-                    control,
-                    (height, film, material.inner.density_water),
-                    (evaporation_rate, rate),
-                ),
-                curing: curing.map(|(threshold, rewet_to, rewet_rate)| Curing {
-                    threshold,
-                    rewet_to,
-                    rewet_rate,
-                }),
-                time_max,
-            },
-        };
+        let drying =
+            DryingOptions {
+                rate,
+                p_max,
+                front_update: crate::scene::front_update(
+                    front_update,
+                    front_every_k_steps,
+                    front_displacement,
+                )?,
+                capillary: capillary_forces.parse()?,
+                curve_every,
+                record_at,
+                height,
+                film,
+                programme: Programme {
+                    control: crate::scene::control(control, evaporation_rate)?,
+                    time_acceleration: crate::scene::time_acceleration(
+                        time_acceleration,
+                        control,
+                        (height, film, material.inner.density_water),
+                        (evaporation_rate, rate),
+                    ),
+                    curing: curing.map(|(threshold, rewet_to, rewet_rate, relative_to_entry)| {
+                        Curing { threshold, rewet_to, rewet_rate, relative_to_entry }
+                    }),
+                    time_max,
+                },
+            };
         let engine = EngineOptions {
             effects: Effects::from_names(&effects)?,
             beta,
