@@ -51,15 +51,19 @@ def load_lammps():
     try:
         import lammps  # noqa: PLC0415
     except ImportError as e:
-        print(f"skipped: LAMMPS is not importable ({e}); `pip install lammps mpich` to compare")
+        print(
+            f"LAMMPS is not importable ({e}): drysusp alone is measured; `pip install lammps mpich` to compare"
+        )
         return None
     try:
         lmp = lammps.lammps(cmdargs=["-screen", "none", "-log", "none"])
     except OSError as e:
-        print(f"skipped: LAMMPS does not load ({e}); `pip install mpich` provides libmpi.so.12")
+        print(
+            f"LAMMPS does not load ({e}): drysusp alone is measured; `pip install mpich` provides libmpi.so.12"
+        )
         return None
     if "GRANULAR" not in lmp.installed_packages:
-        print("skipped: this LAMMPS build has no GRANULAR package")
+        print("this LAMMPS build has no GRANULAR package: drysusp alone is measured")
         return None
     lmp.close()
     return lammps

@@ -1,6 +1,6 @@
 """The standard specimen dried under pressure control and under evaporation control on one plot.
 
-    python scripts/figure_evaporation.py PRESSURE_RUN_DIR EVAPORATION_RUN_DIR [--out docs/img/evaporation_curves.png]
+    python scripts/figure_evaporation.py PRESSURE_RUN_DIR EVAPORATION_RUN_DIR [--out evaporation_curves.png]
 
 The directories are written by `drysusp run --out DIR` and `drysusp run benches/evaporation.toml
 --out DIR`.
@@ -22,7 +22,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("pressure_run")
     parser.add_argument("evaporation_run")
-    parser.add_argument("--out", default="docs/img/evaporation_curves.png")
+    parser.add_argument("--out", default="evaporation_curves.png")
     args = parser.parse_args()
     fig, ax = plt.subplots(figsize=(5.5, 4.0))
     for path, label, style in (

@@ -1,4 +1,4 @@
-"""Draws docs/img/front.png: the exact water front on a small random packing (like Fig. 4).
+"""Draws front.png (the README's docs/img/front.png; give the path as the first argument): the exact water front on a small random packing (like Fig. 4).
 
 Run: python scripts/figure_front.py [output.png]
 """
@@ -49,11 +49,7 @@ def main() -> None:
 
     from drysusp import front
 
-    out = (
-        Path(sys.argv[1])
-        if len(sys.argv) > 1
-        else Path(__file__).resolve().parents[1] / "docs" / "img" / "front.png"
-    )
+    out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("front.png")
     width, height, film = 0.5e-3, 0.2e-3, 0.03e-3
     pos, radii = packing(4, width, height - film, 0.5)
     pressures = [4e3, 20e3, 56e3]

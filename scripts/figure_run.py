@@ -1,14 +1,15 @@
 """README figures of a drying run: the Fig. 7-style curve and Fig. 4-style panels.
 
-    drysusp run --out results && python scripts/figure_run.py results
+    drysusp run --out results && python scripts/figure_run.py results [--out DIR]
 
-Writes docs/img/run_curve.png and docs/img/run_panels.png from the results directory.
+Writes run_curve.png and run_panels.png from the results directory into DIR (default: the working
+directory; the README's figures: --out docs/img).
 """
 
 from __future__ import annotations
 
+import argparse
 import pathlib
-import sys
 
 import matplotlib
 
@@ -20,9 +21,8 @@ import drysusp as ds  # noqa: E402
 PANELS_KPA = (0.0, 10.0, 35.0, 56.0)
 
 
-def main(directory: str) -> None:
+def main(directory: str, out: pathlib.Path) -> None:
     run = ds.load(directory)
-    out = pathlib.Path(__file__).resolve().parent.parent / "docs" / "img"
     out.mkdir(parents=True, exist_ok=True)
     ax = run.plot.curve()
     ax.set_title(
@@ -41,4 +41,8 @@ def main(directory: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "results")
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("directory", nargs="?", default="results")
+    parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("."))
+    args = parser.parse_args()
+    main(args.directory, args.out)

@@ -1,8 +1,8 @@
-"""Draws docs/img/specimen.png with the package itself: the specimen of the paper's Fig. 4
+"""Draws specimen.png (the README's docs/img/specimen.png) with the package itself: the specimen of the paper's Fig. 4
 (2 mm x 0.2 mm, sizes 4...32 µm of Table 2, 50 % particle area content, 50 µm bleeding film),
 as generated, before the DEM relaxation.
 
-Usage: python scripts/figure_specimen.py [output.png] [--seed N]
+Usage: python scripts/figure_specimen.py [output.png] [--seed N]   (default: ./specimen.png)
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import drysusp  # noqa: E402
 from drysusp import mm, um  # noqa: E402
 
-DEFAULT_OUTPUT = pathlib.Path(__file__).resolve().parent.parent / "docs" / "img" / "specimen.png"
+DEFAULT_OUTPUT = pathlib.Path("specimen.png")
 
 
 def main() -> None:

@@ -219,7 +219,9 @@ class Scene:
                 )
             relative = curing.get("relative_to_entry", False)
             if not isinstance(relative, bool):
-                raise ValueError(f"curing: 'relative_to_entry' must be True or False, got {relative!r}")
+                raise ValueError(
+                    f"curing: 'relative_to_entry' must be True or False, got {relative!r}"
+                )
             curing = {
                 "rewet_rate": DEFAULT_REWET_RATE,
                 **{k: float(v) for k, v in curing.items() if k != "relative_to_entry"},
