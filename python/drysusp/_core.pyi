@@ -282,7 +282,14 @@ class Simulation:
 
 # --- drying (rust/python/drying.rs) ---
 
-__all__ += ["DEFAULT_RELAX_BETA", "DEFAULT_RELAX_DAMPING", "DryingRun", "scene_defaults"]
+__all__ += [
+    "COSTLY_TIME_SCALE_FACTOR",
+    "DEFAULT_RELAX_BETA",
+    "DEFAULT_RELAX_DAMPING",
+    "DryingRun",
+    "scene_defaults",
+    "time_acceleration",
+]
 
 DEFAULT_RELAX_BETA: float
 DEFAULT_RELAX_DAMPING: float
@@ -316,8 +323,8 @@ class DryingRun:
         record_at: list[float],
         control: str = "pressure",
         evaporation_rate: float = 0.0,
-        time_acceleration: float = 1.0,
-        curing: tuple[float, float, float] | None = None,
+        time_acceleration: float | None = None,
+        curing: tuple[float, float, float, bool] | None = None,
         time_max: float | None = None,
         solver: str = "explicit",
         implicit_increment: float = 500.0,
