@@ -86,17 +86,23 @@ def test_members_are_results_directories_and_the_summary_holds_their_values(two_
         assert run.metadata["status"] == "finished"
         assert run.metadata["specimen"]["seed"] == row["seed"]
         assert row["particles"] == run.metadata["specimen"]["particles"] > 20
-        assert row["end_pressure"] == run.events.end["pressure"]
+        # The end is the air reaching the bottom (observables.summary); end_reason says how the
+        # run ended.
+        assert row["end_reason"] == run.events.end["reason"]
+        if row["end_reason"] == "air_reached_bottom":
+            assert row["end_pressure"] == run.events.end["pressure"]
+        else:
+            assert math.isnan(row["end_pressure"])
         assert row["water_loss_at_40kPa"] == pytest.approx(run.curve.water_loss_at(40e3), rel=1e-12)
         if run.events.air_entry:
             assert row["air_entry_pressure"] == run.events.air_entry["pressure"]
         assert (two_workers.directory / "members" / row["id"] / "member.json").is_file()
     # Different seeds are different specimens.
-    assert len({r["particles"] for r in rows} | {r["end_pressure"] for r in rows}) > 2
+    assert len({r["particles"] for r in rows} | {r["water_loss_at_40kPa"] for r in rows}) > 2
     # Statistics of the one grid point: median, mean, cv, min, max of the finished members.
     stats = {s["quantity"]: s for s in two_workers.statistics}
-    values = sorted(r["end_pressure"] for r in rows)
-    end = stats["end_pressure"]
+    values = sorted(r["water_loss_at_40kPa"] for r in rows)
+    end = stats["water_loss_at_40kPa"]
     assert end["n"] == 4 and end["min"] == values[0] and end["max"] == values[-1]
     assert end["median"] == pytest.approx((values[1] + values[2]) / 2, rel=1e-12)
     mean = sum(values) / 4

@@ -125,3 +125,21 @@ def test_breach_event_agrees_with_the_curve_column(tmp_path) -> None:
     s = observables.summary(run)
     assert s["water_loss_at_40kPa"] == pytest.approx(c.water_loss_at(40 * kPa))
     assert s["d_max"] == pytest.approx(d_max)
+
+
+def test_each_quantity_has_one_definition():
+    """The water loss at 40 kPa, its pressure and the coefficient of variation are defined once
+    (observables) and read by the study, the ensembles and the reproductions."""
+    from drysusp import ensemble, observables, study
+
+    assert study.loss_at is observables.water_loss_at
+    assert ensemble.LOSS_PRESSURE == study.LOSS_PRESSURE == observables.LOSS_PRESSURE
+    # A curve whose pressure falls back (a rewetting): the first crossing counts.
+    p = np.array([0.0, 30e3, 50e3, 20e3, 45e3])
+    w = np.array([0.0, 0.01, 0.02, 0.021, 0.03])
+    assert observables.water_loss_at(p, w, 40e3) == pytest.approx(0.015)
+    assert observables.coefficient_of_variation([-1.0, -3.0]) == pytest.approx(
+        observables.coefficient_of_variation([1.0, 3.0])
+    )
+    assert observables.coefficient_of_variation([2.0, 2.0]) == 0.0
+    assert math.isnan(observables.coefficient_of_variation([1.0]))

@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from . import io, scenefile
+from . import io, observables, scenefile
 
 FORMAT_VERSION = 1
 PLAN_FILE = "ensemble.json"
@@ -43,7 +43,7 @@ SUMMARY_FILE = "summary.json"
 MARKER_FILE = "member.json"
 
 #: The pressure at which the water loss is read (the paper's Table 1), Pa.
-LOSS_PRESSURE = 40e3
+LOSS_PRESSURE = observables.LOSS_PRESSURE
 
 #: Grid keys the ensemble sets itself.
 RESERVED_KEYS = {
@@ -285,26 +285,16 @@ def _blank_row(member: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _fill_from_run(row: dict[str, Any], run: Any) -> None:
-    from .study.metrics import loss_at
-
-    c = run.curve
-    row["water_loss_at_40kPa"] = (
-        loss_at(c.pressure, c.water_loss, LOSS_PRESSURE) if len(c) else math.nan
-    )
-    from .observables import knee_pressure
-
-    ev = run.events
-    if ev.breach:
-        row["breach_pressure"] = float(ev.breach["pressure"])
-    if len(c):
-        row["knee_pressure"] = knee_pressure(c.pressure, c.water_loss)
+    # The quantities are observables.summary's: one definition for every summary (NaN where a
+    # run did not reach one; end_pressure is the air reaching the bottom, end_reason says how the
+    # run ended).
+    c, ev = run.curve, run.events
+    summary = observables.summary(run)
+    for name, _ in QUANTITIES:
+        row[name] = float(summary[name])
     if ev.air_entry:
-        row["air_entry_pressure"] = float(ev.air_entry["pressure"])
         row["air_entry_x"] = float(ev.air_entry["position"][0])
-    if ev.crack:
-        row["crack_pressure"] = float(ev.crack["pressure"])
     if ev.end:
-        row["end_pressure"] = float(ev.end["pressure"])
         row["end_reason"] = str(ev.end["reason"])
     row["left_mold"] = len(ev.left_mold)
     row["max_speed"] = float(ev.max_speed)
@@ -763,7 +753,7 @@ def statistics(
                 n=n,
                 median=float(np.median(values)) if n else math.nan,
                 mean=mean,
-                cv=float(np.std(values, ddof=1) / mean) if n >= 2 and mean != 0 else math.nan,
+                cv=observables.coefficient_of_variation(values),
                 min=float(np.min(values)) if n else math.nan,
                 max=float(np.max(values)) if n else math.nan,
             )

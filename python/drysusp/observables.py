@@ -71,6 +71,17 @@ def water_loss_at(pressure: np.ndarray, water_loss: np.ndarray, at: float) -> fl
     return value_at(pressure, water_loss, at)
 
 
+def coefficient_of_variation(values: Any) -> float:
+    """Sample standard deviation (n - 1) over |mean| of the finite ``values``; NaN for fewer than
+    two or a zero mean. The one definition the ensembles and the reproductions use."""
+    v = np.asarray(values, dtype=np.float64)
+    v = v[np.isfinite(v)]
+    if len(v) < 2:
+        return math.nan
+    mean = float(np.mean(v))
+    return float(np.std(v, ddof=1) / abs(mean)) if mean != 0 else math.nan
+
+
 def knee_pressure(
     pressure: np.ndarray,
     water_loss: np.ndarray,

@@ -121,6 +121,10 @@ class Check:
         }
 
 
+def _none_if_nan(x: float) -> float | None:
+    return x if math.isfinite(x) else None
+
+
 def _stats(values: Sequence[float]) -> dict[str, Any]:
     v = np.asarray([x for x in values if x is not None], dtype=np.float64)
     f = v[np.isfinite(v)]
@@ -132,7 +136,7 @@ def _stats(values: Sequence[float]) -> dict[str, Any]:
             median=float(np.median(f)),
             min=float(f.min()),
             max=float(f.max()),
-            cv=float(np.std(f, ddof=1) / abs(np.mean(f))) if len(f) > 1 and np.mean(f) else None,
+            cv=_none_if_nan(observables.coefficient_of_variation(f)),
         )
     else:
         out.update(median=None, min=None, max=None, cv=None)

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..observables import water_loss_at
 from .plan import LOSS_PRESSURE
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -46,12 +47,8 @@ def max_curve_difference(
     return float(np.max(np.abs(np.interp(grid, p_ref, w_ref) - np.interp(grid, p, w))))
 
 
-def loss_at(pressure: np.ndarray, loss: np.ndarray, at: float) -> float:
-    """Water loss (kg/m^2) at pressure ``at`` (Pa), linear along the curve; NaN if not reached."""
-    p, w = _monotone(np.asarray(pressure, float), np.asarray(loss, float))
-    if len(p) == 0 or at < p[0] or at > p[-1]:
-        return math.nan
-    return float(np.interp(at, p, w))
+#: Water loss (kg/m^2) when the pressure first reaches ``at`` (Pa): the observables' definition.
+loss_at = water_loss_at
 
 
 @dataclasses.dataclass(frozen=True)

@@ -7,6 +7,8 @@ import dataclasses
 import math
 from typing import Any
 
+from .. import observables
+
 #: Knobs in the order they appear in the table and the plot.
 KNOBS: tuple[str, ...] = (
     "beta",
@@ -21,7 +23,7 @@ KNOBS: tuple[str, ...] = (
 )
 
 #: The pressure at which the water loss is compared (the paper's Table 1 reads 40 kPa), Pa.
-LOSS_PRESSURE = 40e3
+LOSS_PRESSURE = observables.LOSS_PRESSURE
 
 
 @dataclasses.dataclass(frozen=True)
