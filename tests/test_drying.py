@@ -278,7 +278,7 @@ def test_cli_run_with_a_scene_file_and_show(tmp_path):
     out = tmp_path / "out"
     done = _cli("run", str(scene), "--out", str(out), "--no-progress", timeout=600)
     assert done.returncode == 0, done.stderr
-    assert "end:" in done.stdout and "air entry" in done.stdout
+    assert done.stdout.startswith("ended: ") and "air entry" in done.stdout
     assert (out / "curve.png").exists() and (out / "arrangement.png").exists()
     shown = _cli("show", str(out), "--out", str(tmp_path / "figs"), timeout=300)
     assert shown.returncode == 0, shown.stderr
