@@ -176,8 +176,9 @@ def test_balanced_loads_keep_every_particle_in_the_mold_where_the_caps_throw_the
 def test_a_touching_generated_specimen_warns_and_one_with_equilibrium_gaps_is_safe():
     material = ds.materials.fly_ash()
     touching = ds.Specimen.generate(0.5 * mm, 0.2 * mm, "4-32", 0.5, 50 * um, seed=1)
+    # At the paper's damping (the default "auto" takes the safe one itself).
     with pytest.warns(ds.EjectionWarning, match="damping"):
-        sim = ds.Simulation(touching, material)
+        sim = ds.Simulation(touching, material, damping=1e5)
     risk = sim.ejection_risk()
     assert risk and risk.safe_damping > 1e5 and risk.worst in risk.particles
     sim.step(3000)
@@ -185,7 +186,7 @@ def test_a_touching_generated_specimen_warns_and_one_with_equilibrium_gaps_is_sa
         "the warning was right: particles do leave"
     )
     with pytest.raises(ValueError, match="damping"):
-        ds.Simulation(touching, material, ejection_check="raise")
+        ds.Simulation(touching, material, damping=1e5, ejection_check="raise")
 
     spaced = ds.Specimen.generate(
         0.5 * mm, 0.2 * mm, "4-32", 0.4, 50 * um, seed=1, min_gap=1.5 * um

@@ -115,7 +115,12 @@ rewet_to_Pa = 15e3
         100.0,
         "full",
     )
-    assert o["curing"] == {"threshold": 30e3, "rewet_to": 15e3, "rewet_rate": 1e-4}
+    assert o["curing"] == {
+        "threshold": 30e3,
+        "rewet_to": 15e3,
+        "rewet_rate": 1e-4,
+        "relative_to_entry": False,
+    }
     assert scenefile.default()["drying"]["capillary_forces"] == "balanced"
     with pytest.raises(scenefile.SceneError, match="drying.control"):
         scenefile.parse('[drying]\ncontrol = "wind"\n')

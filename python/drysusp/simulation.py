@@ -186,31 +186,28 @@ class Simulation:
         if not auto and (isinstance(damping, (str, bool)) or not isinstance(damping, (int, float))):
             raise TypeError(f'damping: expected "auto" or a number (1/s), got {damping!r}')
 
-        def build(alpha: float) -> Any:
-            return _core.Simulation(
-                positions,
-                radii,
-                _positive_float(specimen.width, "width", "m"),
-                _positive_float(specimen.height, "height", "m"),
-                material,
-                names,
-                float(beta),
-                alpha,
-                threads,
-                skin=None if skin is None else float(skin),
-                time_step_rule=time_step_rule,
-                max_time_step=None if max_time_step is None else float(max_time_step),
-                stiffness_guard=bool(stiffness_guard),
-                travel_limit=float(travel_limit),
-            )
-
-        self._core = build(PAPER_DAMPING if auto else float(damping))
+        self._core = _core.Simulation(
+            positions,
+            radii,
+            _positive_float(specimen.width, "width", "m"),
+            _positive_float(specimen.height, "height", "m"),
+            material,
+            names,
+            float(beta),
+            PAPER_DAMPING if auto else float(damping),
+            threads,
+            skin=None if skin is None else float(skin),
+            time_step_rule=time_step_rule,
+            max_time_step=None if max_time_step is None else float(max_time_step),
+            stiffness_guard=bool(stiffness_guard),
+            travel_limit=float(travel_limit),
+        )
         #: The damping factor alpha of Eq. 9 the engine runs with, 1/s.
         self.damping = PAPER_DAMPING if auto else float(damping)
         if auto and "damping" in names:
             safe = self._core.ejection_risk()[4]
             if safe > PAPER_DAMPING:
-                self._core = build(safe)
+                self._core.set_damping(safe)
                 self.damping = safe
         self.material = material
         if ejection_check not in EJECTION_CHECKS:

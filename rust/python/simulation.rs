@@ -218,6 +218,10 @@ impl PySimulation {
             risk.worst.map_or((None, 0.0, 0.0), |(k, h, v)| (Some(k), h, v));
         (risk.particles, worst, above, speed, risk.safe_damping)
     }
+    /// Sets Eq. 9's damping factor alpha (1/s) for the steps from now on.
+    fn set_damping(&mut self, damping: f64) -> PyResult<()> {
+        self.engine.set_damping(damping).map_err(to_py_err)
+    }
     #[getter]
     fn effects(&self) -> Vec<&'static str> {
         self.engine.options().effects.names()

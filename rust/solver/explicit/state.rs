@@ -147,6 +147,13 @@ impl Engine {
         }
     }
 
+    /// Sets Eq. 9's damping factor alpha (1/s, >= 0) for the steps from now on.
+    pub fn set_damping(&mut self, alpha: f64) -> Result<()> {
+        crate::error::require_non_negative("damping", alpha, "1/s")?;
+        self.options.damping = alpha;
+        Ok(())
+    }
+
     /// Removes the external forces.
     pub fn clear_external_forces(&mut self) {
         if self.external.take().is_some() {
