@@ -131,45 +131,6 @@ fn friction_step_standard(c: &mut Criterion) {
     group.finish();
 }
 
-/// The exact law against its table (`forces::law_table`) on the relaxing standard specimen, one
-/// thread, alternating within one criterion run.
-fn force_evaluation_standard(c: &mut Criterion) {
-    const LONG: u64 = 100;
-    let packing = standard_specimen();
-    let n = packing.positions.len() as u64;
-    let material = Material::fly_ash();
-    let exact = drysusp::forces::InterparticleLaw::new(&material).expect("law");
-    let mut group = c.benchmark_group("force_evaluation_standard_specimen");
-    group.throughput(Throughput::Elements(LONG * n));
-    group
-        .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(5))
-        .sample_size(20);
-    for (name, law) in [("exact", exact.clone()), ("table", exact.tabulated())] {
-        let options = EngineOptions {
-            effects: Effects::relaxation(),
-            threads: Some(1),
-            damping: drysusp::drying::DEFAULT_RELAX_DAMPING,
-            beta: drysusp::drying::DEFAULT_RELAX_BETA,
-            ..Default::default()
-        };
-        let mut e = Engine::with_law(
-            &packing.positions,
-            &packing.radii,
-            packing.width,
-            &material,
-            law,
-            options,
-        )
-        .expect("valid scene");
-        e.step_n(200).expect("stable");
-        group.bench_with_input(BenchmarkId::new("law", name), &name, |b, _| {
-            b.iter(|| e.step_n(LONG).expect("stable"))
-        });
-    }
-    group.finish();
-}
-
 fn scaling(c: &mut Criterion) {
     let mut group = c.benchmark_group("relaxation_step_scaling_1_thread");
     group
@@ -193,7 +154,6 @@ criterion_group!(
     relaxation_step,
     relaxation_step_standard,
     friction_step_standard,
-    force_evaluation_standard,
     scaling
 );
 criterion_main!(benches);

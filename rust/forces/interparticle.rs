@@ -164,8 +164,6 @@ pub struct InterparticleLaw {
     vertex_offset_per_r: f64,
     vertex_lift_per_r2: f64,
     inv_taper: f64,
-    /// The mapped law as a table (`force_evaluation = "table"`); `None`: evaluated exactly.
-    table: Option<Box<crate::forces::law_table::LawTable>>,
 }
 
 impl InterparticleLaw {
@@ -200,7 +198,6 @@ impl InterparticleLaw {
             vertex_offset_per_r: 0.0,
             vertex_lift_per_r2: 0.0,
             inv_taper: if m.cutoff_taper > 0.0 { 1.0 / m.cutoff_taper } else { 0.0 },
-            table: None,
         };
         if law.to_3d_gap(transition) <= 0.0 {
             return Err(Error::invalid(
@@ -254,23 +251,6 @@ impl InterparticleLaw {
         (f, df)
     }
 
-    /// The same law with the mapped branch read from a table (`forces::law_table`), built once
-    /// here: within 1e-9 of the size of the law's terms, without an `exp` or a division.
-    pub fn tabulated(&self) -> Self {
-        let (hamaker, prefactor, debye) = (self.hamaker, self.prefactor, self.debye);
-        let table = crate::forces::law_table::LawTable::new(
-            self.to_3d_gap(self.transition),
-            self.to_3d_gap(self.taper_start),
-            |b| resultant_3d(b, 1.0, hamaker, prefactor, debye),
-        );
-        InterparticleLaw { table: Some(Box::new(table)), ..self.clone() }
-    }
-
-    /// Whether the mapped branch is read from a table.
-    pub fn is_tabulated(&self) -> bool {
-        self.table.is_some()
-    }
-
     /// Vertex (a_pS, F_pS) of the Eq. 5 parabola for effective radius `r_eff`, from equal value
     /// and slope at the transition point a_t: a_pS = a_t + F'(a_t) / (2 f_p),
     /// F_pS = F(a_t) + F'(a_t)^2 / (4 f_p).
@@ -315,13 +295,7 @@ impl InterparticleLaw {
         } else if a >= self.taper_start {
             self.tapered(a, r_eff)
         } else if a >= self.transition {
-            match &self.table {
-                Some(table) => {
-                    let (g, slope) = table.eval(self.to_3d_gap(a));
-                    (g * r_eff, slope * self.gap_scale * r_eff)
-                }
-                None => self.mapped(a, r_eff),
-            }
+            self.mapped(a, r_eff)
         } else {
             self.parabola(a, r_eff)
         }

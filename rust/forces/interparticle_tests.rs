@@ -405,36 +405,3 @@ proptest! {
         }
     }
 }
-
-#[test]
-fn the_tabulated_law_is_within_1e_9_of_the_size_of_its_terms() {
-    for m in [
-        fly(),
-        cement(),
-        Material { mapping: Mapping::Shift, ..fly() },
-        Material { equilibrium_distance: 3.0e-6, ..fly() },
-    ] {
-        let exact = InterparticleLaw::new(&m).unwrap();
-        let table = exact.tabulated();
-        assert!(table.is_tabulated() && !exact.is_tabulated());
-        let (lo, hi) = (exact.transition(), exact.taper_start());
-        let (mut worst, mut worst_slope) = (0.0_f64, 0.0_f64);
-        for k in 0..=20_011 {
-            let a = lo + (hi - lo) * k as f64 / 20_011.0;
-            let b = exact.to_3d_gap(a);
-            let size = exact.vdw_3d(b, 1.0).0.abs() + exact.electrostatic_3d(b, 1.0).0.abs();
-            let (f, df) = exact.force(a, 1.0);
-            let (ft, dft) = table.force(a, 1.0);
-            worst = worst.max((ft - f).abs() / size);
-            let slope_size = exact.vdw_3d(b, 1.0).1.abs() + exact.electrostatic_3d(b, 1.0).1.abs();
-            worst_slope = worst_slope.max((dft - df).abs() / (slope_size * exact.gap_scale));
-        }
-        eprintln!("{:?}: value {worst:e}, slope {worst_slope:e}", m.mapping);
-        assert!(worst < 1e-9, "value error {worst:e} of the terms' size");
-        assert!(worst_slope < 1e-5, "slope error {worst_slope:e}");
-        // Outside the table the law is the exact one: the parabola and beyond the cutoff.
-        for a in [0.5 * lo, lo - 1e-9, exact.cutoff(), 2.0 * exact.cutoff()] {
-            assert_eq!(table.force(a, 3e-6), exact.force(a, 3e-6));
-        }
-    }
-}

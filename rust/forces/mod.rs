@@ -7,6 +7,5 @@ pub mod faces;
 pub mod friction;
 pub mod gravity;
 pub mod interparticle;
-pub mod law_table;
 
 pub use interparticle::InterparticleLaw;
