@@ -287,7 +287,7 @@ def _output_overrides(args: argparse.Namespace, config: dict[str, Any]) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from . import scenefile
-    from .scene import Scene
+    from .scene import Scene, resume_config
 
     try:
         if args.resume is not None:
@@ -324,30 +324,6 @@ def _run(args: argparse.Namespace) -> int:
             print(f"wrote {path}")
     print(f"results in {out}")
     return 130 if run.metadata.get("status") == "interrupted" else 0
-
-
-def resume_config(directory: str | pathlib.Path) -> dict[str, Any]:
-    """The scene table of the run in ``directory`` (its ``metadata.json``), for resuming it."""
-    import json
-
-    from . import io, scenefile
-
-    path = pathlib.Path(directory) / "metadata.json"
-    try:
-        metadata = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError as exc:
-        raise FileNotFoundError(
-            f"resume: {str(path)!r} not found: {str(directory)!r} is not a results directory"
-        ) from exc
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise io.ResultsError(f"{path}: corrupt: {exc}") from exc
-    config = metadata.get("scene_file") if isinstance(metadata, dict) else None
-    if not isinstance(config, dict):
-        raise io.ResultsError(
-            f"{path}: the run was not built from a scene file; resume it with "
-            "Scene.run(out=..., resume=True) and the same scene"
-        )
-    return scenefile.validate(config)
 
 
 def _show(args: argparse.Namespace) -> int:

@@ -415,7 +415,7 @@ def _local_cluster_config() -> Any:
     return dask.config.set(config)
 
 
-class _Cluster:
+class Cluster:
     """A Dask client: a new LocalCluster of worker processes, or an existing scheduler."""
 
     def __init__(
@@ -571,7 +571,7 @@ def ensemble(
         "grid": grid_values,
         "members": [_member_record(m) for m in members],
     }
-    if stored is not None and json.loads(json.dumps(plan, default=io._json_default)) != stored:
+    if stored is not None and json.loads(json.dumps(plan, default=io.json_default)) != stored:
         raise EnsembleError(
             f"out: {str(directory)!r} holds an ensemble of another scene, seeds or grid; resume it with the "
             f"same ones (or none), or choose another directory"
@@ -592,7 +592,7 @@ def ensemble(
     status = "finished"
     # The plan is written once a cluster is there (a scheduler that cannot be reached leaves no
     # ensemble behind that only --resume could reuse).
-    cluster = _Cluster(workers, scheduler, len(todo), threads_per_member) if todo else None
+    cluster = Cluster(workers, scheduler, len(todo), threads_per_member) if todo else None
     (directory / "members").mkdir(exist_ok=True)
     io.write_json(plan_path, plan)
     if cluster is not None:

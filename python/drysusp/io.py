@@ -79,11 +79,12 @@ def _atomic_write_bytes(path: pathlib.Path, data: bytes) -> None:
 def write_json(path: pathlib.Path, obj: Any) -> None:
     """Writes JSON atomically (temporary file, then rename)."""
     _atomic_write_bytes(
-        path, json.dumps(obj, indent=2, sort_keys=True, default=_json_default).encode()
+        path, json.dumps(obj, indent=2, sort_keys=True, default=json_default).encode()
     )
 
 
-def _json_default(obj: Any) -> Any:
+def json_default(obj: Any) -> Any:
+    """``json.dumps``'s ``default``: numpy scalars and arrays as plain numbers and lists."""
     if isinstance(obj, np.generic):
         return obj.item()
     if isinstance(obj, np.ndarray):

@@ -1287,7 +1287,7 @@ def _verdict(
         "matplotlib": matplotlib.__version__,
     }
     # Plain JSON types (numpy scalars become floats and bools) for the caller and the file alike.
-    verdict = json.loads(json.dumps(verdict, default=io._json_default))
+    verdict = json.loads(json.dumps(verdict, default=io.json_default))
     io.write_json(where / "verdict.json", verdict)
     return verdict
 
@@ -1405,10 +1405,10 @@ def run(
         raise ReproduceError("workers: give either workers or scheduler, not both")
     cluster = None
     if scheduler is None:
-        from .ensemble import _Cluster, available_cores
+        from .ensemble import Cluster, available_cores
 
         # The ensemble runner's local cluster, started once: every case's ensemble joins it.
-        cluster = _Cluster(workers, None, available_cores(), None)
+        cluster = Cluster(workers, None, available_cores(), None)
         scheduler = cluster.cluster.scheduler_address
     try:
         return _run_targets(names, out, seeds, quick, scheduler, progress, vary)

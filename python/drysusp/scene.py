@@ -735,6 +735,28 @@ class Scene:
             writer.set_events(Events(**core.events()))
 
 
+def resume_config(directory: str | pathlib.Path) -> dict[str, Any]:
+    """The scene table of the run in ``directory`` (its ``metadata.json``), for resuming it."""
+    from . import io
+
+    path = pathlib.Path(directory) / "metadata.json"
+    try:
+        metadata = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError as exc:
+        raise FileNotFoundError(
+            f"resume: {str(path)!r} not found: {str(directory)!r} is not a results directory"
+        ) from exc
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise io.ResultsError(f"{path}: corrupt: {exc}") from exc
+    config = metadata.get("scene_file") if isinstance(metadata, dict) else None
+    if not isinstance(config, dict):
+        raise io.ResultsError(
+            f"{path}: the run was not built from a scene file; resume it with "
+            "Scene.run(out=..., resume=True) and the same scene"
+        )
+    return scenefile.validate(config)
+
+
 def resume(
     directory: str | pathlib.Path,
     progress: bool = True,
@@ -749,9 +771,7 @@ def resume(
     table; for another, use ``Scene.run(out=directory, resume=True)`` with the same scene). The
     output settings may be changed (None: those of the stopped run).
     """
-    from . import cli, scenefile
-
-    config = cli.resume_config(directory)
+    config = resume_config(directory)
     output = config.setdefault("output", {})
     for key, value in (
         ("checkpoint_every_s", checkpoint_every_s),

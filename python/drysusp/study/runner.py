@@ -166,7 +166,7 @@ def accuracy(
     if workers is not None or scheduler is not None:
         from .. import ensemble
 
-        cluster = ensemble._Cluster(workers, scheduler, len(jobs), None)
+        cluster = ensemble.Cluster(workers, scheduler, len(jobs), None)
         metadata["where"] = cluster.where
         futures = [
             cluster.client.submit(
