@@ -152,7 +152,7 @@ def test_the_cases_of_all_targets_run_once_each_costliest_first(monkeypatch, tmp
             gate.wait(timeout=30)
         return [case.label], []
 
-    monkeypatch.setattr(reproduce, "_run_case", fake_run_case)
+    monkeypatch.setattr(reproduce.runner, "_run_case", fake_run_case)
     shared = _fake_cases("shared", width=0.5e-3)
     plans = {
         "a": shared,
@@ -180,7 +180,7 @@ def test_one_scene_under_two_labels_runs_once_in_one_directory(monkeypatch, tmp_
         calls.append(directory)
         return [case.label], []
 
-    monkeypatch.setattr(reproduce, "_run_case", fake_run_case)
+    monkeypatch.setattr(reproduce.runner, "_run_case", fake_run_case)
     plans = {"a": _fake_cases("first"), "b": _fake_cases("second")}
     got = {
         name: (runs, dirs)
@@ -197,7 +197,7 @@ def test_a_failing_case_stops_the_call_with_its_error(monkeypatch, tmp_path) -> 
     def fake_run_case(case, out, scheduler, progress, priority=0):
         raise RuntimeError(f"case {case.label} broke")
 
-    monkeypatch.setattr(reproduce, "_run_case", fake_run_case)
+    monkeypatch.setattr(reproduce.runner, "_run_case", fake_run_case)
     plans = {"a": _fake_cases("x")}
     with pytest.raises(RuntimeError, match="case x broke"):
         list(reproduce._run_plans(plans, tmp_path, "tcp://none", False))
