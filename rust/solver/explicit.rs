@@ -21,7 +21,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::forces::damping::{damped_velocity, dissipated_energy};
-use crate::forces::faces::face_potential;
+use crate::forces::faces::{face_action, face_potential};
 use crate::forces::gravity::{buoyant_weight, gravity_potential};
 use crate::forces::InterparticleLaw;
 use crate::material::Material;

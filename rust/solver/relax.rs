@@ -185,6 +185,16 @@ pub fn force_ratio(engine: &Engine, pair: f64) -> f64 {
     }
 }
 
+/// The force the unbalanced force is related to, N: the largest pair force, or where no two
+/// particles interact (a lone particle, or a few far apart) the largest face force, so that a
+/// particle at rest on the bottom meets the criterion too (its pair reference is 0).
+fn reference_force(engine: &Engine) -> f64 {
+    match engine.max_pair_force() {
+        f if f > 0.0 => f,
+        _ => engine.max_face_force(),
+    }
+}
+
 /// A relaxation that can be advanced in pieces (so a caller can check for Ctrl-C in between).
 #[derive(Debug, Clone)]
 pub struct Relaxation {
@@ -256,7 +266,7 @@ impl Relaxation {
     /// At most `budget` more steps; `Some(report)` once converged or at the step limit.
     pub fn advance(&mut self, engine: &mut Engine, budget: u64) -> Result<Option<RelaxReport>> {
         if self.initial_pair_force.is_none() {
-            self.initial_pair_force = Some(engine.max_pair_force());
+            self.initial_pair_force = Some(reference_force(engine));
         }
         engine.in_pool(|engine| self.advance_here(engine, budget))
     }
@@ -326,7 +336,7 @@ impl Relaxation {
 
     fn ratio(&self, engine: &Engine) -> f64 {
         let reference = match self.options.force_reference {
-            ForceReference::Current => engine.max_pair_force(),
+            ForceReference::Current => reference_force(engine),
             ForceReference::Initial => self.initial_pair_force.unwrap_or(0.0),
         };
         force_ratio(engine, reference)

@@ -567,3 +567,24 @@ fn bad_options_are_rejected_with_the_parameter_name() {
         Err(Error::InvalidInput { .. })
     ));
 }
+
+#[test]
+fn a_lone_particle_on_the_bottom_relaxes_against_its_face_force() {
+    // No pair force to relate the unbalanced force to: the largest face force is the reference.
+    let m = Material::fly_ash();
+    let r = 5e-6;
+    let opts = options(&["faces", "gravity", "damping"]);
+    let mut e = Engine::new(&[V2::new(0.2e-3, r + 1.0e-6)], &[r], 0.4e-3, &m, opts).unwrap();
+    let report = relax(
+        &mut e,
+        RelaxOptions {
+            displacement_tolerance: 1e-12,
+            force_tolerance: 1e-3,
+            max_steps: 200_000,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(report.outcome, RelaxOutcome::Converged, "{report:?}");
+    assert!(e.max_face_force() > 0.0 && report.force_ratio < 1e-3);
+}

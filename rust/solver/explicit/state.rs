@@ -227,6 +227,17 @@ impl Engine {
             .fold(0.0, f64::max)
     }
 
+    /// Largest magnitude of the face force on a particle, N (0 without the faces effect).
+    pub fn max_face_force(&self) -> f64 {
+        if !self.options.effects.faces {
+            return 0.0;
+        }
+        let p = &self.particles;
+        (0..p.len())
+            .map(|i| face_action(&self.law, p.position[i], p.radius[i], self.width).force.norm())
+            .fold(0.0, f64::max)
+    }
+
     /// Largest magnitude of the resultant non-damping force on a particle, N.
     pub fn max_unbalanced_force(&self) -> f64 {
         self.force_summary.force_max
