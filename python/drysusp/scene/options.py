@@ -1,0 +1,87 @@
+"""The scene's option names, defaults and checks that several parts share: the defaults
+from the core, the curing and time-scale options, the physics options a restart file must match."""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+from .. import _core
+
+#: The scene's default options, defined once in the Rust core (``_core.scene_defaults``).
+
+
+_DEFAULTS = _core.scene_defaults()
+DEFAULT_RECORD_AT = tuple(_DEFAULTS["record_at"])
+FRONT_UPDATES = ("every_step", "every_k_steps", "displacement")
+CAPILLARY_FORCES = ("balanced", "full", "pressure_only")
+CONTROLS = ("pressure", "evaporation")
+#: 0.5 kg/m^2/h in kg/m^2/s, a typical laboratory drying rate.
+DEFAULT_EVAPORATION_RATE = _DEFAULTS["evaporation_rate"]
+#: Water added while rewetting, kg/m^2/s (fogging: a few seconds bring the pressure down).
+DEFAULT_REWET_RATE = _DEFAULTS["curing_rewet_rate"]
+RELAX_METHODS = ("damped", "fire", "damped_then_fire")
+#: Default wall time between two restart files, s.
+DEFAULT_CHECKPOINT_EVERY_S = 10.0
+#: Steps per relaxation call between two chances to write a restart file.
+RELAX_BUDGET = 2000
+#: Scene options that change no number: a run may resume with other values.
+OUTPUT_OPTIONS = ("threads", "checkpoint_every_s", "checkpoint_every_steps", "movie_every_pa")
+SOLVERS = ("explicit", "implicit")
+
+
+def unrelaxed_message(report: dict[str, Any]) -> str:
+    """What a relaxation that stopped unconverged means for the run that follows it."""
+    nan = float("nan")
+    return (
+        f"relaxation: not converged ({report.get('outcome')} after {report.get('steps')} steps, "
+        f"force ratio {report.get('force_ratio', nan):.2e} against "
+        f"{report.get('force_tolerance', nan):.0e}, last displacement "
+        f"{report.get('displacement', nan):.2e} m against "
+        f"{report.get('displacement_tolerance', nan):.0e} m): the drying starts from a state "
+        "that is not relaxed; raise relax_max_steps or use relax_method='fire'"
+    )
+
+
+def _curing_from_table(table: dict[str, Any]) -> dict[str, Any] | None:
+    """The ``curing`` option from a scene file's ``[curing]`` table: the thresholds in Pa, or,
+    where ``threshold_of_entry`` is set (> 0), as fractions of the front's next entry pressure."""
+    if not table["enabled"]:
+        return None
+    relative = table["threshold_of_entry"] > 0
+    return {
+        "threshold": table["threshold_of_entry"] if relative else table["threshold_Pa"],
+        "rewet_to": table["rewet_to_of_entry"] if relative else table["rewet_to_Pa"],
+        "rewet_rate": table["rewet_rate_kg_per_m2_s"],
+        "relative_to_entry": relative,
+    }
+
+
+def _time_acceleration(value: Any) -> float | str:
+    """``time_acceleration`` as the scene keeps it: "auto" or a number (real s per pseudo s)."""
+    if value is None or value == "auto":
+        return "auto"
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(
+            f'time_acceleration: expected "auto" or a number (real s per pseudo s), got {value!r}'
+        )
+    return float(value)
+
+
+def _physics_options(options: dict[str, Any]) -> dict[str, Any]:
+    """The options that decide the numbers, as JSON would return them."""
+    kept = {k: v for k, v in options.items() if k not in OUTPUT_OPTIONS}
+    return dict(json.loads(json.dumps(kept)))
+
+
+def _optional_interval(name: str, value: Any, unit: str) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
+        raise ValueError(
+            f"{name}: must be None or a finite number >= 0 {unit} (0 = off), got {value!r}"
+        )
+    if not math.isfinite(value):
+        raise ValueError(f"{name}: must be finite, got {value!r}")
+    return float(value) if value > 0 else None
