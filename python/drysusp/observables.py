@@ -71,6 +71,34 @@ def water_loss_at(pressure: np.ndarray, water_loss: np.ndarray, at: float) -> fl
     return value_at(pressure, water_loss, at)
 
 
+#: The per-run quantities an ensemble summarises (name, unit): keys of :func:`summary`.
+SUMMARY_QUANTITIES: tuple[tuple[str, str], ...] = (
+    ("water_loss_at_40kPa", "kg/m^2"),
+    ("breach_pressure", "Pa"),
+    ("knee_pressure", "Pa"),
+    ("air_entry_pressure", "Pa"),
+    ("crack_pressure", "Pa"),
+    ("end_pressure", "Pa"),
+)
+
+
+def is_finite_number(value: Any) -> bool:
+    """A finite int or float (not a bool, not None): a value a statistic counts."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def pressure_ordered(pressure: np.ndarray, loss: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A curve's rows sorted by pressure (stable), a repeated pressure keeping its last value:
+    the curve as a function of pressure, for comparing and drawing curves."""
+    pressure, loss = np.asarray(pressure, float), np.asarray(loss, float)
+    if len(pressure) == 0:
+        return pressure, loss
+    order = np.argsort(pressure, kind="stable")
+    p, w = pressure[order], loss[order]
+    keep = np.append(p[1:] != p[:-1], True)
+    return p[keep], w[keep]
+
+
 def coefficient_of_variation(values: Any) -> float:
     """Sample standard deviation (n - 1) over |mean| of the finite ``values``; NaN for fewer than
     two or a zero mean. The one definition the ensembles and the reproductions use."""

@@ -29,14 +29,7 @@ RESERVED_KEYS = {
 }
 
 #: Quantities of a member, in summary order: (name, unit).
-QUANTITIES: tuple[tuple[str, str], ...] = (
-    ("water_loss_at_40kPa", "kg/m^2"),
-    ("breach_pressure", "Pa"),
-    ("knee_pressure", "Pa"),
-    ("air_entry_pressure", "Pa"),
-    ("crack_pressure", "Pa"),
-    ("end_pressure", "Pa"),
-)
+QUANTITIES = observables.SUMMARY_QUANTITIES
 
 STATISTICS: tuple[str, ...] = ("n", "median", "mean", "cv", "min", "max")
 

@@ -48,8 +48,7 @@ def _header(name: str, unit: str) -> str:
     return f"{name} [{unit}]" if unit else name
 
 
-def _finite(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+_finite = observables.is_finite_number
 
 
 def _json_row(row: Mapping[str, Any]) -> dict[str, Any]:

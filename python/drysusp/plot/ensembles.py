@@ -24,7 +24,7 @@ def ensemble_curves(ensemble: Ensemble, ax: Axes | None = None) -> Axes:
     least to the most water loss. The median and band run up to the lowest end pressure of the
     point's members. Returns the Axes.
     """
-    from ..study.metrics import _monotone
+    from ..observables import pressure_ordered
 
     ax = _axes(ax, (6.0, 4.5))
     members = ensemble.curves()
@@ -33,7 +33,7 @@ def ensemble_curves(ensemble: Ensemble, ax: Axes | None = None) -> Axes:
         ids = [r["id"] for r in ensemble.rows if int(r["point"]) == point and r["id"] in members]
         if not ids:
             continue
-        tidy = [_monotone(*members[i]) for i in ids]
+        tidy = [pressure_ordered(*members[i]) for i in ids]
         for p, w in tidy:
             ax.plot(w, p / 1e3, color=color, lw=0.6, alpha=0.35)
         top = min(p[-1] for p, _ in tidy)
@@ -75,7 +75,8 @@ def ensemble_events(ensemble: Ensemble, fig: Figure | None = None) -> Figure:
     end pressures, per grid point: one panel per quantity (figure-level: returns the Figure)."""
     from matplotlib.ticker import MaxNLocator
 
-    from ..ensemble import QUANTITIES, _finite
+    from ..observables import SUMMARY_QUANTITIES as QUANTITIES
+    from ..observables import is_finite_number as _finite
 
     fig = _figure(fig, (3.2 * len(QUANTITIES), 3.0))
     axes = fig.subplots(1, len(QUANTITIES))

@@ -21,8 +21,6 @@ def accuracy_pareto(table: StudyTable, fig: Figure | None = None) -> Figure:
     Left: largest water-loss difference (kg/m^2); right: |air-entry error| (kPa). The dashed
     line is the seed-to-seed scatter. Figure-level: returns the Figure.
     """
-    from ..study.plan import KNOBS
-
     fig = _figure(fig, (11.0, 4.5))
     axes = fig.subplots(1, 2)
     ref = table.reference
@@ -33,7 +31,7 @@ def accuracy_pareto(table: StudyTable, fig: Figure | None = None) -> Figure:
     )
     for ax, (name, scale, label) in zip(axes, measures):
         floor = math.inf
-        for knob in KNOBS:
+        for knob in table.plan.knobs:  # the knobs the study varied, in its order
             rows = [r for r in table.select(knob) if r["status"] == "ok" and math.isfinite(r[name])]
             if not rows:
                 continue

@@ -20,9 +20,7 @@ reachable here, as ``drysusp.study.<name>``. The command line is in :mod:`drysus
 
 from __future__ import annotations
 
-import argparse
-from typing import Any
-
+from .cli import add_cli
 from .metrics import Outcome, compare, loss_at, max_curve_difference
 from .metrics import _monotone as _monotone  # private, used by the ensemble curves
 from .plan import (
@@ -57,14 +55,3 @@ __all__ = [
     "scheme_options",
     "standard_plan",
 ]
-
-
-def add_cli(subparsers: Any) -> argparse.ArgumentParser:
-    """Registers ``study accuracy ...`` on ``subparsers`` (:func:`drysusp.cli.add_study_cli`).
-
-    The parser sets ``func``: call ``args.func(args)``, which runs the study and returns the exit
-    status (0 done, 130 stopped by Ctrl-C).
-    """
-    from ..cli import add_study_cli
-
-    return add_study_cli(subparsers)

@@ -9,21 +9,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..observables import water_loss_at
+from ..observables import pressure_ordered, water_loss_at
 from .plan import LOSS_PRESSURE
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..results import Run
 
 
-def _monotone(pressure: np.ndarray, loss: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    # Curve rows come in pressure order; a repeated pressure (the closing row) keeps its last value.
-    if len(pressure) == 0:
-        return pressure, loss
-    order = np.argsort(pressure, kind="stable")
-    p, w = pressure[order], loss[order]
-    keep = np.append(p[1:] != p[:-1], True)
-    return p[keep], w[keep]
+_monotone = pressure_ordered
 
 
 def max_curve_difference(

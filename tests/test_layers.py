@@ -1,0 +1,111 @@
+"""The Python package has no import cycle, function-local imports and all (type-only imports
+under TYPE_CHECKING aside), and no module over 600 lines (docs/architecture.md)."""
+
+from __future__ import annotations
+
+import ast
+import pathlib
+
+import drysusp
+
+ROOT = pathlib.Path(drysusp.__file__).parent
+
+
+def _module_name(path: pathlib.Path) -> tuple[str, list[str]]:
+    parts = path.relative_to(ROOT).with_suffix("").parts
+    package = list(parts[:-1])
+    name = ".".join(parts[:-1]) if parts[-1] == "__init__" else ".".join(parts)
+    return name or "drysusp", package
+
+
+def _imports(path: pathlib.Path, package: list[str]) -> set[tuple[str, tuple[str, ...]]]:
+    """(module imported from, names imported) of every relative import."""
+    found: set[tuple[str, tuple[str, ...]]] = set()
+
+    def visit(node: ast.AST) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.If) and "TYPE_CHECKING" in ast.unparse(child.test):
+                continue
+            if isinstance(child, ast.ImportFrom) and child.level >= 1:
+                base = package[: len(package) - (child.level - 1)] if child.level > 1 else package
+                module = base + (child.module.split(".") if child.module else [])
+                found.add((".".join(module) or "drysusp", tuple(a.name for a in child.names)))
+            visit(child)
+
+    visit(ast.parse(path.read_text(encoding="utf-8")))
+    return found
+
+
+def _graph() -> dict[str, set[str]]:
+    """Module -> the modules it imports. ``from pkg import sub`` is an edge to the submodule
+    ``pkg.sub`` (a package's ``__init__`` runs before any of its modules in any case). The top
+    package, ``drysusp/__init__.py``, is the public API over all the others and no node here:
+    a module that takes ``__version__`` or the compiled ``_core`` from it depends on nothing of
+    the others."""
+    imports = {}
+    for path in ROOT.rglob("*.py"):
+        name, package = _module_name(path)
+        imports[name] = _imports(path, package)
+    graph: dict[str, set[str]] = {}
+    for name, found in imports.items():
+        edges = set()
+        for module, names in found:
+            subs = {f"{module}.{n}" if module != "drysusp" else n for n in names}
+            subs &= imports.keys()
+            edges |= subs if subs else {module}
+        graph[name] = {e for e in edges if e in imports and e not in (name, "drysusp")}
+    graph.pop("drysusp", None)
+    return graph
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    found: list[list[str]] = []
+
+    def strong(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph[v]:
+            if w not in index:
+                strong(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            strong(v)
+    return found
+
+
+def test_no_import_cycle_even_through_local_imports():
+    graph = _graph()
+    assert len(graph) > 30 and "reproduce.runner" in graph
+    assert _cycles(graph) == []
+
+
+def test_the_cycle_check_can_fail():
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": set()}) == [["a", "b", "c"]]
+
+
+def test_no_module_over_600_lines():
+    long = {
+        p.relative_to(ROOT).as_posix(): n
+        for p in ROOT.rglob("*.py")
+        if (n := len(p.read_text(encoding="utf-8").splitlines())) > 600
+    }
+    assert long == {}
