@@ -61,6 +61,55 @@ fn spatial_order(positions: &[V2], radii: &[f64], cutoff: f64) -> Vec<usize> {
     order
 }
 
+/// Rejects engine options outside their ranges, naming the option.
+fn check_options(options: &EngineOptions) -> Result<()> {
+    if !(options.beta > 0.0 && options.beta <= 1.0) {
+        return Err(Error::invalid(
+            "beta",
+            format!("must lie in (0, 1] (Eq. 8), got {}", options.beta),
+        ));
+    }
+    crate::error::require_non_negative("damping", options.damping, "1/s")?;
+    if let Some(s) = options.skin {
+        crate::error::require_positive("skin", s, "m")?;
+    }
+    if !(options.travel_limit.is_finite() && options.travel_limit >= 0.0) {
+        return Err(Error::invalid(
+            "travel_limit",
+            format!(
+                "must be a finite fraction >= 0 of the transition distance (0 = off), got {}",
+                options.travel_limit
+            ),
+        ));
+    }
+    if let Some(t) = options.max_time_step {
+        crate::error::require_positive("max_time_step", t, "s")?;
+    }
+    Ok(())
+}
+
+/// The engine's own pool: `threads` workers, or without a count one of rayon's default size
+/// (so steps can run inside it, see `in_pool`); one thread needs no pool.
+fn engine_pool(threads: Option<usize>) -> Result<Option<Arc<rayon::ThreadPool>>> {
+    let build = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map(Arc::new)
+            .map_err(|e| Error::invalid("threads", format!("cannot start {n} threads: {e}")))
+    };
+    match threads {
+        Some(0) => {
+            Err(Error::invalid("threads", "must be at least 1 (or None for rayon's default)"))
+        }
+        Some(n) => build(n).map(Some),
+        None => match rayon::current_num_threads() {
+            n if n > 1 => build(n).map(Some),
+            _ => Ok(None),
+        },
+    }
+}
+
 pub struct Engine {
     particles: Particles,
     law: InterparticleLaw,
@@ -119,52 +168,8 @@ impl Engine {
         options: EngineOptions,
     ) -> Result<Self> {
         crate::error::require_positive("width", width, "m")?;
-        if !(options.beta > 0.0 && options.beta <= 1.0) {
-            return Err(Error::invalid(
-                "beta",
-                format!("must lie in (0, 1] (Eq. 8), got {}", options.beta),
-            ));
-        }
-        crate::error::require_non_negative("damping", options.damping, "1/s")?;
-        if let Some(s) = options.skin {
-            crate::error::require_positive("skin", s, "m")?;
-        }
-        if !(options.travel_limit.is_finite() && options.travel_limit >= 0.0) {
-            return Err(Error::invalid(
-                "travel_limit",
-                format!(
-                    "must be a finite fraction >= 0 of the transition distance (0 = off), got {}",
-                    options.travel_limit
-                ),
-            ));
-        }
-        if let Some(t) = options.max_time_step {
-            crate::error::require_positive("max_time_step", t, "s")?;
-        }
-        let pool = match options.threads {
-            None => None,
-            Some(0) => {
-                return Err(Error::invalid(
-                    "threads",
-                    "must be at least 1 (or None for rayon's default)",
-                ))
-            }
-            Some(n) => {
-                Some(Arc::new(rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(
-                    |e| Error::invalid("threads", format!("cannot start {n} threads: {e}")),
-                )?))
-            }
-        };
-        // Without a thread count, a dedicated pool of rayon's default size (so steps can run
-        // inside it, see `in_pool`); one thread needs no pool.
-        let pool = match (pool, rayon::current_num_threads()) {
-            (None, n) if n > 1 => {
-                Some(Arc::new(rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(
-                    |e| Error::invalid("threads", format!("cannot start {n} threads: {e}")),
-                )?))
-            }
-            (p, _) => p,
-        };
+        check_options(&options)?;
+        let pool = engine_pool(options.threads)?;
         let threads = pool.as_ref().map_or(1, |p| p.current_num_threads());
         // Validate in input order (errors name the input index), then store in spatial order.
         Particles::new(positions, radii, material)?;
