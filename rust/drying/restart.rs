@@ -70,6 +70,49 @@ impl DryingRun {
         w.f64(self.next_curve_pressure);
         w.opt_u64(self.last_row_step);
         w.f64s(&self.record_queue);
+        self.write_events(w);
+        self.write_programme(w);
+        w.u64(TAG);
+        Ok(())
+    }
+
+    /// Puts this run (just built by [`DryingRun::new`] from the same inputs and options, at the
+    /// relaxed positions the file holds) into the saved state.
+    pub fn read_state(&mut self, r: &mut Reader<'_>) -> Result<()> {
+        r.expect(TAG, "drying")?;
+        let n = self.radii.len();
+        self.initial_positions = r.v2s()?;
+        self.engine.read_state(r)?;
+        self.start_time = r.f64()?;
+        self.start_steps = r.u64()?;
+        self.pressure = r.f64()?;
+        self.front = if r.bool()? { Some(Front::read_state(r)?) } else { None };
+        self.front_positions = r.v2s()?;
+        if self.initial_positions.len() != n || self.front_positions.len() != n {
+            return Err(invalid("inconsistent: particle counts differ"));
+        }
+        self.opening = crate::cracks::OpeningReference::new(
+            &self.initial_positions,
+            &self.radii,
+            self.engine.width(),
+            self.cutoff,
+        )?;
+        self.front_pressure = r.f64()?;
+        self.steps_since_front = r.u64()?;
+        self.next_curve_pressure = r.f64()?;
+        self.last_row_step = r.opt_u64()?;
+        self.record_queue = r.f64s()?;
+        self.read_events(r, n)?;
+        self.read_programme(r)?;
+        r.expect(TAG, "drying")?;
+        self.rows.clear();
+        self.snapshots.clear();
+        self.frames.clear();
+        Ok(())
+    }
+
+    /// The events so far (entries, end, refills, departures, breach, gaps) for a restart file.
+    fn write_events(&self, w: &mut Writer) {
         w.len(self.entries.len());
         for e in &self.entries {
             entry_event_out(w, &e.event);
@@ -122,6 +165,10 @@ impl DryingRun {
                 }
             }
         }
+    }
+
+    /// The evaporation programme's state (schedule, rewetting, jumps) and the movie's schedule.
+    fn write_programme(&self, w: &mut Writer) {
         w.f64(self.schedule.0);
         w.f64(self.schedule.1);
         w.f64(self.schedule.2);
@@ -148,36 +195,10 @@ impl DryingRun {
         w.opt_f64(self.movie_every);
         w.f64(self.next_frame_pressure);
         w.opt_u64(self.last_frame_step);
-        w.u64(TAG);
-        Ok(())
     }
 
-    /// Puts this run (just built by [`DryingRun::new`] from the same inputs and options, at the
-    /// relaxed positions the file holds) into the saved state.
-    pub fn read_state(&mut self, r: &mut Reader<'_>) -> Result<()> {
-        r.expect(TAG, "drying")?;
-        let n = self.radii.len();
-        self.initial_positions = r.v2s()?;
-        self.engine.read_state(r)?;
-        self.start_time = r.f64()?;
-        self.start_steps = r.u64()?;
-        self.pressure = r.f64()?;
-        self.front = if r.bool()? { Some(Front::read_state(r)?) } else { None };
-        self.front_positions = r.v2s()?;
-        if self.initial_positions.len() != n || self.front_positions.len() != n {
-            return Err(invalid("inconsistent: particle counts differ"));
-        }
-        self.opening = crate::cracks::OpeningReference::new(
-            &self.initial_positions,
-            &self.radii,
-            self.engine.width(),
-            self.cutoff,
-        )?;
-        self.front_pressure = r.f64()?;
-        self.steps_since_front = r.u64()?;
-        self.next_curve_pressure = r.f64()?;
-        self.last_row_step = r.opt_u64()?;
-        self.record_queue = r.f64s()?;
+    /// Reads what [`DryingRun::write_events`] wrote, for `n` particles.
+    fn read_events(&mut self, r: &mut Reader<'_>, n: usize) -> Result<()> {
         self.entries = (0..r.len(80)?)
             .map(|_| {
                 Ok(Entry {
@@ -250,6 +271,11 @@ impl DryingRun {
         };
         self.first_gap = read_gap()?;
         self.first_deep_gap = read_gap()?;
+        Ok(())
+    }
+
+    /// Reads what [`DryingRun::write_programme`] wrote.
+    fn read_programme(&mut self, r: &mut Reader<'_>) -> Result<()> {
         self.schedule = (r.f64()?, r.f64()?, r.f64()?);
         let rewetting = r.bool()?;
         let state = (r.f64()?, r.f64()?, r.f64()?);
@@ -274,10 +300,6 @@ impl DryingRun {
         let _saved_every = r.opt_f64()?;
         self.next_frame_pressure = r.f64()?;
         self.last_frame_step = r.opt_u64()?;
-        r.expect(TAG, "drying")?;
-        self.rows.clear();
-        self.snapshots.clear();
-        self.frames.clear();
         Ok(())
     }
 
