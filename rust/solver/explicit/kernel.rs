@@ -80,6 +80,22 @@ impl UpdateSummary {
         external_work: 0.0,
         failure: None,
     };
+
+    /// `self` followed by the next chunk `s` (sums in chunk order; the first failure kept).
+    pub(super) fn merge(mut self, s: &UpdateSummary) -> UpdateSummary {
+        self.step_max_squared = self.step_max_squared.max(s.step_max_squared);
+        self.speed_max_squared = self.speed_max_squared.max(s.speed_max_squared);
+        self.drift_top_squared = keep_top_two(
+            keep_top_two(self.drift_top_squared, s.drift_top_squared[0]),
+            s.drift_top_squared[1],
+        );
+        self.dissipated += s.dissipated;
+        self.external_work += s.external_work;
+        if self.failure.is_none() {
+            self.failure = s.failure;
+        }
+        self
+    }
 }
 
 pub(super) struct ForceInputs<'a> {

@@ -268,33 +268,10 @@ impl Engine {
             (Some(pl), true) => pl.install(work),
             _ => work(),
         };
-        let mut total = UpdateSummary::EMPTY;
-        for s in &summaries {
-            total.step_max_squared = total.step_max_squared.max(s.step_max_squared);
-            total.speed_max_squared = total.speed_max_squared.max(s.speed_max_squared);
-            total.drift_top_squared = keep_top_two(
-                keep_top_two(total.drift_top_squared, s.drift_top_squared[0]),
-                s.drift_top_squared[1],
-            );
-            total.dissipated += s.dissipated;
-            total.external_work += s.external_work;
-            if total.failure.is_none() {
-                total.failure = s.failure;
-            }
-        }
+        // Chunk by chunk in chunk order: the same sums for any thread count.
+        let total = summaries.iter().fold(UpdateSummary::EMPTY, UpdateSummary::merge);
         if let Some((i, moved)) = total.failure {
-            let limit = (MAX_STEP_FRACTION_OF_RADIUS * self.particles.radius[i]).min(step_limit);
-            return Err(Error::simulation(
-                "displacement",
-                Some(self.particles.id[i] as usize),
-                Some(self.stats.steps + 1),
-                format!(
-                    "the particle would move {moved:e} m in one step (dt = {dt:e} s), more than the allowed \
-                     {limit:e} m (a quarter of its radius or half the neighbour skin): the forces are too \
-                     large for the time step; reduce beta or check the inputs. The state of step {} is kept",
-                    self.stats.steps
-                ),
-            ));
+            return Err(self.displacement_error(i, moved, dt, step_limit));
         }
         std::mem::swap(&mut self.particles.position, &mut self.position_next);
         std::mem::swap(&mut self.particles.velocity, &mut self.velocity_next);
@@ -314,6 +291,22 @@ impl Engine {
         }
         self.compute_forces_after_step(dt);
         Ok(())
+    }
+
+    /// The error of a step that would move particle `i` (storage index) by `moved` (m).
+    fn displacement_error(&self, i: usize, moved: f64, dt: f64, step_limit: f64) -> Error {
+        let limit = (MAX_STEP_FRACTION_OF_RADIUS * self.particles.radius[i]).min(step_limit);
+        Error::simulation(
+            "displacement",
+            Some(self.particles.id[i] as usize),
+            Some(self.stats.steps + 1),
+            format!(
+                "the particle would move {moved:e} m in one step (dt = {dt:e} s), more than the allowed \
+                 {limit:e} m (a quarter of its radius or half the neighbour skin): the forces are too \
+                 large for the time step; reduce beta or check the inputs. The state of step {} is kept",
+                self.stats.steps
+            ),
+        )
     }
 
     /// `n` steps; stops at the first failure with the state of the last finished step.
