@@ -194,6 +194,25 @@ pub(super) fn events_dict<'py>(
     d.set_item("end", end.transpose()?)?;
     let entries: PyResult<Vec<_>> = run.entries().iter().map(|e| entry_dict(py, e)).collect();
     d.set_item("entries", entries?)?;
+    set_water_events(py, &d, run)?;
+    d.set_item("max_speed", run.max_speed())?;
+    let breach = run.breach().map(|b| {
+        let e = PyDict::new(py);
+        e.set_item("pressure", b.pressure)?;
+        e.set_item("step", b.step)?;
+        e.set_item("depth", b.depth)?;
+        e.set_item("position", (b.position.x, b.position.y))?;
+        Ok::<_, PyErr>(e)
+    });
+    d.set_item("breach", breach.transpose()?)?;
+    d.set_item("first_gap", run.first_gap().map(|g| gap_event_dict(py, g)).transpose()?)?;
+    d.set_item("first_deep_gap", run.first_deep_gap().map(|g| gap_event_dict(py, g)).transpose()?)?;
+    set_programme_events(py, &d, run)?;
+    Ok(d)
+}
+
+/// The refills and the particles that left the mold, as lists of dicts.
+fn set_water_events(py: Python<'_>, d: &Bound<'_, PyDict>, run: &DryingRun) -> PyResult<()> {
     let refills: PyResult<Vec<_>> = run
         .refills()
         .iter()
@@ -221,18 +240,11 @@ pub(super) fn events_dict<'py>(
         })
         .collect();
     d.set_item("left_mold", left?)?;
-    d.set_item("max_speed", run.max_speed())?;
-    let breach = run.breach().map(|b| {
-        let e = PyDict::new(py);
-        e.set_item("pressure", b.pressure)?;
-        e.set_item("step", b.step)?;
-        e.set_item("depth", b.depth)?;
-        e.set_item("position", (b.position.x, b.position.y))?;
-        Ok::<_, PyErr>(e)
-    });
-    d.set_item("breach", breach.transpose()?)?;
-    d.set_item("first_gap", run.first_gap().map(|g| gap_event_dict(py, g)).transpose()?)?;
-    d.set_item("first_deep_gap", run.first_deep_gap().map(|g| gap_event_dict(py, g)).transpose()?)?;
+    Ok(())
+}
+
+/// The evaporation programme's rewets and Haines jumps, as lists of dicts.
+fn set_programme_events(py: Python<'_>, d: &Bound<'_, PyDict>, run: &DryingRun) -> PyResult<()> {
     let rewets: PyResult<Vec<_>> = run
         .rewets()
         .iter()
@@ -259,5 +271,5 @@ pub(super) fn events_dict<'py>(
         })
         .collect();
     d.set_item("jumps", jumps?)?;
-    Ok(d)
+    Ok(())
 }
