@@ -58,7 +58,6 @@ impl Engine {
         let external_on = self.external.is_some();
         let parallel = self.parallel;
         let pool = self.pool.clone();
-        let n = self.particles.len();
         let per_particle_rule = self.options.time_step_rule == TimeStepRule::PerParticle;
         let empty: [V2; 0] = [];
         let Engine {
@@ -147,22 +146,28 @@ impl Engine {
             (Some(p), true) => p.install(work),
             _ => work(),
         };
-        if recompute_pairs {
-            self.stats.pair_evaluations += self.neighbors.pairs.len() as u64;
-        }
         if let (true, Some(f)) = (frictional, &mut self.friction) {
             self.dissipated += f.commit();
         }
-        self.stats.force_computations += 1;
-        self.stats.face_evaluations += summary.face_evaluations;
-        if effects.gravity {
-            self.stats.gravity_evaluations += n as u64;
-        }
-        if external_on {
-            self.stats.external_force_applications += n as u64;
-        }
+        self.count_pass(&summary, recompute_pairs, external_on);
         self.force_summary = summary;
         self.dt = self.time_step_for(&summary);
+    }
+
+    /// The work counters of one force pass.
+    fn count_pass(&mut self, summary: &ForceSummary, pairs: bool, external: bool) {
+        let n = self.particles.len() as u64;
+        if pairs {
+            self.stats.pair_evaluations += self.neighbors.pairs.len() as u64;
+        }
+        self.stats.force_computations += 1;
+        self.stats.face_evaluations += summary.face_evaluations;
+        if self.options.effects.gravity {
+            self.stats.gravity_evaluations += n;
+        }
+        if external {
+            self.stats.external_force_applications += n;
+        }
     }
 
     pub(super) fn time_step_for(&self, s: &ForceSummary) -> f64 {
