@@ -43,6 +43,34 @@ fn progress_dict<'py>(py: Python<'py>, p: &RelaxProgress) -> PyResult<Bound<'py,
     Ok(d)
 }
 
+/// The loading programme from the binding's arguments: `(control, evaporation rate kg/m^2/s,
+/// ramp rate Pa/s)`, the time scale (None: "auto"), curing `(threshold, rewet_to, rewet_rate,
+/// relative_to_entry)`, time_max s, and the specimen's `(height m, film m, water density kg/m^3)`.
+fn programme(
+    (control, evaporation_rate, rate): (&str, f64, f64),
+    time_acceleration: Option<f64>,
+    curing: Option<(f64, f64, f64, bool)>,
+    time_max: Option<f64>,
+    specimen: (f64, f64, f64),
+) -> PyResult<Programme> {
+    Ok(Programme {
+        control: crate::scene::control(control, evaporation_rate)?,
+        time_acceleration: crate::scene::time_acceleration(
+            time_acceleration,
+            control,
+            specimen,
+            (evaporation_rate, rate),
+        ),
+        curing: curing.map(|(threshold, rewet_to, rewet_rate, relative_to_entry)| Curing {
+            threshold,
+            rewet_to,
+            rewet_rate,
+            relative_to_entry,
+        }),
+        time_max,
+    })
+}
+
 #[pymethods]
 impl PyDryingRun {
     #[new]
@@ -121,42 +149,31 @@ impl PyDryingRun {
         };
         let positions = vectors(&positions, "positions")?;
         let radii: Vec<f64> = radii.as_array().to_vec();
-        let drying =
-            DryingOptions {
-                rate,
-                p_max,
-                front_update: crate::scene::front_update(
-                    front_update,
-                    front_every_k_steps,
-                    front_displacement,
-                )?,
-                capillary: capillary_forces.parse()?,
-                curve_every,
-                record_at,
-                height,
-                film,
-                programme: Programme {
-                    control: crate::scene::control(control, evaporation_rate)?,
-                    time_acceleration: crate::scene::time_acceleration(
-                        time_acceleration,
-                        control,
-                        (height, film, material.inner.density_water),
-                        (evaporation_rate, rate),
-                    ),
-                    curing: curing.map(|(threshold, rewet_to, rewet_rate, relative_to_entry)| {
-                        Curing { threshold, rewet_to, rewet_rate, relative_to_entry }
-                    }),
-                    time_max,
-                },
-            };
+        let drying = DryingOptions {
+            rate,
+            p_max,
+            front_update: crate::scene::front_update(
+                front_update,
+                front_every_k_steps,
+                front_displacement,
+            )?,
+            capillary: capillary_forces.parse()?,
+            curve_every,
+            record_at,
+            height,
+            film,
+            programme: programme(
+                (control, evaporation_rate, rate),
+                time_acceleration,
+                curing,
+                time_max,
+                (height, film, material.inner.density_water),
+            )?,
+        };
         let engine = EngineOptions {
             effects: Effects::from_names(&effects)?,
-            beta,
-            damping,
-            threads,
-            skin,
             time_step_rule: time_step_rule.parse()?,
-            ..EngineOptions::default()
+            ..EngineOptions { beta, damping, threads, skin, ..EngineOptions::default() }
         };
         let relaxation =
             RelaxationOptions { damping: relax_damping, beta: relax_beta, ..Default::default() };
