@@ -38,6 +38,22 @@ pub fn dissipated_energy(
     alpha * mass * mid.norm_squared() * h
 }
 
+/// [`damped_velocity`] for a disk's spin w (rad/s) under a torque (N m), with Eq. 9's damping
+/// acting on spin as on translation (alpha I w).
+#[inline]
+pub fn damped_spin(spin: f64, torque: f64, inverse_inertia: f64, alpha: f64, h: f64) -> f64 {
+    let half = 0.5 * alpha * h;
+    ((1.0 - half) * spin + h * inverse_inertia * torque) / (1.0 + half)
+}
+
+/// [`dissipated_energy`] for spin: the damping torque at the mid-point spin times the angle
+/// turned at it, J.
+#[inline]
+pub fn spin_dissipated_energy(alpha: f64, inertia: f64, before: f64, after: f64, h: f64) -> f64 {
+    let mid = 0.5 * (before + after);
+    alpha * inertia * mid * mid * h
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -17,7 +17,6 @@
 use std::sync::Arc;
 
 use nalgebra::Vector2;
-use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::forces::damping::{damped_velocity, dissipated_energy};

@@ -416,10 +416,14 @@ class Scene:
     def time_scale(self) -> float:
         """The time scale the run takes, real s per pseudo s (``time_acceleration``, "auto"
         resolved by the core)."""
+        given = self.options["time_acceleration"]
+        return self._time_scale(None if given == "auto" else float(given))
+
+    def _time_scale(self, given: float | None) -> float:
+        # The core resolves the scale (None: "auto") from the specimen and the rates.
         o = self.options
-        given = o["time_acceleration"]
         return _core.time_acceleration(
-            None if given == "auto" else float(given),
+            given,
             o["control"],
             self.specimen.height,
             self.specimen.film,
@@ -434,15 +438,7 @@ class Scene:
         o = self.options
         if o["control"] != "evaporation" or o["time_acceleration"] == "auto":
             return
-        auto = _core.time_acceleration(
-            None,
-            "evaporation",
-            self.specimen.height,
-            self.specimen.film,
-            self.material.density_water,
-            o["evaporation_rate"],
-            o["rate"],
-        )
+        auto = self._time_scale(None)
         factor = auto / float(o["time_acceleration"])
         if factor > _core.COSTLY_TIME_SCALE_FACTOR:
             warnings.warn(

@@ -12,6 +12,7 @@
 //! inside Coulomb's limit unchanged, bit for bit), so a restored engine rebuilds the same forces.
 
 use super::*;
+use crate::forces::damping::{damped_spin, spin_dissipated_energy};
 use crate::forces::faces::face_gaps;
 use crate::forces::friction::{
     coulomb_limit, moment_of_inertia, slip_rate, spring_energy, tangential_update,
@@ -100,15 +101,12 @@ impl Friction {
     /// The spin update of one step (Eq. 9's damping acts on spin as on translation); returns the
     /// energy the damping removed, J.
     pub(super) fn spin_step(&mut self, alpha: f64, h: f64) -> f64 {
-        let half = 0.5 * alpha * h;
         let mut dissipated = 0.0;
         for i in 0..self.spin.len() {
             let w = self.spin[i];
-            let w_new = ((1.0 - half) * w + h * self.inverse_inertia[i] * self.sums[i].torque)
-                / (1.0 + half);
+            let w_new = damped_spin(w, self.sums[i].torque, self.inverse_inertia[i], alpha, h);
             if alpha > 0.0 {
-                let mid = 0.5 * (w + w_new);
-                dissipated += alpha * self.inertia[i] * mid * mid * h;
+                dissipated += spin_dissipated_energy(alpha, self.inertia[i], w, w_new, h);
             }
             self.spin_next[i] = w_new;
         }
@@ -136,10 +134,13 @@ impl Friction {
     ) -> (f64, f64) {
         let mut kinetic = 0.0;
         for i in 0..self.spin.len() {
-            let damp = 0.5 * alpha * half;
-            let w = ((1.0 - damp) * self.spin[i]
-                + half * self.inverse_inertia[i] * self.sums[i].torque)
-                / (1.0 + damp);
+            let w = damped_spin(
+                self.spin[i],
+                self.sums[i].torque,
+                self.inverse_inertia[i],
+                alpha,
+                half,
+            );
             kinetic += 0.5 * self.inertia[i] * w * w;
         }
         let mut stored = 0.0;

@@ -302,6 +302,24 @@ pub(super) fn balanced_parts(pair_starts: &[u32], parts: usize) -> Vec<usize> {
     starts
 }
 
+/// Runs `run` over the parts of a force pass, in parallel or not, and merges their summaries
+/// (max, min and counts: the same for any split).
+pub(super) fn reduce_parts<T: Send>(
+    parallel: bool,
+    parts: impl Iterator<Item = T>,
+    run: impl Fn(T) -> ForceSummary + Sync + Send,
+) -> ForceSummary {
+    if parallel {
+        parts
+            .collect::<Vec<_>>()
+            .into_par_iter()
+            .map(run)
+            .reduce(|| ForceSummary::EMPTY, ForceSummary::merge)
+    } else {
+        parts.map(run).fold(ForceSummary::EMPTY, ForceSummary::merge)
+    }
+}
+
 /// One part of the particles: (first index, forces), (first index, pair sums).
 pub(super) type PartOf<'a> = ((usize, &'a mut [V2]), (usize, &'a mut [PairSum]));
 

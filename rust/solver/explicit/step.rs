@@ -104,15 +104,7 @@ impl Engine {
                     .into_iter()
                     .zip(split_at_starts(part_starts, pair_sums))
                     .zip(fparts);
-                if parallel {
-                    parts
-                        .collect::<Vec<_>>()
-                        .into_par_iter()
-                        .map(run)
-                        .reduce(|| ForceSummary::EMPTY, ForceSummary::merge)
-                } else {
-                    parts.map(run).fold(ForceSummary::EMPTY, ForceSummary::merge)
-                }
+                reduce_parts(parallel, parts, run)
             } else if recompute_pairs {
                 // One part per thread: its pair sums, then its particles' totals (no barrier
                 // between the two). The summary's max, min and counts do not depend on the split.
@@ -125,15 +117,7 @@ impl Engine {
                 let parts = split_at_starts(part_starts, force)
                     .into_iter()
                     .zip(split_at_starts(part_starts, pair_sums));
-                if parallel {
-                    parts
-                        .collect::<Vec<_>>()
-                        .into_par_iter()
-                        .map(run)
-                        .reduce(|| ForceSummary::EMPTY, ForceSummary::merge)
-                } else {
-                    parts.map(run).fold(ForceSummary::EMPTY, ForceSummary::merge)
-                }
+                reduce_parts(parallel, parts, run)
             } else {
                 chunked_pair(parallel, force, pair_sums, PARTICLE_CHUNK, |start, forces, sums| {
                     kernel(&inputs, start, sums, forces)
