@@ -198,8 +198,7 @@ def test_the_curing_example_keeps_air_out_at_a_quick_size(seed):
     entry pressure (0.8 and 0.4) keep air out for 300 s of real time, while the same scene
     uncured lets it in (measured at 68.7 and 56.6 kPa for seeds 1 and 2)."""
     config = scenefile.load(str(pathlib.Path(__file__).parents[1] / "benches" / "curing.toml"))
-    for table, values in scenefile.QUICK_OVERRIDES.items():
-        config[table].update(values)
+    scenefile.make_quick(config)
     config["specimen"]["seed"] = seed
     config["drying"]["time_max_s"] = 300.0
     cured = ds.Scene.from_config(scenefile.validate(config)).run(progress=False)

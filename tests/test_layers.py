@@ -109,3 +109,46 @@ def test_no_module_over_600_lines():
         if (n := len(p.read_text(encoding="utf-8").splitlines())) > 600
     }
     assert long == {}
+
+
+#: The package's layers, bottom first (docs/architecture.md, "Layers"). A module imports only
+#: from its own package or from a lower layer: the drawing layer takes arrays and rows, the
+#: objects with a ``plot`` method sit above it, the workflows above the single run.
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("units", "io", "observables", "forces", "materials", "simulation", "config"),
+    ("scenefile",),
+    ("plot",),
+    ("specimen", "front", "plotting", "results"),
+    ("scene", "movie"),
+    ("ensemble",),
+    ("study", "reproduce"),
+    ("cli",),
+    ("__main__",),
+)
+
+
+def _layer_of(module: str) -> int:
+    package = module.split(".")[0]
+    for level, names in enumerate(LAYERS):
+        if package in names:
+            return level
+    raise AssertionError(f"{module}: in no layer of LAYERS; add it to docs/architecture.md too")
+
+
+def _upward_edges(graph: dict[str, set[str]]) -> list[tuple[str, str]]:
+    return sorted(
+        (m, e)
+        for m, edges in graph.items()
+        for e in edges
+        if m.split(".")[0] != e.split(".")[0] and _layer_of(e) >= _layer_of(m)
+    )
+
+
+def test_imports_go_only_downward_through_the_layers():
+    graph = _graph()
+    assert {m.split(".")[0] for m in graph} == {p for names in LAYERS for p in names}
+    assert _upward_edges(graph) == []
+
+
+def test_the_layer_check_can_fail():
+    assert _upward_edges({"plot": {"results"}, "results": {"plot"}}) == [("plot", "results")]

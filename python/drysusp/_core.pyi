@@ -293,6 +293,8 @@ __all__ += [
 ]
 
 DEFAULT_RELAX_BETA: float
+MATERIAL_FLOAT_PARAMETERS: list[str]
+MATERIAL_MAPPINGS: list[str]
 DEFAULT_RELAX_DAMPING: float
 
 @final
@@ -305,44 +307,7 @@ class DryingRun:
         height: float,
         film: float,
         material: Material,
-        *,
-        effects: list[str],
-        beta: float,
-        damping: float,
-        threads: int | None,
-        skin: float | None,
-        time_step_rule: str,
-        relax_damping: float,
-        relax_beta: float,
-        rate: float,
-        p_max: float,
-        front_update: str,
-        front_every_k_steps: int,
-        front_displacement: float,
-        capillary_forces: str,
-        curve_every: float,
-        record_at: list[float],
-        control: str = "pressure",
-        evaporation_rate: float = 0.0,
-        time_acceleration: float | None = None,
-        curing: tuple[float, float, float, bool] | None = None,
-        time_max: float | None = None,
-        solver: str = "explicit",
-        implicit_increment: float = 500.0,
-        implicit_adaptive: bool = True,
-        implicit_max_increment: float = 2000.0,
-        implicit_min_increment: float = 7.8125,
-        implicit_displacement_tolerance: float = 1e-3,
-        implicit_force_tolerance: float = 1e-3,
-        implicit_max_iterations: int = 200,
-        implicit_stiffness: str = "secant",
-        implicit_line_search: bool = True,
-        implicit_linear_solver: str = "cg",
-        implicit_force_reference: str = "initial",
-        implicit_displacement_floor: float = 1e-8,
-        implicit_fallback: str = "fire",
-        implicit_fallback_steps: int = 100000,
-        movie_every: float | None = None,
+        options: dict[str, object] | None = None,
     ) -> DryingRun: ...
     def relax(
         self,

@@ -234,8 +234,7 @@ def _run(args: argparse.Namespace) -> int:
         else:
             config = scenefile.load(args.scene) if args.scene else scenefile.default()
             if args.quick:
-                for table, values in scenefile.QUICK_OVERRIDES.items():
-                    config[table].update(values)
+                scenefile.make_quick(config)
         _output_overrides(args, config)
         config = scenefile.validate(config)
         from . import io

@@ -16,6 +16,7 @@ import sys
 from typing import Any
 
 from . import _core
+from .config import AUTO_OR_FLOAT, CORE_DEFAULTS, file_schema
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -23,12 +24,11 @@ else:  # Python 3.10: the same parser as the tomli package (a dependency there)
     import tomli as tomllib
 
 # Each key: (type, default, unit, check). check is "positive", "non_negative", "fraction",
-# "beta", "count", or a tuple of allowed strings.
-# The defaults of the scene's options are the Rust core's (``_core.scene_defaults``).
-_D = _core.scene_defaults()
-
-#: The kind of a key that takes "auto" or a number.
-AUTO_OR_FLOAT = "auto or a number"
+# "beta", "count", or a tuple of allowed strings. The option tables ([solver], [relaxation],
+# [implicit], [drying], [output]) come from the one table of scene options, drysusp.config, with
+# the core's defaults; the specimen, the material and curing are the scene file's own.
+_D = CORE_DEFAULTS
+_OPTION_TABLES = file_schema()
 
 SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
     "specimen": {
@@ -43,104 +43,9 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
     "material": {
         "preset": (str, "fly_ash", "", ("fly_ash", "cement_paste")),
     },
-    "solver": {
-        "beta": (float, _D["beta"], "", "beta"),
-        "damping_per_s": (float, _D["damping"], "1/s", "non_negative"),
-        "threads": (int, 0, "0 = all cores", "non_negative"),
-        "gravity": (bool, _D["gravity"], "", None),
-        "scheme": (str, _D["solver"], "", ("explicit", "implicit")),
-    },
-    "relaxation": {
-        "max_steps": (int, _D["relax_max_steps"], "steps", "count"),
-        "damping_per_s": (float, _D["relax_damping"], "1/s", "non_negative"),
-        "beta": (float, _D["relax_beta"], "", "beta"),
-        "displacement_tolerance_m": (
-            float,
-            _D["relax_displacement_tolerance"],
-            "m per step",
-            "positive",
-        ),
-        "force_tolerance": (
-            float,
-            _D["relax_force_tolerance"],
-            "fraction of the largest pair force",
-            "positive",
-        ),
-        "method": (str, _D["relax_method"], "", ("damped", "fire", "damped_then_fire")),
-    },
-    # The implicit scheme (solver.scheme = "implicit"; docs/implicit.md).
-    "implicit": {
-        "increment_Pa": (float, _D["implicit_increment"], "Pa", "positive"),
-        "adaptive": (bool, _D["implicit_adaptive"], "", None),
-        "max_increment_Pa": (float, _D["implicit_max_increment"], "Pa", "positive"),
-        "min_increment_Pa": (float, _D["implicit_min_increment"], "Pa", "positive"),
-        "displacement_tolerance": (
-            float,
-            _D["implicit_displacement_tolerance"],
-            "last / first iteration's largest displacement",
-            "positive",
-        ),
-        "force_tolerance": (
-            float,
-            _D["implicit_force_tolerance"],
-            "largest unbalanced / largest member force",
-            "positive",
-        ),
-        "max_iterations": (int, _D["implicit_max_iterations"], "iterations per attempt", "count"),
-        "stiffness": (str, _D["implicit_stiffness"], "", ("secant", "tangent")),
-        "line_search": (bool, _D["implicit_line_search"], "", None),
-        "linear_solver": (str, _D["implicit_linear_solver"], "", ("cg", "cholesky")),
-        "force_reference": (str, _D["implicit_force_reference"], "", ("initial", "current")),
-        "displacement_floor_m": (
-            float,
-            _D["implicit_displacement_floor"],
-            "m per iteration",
-            "non_negative",
-        ),
-        "fallback": (str, _D["implicit_fallback"], "", ("fire", "none")),
-        "fallback_steps": (int, _D["implicit_fallback_steps"], "FIRE steps per attempt", "count"),
-    },
-    "drying": {
-        "rate_Pa_per_s": (float, _D["rate"], "Pa/s", "positive"),
-        "p_max_Pa": (float, _D["p_max"], "Pa", "positive"),
-        "record_at_Pa": (
-            list,
-            _D["record_at"],
-            "Pa",
-            None,
-        ),
-        "front_update": (
-            str,
-            _D["front_update"],
-            "",
-            ("every_step", "every_k_steps", "displacement"),
-        ),
-        "front_every_k_steps": (int, _D["front_every_k_steps"], "steps", "count"),
-        "front_displacement_m": (float, _D["front_displacement"], "m", "positive"),
-        "capillary_forces": (
-            str,
-            _D["capillary_forces"],
-            "",
-            ("balanced", "full", "pressure_only"),
-        ),
-        "curve_every_Pa": (float, _D["curve_every"], "Pa", "positive"),
-        "control": (str, _D["control"], "", ("pressure", "evaporation")),
-        "evaporation_rate_kg_per_m2_s": (float, _D["evaporation_rate"], "kg/m^2/s", "positive"),
-        # "auto": the scale that makes evaporation control cost what the ramp costs.
-        "time_acceleration": (
-            AUTO_OR_FLOAT,
-            _D["time_acceleration"],
-            "real s per pseudo s",
-            "positive",
-        ),
-        "time_max_s": (float, 0.0, "s (0 = none)", "non_negative"),
-    },
+    **{table: _OPTION_TABLES[table] for table in ("solver", "relaxation", "implicit", "drying")},
     # Restart files and movie frames (docs/restart.md); they change no result.
-    "output": {
-        "checkpoint_every_s": (float, 10.0, "wall s (0 = off)", "non_negative"),
-        "checkpoint_every_steps": (int, 0, "steps (0 = off)", "non_negative"),
-        "movie_every_Pa": (float, 0.0, "Pa (0 = no movie)", "non_negative"),
-    },
+    "output": _OPTION_TABLES["output"],
     "curing": {
         "enabled": (bool, False, "", None),
         "threshold_Pa": (float, 40e3, "Pa", "positive"),
@@ -152,30 +57,14 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
     },
 }
 
-MATERIAL_FLOAT_KEYS = (
-    "hamaker",
-    "zeta",
-    "electrolyte_concentration",
-    "valence",
-    "permittivity",
-    "temperature",
-    "density_solid",
-    "density_water",
-    "surface_tension",
-    "gravity",
-    "f_p",
-    "equilibrium_distance",
-    "transition_distance",
-    "cutoff",
-    "cutoff_taper",
-    "friction",
-    "tangential_stiffness_ratio",
-)
-MATERIAL_STRING_KEYS = {"mapping": ("scale", "shift")}
+#: The material parameters a scene file takes besides ``preset``: the core's names.
+MATERIAL_FLOAT_KEYS = tuple(_core.MATERIAL_FLOAT_PARAMETERS)
+MATERIAL_STRING_KEYS = {"mapping": tuple(_core.MATERIAL_MAPPINGS)}
 
 DEFAULT_SCENE_TOML = """\
 # The paper's Fig. 4 case: 2 mm x 0.2 mm, 4-32 um, 50 % particle area, 50 um bleeding film,
-# fly-ash material, pressure ramp 1e5 kPa/s.
+# fly-ash material. Every other key takes its default (drysusp.scenefile.SCHEMA): the pressure
+# ramp of 1e5 kPa/s to 100 kPa, the paper's beta and damping, the default relaxation.
 [specimen]
 width_m = 2.0e-3
 height_m = 0.2e-3
@@ -186,28 +75,6 @@ seed = 1
 
 [material]
 preset = "fly_ash"
-
-[solver]
-beta = 0.1
-damping_per_s = 1.0e5
-threads = 0
-gravity = true
-
-[relaxation]
-max_steps = 200000
-damping_per_s = 2.0e6
-beta = 0.2
-displacement_tolerance_m = 1.0e-9
-force_tolerance = 1.0e-3
-
-[drying]
-rate_Pa_per_s = 1.0e8
-p_max_Pa = 100.0e3
-record_at_Pa = [0.0, 4.0e3, 10.0e3, 15.0e3, 20.0e3, 25.0e3, 30.0e3, 35.0e3, 40.0e3, 45.0e3, 50.0e3, 54.0e3, 55.0e3, 56.0e3]
-front_update = "every_k_steps"
-front_every_k_steps = 10
-capillary_forces = "balanced"
-curve_every_Pa = 250.0
 """
 
 # --quick: a small specimen that runs in seconds, otherwise the same physics.
@@ -334,7 +201,11 @@ def load(path: str) -> dict[str, dict[str, Any]]:
 def default(quick: bool = False) -> dict[str, dict[str, Any]]:
     """The embedded default scene (the paper's Fig. 4 case), or its small ``--quick`` version."""
     scene = parse(DEFAULT_SCENE_TOML, "default scene")
-    if quick:
-        for table, values in QUICK_OVERRIDES.items():
-            scene[table].update(values)
+    return make_quick(scene) if quick else scene
+
+
+def make_quick(scene: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """``scene`` with :data:`QUICK_OVERRIDES` (``--quick``: the small specimen), in place."""
+    for table, values in QUICK_OVERRIDES.items():
+        scene[table].update(values)
     return scene

@@ -8,10 +8,9 @@ use pyo3::types::{PyBytes, PyDict};
 
 use super::material::PyMaterial;
 use super::records::{events_dict, frame_dict, rows_array, snapshot_dict};
+use super::scene_options::scene_options;
 use super::to_py_err;
-use crate::drying::{Curing, DryingOptions, Programme};
-use crate::scene::{RelaxationOptions, SceneOptions, SceneRun, Solver};
-use crate::solver::explicit::{Effects, EngineOptions};
+use crate::scene::SceneRun;
 use crate::solver::implicit::ImplicitOptions;
 use crate::solver::relax::{RelaxOptions, RelaxProgress};
 
@@ -43,141 +42,24 @@ fn progress_dict<'py>(py: Python<'py>, p: &RelaxProgress) -> PyResult<Bound<'py,
     Ok(d)
 }
 
-/// The loading programme from the binding's arguments: `(control, evaporation rate kg/m^2/s,
-/// ramp rate Pa/s)`, the time scale (None: "auto"), curing `(threshold, rewet_to, rewet_rate,
-/// relative_to_entry)`, time_max s, and the specimen's `(height m, film m, water density kg/m^3)`.
-fn programme(
-    (control, evaporation_rate, rate): (&str, f64, f64),
-    time_acceleration: Option<f64>,
-    curing: Option<(f64, f64, f64, bool)>,
-    time_max: Option<f64>,
-    specimen: (f64, f64, f64),
-) -> PyResult<Programme> {
-    Ok(Programme {
-        control: crate::scene::control(control, evaporation_rate)?,
-        time_acceleration: crate::scene::time_acceleration(
-            time_acceleration,
-            control,
-            specimen,
-            (evaporation_rate, rate),
-        ),
-        curing: curing.map(|(threshold, rewet_to, rewet_rate, relative_to_entry)| Curing {
-            threshold,
-            rewet_to,
-            rewet_rate,
-            relative_to_entry,
-        }),
-        time_max,
-    })
-}
-
 #[pymethods]
 impl PyDryingRun {
     #[new]
-    #[pyo3(signature = (positions, radii, width, height, film, material, *, effects, beta, damping, threads,
-        skin, time_step_rule, relax_damping, relax_beta, rate, p_max, front_update, front_every_k_steps, front_displacement,
-        capillary_forces, curve_every, record_at, control = "pressure", evaporation_rate = 0.0, time_acceleration = None,
-        curing = None, time_max = None, solver="explicit", implicit_increment=500.0, implicit_adaptive=true,
-        implicit_max_increment=2000.0, implicit_min_increment=7.8125, implicit_displacement_tolerance=1e-3,
-        implicit_force_tolerance=1e-3, implicit_max_iterations=200, implicit_stiffness="secant", implicit_line_search=true,
-        implicit_linear_solver="cg", implicit_force_reference="initial", implicit_displacement_floor=1e-8,
-        implicit_fallback="fire", implicit_fallback_steps=100000,
-        movie_every=None))]
+    #[pyo3(signature = (positions, radii, width, height, film, material, options=None))]
     fn new(
+        py: Python<'_>,
         positions: PyReadonlyArray2<'_, f64>,
         radii: PyReadonlyArray1<'_, f64>,
         width: f64,
         height: f64,
         film: f64,
         material: &PyMaterial,
-        effects: Vec<String>,
-        beta: f64,
-        damping: f64,
-        threads: Option<usize>,
-        skin: Option<f64>,
-        time_step_rule: &str,
-        relax_damping: f64,
-        relax_beta: f64,
-        rate: f64,
-        p_max: f64,
-        front_update: &str,
-        front_every_k_steps: u64,
-        front_displacement: f64,
-        capillary_forces: &str,
-        curve_every: f64,
-        record_at: Vec<f64>,
-        control: &str,
-        evaporation_rate: f64,
-        time_acceleration: Option<f64>,
-        curing: Option<(f64, f64, f64, bool)>,
-        time_max: Option<f64>,
-        solver: &str,
-        implicit_increment: f64,
-        implicit_adaptive: bool,
-        implicit_max_increment: f64,
-        implicit_min_increment: f64,
-        implicit_displacement_tolerance: f64,
-        implicit_force_tolerance: f64,
-        implicit_max_iterations: u32,
-        implicit_stiffness: &str,
-        implicit_line_search: bool,
-        implicit_linear_solver: &str,
-        implicit_force_reference: &str,
-        implicit_displacement_floor: f64,
-        implicit_fallback: &str,
-        implicit_fallback_steps: u32,
-        movie_every: Option<f64>,
+        options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let solver = match solver.parse::<Solver>()? {
-            Solver::Explicit => Solver::Explicit,
-            Solver::Implicit(_) => Solver::Implicit(ImplicitOptions {
-                increment: implicit_increment,
-                adaptive: implicit_adaptive,
-                max_increment: implicit_max_increment,
-                min_increment: implicit_min_increment,
-                displacement_tolerance: implicit_displacement_tolerance,
-                displacement_floor: implicit_displacement_floor,
-                force_tolerance: implicit_force_tolerance,
-                force_reference: implicit_force_reference.parse()?,
-                max_iterations: implicit_max_iterations,
-                stiffness: implicit_stiffness.parse()?,
-                line_search: implicit_line_search,
-                linear_solver: implicit_linear_solver.parse()?,
-                fallback: implicit_fallback.parse()?,
-                fallback_steps: implicit_fallback_steps,
-            }),
-        };
+        let specimen = (height, film, material.inner.density_water);
+        let options = scene_options(py, options, specimen)?;
         let positions = vectors(&positions, "positions")?;
         let radii: Vec<f64> = radii.as_array().to_vec();
-        let drying = DryingOptions {
-            rate,
-            p_max,
-            front_update: crate::scene::front_update(
-                front_update,
-                front_every_k_steps,
-                front_displacement,
-            )?,
-            capillary: capillary_forces.parse()?,
-            curve_every,
-            record_at,
-            height,
-            film,
-            programme: programme(
-                (control, evaporation_rate, rate),
-                time_acceleration,
-                curing,
-                time_max,
-                (height, film, material.inner.density_water),
-            )?,
-        };
-        let engine = EngineOptions {
-            effects: Effects::from_names(&effects)?,
-            time_step_rule: time_step_rule.parse()?,
-            ..EngineOptions { beta, damping, threads, skin, ..EngineOptions::default() }
-        };
-        let relaxation =
-            RelaxationOptions { damping: relax_damping, beta: relax_beta, ..Default::default() };
-        let options = SceneOptions { engine, relaxation, drying, solver, movie_every };
         let run = SceneRun::with_law(
             &positions,
             &radii,

@@ -371,5 +371,11 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(interparticle_force, m)?)?;
     m.add_function(wrap_pyfunction!(face_force, m)?)?;
     m.add_function(wrap_pyfunction!(interparticle_potential, m)?)?;
+    // The names `Material.preset(name, **overrides)` takes: the one list scene files read.
+    let floats: Vec<&str> =
+        FLOAT_FIELDS.iter().copied().chain(["transition_distance", "cutoff"]).collect();
+    m.add("MATERIAL_FLOAT_PARAMETERS", floats)?;
+    let mappings = [crate::material::Mapping::Scale, crate::material::Mapping::Shift];
+    m.add("MATERIAL_MAPPINGS", mappings.map(|x| x.name()).to_vec())?;
     Ok(())
 }

@@ -14,6 +14,7 @@ mod drying;
 mod front;
 mod material;
 mod records;
+mod scene_options;
 mod simulation;
 mod specimen;
 

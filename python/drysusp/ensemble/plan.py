@@ -186,8 +186,7 @@ def _base_config(scene: Any, quick: bool) -> dict[str, Any]:
             f"scene: expected a scene file path, a scene table or a Scene built from one, got {type(scene).__name__}"
         )
     if quick:
-        for table, values in scenefile.QUICK_OVERRIDES.items():
-            config[table].update(values)
+        scenefile.make_quick(config)
     return config
 
 

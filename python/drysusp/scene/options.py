@@ -7,28 +7,26 @@ import json
 import math
 from typing import Any
 
-from .. import _core
+from ..config import CHOICES, CORE_DEFAULTS, OUTPUT_DEFAULTS
 
-#: The scene's default options, defined once in the Rust core (``_core.scene_defaults``).
-
-
-_DEFAULTS = _core.scene_defaults()
+# The scene's default options are the core's (``_core.scene_defaults``), through drysusp.config.
+_DEFAULTS = CORE_DEFAULTS
 DEFAULT_RECORD_AT = tuple(_DEFAULTS["record_at"])
-FRONT_UPDATES = ("every_step", "every_k_steps", "displacement")
-CAPILLARY_FORCES = ("balanced", "full", "pressure_only")
-CONTROLS = ("pressure", "evaporation")
+FRONT_UPDATES = CHOICES["front_update"]
+CAPILLARY_FORCES = CHOICES["capillary_forces"]
+CONTROLS = CHOICES["control"]
+RELAX_METHODS = CHOICES["relax_method"]
+SOLVERS = CHOICES["solver"]
 #: 0.5 kg/m^2/h in kg/m^2/s, a typical laboratory drying rate.
 DEFAULT_EVAPORATION_RATE = _DEFAULTS["evaporation_rate"]
 #: Water added while rewetting, kg/m^2/s (fogging: a few seconds bring the pressure down).
 DEFAULT_REWET_RATE = _DEFAULTS["curing_rewet_rate"]
-RELAX_METHODS = ("damped", "fire", "damped_then_fire")
 #: Default wall time between two restart files, s.
-DEFAULT_CHECKPOINT_EVERY_S = 10.0
+DEFAULT_CHECKPOINT_EVERY_S = OUTPUT_DEFAULTS["checkpoint_every_s"]
 #: Steps per relaxation call between two chances to write a restart file.
 RELAX_BUDGET = 2000
 #: Scene options that change no number: a run may resume with other values.
 OUTPUT_OPTIONS = ("threads", "checkpoint_every_s", "checkpoint_every_steps", "movie_every_pa")
-SOLVERS = ("explicit", "implicit")
 
 
 def unrelaxed_message(report: dict[str, Any]) -> str:
@@ -56,17 +54,6 @@ def _curing_from_table(table: dict[str, Any]) -> dict[str, Any] | None:
         "rewet_rate": table["rewet_rate_kg_per_m2_s"],
         "relative_to_entry": relative,
     }
-
-
-def _time_acceleration(value: Any) -> float | str:
-    """``time_acceleration`` as the scene keeps it: "auto" or a number (real s per pseudo s)."""
-    if value is None or value == "auto":
-        return "auto"
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(
-            f'time_acceleration: expected "auto" or a number (real s per pseudo s), got {value!r}'
-        )
-    return float(value)
 
 
 def _physics_options(options: dict[str, Any]) -> dict[str, Any]:

@@ -12,23 +12,18 @@ from typing import Any
 import numpy as np
 
 from .. import _core, scenefile
+from ..config import OPTIONS, OUTPUT_DEFAULTS, coerce, options_from_file
 from ..materials import Material
 from ..results import Run
 from ..specimen import Specimen
 from .options import (
     _DEFAULTS,
-    CAPILLARY_FORCES,
-    CONTROLS,
     DEFAULT_CHECKPOINT_EVERY_S,
     DEFAULT_EVAPORATION_RATE,
     DEFAULT_RECORD_AT,
     DEFAULT_REWET_RATE,
-    FRONT_UPDATES,
-    RELAX_METHODS,
-    SOLVERS,
     _curing_from_table,
     _optional_interval,
-    _time_acceleration,
 )
 
 #: The scene's default options, defined once in the Rust core (``_core.scene_defaults``).
@@ -153,10 +148,6 @@ class Scene:
         pressure reaches the threshold, adding water at that rate until the pressure is down to
         ``rewet_to`` (evaporation control, needs ``time_max``); ``time_max`` real seconds after which the run ends.
         """
-        if control not in CONTROLS:
-            raise ValueError(
-                f"control: must be one of {', '.join(map(repr, CONTROLS))}, got {control!r}"
-            )
         if curing is not None:
             if not isinstance(curing, dict) or not {"threshold", "rewet_to"} <= set(curing) <= {
                 "threshold",
@@ -183,16 +174,6 @@ class Scene:
             raise TypeError(f"specimen: expected a drysusp.Specimen, got {type(specimen).__name__}")
         if not isinstance(material, Material):
             raise TypeError(f"material: expected a drysusp.Material, got {type(material).__name__}")
-        if capillary_forces not in CAPILLARY_FORCES:
-            raise ValueError(
-                f"capillary_forces: must be one of {', '.join(map(repr, CAPILLARY_FORCES))}, got {capillary_forces!r}"
-            )
-        if solver not in SOLVERS:
-            raise ValueError(f"solver: must be one of {SOLVERS}, got {solver!r}")
-        if relax_method not in RELAX_METHODS:
-            raise ValueError(f"relax_method: must be one of {RELAX_METHODS}, got {relax_method!r}")
-        if front_update not in FRONT_UPDATES:
-            raise ValueError(f"front_update: must be one of {FRONT_UPDATES}, got {front_update!r}")
         record = np.asarray(record_at, dtype=np.float64).ravel()
         if not np.all(np.isfinite(record)) or np.any(record < 0):
             raise ValueError("record_at: pressures must be finite and >= 0 Pa")
@@ -218,52 +199,12 @@ class Scene:
             isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
         ):
             raise ValueError(f"threads: must be None or an integer >= 1, got {threads!r}")
-        options = dict(
-            p_max=float(p_max),
-            rate=float(rate),
-            record_at=[float(p) for p in sorted(record)],
-            front_update=front_update,
-            front_every_k_steps=int(front_every_k_steps),
-            front_displacement=float(front_displacement),
-            capillary_forces=capillary_forces,
-            curve_every=float(curve_every),
-            beta=float(beta),
-            damping=float(damping),
-            threads=threads,
-            gravity=bool(gravity),
-            skin=None if skin is None else float(skin),
-            time_step_rule=time_step_rule,
-            relax_max_steps=int(relax_max_steps),
-            relax_damping=float(relax_damping),
-            relax_beta=float(relax_beta),
-            relax_displacement_tolerance=float(relax_displacement_tolerance),
-            relax_force_tolerance=float(relax_force_tolerance),
-            relax_force_reference=relax_force_reference,
-            control=control,
-            evaporation_rate=float(evaporation_rate),
-            time_acceleration=_time_acceleration(time_acceleration),
-            curing=curing,
-            time_max=None if time_max is None else float(time_max),
-            relax_method=relax_method,
-            solver=solver,
-            implicit_increment=float(implicit_increment),
-            implicit_adaptive=bool(implicit_adaptive),
-            implicit_max_increment=float(implicit_max_increment),
-            implicit_min_increment=float(implicit_min_increment),
-            implicit_displacement_tolerance=float(implicit_displacement_tolerance),
-            implicit_force_tolerance=float(implicit_force_tolerance),
-            implicit_max_iterations=int(implicit_max_iterations),
-            implicit_stiffness=implicit_stiffness,
-            implicit_line_search=bool(implicit_line_search),
-            implicit_linear_solver=implicit_linear_solver,
-            implicit_force_reference=implicit_force_reference,
-            implicit_displacement_floor=float(implicit_displacement_floor),
-            implicit_fallback=implicit_fallback,
-            implicit_fallback_steps=int(implicit_fallback_steps),
-            checkpoint_every_s=checkpoint_every_s,
-            checkpoint_every_steps=checkpoint_every_steps or None,
-            movie_every_pa=movie_every_pa,
-        )
+        # Every keyword of this method under its option name (drysusp.config.OPTIONS), in its kind.
+        given = locals()
+        options = {o.name: coerce(o, given[o.name]) for o in OPTIONS}
+        options["record_at"] = [float(p) for p in sorted(record)]
+        options["curing"] = curing
+        options["checkpoint_every_steps"] = checkpoint_every_steps or None
         scene = cls(specimen, material, options)
         scene._core_run()  # validates every option in the core before any work starts
         scene._warn_if_costly()
@@ -273,8 +214,6 @@ class Scene:
     def from_config(cls, config: dict[str, Any]) -> Scene:
         """A scene from a validated scene table (see :mod:`drysusp.scenefile`)."""
         spec_cfg, mat_cfg = config["specimen"], dict(config["material"])
-        solver, relax, dry = config["solver"], config["relaxation"], config["drying"]
-        implicit = config["implicit"]
         preset = mat_cfg.pop("preset")
         material = Material.preset(preset, **mat_cfg)
         specimen = Specimen.generate(
@@ -289,47 +228,8 @@ class Scene:
         scene = cls.drying(
             specimen,
             material,
-            p_max=dry["p_max_Pa"],
-            rate=dry["rate_Pa_per_s"],
-            record_at=dry["record_at_Pa"],
-            front_update=dry["front_update"],
-            front_every_k_steps=dry["front_every_k_steps"],
-            front_displacement=dry["front_displacement_m"],
-            capillary_forces=dry["capillary_forces"],
-            curve_every=dry["curve_every_Pa"],
-            beta=solver["beta"],
-            damping=solver["damping_per_s"],
-            threads=solver["threads"] or None,
-            gravity=solver["gravity"],
-            relax_max_steps=relax["max_steps"],
-            relax_damping=relax["damping_per_s"],
-            relax_beta=relax["beta"],
-            relax_displacement_tolerance=relax["displacement_tolerance_m"],
-            relax_force_tolerance=relax["force_tolerance"],
-            control=dry["control"],
-            evaporation_rate=dry["evaporation_rate_kg_per_m2_s"],
-            time_acceleration=dry["time_acceleration"],
-            time_max=dry["time_max_s"] or None,
+            **options_from_file(config),
             curing=_curing_from_table(config["curing"]),
-            relax_method=relax["method"],
-            solver=solver["scheme"],
-            implicit_increment=implicit["increment_Pa"],
-            implicit_adaptive=implicit["adaptive"],
-            implicit_max_increment=implicit["max_increment_Pa"],
-            implicit_min_increment=implicit["min_increment_Pa"],
-            implicit_displacement_tolerance=implicit["displacement_tolerance"],
-            implicit_force_tolerance=implicit["force_tolerance"],
-            implicit_max_iterations=implicit["max_iterations"],
-            implicit_stiffness=implicit["stiffness"],
-            implicit_line_search=implicit["line_search"],
-            implicit_linear_solver=implicit["linear_solver"],
-            implicit_force_reference=implicit["force_reference"],
-            implicit_displacement_floor=implicit["displacement_floor_m"],
-            implicit_fallback=implicit["fallback"],
-            implicit_fallback_steps=implicit["fallback_steps"],
-            checkpoint_every_s=config["output"]["checkpoint_every_s"],
-            checkpoint_every_steps=config["output"]["checkpoint_every_steps"],
-            movie_every_pa=config["output"]["movie_every_Pa"],
         )
         scene.config = config
         return scene
@@ -356,10 +256,9 @@ class Scene:
         )
 
     def _core_run(self) -> Any:
+        # The core takes the options under the same names; the output options are files only.
         o = self.options
-        effects = ["interparticle", "faces", "damping", "capillary"] + (
-            ["gravity"] if o["gravity"] else []
-        )
+        options = {k: v for k, v in o.items() if k not in OUTPUT_DEFAULTS}
         return _core.DryingRun(
             self.specimen.positions,
             self.specimen.radii,
@@ -367,50 +266,7 @@ class Scene:
             self.specimen.height,
             self.specimen.film,
             self.material,
-            effects=effects,
-            beta=o["beta"],
-            damping=o["damping"],
-            threads=o["threads"],
-            skin=o["skin"],
-            time_step_rule=o["time_step_rule"],
-            relax_damping=o["relax_damping"],
-            relax_beta=o["relax_beta"],
-            rate=o["rate"],
-            p_max=o["p_max"],
-            front_update=o["front_update"],
-            front_every_k_steps=o["front_every_k_steps"],
-            front_displacement=o["front_displacement"],
-            capillary_forces=o["capillary_forces"],
-            curve_every=o["curve_every"],
-            record_at=o["record_at"],
-            control=o["control"],
-            evaporation_rate=o["evaporation_rate"],
-            time_acceleration=None if o["time_acceleration"] == "auto" else o["time_acceleration"],
-            curing=None
-            if o["curing"] is None
-            else (
-                o["curing"]["threshold"],
-                o["curing"]["rewet_to"],
-                o["curing"]["rewet_rate"],
-                o["curing"].get("relative_to_entry", False),
-            ),
-            time_max=o["time_max"],
-            solver=o["solver"],
-            implicit_increment=o["implicit_increment"],
-            implicit_adaptive=o["implicit_adaptive"],
-            implicit_max_increment=o["implicit_max_increment"],
-            implicit_min_increment=o["implicit_min_increment"],
-            implicit_displacement_tolerance=o["implicit_displacement_tolerance"],
-            implicit_force_tolerance=o["implicit_force_tolerance"],
-            implicit_max_iterations=o["implicit_max_iterations"],
-            implicit_stiffness=o["implicit_stiffness"],
-            implicit_line_search=o["implicit_line_search"],
-            implicit_linear_solver=o["implicit_linear_solver"],
-            implicit_force_reference=o["implicit_force_reference"],
-            implicit_displacement_floor=o["implicit_displacement_floor"],
-            implicit_fallback=o["implicit_fallback"],
-            implicit_fallback_steps=o["implicit_fallback_steps"],
-            movie_every=o["movie_every_pa"],
+            options,
         )
 
     def time_scale(self) -> float:
