@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from . import __version__
+from .observables import LOSS_PRESSURE
 from .study import add_cli as add_study_cli
 
 
@@ -136,8 +137,10 @@ def summary(run: Any) -> str:
         lines.append(
             f"curve: {len(c)} rows, up to {c.pressure[-1] / 1e3:.2f} kPa, water loss {c.water_loss[-1]:.4f} kg/m^2"
         )
-        if c.pressure[0] <= 40e3 <= c.pressure.max():
-            lines.append(f"water loss at 40 kPa: {c.water_loss_at(40e3):.4f} kg/m^2")
+        if c.pressure[0] <= LOSS_PRESSURE <= c.pressure.max():
+            lines.append(
+                f"water loss at {LOSS_PRESSURE / 1e3:g} kPa: {c.water_loss_at(LOSS_PRESSURE):.4f} kg/m^2"
+            )
     ev = run.events
     for name, label in (("air_entry", "air entry"), ("crack", "crack initiation")):
         e = getattr(ev, name)
