@@ -1,6 +1,5 @@
 //! One file per physical effect acting on the particles (paper 2.2).
 
-pub mod bodies;
 pub mod capillary;
 pub mod damping;
 pub mod faces;

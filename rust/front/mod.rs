@@ -12,9 +12,10 @@
 //! [`compute`] runs the stages in order, one module each, every stage reading the outputs of
 //! the ones before: `covers` (obstacles and covers), `arrangement` (pieces, loops, faces),
 //! `classify` (air faces, drainage, dry arcs, islands, pockets), `menisci`, `measures` (areas),
-//! then the capillary loads (`forces::bodies`) and `events` (air entry).
+//! then the water bodies and their capillary loads (`bodies`) and `events` (air entry).
 
 mod arrangement;
+mod bodies;
 mod classify;
 mod clusters;
 mod covers;
@@ -32,9 +33,8 @@ use fasthash::FastSet;
 use nalgebra::Vector2;
 
 use crate::error::{require_positive, Error, Result};
-use crate::forces::bodies;
-pub use crate::forces::bodies::WaterBody;
 use crate::forces::capillary::CapillaryModel;
+pub use bodies::WaterBody;
 use geometry::V2;
 use menisci::PathPiece;
 pub use surface::Notch;

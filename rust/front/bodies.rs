@@ -1,5 +1,6 @@
-//! Water bodies and the capillary loads on their particles (model.md section 5, docs/model.md
-//! "balanced capillary load").
+//! The front's last stage, water bodies and the capillary loads on their particles (model.md
+//! section 5, docs/model.md "balanced capillary load"); the per-arc physics is
+//! `forces::capillary`.
 //!
 //! A water body is water connected through the pore space. The front finds two kinds: the body
 //! in contact with the mold (every particle that is not on an island), whose residual load the
@@ -10,10 +11,10 @@
 
 use nalgebra::Vector2;
 
+use super::DryArc;
 use crate::forces::capillary::{
     arc_depth, dry_arc_force, dry_arc_line_load, BodyDepth, CapillaryModel,
 };
-use crate::front::DryArc;
 
 type V2 = Vector2<f64>;
 
