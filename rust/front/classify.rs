@@ -4,11 +4,12 @@
 
 use std::f64::consts::TAU;
 
-use super::arrangement::{angle_in, Arrangement, Piece};
+use super::arrangement::Arrangement;
 use super::covers::Obstacles;
 use super::fasthash::{FastMap, FastSet};
-use super::geometry::{self, V2};
+use super::geometry::{self, angle_in, V2};
 use super::measures::{clipped_omega, Tally};
+use super::pieces::Piece;
 use super::{DryArc, DrySegment, Front, FrontInput, Pocket, Solid};
 use crate::spatial::UnionFind;
 

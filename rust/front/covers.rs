@@ -6,9 +6,9 @@
 
 use std::f64::consts::{PI, TAU};
 
-use super::arrangement::{self, Piece};
 use super::clusters::{self, meets, CELLS_MIN_MEAN_NEIGHBOURS, CULL_MIN_TOUCHING_PER_PARTICLE};
 use super::geometry::{self, Cover, PairRelation, Prim, Region};
+use super::pieces::{self, Piece};
 use super::{Cull, FrontInput, Walk};
 use crate::error::Result;
 use crate::spatial::{CellGrid, UnionFind};
@@ -130,7 +130,7 @@ impl<'a, 'b> Obstacles<'a, 'b> {
                 .iter()
                 .map(|&(_, cv)| cv),
         );
-        arrangement::exposed_circle(o, own, blocks, out);
+        pieces::exposed_circle(o, own, blocks, out);
     }
 }
 
@@ -266,11 +266,11 @@ fn container_pieces(
         let id32 = n32 + k as u32;
         let mut out = Vec::new();
         match container[k].0 {
-            Prim::Circle { .. } => arrangement::exposed_circle(id32, cov, &mut blocks, &mut out),
+            Prim::Circle { .. } => pieces::exposed_circle(id32, cov, &mut blocks, &mut out),
             Prim::Line { t0, t1, .. } => {
                 let end_keys =
                     ((n32 + geometry::RIGHT_RIM, id32), (id32, n32 + geometry::LEFT_RIM));
-                arrangement::exposed_line(id32, t0, t1, end_keys, cov, &mut out)?
+                pieces::exposed_line(id32, t0, t1, end_keys, cov, &mut out)?
             }
         }
         container_pieces.push(out);

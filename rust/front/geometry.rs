@@ -233,6 +233,11 @@ pub fn wrap(a: f64) -> f64 {
     }
 }
 
+/// Whether angle `a` lies in the counter-clockwise span [s0, s1] (s1 - s0 <= 2 pi).
+pub fn angle_in(a: f64, s0: f64, s1: f64) -> bool {
+    wrap(a - s0) <= s1 - s0
+}
+
 /// Angular interval on circle (c, rho) covered by the half-plane h; None if untouched,
 /// Some(None) if the whole circle is covered.
 fn circle_half(c: V2, rho: f64, h: &Half) -> Option<Option<(f64, f64)>> {

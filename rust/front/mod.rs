@@ -25,6 +25,7 @@ mod fasthash;
 mod geometry;
 mod measures;
 mod menisci;
+mod pieces;
 pub(crate) mod restart;
 mod surface;
 

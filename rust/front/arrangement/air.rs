@@ -5,9 +5,10 @@ use std::f64::consts::TAU;
 
 use super::faces::{ray_hit, x_extent};
 use super::link::loop_turning;
-use super::{piece_point, Loops, Piece};
+use super::{piece_point, Loops};
 use crate::front::fasthash::FastMap;
 use crate::front::geometry::{self, Key, Prim, V2};
+use crate::front::pieces::Piece;
 
 /// Exposed pieces obstacle by obstacle, each obstacle's computed on first use by `make(o, out)`
 /// (which appends them, in the order of the full construction). Pieces are indexed in the

@@ -1,8 +1,9 @@
 //! The free face of every loop: a positive loop (the outer boundary of an obstacle cluster) lies
 //! in the face its upward ray meets first.
 
-use super::{angle_in, Loops, Piece};
-use crate::front::geometry::{Prim, V2};
+use super::Loops;
+use crate::front::geometry::{angle_in, Prim, V2};
+use crate::front::pieces::Piece;
 
 /// The face (index of its enclosing loop, turning -2 pi) of every loop: a positive loop (outer
 /// boundary of an obstacle cluster) lies in the face met first by a ray cast upward from its top.

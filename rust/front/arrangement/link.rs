@@ -5,8 +5,9 @@ use std::f64::consts::{FRAC_PI_2, TAU};
 
 use rayon::prelude::*;
 
-use super::{angle_in, piece_point, Loops, Piece};
-use crate::front::geometry::{Key, Prim, V2};
+use super::{piece_point, Loops};
+use crate::front::geometry::{angle_in, Key, Prim, V2};
+use crate::front::pieces::Piece;
 
 /// The successor of every piece by its end key: `next`, and the pieces whose end key has no
 /// unclaimed start (exact degeneracies only).

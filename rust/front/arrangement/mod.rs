@@ -1,5 +1,5 @@
 //! Stage 2, the arrangement: the boundary of the free space for probe centres. The exposed
-//! pieces of the obstacle boundaries (`pieces`) are chained into loops by their vertex keys
+//! pieces of the obstacle boundaries (`front::pieces`) are chained into loops by their vertex keys
 //! (`link`), and each loop gets the free face it bounds or lies in (`faces`). The drying
 //! loop needs only the loops that can bound air (`air`): they are walked from the sky and
 //! the seeds, and only the obstacles they pass get their pieces computed.
@@ -7,33 +7,20 @@
 mod air;
 mod faces;
 mod link;
-mod pieces;
 
 pub use air::{link_air, AirLoops, OnDemand};
 pub use faces::faces;
 pub use link::link;
 #[cfg(test)]
 pub use link::{fast_atan2, FAST_ATAN2_ERROR};
-pub use pieces::{exposed_circle, exposed_line};
 
 use super::classify::Drainage;
 use super::covers::Obstacles;
-use super::geometry::{self, wrap, Key, Prim, V2};
+use super::geometry::{self, Prim, V2};
+use super::pieces::Piece;
 use super::{Front, Walk};
 use crate::error::{Error, Result};
 use crate::spatial::ordered_parts;
-
-/// One exposed piece of an obstacle boundary, from parameter `s0` to `s1` (s1 >= s0).
-#[derive(Debug, Clone, Copy)]
-pub struct Piece {
-    pub obstacle: u32,
-    pub s0: f64,
-    pub s1: f64,
-    pub start: Key,
-    pub end: Key,
-    /// A whole circle with nothing touching it (no vertices).
-    pub whole: bool,
-}
 
 /// Loops of pieces: each loop with its total turning angle (rad: +2 pi counter-clockwise
 /// around obstacles, -2 pi around a free face; robust for tiny loops where a signed area would
@@ -67,11 +54,6 @@ pub(super) fn piece_point(prims: &dyn Fn(u32) -> Prim, p: &Piece, s: f64) -> V2 
         (true, Prim::Circle { c, rho }) => c + V2::new(rho, 0.0),
         _ => prim.point(s),
     }
-}
-
-/// Whether angle `a` lies in the counter-clockwise span [s0, s1] (s1 - s0 <= 2 pi).
-pub fn angle_in(a: f64, s0: f64, s1: f64) -> bool {
-    wrap(a - s0) <= s1 - s0
 }
 
 /// Fewest circles per task of the parallel precomputation of the pieces.

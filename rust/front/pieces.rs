@@ -1,11 +1,23 @@
 //! Exposed pieces: the parts of an obstacle boundary outside every cover, each with the vertex
-//! keys of the covers it starts and ends at.
+//! keys of the covers it starts and ends at. Stage 1 (`covers`) computes them, stage 2
+//! (`arrangement`) chains them into loops; both read them from here.
 
 use std::f64::consts::TAU;
 
-use super::Piece;
+use super::geometry::{wrap, Cover, Key};
 use crate::error::{Error, Result};
-use crate::front::geometry::{wrap, Cover, Key};
+
+/// One exposed piece of an obstacle boundary, from parameter `s0` to `s1` (s1 >= s0).
+#[derive(Debug, Clone, Copy)]
+pub struct Piece {
+    pub obstacle: u32,
+    pub s0: f64,
+    pub s1: f64,
+    pub start: Key,
+    pub end: Key,
+    /// A whole circle with nothing touching it (no vertices).
+    pub whole: bool,
+}
 
 /// Exposed pieces of circle `id` given its covered intervals (sorted and merged here);
 /// `blocks` is scratch space, reused between calls.
