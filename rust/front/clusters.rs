@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 
 use rayon::prelude::*;
 
-use super::covers::Adjacency;
+use super::adjacency::Adjacency;
 use super::cull;
 use super::geometry::{self, Prim, Region, V2};
 use super::FrontInput;

@@ -6,6 +6,7 @@
 
 use std::f64::consts::{PI, TAU};
 
+use super::adjacency::{owner_starts, Adjacency};
 use super::clusters::{self, meets, CELLS_MIN_MEAN_NEIGHBOURS, CULL_MIN_TOUCHING_PER_PARTICLE};
 use super::geometry::{self, Cover, PairRelation, Prim, Region};
 use super::pieces::{self, Piece};
@@ -278,33 +279,6 @@ fn container_pieces(
     Ok(container_pieces)
 }
 
-/// The touching neighbours of every particle, each list in the order of the pair list.
-#[derive(Default)]
-pub(super) struct Adjacency {
-    start: Vec<usize>,
-    list: Vec<u32>,
-}
-
-impl Adjacency {
-    pub(super) fn new(n: usize, touching: &[Vec<(u32, u32)>]) -> Self {
-        let touching = || touching.iter().flatten();
-        let start = owner_starts(n, touching().flat_map(|&(i, j)| [i, j]));
-        let mut fill = start.clone();
-        let mut list = vec![0u32; start[n]];
-        for &(i, j) in touching() {
-            list[fill[i as usize]] = j;
-            fill[i as usize] += 1;
-            list[fill[j as usize]] = i;
-            fill[j as usize] += 1;
-        }
-        Adjacency { start, list }
-    }
-
-    pub(super) fn of(&self, i: usize) -> &[u32] {
-        &self.list[self.start[i]..self.start[i + 1]]
-    }
-}
-
 /// Where a circle's touching neighbours come from.
 pub(super) enum Neighbours {
     /// The listed touching pairs.
@@ -312,18 +286,6 @@ pub(super) enum Neighbours {
     /// A scan of the 3 x 3 cells of the grid around the circle (its slots: centre, grown
     /// radius, index), at low pressure where the pairs are not listed.
     Cells(Vec<(f64, f64, f64, u32)>),
-}
-
-/// Offsets (n + 1) of the groups of a counting sort by owner (< n).
-pub(super) fn owner_starts(n: usize, owners: impl Iterator<Item = u32>) -> Vec<usize> {
-    let mut start = vec![0usize; n + 1];
-    for o in owners {
-        start[o as usize + 1] += 1;
-    }
-    for i in 0..n {
-        start[i + 1] += start[i];
-    }
-    start
 }
 
 /// The cover of particle o by its touching neighbour j. The pair is decided in the order

@@ -5,9 +5,9 @@
 
 use std::f64::consts::{PI, TAU};
 
+use super::adjacency::Adjacency;
 use super::arrangement::{AIR_WALKS, PIECES_BUILT};
 use super::clusters::{clusters_by_cells, covered_by_cells, covered_particles};
-use super::covers::Adjacency;
 use super::cull::Certifier;
 use super::measures::{clipped_omega, WholeCircle};
 use super::*;

@@ -14,6 +14,7 @@
 //! `classify` (air faces, drainage, dry arcs, islands, pockets), `menisci`, `measures` (areas),
 //! then the water bodies and their capillary loads (`bodies`) and `events` (air entry).
 
+mod adjacency;
 mod arrangement;
 mod bodies;
 mod classify;
