@@ -1,72 +1,17 @@
 //! Stage 3, classification: which faces hold air (the sky face, and every face that held air
-//! before: drainage only), the air boundary's dry arcs, dry face segments and vertices, and the
-//! islands (clusters in air with no contact to the mold) with the water they hold (pockets).
+//! before: drainage only, marked by `drainage`), the air boundary's dry arcs, dry face segments
+//! and vertices, and the islands (clusters in air with no contact to the mold) with the water they hold (pockets).
 
 use std::f64::consts::TAU;
 
 use super::arrangement::Arrangement;
 use super::covers::Obstacles;
-use super::fasthash::{FastMap, FastSet};
-use super::geometry::{self, angle_in, V2};
+use super::drainage::Drainage;
+use super::fasthash::FastSet;
+use super::geometry::{self, V2};
 use super::measures::{clipped_omega, Tally};
-use super::pieces::Piece;
-use super::{DryArc, DrySegment, Front, FrontInput, Pocket, Solid};
+use super::{DryArc, DrySegment, Pocket, Solid};
 use crate::spatial::UnionFind;
-
-/// What the previous evaluation left: its drainage marks by particle (their faces stay air),
-/// and which clusters are free (no contact with the mold: their outer loops are the only
-/// positive loops).
-pub(super) struct Drainage {
-    marks: FastMap<usize, Vec<f64>>,
-    /// By cluster root: the cluster touches the mold.
-    pub cluster_touches: Vec<bool>,
-    /// By particle: its cluster does not touch the mold.
-    pub free: Vec<bool>,
-}
-
-impl Drainage {
-    pub fn new(
-        input: &FrontInput,
-        previous: Option<&Front>,
-        uf: &mut UnionFind,
-        touches_mold: &[bool],
-    ) -> Self {
-        let n = input.positions.len();
-        let mut marks: FastMap<usize, Vec<f64>> = FastMap::default();
-        if let Some(prev) = previous {
-            for &(i, a) in &prev.dry_marks {
-                if i < n {
-                    marks.entry(i).or_default().push(a);
-                }
-            }
-        }
-        let mut cluster_touches = vec![false; n];
-        for i in 0..n {
-            if touches_mold[i] {
-                let root = uf.find(i);
-                cluster_touches[root] = true;
-            }
-        }
-        let free: Vec<bool> = (0..n).map(|i| !cluster_touches[uf.find(i)]).collect();
-        Drainage { marks, cluster_touches, free }
-    }
-
-    /// Whether piece `p` (of a particle, ids below `n32`) holds a mark.
-    pub fn holds_mark(&self, p: &Piece, n32: u32) -> bool {
-        p.obstacle < n32
-            && self
-                .marks
-                .get(&(p.obstacle as usize))
-                .is_some_and(|list| list.iter().any(|&a| angle_in(a, p.s0, p.s1)))
-    }
-
-    /// The particles with marks, ascending.
-    pub fn marked_particles(&self) -> Vec<usize> {
-        let mut list: Vec<usize> = self.marks.keys().copied().collect();
-        list.sort_unstable();
-        list
-    }
-}
 
 /// Air faces: the sky face and every face that held air before (drainage only), by face.
 pub(super) fn air_faces(arr: &Arrangement) -> Vec<bool> {

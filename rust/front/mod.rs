@@ -10,9 +10,10 @@
 //! the air region to the mold below the rim for free.
 //!
 //! [`compute`] runs the stages in order, one module each, every stage reading the outputs of
-//! the ones before: `covers` (obstacles and covers), `arrangement` (pieces, loops, faces),
-//! `classify` (air faces, drainage, dry arcs, islands, pockets), `menisci`, `measures` (areas),
-//! then the water bodies and their capillary loads (`bodies`) and `events` (air entry).
+//! the ones before: `covers` (obstacles and covers, with `pieces` and `adjacency`),
+//! `drainage` (what the previous front left), `arrangement` (loops, faces), `classify` (air
+//! faces, dry arcs, islands, pockets), `menisci`, `measures` (areas), then the water bodies
+//! and their capillary loads (`bodies`) and `events` (air entry).
 
 mod adjacency;
 mod arrangement;
@@ -21,6 +22,7 @@ mod classify;
 mod clusters;
 mod covers;
 mod cull;
+mod drainage;
 mod events;
 mod fasthash;
 mod geometry;
@@ -301,7 +303,7 @@ fn compute_with(
         ));
     }
     let (obstacles, mut uf) = covers::Obstacles::build(input, r, cull, walk)?;
-    let drainage = classify::Drainage::new(input, previous, &mut uf, &obstacles.touches_mold);
+    let drainage = drainage::Drainage::new(input, previous, &mut uf, &obstacles.touches_mold);
     let arr = arrangement::arrange(&obstacles, &drainage, previous, walk)?;
     let air_face = classify::air_faces(&arr);
     let mut tally = measures::Tally::new(arr.loops.count());

@@ -14,8 +14,8 @@ pub use link::link;
 #[cfg(test)]
 pub use link::{fast_atan2, FAST_ATAN2_ERROR};
 
-use super::classify::Drainage;
 use super::covers::Obstacles;
+use super::drainage::Drainage;
 use super::geometry::{self, Prim, V2};
 use super::pieces::Piece;
 use super::{Front, Walk};
