@@ -88,6 +88,11 @@ impl Particles {
     }
 }
 
+/// Largest distance between corresponding points of two equally long arrays, m.
+pub fn max_displacement(a: &[Vector2<f64>], b: &[Vector2<f64>]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| (p - q).norm_squared()).fold(0.0, f64::max).sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -5,6 +5,8 @@ use nalgebra::Vector2;
 
 use crate::error::{require_non_negative, Error, Result};
 use crate::material::Material;
+// Lives with the particles (the solvers use it too); kept here under its old path.
+pub use crate::particles::max_displacement;
 use crate::solver::explicit::{Engine, EngineOptions};
 
 type V2 = Vector2<f64>;
@@ -74,9 +76,4 @@ pub fn relaxation_engine_options(
     }
     let effects = crate::solver::Effects { capillary: false, ..drying.effects };
     Ok(EngineOptions { damping, beta, effects, ..drying.clone() })
-}
-
-/// Largest distance between corresponding points of two equally long arrays, m.
-pub fn max_displacement(a: &[V2], b: &[V2]) -> f64 {
-    a.iter().zip(b).map(|(p, q)| (p - q).norm_squared()).fold(0.0, f64::max).sqrt()
 }

@@ -3,6 +3,42 @@
 
 use super::*;
 
+/// What the implicit scheme's driver reads and records through (`solver::implicit`).
+impl crate::solver::implicit::SteppedRun for DryingRun {
+    fn ended(&self) -> bool {
+        self.end.is_some()
+    }
+    fn pressure(&self) -> f64 {
+        self.pressure
+    }
+    fn current_positions(&self) -> Vec<V2> {
+        DryingRun::current_positions(self)
+    }
+    fn front(&self) -> Option<&Front> {
+        self.front.as_ref()
+    }
+    fn p_max(&self) -> f64 {
+        self.options.p_max
+    }
+    fn next_record_pressure(&self) -> Option<f64> {
+        DryingRun::next_record_pressure(self)
+    }
+    fn steps(&self) -> u64 {
+        DryingRun::steps(self)
+    }
+    fn settle(
+        &mut self,
+        pressure: f64,
+        positions: &[V2],
+        front: Option<Front>,
+        entries: &[EntryEvent],
+        steps: u64,
+        fronts: u64,
+    ) -> Result<()> {
+        DryingRun::settle(self, pressure, positions, front, entries, steps, fronts)
+    }
+}
+
 impl DryingRun {
     /// Advances at most `max_steps` steps; returns true when the run has ended.
     pub fn advance(&mut self, max_steps: u64) -> Result<bool> {

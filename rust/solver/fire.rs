@@ -231,8 +231,8 @@ mod tests {
         // unique relaxed state within them: the two differ by about the relaxation's own
         // displacements (measured: 2.1 um apart, 3.6 um moved), and FIRE's is the more relaxed one
         // (lower potential energy, smaller unbalanced force).
-        let moved = crate::drying::max_displacement(&damped, &p.positions);
-        let apart = crate::drying::max_displacement(&damped, &fire);
+        let moved = crate::particles::max_displacement(&damped, &p.positions);
+        let apart = crate::particles::max_displacement(&damped, &fire);
         assert!(apart < moved, "{apart:e} m apart, {moved:e} m moved");
         assert!(uf <= ud, "potential energy FIRE {uf:e} J vs damped {ud:e} J");
         assert!(rf.force_ratio <= rd.force_ratio, "{rf:?} vs {rd:?}");

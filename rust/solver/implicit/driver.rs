@@ -6,10 +6,42 @@ use nalgebra::Vector2;
 use super::options::{Fallback, ImplicitOptions};
 use super::truss::{Equilibrium, NotConverged, Truss};
 use crate::error::{Error, Result};
-use crate::front::Front;
+use crate::front::{EntryEvent, Front};
 use crate::solver::relax::ForceReference;
 
 type V2 = Vector2<f64>;
+
+/// The run the driver steps (the drying run implements it): the state each pressure step starts
+/// from, the programme's limits, and where each equilibrium is recorded. The driver sees only
+/// this, so the scheme does not depend on the drying run above it.
+pub(crate) trait SteppedRun {
+    /// The run has ended (air at the mold bottom, or p_max).
+    fn ended(&self) -> bool;
+    /// Pressure of the current state, Pa.
+    fn pressure(&self) -> f64;
+    /// Particle centres in input order, m.
+    fn current_positions(&self) -> Vec<V2>;
+    /// The front of the current state, if one was built.
+    fn front(&self) -> Option<&Front>;
+    /// Pressure at which the run stops, Pa.
+    fn p_max(&self) -> f64;
+    /// The next requested snapshot pressure not yet reached, Pa.
+    fn next_record_pressure(&self) -> Option<f64>;
+    /// Steps taken since drying began.
+    fn steps(&self) -> u64;
+    /// Records the equilibrium at `pressure` (Pa): the particles at rest at `positions` (input
+    /// order, m), the front there and the air entries seen on the way, `steps` counted as steps
+    /// and `fronts` as front evaluations.
+    fn settle(
+        &mut self,
+        pressure: f64,
+        positions: &[V2],
+        front: Option<Front>,
+        entries: &[EntryEvent],
+        steps: u64,
+        fronts: u64,
+    ) -> Result<()>;
+}
 
 /// The pressure programme of the implicit scheme: steps of the increment (landing on the
 /// snapshot pressures and p_max), each solved by [`Truss::equilibrium`] and recorded by the
@@ -113,9 +145,9 @@ impl ImplicitDriver {
     /// Pressure steps until at least `budget` iterations are spent or the run ends; true when it
     /// has ended. A step that fails at the smallest increment is an error; the run keeps what it
     /// recorded before.
-    pub fn advance(&mut self, run: &mut crate::drying::DryingRun, budget: u64) -> Result<bool> {
+    pub(crate) fn advance(&mut self, run: &mut impl SteppedRun, budget: u64) -> Result<bool> {
         let mut used = 0u64;
-        while run.end().is_none() && used < budget {
+        while !run.ended() && used < budget {
             let p0 = run.pressure();
             let start = run.current_positions();
             let previous = run.front().cloned();
@@ -174,6 +206,6 @@ impl ImplicitDriver {
                 }
             }
         }
-        Ok(run.end().is_some())
+        Ok(run.ended())
     }
 }

@@ -23,6 +23,7 @@ use super::options::ImplicitOptions;
 use super::truss::{ratio, Equilibrium, NotConverged, Truss, TRUST_FRACTION_OF_RADIUS};
 use crate::error::Result;
 use crate::front::Front;
+use crate::particles::max_displacement;
 use crate::solver::fire::{ALPHA_START, F_ALPHA, F_DEC, F_INC, N_MIN};
 
 type V2 = Vector2<f64>;
@@ -77,7 +78,7 @@ impl Truss {
         };
         for step in 0..=max_steps {
             let loads = self.loads_at(&x, pressure, &mut front, previous, extra, &mut entries)?;
-            if crate::drying::max_displacement(&x, &built_at) > 0.5 * skin {
+            if max_displacement(&x, &built_at) > 0.5 * skin {
                 list = self.neighbors(&x, skin);
                 built_at.clone_from(&x);
             }

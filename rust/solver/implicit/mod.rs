@@ -35,6 +35,7 @@ mod truss;
 mod tests;
 
 pub use driver::ImplicitDriver;
+pub(crate) use driver::SteppedRun;
 pub use linear::conjugate_gradient;
 pub use options::{Fallback, ImplicitOptions, LinearSolver, Stiffness};
 pub use truss::{

@@ -149,8 +149,8 @@ fn a_pressed_row_settles_where_the_relaxed_explicit_engine_does() {
         .equilibrium(&positions, 0.0, Some(&loads), None, &tight(), 0.0)
         .unwrap()
         .expect("converges");
-    let apart = crate::drying::max_displacement(&explicit, &eq.positions);
-    let moved = crate::drying::max_displacement(&explicit, &positions);
+    let apart = crate::particles::max_displacement(&explicit, &eq.positions);
+    let moved = crate::particles::max_displacement(&explicit, &positions);
     assert!(moved > 1e-8, "the loads moved the row ({moved:e} m)");
     assert!(apart < 1e-9, "implicit and relaxed explicit states {apart:e} m apart");
 }
