@@ -95,6 +95,54 @@ struct Probe {
     front: Front,
 }
 
+/// The fronts of one search, counted.
+struct Prober<'e> {
+    evaluate: &'e mut dyn FnMut(f64, Option<&Front>) -> Result<Front>,
+    deficit: &'e dyn Fn(&Front) -> f64,
+    target: f64,
+    evaluations: usize,
+}
+
+impl Prober<'_> {
+    /// The front at ln p = `x` with the drainage of `prev`, and how far it misses the target.
+    fn probe(&mut self, x: f64, prev: Option<&Front>) -> Result<Probe> {
+        self.evaluations += 1;
+        let front = (self.evaluate)(x.exp(), prev)?;
+        Ok(Probe { x, miss: (self.deficit)(&front) - self.target, front })
+    }
+}
+
+/// How the bracketing from a guess ends.
+// Returned once per bracket and taken apart at once: boxing the fronts would only allocate.
+#[allow(clippy::large_enum_variant)]
+enum Bracket {
+    /// A probe within the tolerance.
+    Hit(Probe),
+    /// Even p_max leaves less deficit than the target.
+    Short,
+    /// Even p_min leaves more: the water an invaded pore displaces cannot be held.
+    Floor(Probe),
+    /// The first holds less deficit than the target, the second more.
+    Pair(Probe, Probe),
+}
+
+/// How the false-position iteration in a bracket ends.
+#[allow(clippy::large_enum_variant)]
+enum Narrowed {
+    /// A probe within the tolerance.
+    Hit(Probe),
+    /// The bracket shrank to `JUMP_WIDTH` around a jump of the deficit: its two sides.
+    Jump(Probe, Probe),
+}
+
+/// The search's answer from an accepted probe: its front, the entries of the jumps on the way
+/// followed by its own, the jumps and the evaluations.
+fn found(p: Probe, entries: Vec<EntryEvent>, jumps: Vec<f64>, evaluations: usize) -> Option<Found> {
+    let mut entry_events = entries;
+    entry_events.extend(p.front.entry_events.iter().copied());
+    Some(Found { pressure: p.x.exp(), front: p.front, entry_events, jumps, evaluations })
+}
+
 /// The pressure in [`p_min`, `p_max`] (Pa) at which `evaluate(p, previous)` holds the deficit
 /// `target` (kg/m^2, `deficit(front)`), starting the bracket at `guess`. `None` if even `p_max`
 /// leaves less deficit than the target. A target below the deficit at `p_min` gives `p_min`.
@@ -115,7 +163,7 @@ pub fn pressure_for_deficit(
         ));
     }
     let tol = water_tolerance(target);
-    let mut evaluations = 0;
+    let mut prober = Prober { evaluate, deficit, target, evaluations: 0 };
     let mut entries: Vec<EntryEvent> = Vec::new();
     let mut jumps: Vec<f64> = Vec::new();
     let mut invaded: Option<Front> = None;
@@ -125,110 +173,31 @@ pub fn pressure_for_deficit(
     let mut guess = guess.clamp(p_min, p_max);
     for _ in 0..=MAX_JUMPS {
         let prev = invaded.as_ref().or(previous);
-        let mut probe = |x: f64, evaluations: &mut usize| -> Result<Probe> {
-            *evaluations += 1;
-            let front = evaluate(x.exp(), prev)?;
-            Ok(Probe { x, miss: deficit(&front) - target, front })
+        let x_range = (p_min.ln(), p_max.ln());
+        let (lo, hi) = match bracket(&mut prober, prev, guess.ln(), x_range, tol)? {
+            Bracket::Hit(p) => return Ok(found(p, entries, jumps, prober.evaluations)),
+            Bracket::Short => return Ok(None),
+            // The pore drains at its entry pressure (the jump's lower side) for now.
+            Bracket::Floor(p) => {
+                return Ok(match held {
+                    Some(h) => found(h, Vec::new(), Vec::new(), prober.evaluations),
+                    None => found(p, entries, jumps, prober.evaluations),
+                })
+            }
+            Bracket::Pair(lo, hi) => (lo, hi),
         };
-        let done = |p: Probe, entries: Vec<EntryEvent>, jumps: Vec<f64>, evaluations: usize| {
-            let mut entry_events = entries;
-            entry_events.extend(p.front.entry_events.iter().copied());
-            Some(Found { pressure: p.x.exp(), front: p.front, entry_events, jumps, evaluations })
+        let (lo, hi) = match false_position(&mut prober, prev, lo, hi, tol)? {
+            Narrowed::Hit(p) => return Ok(found(p, entries, jumps, prober.evaluations)),
+            Narrowed::Jump(lo, hi) => (lo, hi),
         };
-        let (x_min, x_max) = (p_min.ln(), p_max.ln());
-        let first = probe(guess.ln(), &mut evaluations)?;
-        if first.miss.abs() <= tol {
-            return Ok(done(first, entries, jumps, evaluations));
-        }
-        // Bracket: lo holds less deficit than the target, hi more.
-        let (mut lo, mut hi) = if first.miss < 0.0 {
-            let mut lo = first;
-            loop {
-                let x = (lo.x + std::f64::consts::LN_2).min(x_max);
-                let p = probe(x, &mut evaluations)?;
-                if p.miss.abs() <= tol {
-                    return Ok(done(p, entries, jumps, evaluations));
-                }
-                if p.miss > 0.0 {
-                    break (lo, p);
-                }
-                if x >= x_max {
-                    return Ok(None);
-                }
-                lo = p;
-            }
-        } else {
-            let mut hi = first;
-            loop {
-                let x = (hi.x - std::f64::consts::LN_2).max(x_min);
-                let p = probe(x, &mut evaluations)?;
-                if p.miss.abs() <= tol {
-                    return Ok(done(p, entries, jumps, evaluations));
-                }
-                if p.miss > 0.0 && x <= x_min {
-                    // Even the largest menisci cannot hold the water an invaded pore displaces:
-                    // the pore drains at its entry pressure (the jump's lower side) for now.
-                    return Ok(match held {
-                        Some(h) => done(h, Vec::new(), Vec::new(), evaluations),
-                        None => done(p, entries, jumps, evaluations),
-                    });
-                }
-                if p.miss < 0.0 {
-                    break (p, hi);
-                }
-                hi = p;
-            }
-        };
-        // Illinois false position on ln p.
-        let (mut weight_lo, mut weight_hi) = (1.0, 1.0);
-        let mut side = 0i8;
-        let mut jumped = false;
-        for _ in 0..MAX_ITERATIONS {
-            if hi.x - lo.x <= JUMP_WIDTH * hi.x.abs().max(1.0) {
-                jumped = true;
-                break;
-            }
-            let (f_lo, f_hi) = (weight_lo * lo.miss, weight_hi * hi.miss);
-            let mut x = (lo.x * f_hi - hi.x * f_lo) / (f_hi - f_lo);
-            if !(x > lo.x && x < hi.x) {
-                x = 0.5 * (lo.x + hi.x);
-            }
-            let p = probe(x, &mut evaluations)?;
-            if p.miss.abs() <= tol {
-                return Ok(done(p, entries, jumps, evaluations));
-            }
-            if p.miss < 0.0 {
-                lo = p;
-                weight_lo = 1.0;
-                if side == -1 {
-                    weight_hi *= 0.5;
-                }
-                side = -1;
-            } else {
-                hi = p;
-                weight_hi = 1.0;
-                if side == 1 {
-                    weight_lo *= 0.5;
-                }
-                side = 1;
-            }
-        }
-        if !jumped {
-            return Err(Error::simulation(
-                "pressure",
-                None,
-                None,
-                format!("no pressure holds the deficit {target} kg/m^2 after {MAX_ITERATIONS} steps (bracket {} - {} Pa)", lo.x.exp(), hi.x.exp()),
-            ));
-        }
         // A jump: the deficit passes the target without meeting it. Take the pore as invaded and
         // search again at the same water. A jump that the marks do not remove (the same pressure
         // twice) is held at its lower side: the pore drains there at constant pressure.
         let p_jump = hi.x.exp();
         if jumps.last().is_some_and(|&q| (q - p_jump).abs() <= 1e-9 * q) {
             return Ok(match held {
-                Some(h) => done(h, Vec::new(), Vec::new(), evaluations),
-                None => done(lo, entries, jumps, evaluations),
+                Some(h) => found(h, Vec::new(), Vec::new(), prober.evaluations),
+                None => found(lo, entries, jumps, prober.evaluations),
             });
         }
         if held.is_none() {
@@ -244,6 +213,107 @@ pub fn pressure_for_deficit(
         None,
         None,
         format!("more than {MAX_JUMPS} deficit jumps in one search"),
+    ))
+}
+
+/// From the probe at ln p = `x0`, steps of ln 2 within `(x_min, x_max)` until the target lies
+/// between two probes (or one meets it).
+fn bracket(
+    prober: &mut Prober,
+    prev: Option<&Front>,
+    x0: f64,
+    (x_min, x_max): (f64, f64),
+    tol: f64,
+) -> Result<Bracket> {
+    let first = prober.probe(x0, prev)?;
+    if first.miss.abs() <= tol {
+        return Ok(Bracket::Hit(first));
+    }
+    if first.miss < 0.0 {
+        let mut lo = first;
+        loop {
+            let x = (lo.x + std::f64::consts::LN_2).min(x_max);
+            let p = prober.probe(x, prev)?;
+            if p.miss.abs() <= tol {
+                return Ok(Bracket::Hit(p));
+            }
+            if p.miss > 0.0 {
+                return Ok(Bracket::Pair(lo, p));
+            }
+            if x >= x_max {
+                return Ok(Bracket::Short);
+            }
+            lo = p;
+        }
+    } else {
+        let mut hi = first;
+        loop {
+            let x = (hi.x - std::f64::consts::LN_2).max(x_min);
+            let p = prober.probe(x, prev)?;
+            if p.miss.abs() <= tol {
+                return Ok(Bracket::Hit(p));
+            }
+            if p.miss > 0.0 && x <= x_min {
+                return Ok(Bracket::Floor(p));
+            }
+            if p.miss < 0.0 {
+                return Ok(Bracket::Pair(p, hi));
+            }
+            hi = p;
+        }
+    }
+}
+
+/// Illinois false position on ln p inside the bracket (`lo`, `hi`), until a probe meets the
+/// target or the bracket shrinks to a jump.
+fn false_position(
+    prober: &mut Prober,
+    prev: Option<&Front>,
+    mut lo: Probe,
+    mut hi: Probe,
+    tol: f64,
+) -> Result<Narrowed> {
+    let (mut weight_lo, mut weight_hi) = (1.0, 1.0);
+    let mut side = 0i8;
+    for _ in 0..MAX_ITERATIONS {
+        if hi.x - lo.x <= JUMP_WIDTH * hi.x.abs().max(1.0) {
+            return Ok(Narrowed::Jump(lo, hi));
+        }
+        let (f_lo, f_hi) = (weight_lo * lo.miss, weight_hi * hi.miss);
+        let mut x = (lo.x * f_hi - hi.x * f_lo) / (f_hi - f_lo);
+        if !(x > lo.x && x < hi.x) {
+            x = 0.5 * (lo.x + hi.x);
+        }
+        let p = prober.probe(x, prev)?;
+        if p.miss.abs() <= tol {
+            return Ok(Narrowed::Hit(p));
+        }
+        if p.miss < 0.0 {
+            lo = p;
+            weight_lo = 1.0;
+            if side == -1 {
+                weight_hi *= 0.5;
+            }
+            side = -1;
+        } else {
+            hi = p;
+            weight_hi = 1.0;
+            if side == 1 {
+                weight_lo *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    Err(Error::simulation(
+        "pressure",
+        None,
+        None,
+        format!(
+            "no pressure holds the deficit {} kg/m^2 after {MAX_ITERATIONS} steps (bracket {} - {} Pa)",
+            prober.target,
+            lo.x.exp(),
+            hi.x.exp()
+        ),
     ))
 }
 
