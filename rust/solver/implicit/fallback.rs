@@ -68,7 +68,7 @@ impl Truss {
         let mut built_at = x.clone();
         let mut front: Option<Front> = None;
         let mut entries = Vec::new();
-        let (mut scale, mut alpha, mut positive) = (DT_START, ALPHA_START, 0u32);
+        let mut control = FireControl::new();
         let mut last_displacement = f64::INFINITY;
         let mut report = NotConverged {
             iterations: 0,
@@ -108,52 +108,93 @@ impl Truss {
                 break;
             }
             // FIRE's mixing and time-step control with the forces at the current positions.
-            let (mut power, mut v2, mut f2) = (0.0, 0.0, 0.0);
-            for ((vi, ri), m) in v.iter().zip(&eval.residual).zip(&mass) {
-                power += ri.dot(vi);
-                v2 += vi.norm_squared() * m;
-                f2 += ri.norm_squared() / m;
-            }
-            if power > 0.0 {
-                if f2 > 0.0 {
-                    let mix = alpha * (v2 / f2).sqrt();
-                    for ((vi, ri), m) in v.iter_mut().zip(&eval.residual).zip(&mass) {
-                        *vi = *vi * (1.0 - alpha) + ri * (mix / m);
-                    }
-                }
-                positive += 1;
-                if positive > N_MIN {
-                    scale = (scale * F_INC).min(DT_MAX);
-                    alpha *= F_ALPHA;
-                }
-            } else {
-                v.iter_mut().for_each(|vi| *vi = V2::zeros());
-                positive = 0;
-                scale = (scale * F_DEC).max(DT_MIN);
-                alpha = ALPHA_START;
-            }
-            let dt_crit = eval
-                .stiffness_bound
-                .iter()
-                .zip(&mass)
-                .filter(|(s, _)| **s > 0.0)
-                .map(|(s, m)| (2.0 * m / s).sqrt())
-                .fold(f64::INFINITY, f64::min);
-            let dt = scale * if dt_crit.is_finite() { dt_crit } else { 1.0 };
-            // Semi-implicit Euler: the velocities first, then the positions with them.
-            for ((vi, ri), m) in v.iter_mut().zip(&eval.residual).zip(&mass) {
-                *vi += ri * (dt / m);
-            }
-            let longest = v.iter().map(|vi| vi.norm()).fold(0.0, f64::max) * dt;
-            if longest > reach {
-                let shrink = reach / longest;
-                v.iter_mut().for_each(|vi| *vi *= shrink);
-            }
-            for (xi, vi) in x.iter_mut().zip(&v) {
-                *xi += vi * dt;
-            }
-            last_displacement = longest.min(reach);
+            control.mix(&mut v, &eval.residual, &mass);
+            let dt = control.scale * critical_step(&eval.stiffness_bound, &mass);
+            last_displacement = euler_step(&mut x, &mut v, &eval.residual, &mass, dt, reach);
         }
         Ok(Err(report))
     }
+}
+
+/// FIRE's mixing and time-step control (Bitzek et al. 2006): the step in units of dt_crit, the
+/// mixing weight and the count of steps with positive power.
+struct FireControl {
+    scale: f64,
+    alpha: f64,
+    positive: u32,
+}
+
+impl FireControl {
+    fn new() -> Self {
+        FireControl { scale: DT_START, alpha: ALPHA_START, positive: 0 }
+    }
+
+    /// With positive power, turns the velocities `v` towards the forces `residual` and, after
+    /// `N_MIN` such steps, lengthens the step; otherwise stops the joints and shortens it.
+    fn mix(&mut self, v: &mut [V2], residual: &[V2], mass: &[f64]) {
+        let (mut power, mut v2, mut f2) = (0.0, 0.0, 0.0);
+        for ((vi, ri), m) in v.iter().zip(residual).zip(mass) {
+            power += ri.dot(vi);
+            v2 += vi.norm_squared() * m;
+            f2 += ri.norm_squared() / m;
+        }
+        if power > 0.0 {
+            if f2 > 0.0 {
+                let mix = self.alpha * (v2 / f2).sqrt();
+                for ((vi, ri), m) in v.iter_mut().zip(residual).zip(mass) {
+                    *vi = *vi * (1.0 - self.alpha) + ri * (mix / m);
+                }
+            }
+            self.positive += 1;
+            if self.positive > N_MIN {
+                self.scale = (self.scale * F_INC).min(DT_MAX);
+                self.alpha *= F_ALPHA;
+            }
+        } else {
+            v.iter_mut().for_each(|vi| *vi = V2::zeros());
+            self.positive = 0;
+            self.scale = (self.scale * F_DEC).max(DT_MIN);
+            self.alpha = ALPHA_START;
+        }
+    }
+}
+
+/// The stable step dt_crit = min_i sqrt(2 m_i / S_i) over the joints with members (the
+/// Gershgorin bound of the module doc); 1 where no joint has one.
+fn critical_step(stiffness_bound: &[f64], mass: &[f64]) -> f64 {
+    let dt_crit = stiffness_bound
+        .iter()
+        .zip(mass)
+        .filter(|(s, _)| **s > 0.0)
+        .map(|(s, m)| (2.0 * m / s).sqrt())
+        .fold(f64::INFINITY, f64::min);
+    if dt_crit.is_finite() {
+        dt_crit
+    } else {
+        1.0
+    }
+}
+
+/// Semi-implicit Euler: the velocities first, then the positions with them, no joint moving
+/// more than `reach` (m); returns the largest displacement, m.
+fn euler_step(
+    x: &mut [V2],
+    v: &mut [V2],
+    residual: &[V2],
+    mass: &[f64],
+    dt: f64,
+    reach: f64,
+) -> f64 {
+    for ((vi, ri), m) in v.iter_mut().zip(residual).zip(mass) {
+        *vi += ri * (dt / m);
+    }
+    let longest = v.iter().map(|vi| vi.norm()).fold(0.0, f64::max) * dt;
+    if longest > reach {
+        let shrink = reach / longest;
+        v.iter_mut().for_each(|vi| *vi *= shrink);
+    }
+    for (xi, vi) in x.iter_mut().zip(v.iter()) {
+        *xi += vi * dt;
+    }
+    longest.min(reach)
 }
