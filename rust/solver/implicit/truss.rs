@@ -459,9 +459,8 @@ impl Truss {
         let n = start.len();
         let mut x = start.to_vec();
         let trust_max = TRUST_FRACTION_OF_RADIUS * self.r_min();
-        let mut trust = trust_max;
+        let mut region = TrustRegion { trust: trust_max, trust_max, lambda: 1e-6 };
         let skin = 2.0 * trust_max;
-        let mut lambda = 1e-6;
         let mut front: Option<Front> = None;
         let mut entries = Vec::new();
         let mut first_displacement = None;
@@ -511,41 +510,27 @@ impl Truss {
             if !unbalanced.is_finite() {
                 break;
             }
-            let k = self.stiffness(&x, &list, options.stiffness, lambda, &eval.residual, trust_max);
+            let k = self.stiffness(
+                &x,
+                &list,
+                options.stiffness,
+                region.lambda,
+                &eval.residual,
+                trust_max,
+            );
             let rhs: Vec<f64> = eval.residual.iter().flat_map(|r| [r.x, r.y]).collect();
             let Some(d) = solve_linear(&k, &rhs, options.linear_solver) else {
-                lambda = (lambda * 10.0).min(1e6);
+                region.singular();
                 continue;
             };
-            let mut step: Vec<V2> = (0..n).map(|i| V2::new(d[2 * i], d[2 * i + 1])).collect();
-            // The trust radius caps the largest displacement; the step keeps its direction.
-            let longest = step.iter().map(|s| s.norm()).fold(0.0, f64::max);
-            if !longest.is_finite() {
-                step.iter_mut().for_each(|s| *s = V2::zeros());
-            }
-            let clipped = longest > trust;
-            if clipped && longest.is_finite() {
-                let shrink = trust / longest;
-                step.iter_mut().for_each(|s| *s *= shrink);
-            }
+            let (step, clipped) = trust_step(&d, n, region.trust);
             let scale = if options.line_search {
                 self.line_search(&x, &step, &list, &loads, &eval.residual)
             } else {
                 1.0
             };
             let trial: Vec<V2> = x.iter().zip(&step).map(|(p, s)| p + s * scale).collect();
-            // Trust region and regularisation follow the line search.
-            if scale >= 0.5 {
-                lambda = (lambda / 3.0).max(1e-9);
-                if clipped {
-                    trust = (trust * 2.0).min(trust_max);
-                }
-            } else if scale >= 0.25 {
-                // A shortened step: keep the trust radius.
-            } else {
-                lambda = (lambda * 4.0).min(1e6);
-                trust = (trust * 0.5).max(1e-4 * trust_max);
-            }
+            region.follow(scale, clipped);
             let moved = step.iter().map(|s| s.norm()).fold(0.0, f64::max) * scale;
             if first_displacement.is_none() {
                 first_displacement = Some(moved);
@@ -556,6 +541,53 @@ impl Truss {
         report.iterations = options.max_iterations;
         Ok(Err(report))
     }
+}
+
+/// The trust radius (m) and the Levenberg-Marquardt weight lambda of the secant iteration.
+struct TrustRegion {
+    trust: f64,
+    trust_max: f64,
+    lambda: f64,
+}
+
+impl TrustRegion {
+    /// No solution of K d = R: more regularisation.
+    fn singular(&mut self) {
+        self.lambda = (self.lambda * 10.0).min(1e6);
+    }
+
+    /// Trust region and regularisation follow the line search, which took `scale` of the step
+    /// (`clipped`: the step was held to the trust radius).
+    fn follow(&mut self, scale: f64, clipped: bool) {
+        if scale >= 0.5 {
+            self.lambda = (self.lambda / 3.0).max(1e-9);
+            if clipped {
+                self.trust = (self.trust * 2.0).min(self.trust_max);
+            }
+        } else if scale >= 0.25 {
+            // A shortened step: keep the trust radius.
+        } else {
+            self.lambda = (self.lambda * 4.0).min(1e6);
+            self.trust = (self.trust * 0.5).max(1e-4 * self.trust_max);
+        }
+    }
+}
+
+/// The displacements of the `n` joints from the solution `d` of K d = R, the largest held to
+/// `trust` (m; the step keeps its direction, and a step that is not finite is none), and
+/// whether it was held.
+fn trust_step(d: &[f64], n: usize, trust: f64) -> (Vec<V2>, bool) {
+    let mut step: Vec<V2> = (0..n).map(|i| V2::new(d[2 * i], d[2 * i + 1])).collect();
+    let longest = step.iter().map(|s| s.norm()).fold(0.0, f64::max);
+    if !longest.is_finite() {
+        step.iter_mut().for_each(|s| *s = V2::zeros());
+    }
+    let clipped = longest > trust;
+    if clipped && longest.is_finite() {
+        let shrink = trust / longest;
+        step.iter_mut().for_each(|s| *s *= shrink);
+    }
+    (step, clipped)
 }
 
 pub(super) fn ratio(a: f64, b: f64) -> f64 {
