@@ -37,6 +37,73 @@ pub fn entry_event_in(r: &mut Reader<'_>) -> Result<EntryEvent> {
     Ok(EntryEvent { throat: [solid_in(r)?, solid_in(r)?], position: r.v2()?, pressure: r.f64()? })
 }
 
+fn meniscus_out(w: &mut Writer, m: &Meniscus) {
+    w.v2(m.centre);
+    w.f64(m.radius);
+    w.f64(m.start_angle);
+    w.f64(m.end_angle);
+    solid_out(w, m.solids[0]);
+    solid_out(w, m.solids[1]);
+}
+
+fn meniscus_in(r: &mut Reader<'_>) -> Result<Meniscus> {
+    Ok(Meniscus {
+        centre: r.v2()?,
+        radius: r.f64()?,
+        start_angle: r.f64()?,
+        end_angle: r.f64()?,
+        solids: [solid_in(r)?, solid_in(r)?],
+    })
+}
+
+fn body_out(w: &mut Writer, b: &WaterBody) {
+    w.usizes(&b.particles);
+    w.bool(b.touches_mold);
+    w.f64(b.water_area);
+    w.opt_f64(b.depth);
+    w.v2(b.net_force);
+    w.f64(b.net_torque);
+    w.f64(b.load);
+}
+
+fn body_in(r: &mut Reader<'_>) -> Result<WaterBody> {
+    Ok(WaterBody {
+        particles: r.usizes()?,
+        touches_mold: r.bool()?,
+        water_area: r.f64()?,
+        depth: r.opt_f64()?,
+        net_force: r.v2()?,
+        net_torque: r.f64()?,
+        load: r.f64()?,
+    })
+}
+
+/// A piece of an air path: its kind (0 line, 1 arc), then its fields.
+fn path_piece_out(w: &mut Writer, piece: &PathPiece) {
+    match *piece {
+        PathPiece::Line { from, to } => {
+            w.u64(0);
+            w.v2(from);
+            w.v2(to);
+        }
+        PathPiece::Arc { centre, radius, from, to } => {
+            w.u64(1);
+            w.v2(centre);
+            w.f64(radius);
+            w.f64(from);
+            w.f64(to);
+        }
+    }
+}
+
+fn path_piece_in(r: &mut Reader<'_>) -> Result<PathPiece> {
+    match r.u64()? {
+        0 => Ok(PathPiece::Line { from: r.v2()?, to: r.v2()? }),
+        1 => Ok(PathPiece::Arc { centre: r.v2()?, radius: r.f64()?, from: r.f64()?, to: r.f64()? }),
+        other => Err(Error::invalid("restart", format!("inconsistent: path piece kind {other}"))),
+    }
+}
+
 impl Front {
     /// Appends the whole front to a restart payload.
     pub fn write_state(&self, w: &mut Writer) {
@@ -54,12 +121,7 @@ impl Front {
         }
         w.len(self.menisci.len());
         for m in &self.menisci {
-            w.v2(m.centre);
-            w.f64(m.radius);
-            w.f64(m.start_angle);
-            w.f64(m.end_angle);
-            solid_out(w, m.solids[0]);
-            solid_out(w, m.solids[1]);
+            meniscus_out(w, m);
         }
         w.len(self.dry_arcs.len());
         for a in &self.dry_arcs {
@@ -85,13 +147,7 @@ impl Front {
         }
         w.len(self.bodies.len());
         for b in &self.bodies {
-            w.usizes(&b.particles);
-            w.bool(b.touches_mold);
-            w.f64(b.water_area);
-            w.opt_f64(b.depth);
-            w.v2(b.net_force);
-            w.f64(b.net_torque);
-            w.f64(b.load);
+            body_out(w, b);
         }
         w.v2s(&self.forces);
         w.len(self.entry_events.len());
@@ -103,20 +159,7 @@ impl Front {
         for path in &self.air_paths {
             w.len(path.len());
             for piece in path {
-                match *piece {
-                    PathPiece::Line { from, to } => {
-                        w.u64(0);
-                        w.v2(from);
-                        w.v2(to);
-                    }
-                    PathPiece::Arc { centre, radius, from, to } => {
-                        w.u64(1);
-                        w.v2(centre);
-                        w.f64(radius);
-                        w.f64(from);
-                        w.f64(to);
-                    }
-                }
+                path_piece_out(w, piece);
             }
         }
         w.len(self.dry_marks.len());
@@ -146,17 +189,7 @@ impl Front {
         }
         let [pressure, gamma, meniscus_radius, width, height, air_area, water_area, solid_area] =
             scalars;
-        let menisci = (0..r.len(56)?)
-            .map(|_| {
-                Ok(Meniscus {
-                    centre: r.v2()?,
-                    radius: r.f64()?,
-                    start_angle: r.f64()?,
-                    end_angle: r.f64()?,
-                    solids: [solid_in(r)?, solid_in(r)?],
-                })
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let menisci = (0..r.len(56)?).map(|_| meniscus_in(r)).collect::<Result<Vec<_>>>()?;
         let dry_arcs = (0..r.len(24)?)
             .map(|_| {
                 Ok(DryArc {
@@ -174,41 +207,13 @@ impl Front {
             .map(|_| Ok(Pocket { particles: r.usizes()?, water_area: r.f64()? }))
             .collect::<Result<Vec<_>>>()?;
         let islands = (0..r.len(8)?).map(|_| r.usizes()).collect::<Result<Vec<_>>>()?;
-        let bodies = (0..r.len(64)?)
-            .map(|_| {
-                Ok(WaterBody {
-                    particles: r.usizes()?,
-                    touches_mold: r.bool()?,
-                    water_area: r.f64()?,
-                    depth: r.opt_f64()?,
-                    net_force: r.v2()?,
-                    net_torque: r.f64()?,
-                    load: r.f64()?,
-                })
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let bodies = (0..r.len(64)?).map(|_| body_in(r)).collect::<Result<Vec<_>>>()?;
         let forces = r.v2s()?;
         let entry_events =
             (0..r.len(40)?).map(|_| entry_event_in(r)).collect::<Result<Vec<_>>>()?;
         let next_entry = r.opt_f64()?;
         let air_paths = (0..r.len(8)?)
-            .map(|_| {
-                (0..r.len(40)?)
-                    .map(|_| match r.u64()? {
-                        0 => Ok(PathPiece::Line { from: r.v2()?, to: r.v2()? }),
-                        1 => Ok(PathPiece::Arc {
-                            centre: r.v2()?,
-                            radius: r.f64()?,
-                            from: r.f64()?,
-                            to: r.f64()?,
-                        }),
-                        other => Err(Error::invalid(
-                            "restart",
-                            format!("inconsistent: path piece kind {other}"),
-                        )),
-                    })
-                    .collect::<Result<Vec<_>>>()
-            })
+            .map(|_| (0..r.len(40)?).map(|_| path_piece_in(r)).collect::<Result<Vec<_>>>())
             .collect::<Result<Vec<_>>>()?;
         let dry_marks = (0..r.len(16)?)
             .map(|_| Ok((r.u64()? as usize, r.f64()?)))
