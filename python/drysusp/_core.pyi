@@ -18,6 +18,8 @@ def _raise_error(kind: str) -> None: ...
 # --- material and forces (rust/python/material.rs) ---
 
 __all__ += [
+    "MATERIAL_FLOAT_PARAMETERS",
+    "MATERIAL_MAPPINGS",
     "Material",
     "electrostatic_force",
     "face_force",
@@ -92,6 +94,9 @@ def interparticle_potential(
 ) -> NDArray[np.float64]: ...
 
 # --- specimen (rust/python/specimen.rs) ---
+
+MATERIAL_FLOAT_PARAMETERS: list[str]
+MATERIAL_MAPPINGS: list[str]
 
 __all__ += ["PSD", "Specimen"]
 
@@ -293,8 +298,6 @@ __all__ += [
 ]
 
 DEFAULT_RELAX_BETA: float
-MATERIAL_FLOAT_PARAMETERS: list[str]
-MATERIAL_MAPPINGS: list[str]
 DEFAULT_RELAX_DAMPING: float
 
 @final
