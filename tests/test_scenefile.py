@@ -124,3 +124,15 @@ rewet_to_Pa = 15e3
     assert scenefile.default()["drying"]["capillary_forces"] == "balanced"
     with pytest.raises(scenefile.SceneError, match="drying.control"):
         scenefile.parse('[drying]\ncontrol = "wind"\n')
+
+
+def test_to_toml_writes_every_key_and_reads_back_the_same_scene():
+    scene = scenefile.default()
+    text = scenefile.to_toml(scene)
+    assert scenefile.parse(text) == scene
+    assert "damping_per_s = 100000.0  # 1/s" in text and "[curing]" in text
+    edited = scenefile.default(quick=True)
+    edited["material"]["zeta"] = 0.03
+    edited["curing"].update(enabled=True, threshold_of_entry=0.8)
+    edited["drying"]["time_acceleration"] = 2.5e4
+    assert scenefile.parse(scenefile.to_toml(edited)) == edited

@@ -204,6 +204,33 @@ def default(quick: bool = False) -> dict[str, dict[str, Any]]:
     return make_quick(scene) if quick else scene
 
 
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, float):
+        text = repr(value)
+        return text if any(c in text for c in ".en") else text + ".0"
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return str(value)
+
+
+def to_toml(scene: dict[str, dict[str, Any]]) -> str:
+    """A validated scene table as scene-file text, every key written, its unit as a comment
+    (``parse(to_toml(s)) == s``); ``to_toml(default())`` is the Fig. 4 scene to edit."""
+    lines: list[str] = []
+    for table, keys in SCHEMA.items():
+        lines.append(f"[{table}]")
+        for key, value in scene[table].items():
+            unit = keys[key][2] if key in keys else "SI"
+            note = f"  # {unit}" if unit else ""
+            lines.append(f"{key} = {_toml_value(value)}{note}")
+        lines.append("")
+    return "\n".join(lines)
+
+
 def make_quick(scene: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
     """``scene`` with :data:`QUICK_OVERRIDES` (``--quick``: the small specimen), in place."""
     for table, values in QUICK_OVERRIDES.items():
