@@ -35,16 +35,22 @@ impl DryingRun {
     pub(super) fn watch_particles(&mut self) -> (f64, u64) {
         let p = self.engine.particles();
         let height = self.options.height;
-        let mut speed2: f64 = 0.0;
+        // The step's own pass found both extremes; a scan only after a move outside a step.
+        let (speed, height_max) = self.engine.last_step_extremes().unwrap_or_else(|| {
+            let speed2 = p.velocity.iter().fold(0.0_f64, |m, v| m.max(v.norm_squared()));
+            let top = p.position.iter().fold(f64::NEG_INFINITY, |m, x| m.max(x.y));
+            (speed2.sqrt(), top)
+        });
         let mut above = 0;
         let mut newly = Vec::new();
-        for k in 0..p.len() {
-            speed2 = speed2.max(p.velocity[k].norm_squared());
-            if p.position[k].y > height {
-                above += 1;
-                let id = p.id[k] as usize;
-                if !self.departed[id] {
-                    newly.push((id, p.position[k]));
+        if height_max > height {
+            for k in 0..p.len() {
+                if p.position[k].y > height {
+                    above += 1;
+                    let id = p.id[k] as usize;
+                    if !self.departed[id] {
+                        newly.push((id, p.position[k]));
+                    }
                 }
             }
         }
@@ -58,7 +64,6 @@ impl DryingRun {
                 position,
             });
         }
-        let speed = speed2.sqrt();
         self.max_speed = self.max_speed.max(speed);
         (speed, above)
     }

@@ -136,6 +136,9 @@ const GAUSS_LEGENDRE_8: [(f64, f64); 8] = [
     (0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
 ];
 
+/// The largest batch of [`InterparticleLaw::force_batch`].
+pub const FORCE_BATCH: usize = 32;
+
 /// The 2D model law used by the simulation: Eq. 4 mapped to the 2D section, the parabola of
 /// Eq. 5 below the transition point, zero beyond the cutoff (optionally reached by a smooth
 /// taper). Built once per run; every constant of the hot path is precomputed.
@@ -239,7 +242,19 @@ impl InterparticleLaw {
     #[inline]
     pub fn mapped(&self, a: f64, r_eff: f64) -> (f64, f64) {
         let b = self.to_3d_gap(a);
-        let x = (-b * self.inv_debye).exp();
+        self.mapped_at(b, self.debye_factor(b), r_eff)
+    }
+
+    /// exp(-b / lambda_D) at the 3D gap `b`: the one transcendental of the mapped law.
+    #[inline]
+    fn debye_factor(&self, b: f64) -> f64 {
+        (-b * self.inv_debye).exp()
+    }
+
+    /// [`Self::mapped`] at the 3D gap `b` with its Debye factor `x` = exp(-b / lambda_D) given,
+    /// so a batch can take its exponentials apart from the rest (`force_batch`).
+    #[inline(always)]
+    fn mapped_at(&self, b: f64, x: f64, r_eff: f64) -> (f64, f64) {
         let one_x = 1.0 + x;
         let q = 1.0 / (b * one_x);
         let inv_b = one_x * q;
@@ -298,6 +313,44 @@ impl InterparticleLaw {
             self.mapped(a, r_eff)
         } else {
             self.parabola(a, r_eff)
+        }
+    }
+
+    /// [`Self::force`] on a batch of gaps `a` and effective radii `r_eff` (equal lengths, at most
+    /// [`FORCE_BATCH`]), into `force` and `stiffness` (dF/da); the same bits as `force` lane by
+    /// lane. The exponentials are taken in a loop of their own, only for the lanes on the
+    /// mapped branch, so the loops around them have no call and no branch to keep the
+    /// compiler from evaluating several lanes at once.
+    #[inline(always)]
+    pub fn force_batch(&self, a: &[f64], r_eff: &[f64], force: &mut [f64], stiffness: &mut [f64]) {
+        let n = a.len();
+        assert!(n <= FORCE_BATCH && r_eff.len() == n && force.len() == n && stiffness.len() == n);
+        let mut b = [0.0; FORCE_BATCH];
+        let mut x = [0.0; FORCE_BATCH];
+        let mut special = false;
+        for k in 0..n {
+            b[k] = self.to_3d_gap(a[k]);
+            // The taper, the cutoff and a NaN gap take the scalar law.
+            special |= !(a[k] < self.taper_start);
+        }
+        for k in 0..n {
+            if a[k] >= self.transition {
+                x[k] = self.debye_factor(b[k]);
+            }
+        }
+        for k in 0..n {
+            let (fm, km) = self.mapped_at(b[k], x[k], r_eff[k]);
+            let (fp, kp) = self.parabola(a[k], r_eff[k]);
+            let on_mapped = a[k] >= self.transition;
+            force[k] = if on_mapped { fm } else { fp };
+            stiffness[k] = if on_mapped { km } else { kp };
+        }
+        if special {
+            for k in 0..n {
+                if !(a[k] < self.taper_start) {
+                    (force[k], stiffness[k]) = self.force(a[k], r_eff[k]);
+                }
+            }
         }
     }
 

@@ -405,3 +405,28 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn the_batch_gives_the_bits_of_the_law_lane_by_lane() {
+    // Every branch: overlap, parabola, the transition itself, the mapped law, the taper, the
+    // cutoff and beyond, a NaN gap; radii from 2 to 32 um; batches of every length.
+    for m in [fly(), cement(), Material { cutoff_taper: 2.0e-6, ..fly() }] {
+        let law = InterparticleLaw::new(&m).unwrap();
+        let mut rng = crate::rng::Rng::new(7);
+        let mut gaps =
+            vec![law.transition(), law.cutoff(), f64::NAN, -3e-6, 0.0, 1.2 * law.cutoff()];
+        gaps.extend((0..400).map(|_| (rng.uniform() * 1.2 - 0.1) * law.cutoff()));
+        let radii: Vec<f64> = (0..gaps.len()).map(|_| 1e-6 + rng.uniform() * 15e-6).collect();
+        for len in [1, 7, FORCE_BATCH] {
+            for (a, r) in gaps.chunks(len).zip(radii.chunks(len)) {
+                let (mut f, mut k) = (vec![0.0; a.len()], vec![0.0; a.len()]);
+                law.force_batch(a, r, &mut f, &mut k);
+                for lane in 0..a.len() {
+                    let (fs, ks) = law.force(a[lane], r[lane]);
+                    assert_eq!(f[lane].to_bits(), fs.to_bits(), "F at a = {:e}", a[lane]);
+                    assert_eq!(k[lane].to_bits(), ks.to_bits(), "dF/da at a = {:e}", a[lane]);
+                }
+            }
+        }
+    }
+}

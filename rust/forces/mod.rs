@@ -7,4 +7,4 @@ pub mod friction;
 pub mod gravity;
 pub mod interparticle;
 
-pub use interparticle::InterparticleLaw;
+pub use interparticle::{InterparticleLaw, FORCE_BATCH};

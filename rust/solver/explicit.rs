@@ -139,6 +139,9 @@ pub struct Engine {
     last_step_displacement: f64,
     /// Largest speed after the last step, m/s.
     speed_max: f64,
+    /// Largest centre height after the last step, m; `None` once the particles were moved or
+    /// their velocities set outside a step (then `speed_max` may be stale too).
+    height_max: Option<f64>,
     force_summary: ForceSummary,
     /// Spin and tangential history, only when the material has friction.
     friction: Option<Friction>,
@@ -222,6 +225,7 @@ impl Engine {
             external_work: 0.0,
             last_step_displacement: 0.0,
             speed_max: 0.0,
+            height_max: None,
             force_summary: ForceSummary::EMPTY,
         };
         if engine.options.effects.interparticle {

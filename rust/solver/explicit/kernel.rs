@@ -6,7 +6,7 @@ use nalgebra::Vector2;
 use rayon::prelude::*;
 
 use crate::forces::faces::face_action;
-use crate::forces::InterparticleLaw;
+use crate::forces::{InterparticleLaw, FORCE_BATCH};
 use crate::neighbors::{NeighborList, Pair};
 
 type V2 = Vector2<f64>;
@@ -63,6 +63,8 @@ impl ForceSummary {
 pub(super) struct UpdateSummary {
     pub(super) step_max_squared: f64,
     pub(super) speed_max_squared: f64,
+    /// Largest centre height after the update, m.
+    pub(super) height_max: f64,
     /// The two largest squared drifts since the last neighbour build (distinct particles).
     pub(super) drift_top_squared: [f64; 2],
     pub(super) dissipated: f64,
@@ -75,6 +77,7 @@ impl UpdateSummary {
     pub(super) const EMPTY: UpdateSummary = UpdateSummary {
         step_max_squared: 0.0,
         speed_max_squared: 0.0,
+        height_max: f64::NEG_INFINITY,
         drift_top_squared: [0.0; 2],
         dissipated: 0.0,
         external_work: 0.0,
@@ -85,6 +88,7 @@ impl UpdateSummary {
     pub(super) fn merge(mut self, s: &UpdateSummary) -> UpdateSummary {
         self.step_max_squared = self.step_max_squared.max(s.step_max_squared);
         self.speed_max_squared = self.speed_max_squared.max(s.speed_max_squared);
+        self.height_max = self.height_max.max(s.height_max);
         self.drift_top_squared = keep_top_two(
             keep_top_two(self.drift_top_squared, s.drift_top_squared[0]),
             s.drift_top_squared[1],
@@ -210,9 +214,84 @@ pub(super) fn pair_force(
     Some((n * f, k.abs()))
 }
 
+/// The forces of up to [`FORCE_BATCH`] listed pairs, lane by lane the bits of [`pair_force`]:
+/// the geometry in one loop, the law in [`InterparticleLaw::force_batch`], the directions in a
+/// third, so each loop can run several pairs at once.
+struct PairBatch {
+    len: usize,
+    /// Whether the pair is within reach (else it adds nothing, as `pair_force`'s `None`).
+    near: [bool; FORCE_BATCH],
+    d: [V2; FORCE_BATCH],
+    distance: [f64; FORCE_BATCH],
+    gap: [f64; FORCE_BATCH],
+    r_eff: [f64; FORCE_BATCH],
+    force: [f64; FORCE_BATCH],
+    stiffness: [f64; FORCE_BATCH],
+}
+
+impl PairBatch {
+    fn new() -> Self {
+        PairBatch {
+            len: 0,
+            near: [false; FORCE_BATCH],
+            d: [V2::zeros(); FORCE_BATCH],
+            distance: [0.0; FORCE_BATCH],
+            gap: [0.0; FORCE_BATCH],
+            r_eff: [0.0; FORCE_BATCH],
+            force: [0.0; FORCE_BATCH],
+            stiffness: [0.0; FORCE_BATCH],
+        }
+    }
+
+    /// Evaluates the pairs `pair(0..len)`.
+    #[inline(always)]
+    fn evaluate<'p>(
+        &mut self,
+        law: &InterparticleLaw,
+        cutoff: f64,
+        position: &[V2],
+        len: usize,
+        pair: impl Fn(usize) -> &'p Pair,
+    ) {
+        self.len = len;
+        for k in 0..len {
+            let p = pair(k);
+            let d = position[p.j as usize] - position[p.i as usize];
+            let distance_squared = d.norm_squared();
+            let reach = p.radius_sum + cutoff;
+            self.near[k] = distance_squared <= reach * reach * (1.0 + 1e-9);
+            let distance = distance_squared.sqrt();
+            self.d[k] = d;
+            self.distance[k] = distance;
+            // A far pair's lane is evaluated at gap 0 (on the parabola, no exponential) and
+            // dropped.
+            self.gap[k] = if self.near[k] { distance - p.radius_sum } else { 0.0 };
+            self.r_eff[k] = p.effective_radius;
+        }
+        law.force_batch(
+            &self.gap[..len],
+            &self.r_eff[..len],
+            &mut self.force[..len],
+            &mut self.stiffness[..len],
+        );
+    }
+
+    /// Pair k's force on its particle i (N) and |dF/da| (N/m), if within reach.
+    #[inline(always)]
+    fn get(&self, k: usize) -> Option<(V2, f64)> {
+        if !self.near[k] {
+            return None;
+        }
+        let distance = self.distance[k];
+        let n = if distance > 0.0 { self.d[k] / distance } else { V2::new(1.0, 0.0) };
+        Some((n * self.force[k], self.stiffness[k].abs()))
+    }
+}
+
 /// Pair pass of the particles [start, start + out.len()): each particle's pair forces summed in
 /// pair-list order, the same order (hence the same bits) for any split of the particles. A pair
-/// skipped beyond the cutoff would add exact zeros, which change no sum.
+/// skipped beyond the cutoff would add exact zeros, which change no sum. The forces are taken
+/// in batches of [`FORCE_BATCH`] pairs and summed in the same order as one by one.
 // Not inlined: merged into its caller's closure the loop compiled ~8 % slower (in-process A/B).
 #[inline(never)]
 pub(super) fn pair_sums_of_part(
@@ -222,9 +301,41 @@ pub(super) fn pair_sums_of_part(
     start: usize,
     out: &mut [PairSum],
 ) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        return unsafe { pair_sums_avx2(law, list, position, start, out) };
+    }
+    pair_sums(law, list, position, start, out)
+}
+
+/// [`pair_sums`] compiled for AVX2: four lanes of f64 per instruction in the batch loops. AVX2
+/// alone brings no fused multiply-add, so every lane rounds as the scalar code does.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn pair_sums_avx2(
+    law: &InterparticleLaw,
+    list: &NeighborList,
+    position: &[V2],
+    start: usize,
+    out: &mut [PairSum],
+) {
+    pair_sums(law, list, position, start, out)
+}
+
+/// The batched pair pass itself, portable; [`pair_sums_of_part`] picks its build.
+#[inline(always)]
+pub(super) fn pair_sums(
+    law: &InterparticleLaw,
+    list: &NeighborList,
+    position: &[V2],
+    start: usize,
+    out: &mut [PairSum],
+) {
     let end = start + out.len();
     let cutoff = law.cutoff();
     out.fill(PairSum::default());
+    let mut batch = PairBatch::new();
     // Pairs from below the range come first in every member's list order. The entries are sorted
     // by pair index, and the pairs by their i, so they lead each member's entries: a pair is from
     // below iff its index is below the first pair listed from `start`. Comparing the index
@@ -232,25 +343,43 @@ pub(super) fn pair_sums_of_part(
     // samples in a drying run, `perf`), and the first part (all of one thread's) has none.
     let below = list.pair_starts[start];
     if below > 0 {
-        for (k, sum) in (start..end).zip(out.iter_mut()) {
+        // (member, pair) in summing order, evaluated a batch at a time.
+        let mut queue: [(u32, u32); FORCE_BATCH] = [(0, 0); FORCE_BATCH];
+        let mut queued = 0;
+        let flush = |queue: &[(u32, u32)], out: &mut [PairSum], batch: &mut PairBatch| {
+            batch
+                .evaluate(law, cutoff, position, queue.len(), |k| &list.pairs[queue[k].1 as usize]);
+            for (k, &(member, _)) in queue.iter().enumerate() {
+                if let Some((f, stiffness)) = batch.get(k) {
+                    // x * -1 is exact: the same bits as the owner of i subtracting.
+                    out[member as usize - start].add(f * -1.0, stiffness);
+                }
+            }
+        };
+        for k in start..end {
             for &code in list.entries_of(k) {
                 if code >> 1 >= below {
                     break;
                 }
-                let p = &list.pairs[(code >> 1) as usize];
-                if let Some((f, stiffness)) = pair_force(law, cutoff, p, position) {
-                    // x * -1 is exact: the same bits as the owner of i subtracting.
-                    sum.add(f * -1.0, stiffness);
+                queue[queued] = (k as u32, code >> 1);
+                queued += 1;
+                if queued == FORCE_BATCH {
+                    flush(&queue, out, &mut batch);
+                    queued = 0;
                 }
             }
         }
+        flush(&queue[..queued], out, &mut batch);
     }
-    for p in list.pairs_from(start..end) {
-        if let Some((f, stiffness)) = pair_force(law, cutoff, p, position) {
-            out[p.i as usize - start].add(f, stiffness);
-            let j = p.j as usize;
-            if j < end {
-                out[j - start].add(f * -1.0, stiffness);
+    for pairs in list.pairs_from(start..end).chunks(FORCE_BATCH) {
+        batch.evaluate(law, cutoff, position, pairs.len(), |k| &pairs[k]);
+        for (k, p) in pairs.iter().enumerate() {
+            if let Some((f, stiffness)) = batch.get(k) {
+                out[p.i as usize - start].add(f, stiffness);
+                let j = p.j as usize;
+                if j < end {
+                    out[j - start].add(f * -1.0, stiffness);
+                }
             }
         }
     }

@@ -103,6 +103,7 @@ impl Engine {
         self.external_work = external_work;
         self.last_step_displacement = last_step_displacement;
         self.speed_max = speed_max;
+        self.height_max = None;
         // The pair list as it was built, at the positions of its build.
         if self.options.effects.interparticle && !reference.is_empty() {
             self.particles.position = reference;

@@ -73,5 +73,11 @@ fn scatter_and_gather_give_the_same_pair_sums_for_any_split() {
             pair_sums_of_part(law, list, position, start, part);
         }
         assert_eq!(bits(&sums), reference, "parts {starts:?}");
+        // The portable build of the batched pass, which a CPU without AVX2 runs.
+        let mut portable = vec![PairSum::default(); n];
+        for (start, part) in split_at_starts(&starts, &mut portable) {
+            pair_sums(law, list, position, start, part);
+        }
+        assert_eq!(bits(&portable), reference, "portable, parts {starts:?}");
     }
 }

@@ -51,6 +51,7 @@ impl Engine {
 
     /// The stored particles' velocities (spatial order, m/s), for FIRE's velocity mixing.
     pub(crate) fn velocities_mut(&mut self) -> &mut [V2] {
+        self.height_max = None;
         &mut self.particles.velocity
     }
 
@@ -82,6 +83,7 @@ impl Engine {
         self.time = time;
         self.dt_previous = None;
         self.speed_max = 0.0;
+        self.height_max = None;
         self.last_step_displacement = 0.0;
         self.stats.steps += steps;
         if let Some(f) = &mut self.friction {
@@ -132,6 +134,7 @@ impl Engine {
         for (k, &id) in self.particles.id.iter().enumerate() {
             self.particles.velocity[k] = velocities[id as usize];
         }
+        self.height_max = None;
         Ok(())
     }
 
@@ -241,6 +244,13 @@ impl Engine {
     /// Largest magnitude of the resultant non-damping force on a particle, N.
     pub fn max_unbalanced_force(&self) -> f64 {
         self.force_summary.force_max
+    }
+
+    /// (largest speed m/s, largest centre height m) of the particles as the last step left them,
+    /// found in the step's own pass; `None` before a step or once the particles were placed,
+    /// restored or given velocities outside one.
+    pub fn last_step_extremes(&self) -> Option<(f64, f64)> {
+        self.height_max.map(|h| (self.speed_max, h))
     }
 
     /// Largest displacement of a particle in the last step, m.

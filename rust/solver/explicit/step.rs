@@ -236,6 +236,7 @@ impl Engine {
                         }
                         s.step_max_squared = larger(s.step_max_squared, step_squared);
                         s.speed_max_squared = larger(s.speed_max_squared, v.norm_squared());
+                        s.height_max = larger(s.height_max, x_new.y);
                         if track_drift {
                             s.drift_top_squared = keep_top_two(
                                 s.drift_top_squared,
@@ -274,6 +275,7 @@ impl Engine {
         self.external_work += total.external_work;
         self.last_step_displacement = total.step_max_squared.sqrt();
         self.speed_max = total.speed_max_squared.sqrt();
+        self.height_max = Some(total.height_max);
         let [a, b] = total.drift_top_squared;
         if self.options.effects.interparticle && self.neighbors.needs_rebuild(a.sqrt(), b.sqrt()) {
             self.rebuild_neighbors();
