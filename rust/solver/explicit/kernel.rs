@@ -254,19 +254,24 @@ impl PairBatch {
         pair: impl Fn(usize) -> &'p Pair,
     ) {
         self.len = len;
+        // The gather alone, so that the square roots below run several lanes at once.
         for k in 0..len {
             let p = pair(k);
             let d = position[p.j as usize] - position[p.i as usize];
-            let distance_squared = d.norm_squared();
-            let reach = p.radius_sum + cutoff;
+            self.d[k] = d;
+            self.distance[k] = d.norm_squared();
+            self.gap[k] = p.radius_sum;
+            self.r_eff[k] = p.effective_radius;
+        }
+        for k in 0..len {
+            let (distance_squared, radius_sum) = (self.distance[k], self.gap[k]);
+            let reach = radius_sum + cutoff;
             self.near[k] = distance_squared <= reach * reach * (1.0 + 1e-9);
             let distance = distance_squared.sqrt();
-            self.d[k] = d;
             self.distance[k] = distance;
             // A far pair's lane is evaluated at gap 0 (on the parabola, no exponential) and
             // dropped.
-            self.gap[k] = if self.near[k] { distance - p.radius_sum } else { 0.0 };
-            self.r_eff[k] = p.effective_radius;
+            self.gap[k] = if self.near[k] { distance - radius_sum } else { 0.0 };
         }
         law.force_batch(
             &self.gap[..len],
