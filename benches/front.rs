@@ -72,7 +72,8 @@ fn bench_front(c: &mut Criterion) {
     let (pos, radii) = packing(w, h, 0.5, 1);
     let solid: f64 = radii.iter().map(|r| std::f64::consts::PI * r * r).sum();
     eprintln!("specimen: {} particles, content {:.3}", radii.len(), solid / (w * h));
-    let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+    let input =
+        FrontInput { positions: &pos, radii: &radii, width: w, height: h, near_pairs: None };
     let mut group = c.benchmark_group("front_2mm");
     for kpa in [4.0, 10.0, 40.0, 56.0] {
         group.bench_with_input(
@@ -94,7 +95,8 @@ fn bench_front(c: &mut Criterion) {
     for width_mm in [0.5, 1.0, 2.0, 4.0] {
         let w = width_mm * 1e-3;
         let (pos, radii) = packing(w, h, 0.5, 2);
-        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        let input =
+            FrontInput { positions: &pos, radii: &radii, width: w, height: h, near_pairs: None };
         group.bench_with_input(BenchmarkId::from_parameter(radii.len()), &radii.len(), |b, _| {
             one.install(|| {
                 b.iter(|| {
@@ -118,6 +120,7 @@ fn bench_front(c: &mut Criterion) {
         radii: &spec.radii,
         width: spec.width,
         height: spec.height,
+        near_pairs: None,
     };
     let step = 100.0e3 / 7390.0;
     let with_previous = |p: f64| -> (f64, Front) {

@@ -27,7 +27,7 @@ use crate::cracks::OpeningReference;
 use crate::error::{Error, Result};
 use crate::evaporation::pressure_for_deficit;
 pub use crate::evaporation::{Control, Curing};
-use crate::front::{self, EntryEvent, Front, FrontInput, Solid};
+use crate::front::{self, EntryEvent, Front, FrontInput, NearPairs, Solid};
 use crate::material::Material;
 use crate::solver::explicit::Engine;
 
@@ -60,6 +60,9 @@ pub struct DryingRun {
     pressure: f64,
     front: Option<Front>,
     front_positions: Vec<V2>,
+    /// The engine's neighbour pairs by id, and the build they were taken from (the front's
+    /// touching pairs at high pressure come from them).
+    near_pairs: (Vec<(u32, u32)>, Option<u64>),
     front_pressure: f64,
     steps_since_front: u64,
     next_curve_pressure: f64,
@@ -145,6 +148,7 @@ impl DryingRun {
             pressure: 0.0,
             front: None,
             front_positions: positions,
+            near_pairs: (Vec::new(), None),
             front_pressure: 0.0,
             steps_since_front: 0,
             next_curve_pressure: 0.0,

@@ -347,7 +347,7 @@ mod tests {
         target: f64,
         guess: f64,
     ) -> Option<Found> {
-        let input = FrontInput { positions: pos, radii, width: w, height: h };
+        let input = FrontInput { positions: pos, radii, width: w, height: h, near_pairs: None };
         // The previous front, at the guess (drainage marks and entry events are relative to it).
         let previous = compute(&input, guess, GAMMA, CapillaryModel::Balanced, None).unwrap();
         let mut evaluate = |p: f64, prev: Option<&Front>| {
@@ -361,7 +361,8 @@ mod tests {
     #[test]
     fn the_pressure_found_is_the_one_whose_front_holds_that_water() {
         let (pos, radii, w, h) = row(1.5e-6);
-        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        let input =
+            FrontInput { positions: &pos, radii: &radii, width: w, height: h, near_pairs: None };
         for p0 in [2e3, 2e4, 6e4] {
             let target = compute(&input, p0, GAMMA, CapillaryModel::Balanced, None)
                 .unwrap()
@@ -384,7 +385,8 @@ mod tests {
         // before it, the search meets the jump, lets the air in and lands below p_e.
         let gap = 6.5e-6;
         let (pos, radii, w, h) = row(gap);
-        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        let input =
+            FrontInput { positions: &pos, radii: &radii, width: w, height: h, near_pairs: None };
         let p_e = 4.0 * GAMMA / gap;
         let before = compute(&input, p_e * (1.0 - 1e-6), GAMMA, CapillaryModel::Balanced, None)
             .unwrap()

@@ -437,7 +437,7 @@ fn front_at(
     p: f64,
     previous: Option<&front::Front>,
 ) -> front::Front {
-    let input = FrontInput { positions, radii, width: w, height: h };
+    let input = FrontInput { positions, radii, width: w, height: h, near_pairs: None };
     front::compute(&input, p, 0.07275, CapillaryModel::Full, previous).unwrap()
 }
 

@@ -87,17 +87,33 @@ impl DryingRun {
         self.engine.in_input_order(&self.engine.particles().position)
     }
 
-    /// The front's view of the mold and particles at `positions` (input order, m).
+    /// The front's view of the mold and the particles at `positions`, the engine's current
+    /// ones (input order, m), with the engine's neighbour pairs ([`Self::refresh_near_pairs`]
+    /// first).
     pub(super) fn front_input<'a>(&'a self, positions: &'a [V2]) -> FrontInput<'a> {
+        let (pairs, build) = &self.near_pairs;
+        let fresh = *build == Some(self.engine.neighbor_builds());
+        let near_pairs =
+            self.engine.listed_gap().filter(|_| fresh).map(|gap| NearPairs { pairs, gap });
         FrontInput {
             positions,
             radii: &self.radii,
             width: self.engine.width(),
             height: self.options.height,
+            near_pairs,
+        }
+    }
+
+    /// The engine's neighbour pairs by id, taken again where the list was rebuilt.
+    pub(super) fn refresh_near_pairs(&mut self) {
+        let build = self.engine.neighbor_builds();
+        if self.near_pairs.1 != Some(build) {
+            self.near_pairs = (self.engine.listed_pairs_by_id(), Some(build));
         }
     }
 
     pub(super) fn rebuild_front(&mut self, pressure: f64) -> Result<()> {
+        self.refresh_near_pairs();
         let positions = self.current_positions();
         let input = self.front_input(&positions);
         let front = front::compute(
@@ -135,6 +151,7 @@ impl DryingRun {
     /// Evaporation control: the pressure whose front holds the water that is left (`target` the
     /// deficit, kg/m^2); false if even p_max holds more water than that.
     pub(super) fn solve_front(&mut self, target: f64) -> Result<bool> {
+        self.refresh_near_pairs();
         let positions = self.current_positions();
         let input = self.front_input(&positions);
         let (gamma, model, rho) = (self.gamma, self.options.capillary, self.density_water);
@@ -218,6 +235,7 @@ impl DryingRun {
         self.rewetting = Some((now, self.pressure, self.evaporated));
         self.schedule = (now, self.evaporated, -curing.rewet_rate);
         self.push_row();
+        self.refresh_near_pairs();
         let positions = self.current_positions();
         let input = self.front_input(&positions);
         let front =

@@ -7,7 +7,7 @@ use crate::solver::scenes::random_packing;
 const GAMMA: f64 = 0.07275;
 
 fn front(pos: &[V2], radii: &[f64], w: f64, h: f64, p: f64, model: CapillaryModel) -> Front {
-    let input = FrontInput { positions: pos, radii, width: w, height: h };
+    let input = FrontInput { positions: pos, radii, width: w, height: h, near_pairs: None };
     compute(&input, p, GAMMA, model, None).expect("valid input")
 }
 

@@ -181,9 +181,13 @@ fn touching(
         }
         None => {
             let mut uf = UnionFind::new(n);
-            // Pairs whose grown disks meet, in the grid's fixed order (the same test as
-            // pair_relation's).
-            let touching = grid.touching_pair_parts(input.positions, input.radii, r);
+            // Pairs whose grown disks meet (the same test as pair_relation's): from the
+            // pairs known to hold every close pair where the disks reach less far, else from
+            // the grid. The front does not depend on the order of the pairs.
+            let touching = match input.near_pairs.filter(|near| reaches_less_far(r, near.gap)) {
+                Some(near) => vec![meeting_pairs(input, r, near.pairs)],
+                None => grid.touching_pair_parts(input.positions, input.radii, r),
+            };
             let n_touching: usize = touching.iter().map(Vec::len).sum();
             let adjacency = Adjacency::new(n, &touching);
             let covered = if want_cull(n_touching >= CULL_MIN_TOUCHING_PER_PARTICLE * n) {
@@ -197,6 +201,27 @@ fn touching(
             (uf, covered, Neighbours::Listed(adjacency))
         }
     }
+}
+
+/// Whether grown disks of meniscus radius `r` meet only across gaps below `gap`, with a
+/// margin that no rounding of the two tests can cross.
+pub(super) fn reaches_less_far(r: f64, gap: f64) -> bool {
+    2.0 * r * (1.0 + 1e-9) + 1e-15 < gap
+}
+
+/// The pairs of `pairs` whose grown disks (radius + r) meet, by the grid's test and bits.
+fn meeting_pairs(input: &FrontInput, r: f64, pairs: &[(u32, u32)]) -> Vec<(u32, u32)> {
+    let (c, radii) = (input.positions, input.radii);
+    pairs
+        .iter()
+        .copied()
+        .filter(|&(i, j)| {
+            let (a, b) = (i as usize, j as usize);
+            let (dx, dy) = (c[b].x - c[a].x, c[b].y - c[a].y);
+            let reach = (radii[a] + r) + (radii[b] + r);
+            dx * dx + dy * dy <= reach * reach
+        })
+        .collect()
 }
 
 /// Covers between the particles and the container: which particles touch the mold, the

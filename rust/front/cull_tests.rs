@@ -68,7 +68,8 @@ fn the_cull_changes_no_output_bit_on_dense_packings() {
         let (w, h) = (0.3e-3, 0.2e-3);
         let (pos, radii) = dense(seed, w, h, 0.5, gap);
         assert!(pos.len() > 150, "packing too sparse: {}", pos.len());
-        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        let input =
+            FrontInput { positions: &pos, radii: &radii, width: w, height: h, near_pairs: None };
         for kpa in [0.5, 2.0, 4.0, 10.0, 20.0, 40.0, 56.0, 120.0] {
             let (on, off) = both(&input, kpa * 1e3, (None, None));
             assert_eq!(format!("{on:?}"), format!("{off:?}"), "seed {seed}, {kpa} kPa");
@@ -89,7 +90,8 @@ fn the_cull_changes_no_output_bit_along_a_drying_sequence() {
         for c in pos.iter_mut() {
             c.y *= 0.997;
         }
-        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        let input =
+            FrontInput { positions: &pos, radii: &radii, width: w, height: h, near_pairs: None };
         let (on, off) = both(&input, p, (prev_on.as_ref(), prev_off.as_ref()));
         assert_eq!(format!("{on:?}"), format!("{off:?}"), "step {step}, p = {p} Pa");
         entered += on.entry_events.len();
@@ -115,7 +117,13 @@ fn the_air_only_walk_is_taken_and_islands_get_their_faces() {
     let (air, fallback) = air_walks(|| {
         for (seed, content) in [(5u64, 0.25), (6, 0.35), (1, 0.5)] {
             let (pos, radii) = dense(seed, w, h, content, 1.0e-6);
-            let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+            let input = FrontInput {
+                positions: &pos,
+                radii: &radii,
+                width: w,
+                height: h,
+                near_pairs: None,
+            };
             for kpa in [4.0, 20.0, 40.0, 80.0, 120.0, 200.0] {
                 let (on, off) = both(&input, kpa * 1e3, (None, None));
                 assert_eq!(format!("{on:?}"), format!("{off:?}"), "seed {seed}, {kpa} kPa");
@@ -135,7 +143,8 @@ fn the_air_walk_computes_only_the_circles_it_passes() {
     // the circles; the output is the reference's bit for bit at every pressure.
     let (w, h) = (0.6e-3, 0.2e-3);
     let (pos, radii) = dense(8, w, h, 0.5, 0.5e-6);
-    let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+    let input =
+        FrontInput { positions: &pos, radii: &radii, width: w, height: h, near_pairs: None };
     for kpa in [20.0, 40.0, 56.0, 80.0] {
         let (air, fallback) = air_walks(|| {
             compute(&input, kpa * 1e3, GAMMA, CapillaryModel::Full, None).expect("valid input");
@@ -189,7 +198,8 @@ fn touching_pairs_match_the_pair_loop_in_order() {
 fn the_cull_removes_most_particles_at_low_pressure() {
     let (w, h) = (0.3e-3, 0.2e-3);
     let (pos, radii) = dense(1, w, h, 0.5, 0.0);
-    let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+    let input =
+        FrontInput { positions: &pos, radii: &radii, width: w, height: h, near_pairs: None };
     let count = |p: f64| {
         let r = 2.0 * GAMMA / p;
         let grid =
@@ -295,7 +305,8 @@ fn the_cull_by_cells_changes_no_output_bit_at_very_low_pressure() {
     for (seed, gap) in [(1u64, 0.0), (3, 1.5e-6)] {
         let (w, h) = (0.3e-3, 0.2e-3);
         let (pos, radii) = dense(seed, w, h, 0.5, gap);
-        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        let input =
+            FrontInput { positions: &pos, radii: &radii, width: w, height: h, near_pairs: None };
         let (mut prev_on, mut prev_off): (Option<Front>, Option<Front>) = (None, None);
         for kpa in [0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 4.0, 10.0] {
             let r = 2.0 * GAMMA / (kpa * 1e3);
@@ -320,7 +331,8 @@ fn the_clique_cells_give_the_clusters_of_the_touching_pairs() {
     for (seed, content, gap) in [(5u64, 0.25, 1.0e-6), (6, 0.35, 0.5e-6), (1, 0.5, 0.0)] {
         let (w, h) = (0.3e-3, 0.2e-3);
         let (pos, radii) = dense(seed, w, h, content, gap);
-        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        let input =
+            FrontInput { positions: &pos, radii: &radii, width: w, height: h, near_pairs: None };
         for kpa in [0.05, 1.0, 4.0, 10.0] {
             let r = 2.0 * GAMMA / (kpa * 1e3);
             let grid = Grid::new(&pos, 2.0 * (radii.iter().cloned().fold(0.0, f64::max) + r));
@@ -387,6 +399,7 @@ fn outputs_on_threads(threads: usize) -> Vec<String> {
         radii: &spec.radii,
         width: spec.width,
         height: spec.height,
+        near_pairs: None,
     };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
     pool.install(|| {
@@ -421,4 +434,37 @@ fn the_output_is_the_same_on_any_number_of_threads() {
             assert!(a == b, "front {k} differs on {threads} threads");
         }
     }
+}
+
+#[test]
+fn near_pairs_give_the_same_front_bit_for_bit() {
+    // Every pair within 9 um of gap, in a shuffled order and with far pairs among them: where the
+    // grown disks reach less far the front takes its touching pairs from them, with no output
+    // bit changed; where they reach farther it falls back to the grid.
+    let (w, h) = (0.3e-3, 0.2e-3);
+    let (pos, radii) = dense(5, w, h, 0.5, 0.5e-6);
+    let gap = 9e-6;
+    let mut pairs: Vec<(u32, u32)> = Vec::new();
+    for i in 0..pos.len() {
+        for j in i + 1..pos.len() {
+            if (pos[j] - pos[i]).norm() < radii[i] + radii[j] + 1.5 * gap {
+                pairs.push((i as u32, j as u32));
+            }
+        }
+    }
+    let mut rng = Rng::new(11);
+    for k in (1..pairs.len()).rev() {
+        pairs.swap(k, (rng.uniform() * (k + 1) as f64) as usize % (k + 1));
+    }
+    let grid = FrontInput { positions: &pos, radii: &radii, width: w, height: h, near_pairs: None };
+    let near = FrontInput { near_pairs: Some(NearPairs { pairs: &pairs, gap }), ..grid };
+    let mut used = 0;
+    for kpa in [4.0, 16.0, 32.0, 33.0, 56.0, 120.0] {
+        let p = kpa * 1e3;
+        used += usize::from(covers::reaches_less_far(2.0 * GAMMA / p, gap));
+        let a = compute(&grid, p, GAMMA, CapillaryModel::Balanced, None).unwrap();
+        let b = compute(&near, p, GAMMA, CapillaryModel::Balanced, None).unwrap();
+        assert_eq!(format!("{a:?}"), format!("{b:?}"), "{kpa} kPa");
+    }
+    assert_eq!(used, 3, "the pairs are taken from 32.3 kPa up (2 r = 4 gamma / p < 9 um)");
 }

@@ -54,6 +54,17 @@ pub struct FrontInput<'a> {
     pub width: f64,
     /// Rim height H (initial water level), m.
     pub height: f64,
+    /// Pairs known to hold every close pair (a DEM engine's neighbour list), or `None`.
+    pub near_pairs: Option<NearPairs<'a>>,
+}
+
+/// Pairs of particles (ids, the smaller first) among which is every pair whose surface gap is
+/// below `gap` (m). Where the grown disks of a front reach less far (2 r < gap), the touching
+/// pairs are taken from them instead of a cell grid: the same pairs, found in fewer tests.
+#[derive(Debug, Clone, Copy)]
+pub struct NearPairs<'a> {
+    pub pairs: &'a [(u32, u32)],
+    pub gap: f64,
 }
 
 /// A solid a meniscus or throat touches.

@@ -122,7 +122,7 @@ proptest! {
         let (w, h) = (6.0e-4, 3.0e-4);
         let (pos, radii) = packing(seed, n, w, h);
         let p = 10f64.powf(logp);
-        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h };
+        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: h, near_pairs: None };
         let f = compute(&input, p, GAMMA, CapillaryModel::Full, None).unwrap();
         let r = f.meniscus_radius;
         let tol = 1e-9 * (r + h);

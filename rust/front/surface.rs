@@ -110,7 +110,13 @@ mod tests {
     fn notch_of_the_arc_across_an_empty_mold() {
         let (w, h, r, gamma) = (100e-6, 50e-6, 100e-6, 0.07275);
         let positions = [Vector2::new(2e-6, 2e-6)];
-        let input = FrontInput { positions: &positions, radii: &[1e-6], width: w, height: h };
+        let input = FrontInput {
+            positions: &positions,
+            radii: &[1e-6],
+            width: w,
+            height: h,
+            near_pairs: None,
+        };
         let front =
             compute(&input, 2.0 * gamma / r, gamma, CapillaryModel::Balanced, None).unwrap();
         // Height of the arc a distance d from the centre.

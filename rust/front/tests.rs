@@ -23,7 +23,7 @@ fn front_after(pos: &[V2], radii: &[f64], w: f64, h: f64, p: f64, prev: &Front) 
 /// built, no cull): the degenerate cases of these tests (tangency, triple points, coincident
 /// circles, crossing menisci) must not make the walk on demand differ from it.
 fn evaluate(pos: &[V2], radii: &[f64], w: f64, h: f64, p: f64, prev: Option<&Front>) -> Front {
-    let input = FrontInput { positions: pos, radii, width: w, height: h };
+    let input = FrontInput { positions: pos, radii, width: w, height: h, near_pairs: None };
     let f = compute(&input, p, GAMMA, CapillaryModel::Full, prev).expect("valid input");
     let reference =
         compute_with(&input, p, GAMMA, CapillaryModel::Full, prev, Cull::Off, Walk::All)
@@ -136,7 +136,8 @@ fn exact_tangency_keeps_the_throat_closed() {
     // Dyadic numbers: gap = 0.5, r = 2 gamma / p = 0.25 exactly, d = rho_1 + rho_2 = 1 exactly.
     let pos = vec![v(0.25, 0.5), v(1.25, 0.5)];
     let radii = vec![0.25, 0.25];
-    let input = FrontInput { positions: &pos, radii: &radii, width: 1.5, height: 2.0 };
+    let input =
+        FrontInput { positions: &pos, radii: &radii, width: 1.5, height: 2.0, near_pairs: None };
     let at = compute(&input, 1.0, 0.125, CapillaryModel::Full, None).unwrap();
     let past = compute(&input, 1.0 + 1e-12, 0.125, CapillaryModel::Full, None).unwrap();
     for (f, p) in [(&at, 1.0), (&past, 1.0 + 1e-12)] {
@@ -204,7 +205,13 @@ fn force_on_a_particle_between_the_faces_matches_the_closed_form() {
         (CapillaryModel::PressureOnly, false),
         (CapillaryModel::Balanced, true),
     ] {
-        let input = FrontInput { positions: &pos, radii: &radii, width: w, height: 4.0e-4 };
+        let input = FrontInput {
+            positions: &pos,
+            radii: &radii,
+            width: w,
+            height: 4.0e-4,
+            near_pairs: None,
+        };
         let f = compute(&input, p, GAMMA, model, None).unwrap();
         assert_eq!(f.dry_arcs.len(), 1);
         let s = (rad - r) / (rad + r); // sin(psi)
@@ -391,7 +398,13 @@ fn drainage_only_air_stays_in_a_pore_whose_throat_narrows() {
 fn invalid_input_names_the_parameter() {
     let pos = vec![v(1.0e-4, 1.0e-4)];
     let radii = vec![5.0e-5];
-    let input = FrontInput { positions: &pos, radii: &radii, width: 1.0e-3, height: 3.0e-4 };
+    let input = FrontInput {
+        positions: &pos,
+        radii: &radii,
+        width: 1.0e-3,
+        height: 3.0e-4,
+        near_pairs: None,
+    };
     for (p, g, name) in
         [(0.0, GAMMA, "pressure"), (f64::NAN, GAMMA, "pressure"), (1e3, -1.0, "gamma")]
     {
@@ -399,10 +412,17 @@ fn invalid_input_names_the_parameter() {
         assert!(err.starts_with(name), "{err}");
     }
     let bad = vec![v(2.0e-3, 1.0e-4)];
-    let input = FrontInput { positions: &bad, radii: &radii, width: 1.0e-3, height: 3.0e-4 };
+    let input = FrontInput {
+        positions: &bad,
+        radii: &radii,
+        width: 1.0e-3,
+        height: 3.0e-4,
+        near_pairs: None,
+    };
     let err = compute(&input, 1e3, GAMMA, CapillaryModel::Full, None).unwrap_err().to_string();
     assert!(err.starts_with("positions"), "{err}");
-    let input = FrontInput { positions: &pos, radii: &[], width: 1.0e-3, height: 3.0e-4 };
+    let input =
+        FrontInput { positions: &pos, radii: &[], width: 1.0e-3, height: 3.0e-4, near_pairs: None };
     assert!(compute(&input, 1e3, GAMMA, CapillaryModel::Full, None).is_err());
 }
 

@@ -294,7 +294,8 @@ fn front_compute(
     let radii: Vec<f64> = radii.as_array().iter().copied().collect();
     let prev = previous.map(|p| p.get());
     let result = py.detach(|| {
-        let input = FrontInput { positions: &centres, radii: &radii, width, height };
+        let input =
+            FrontInput { positions: &centres, radii: &radii, width, height, near_pairs: None };
         compute(&input, pressure, gamma, model, prev.map(|p| &p.inner))
     });
     Ok(PyFrontResult { inner: result.map_err(to_py_err)? })

@@ -142,6 +142,9 @@ pub struct Engine {
     /// Largest centre height after the last step, m; `None` once the particles were moved or
     /// their velocities set outside a step (then `speed_max` may be stale too).
     height_max: Option<f64>,
+    /// Every pair of particles whose surface gap is below this (m) is in the neighbour list:
+    /// cutoff + skin less the two largest drifts since the build; `None` where unknown.
+    listed_gap: Option<f64>,
     force_summary: ForceSummary,
     /// Spin and tangential history, only when the material has friction.
     friction: Option<Friction>,
@@ -226,6 +229,7 @@ impl Engine {
             last_step_displacement: 0.0,
             speed_max: 0.0,
             height_max: None,
+            listed_gap: None,
             force_summary: ForceSummary::EMPTY,
         };
         if engine.options.effects.interparticle {

@@ -115,6 +115,8 @@ impl Engine {
         }
         self.particles.position = position;
         self.particles.velocity = velocity;
+        // The drift since the list's build is not in the file.
+        self.listed_gap = None;
         self.compute_forces();
         self.stats = stats;
         let same = |a: &[V2], b: &[V2]| {

@@ -81,3 +81,33 @@ fn scatter_and_gather_give_the_same_pair_sums_for_any_split() {
         assert_eq!(bits(&portable), reference, "portable, parts {starts:?}");
     }
 }
+
+#[test]
+fn every_pair_closer_than_the_listed_gap_is_listed() {
+    let m = Material::fly_ash();
+    let p = random_packing(0.4e-3, 0.2e-3, 0.0, 4e-6, 32e-6, 0.5, 0.2e-6, 5).unwrap();
+    let options = EngineOptions { damping: 2e6, beta: 0.2, ..EngineOptions::default() };
+    let mut e = Engine::new(&p.positions, &p.radii, p.width, &m, options).unwrap();
+    let (mut checked, mut between_builds) = (0, 0);
+    for _ in 0..40 {
+        let builds = e.neighbor_builds();
+        e.step_n(25).unwrap();
+        between_builds += usize::from(e.neighbor_builds() == builds);
+        let gap = e.listed_gap().expect("known after a step");
+        let listed: std::collections::HashSet<(u32, u32)> =
+            e.listed_pairs_by_id().into_iter().collect();
+        let x = e.in_input_order(&e.particles().position);
+        for i in 0..x.len() {
+            for j in i + 1..x.len() {
+                if (x[j] - x[i]).norm() - p.radii[i] - p.radii[j] < gap {
+                    assert!(listed.contains(&(i as u32, j as u32)), "pair {i}, {j} missing");
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(
+        checked > 1000 && between_builds > 5,
+        "{checked} pairs, {between_builds} without a build"
+    );
+}

@@ -246,6 +246,30 @@ impl Engine {
         self.force_summary.force_max
     }
 
+    /// The surface gap (m) below which every pair of particles is in the neighbour list, now:
+    /// cutoff + skin less the two largest drifts since the build; `None` while unknown (no
+    /// interparticle law, or a state restored from a restart file before its first step).
+    pub fn listed_gap(&self) -> Option<f64> {
+        self.listed_gap.filter(|_| self.options.effects.interparticle)
+    }
+
+    /// The neighbour pairs as particle ids (input order, the smaller first). The water front
+    /// takes its touching pairs from them where its grown disks reach less far than
+    /// [`Self::listed_gap`].
+    pub fn listed_pairs_by_id(&self) -> Vec<(u32, u32)> {
+        let id = &self.particles.id;
+        let pair = |p: &crate::neighbors::Pair| {
+            let (a, b) = (id[p.i as usize] as u32, id[p.j as usize] as u32);
+            (a.min(b), a.max(b))
+        };
+        self.neighbors.pairs.iter().map(pair).collect()
+    }
+
+    /// The neighbour list's build count: [`Self::listed_pairs`] changes only when it does.
+    pub fn neighbor_builds(&self) -> u64 {
+        self.stats.neighbor_rebuilds
+    }
+
     /// (largest speed m/s, largest centre height m) of the particles as the last step left them,
     /// found in the step's own pass; `None` before a step or once the particles were placed,
     /// restored or given velocities outside one.

@@ -17,6 +17,7 @@ impl Engine {
             (Some(p), true) => p.install(build),
             _ => build(),
         }
+        self.listed_gap = Some(self.neighbors.cutoff + self.neighbors.skin);
         if let (Some(pool), true) = (&self.pool, self.parallel) {
             self.part_starts =
                 balanced_parts(&self.neighbors.pair_starts, pool.current_num_threads());
@@ -277,8 +278,13 @@ impl Engine {
         self.speed_max = total.speed_max_squared.sqrt();
         self.height_max = Some(total.height_max);
         let [a, b] = total.drift_top_squared;
-        if self.options.effects.interparticle && self.neighbors.needs_rebuild(a.sqrt(), b.sqrt()) {
-            self.rebuild_neighbors();
+        if self.options.effects.interparticle {
+            let (first, second) = (a.sqrt(), b.sqrt());
+            // A pair's gap has shrunk by at most the two largest drifts since the build.
+            self.listed_gap = Some(self.neighbors.cutoff + self.neighbors.skin - (first + second));
+            if self.neighbors.needs_rebuild(first, second) {
+                self.rebuild_neighbors();
+            }
         }
         self.compute_forces_after_step(dt);
         Ok(())

@@ -231,8 +231,13 @@ impl Truss {
         if !self.capillary_on || pressure <= 0.0 {
             return Ok(None);
         }
-        let input =
-            FrontInput { positions: x, radii: &self.radii, width: self.width, height: self.height };
+        let input = FrontInput {
+            positions: x,
+            radii: &self.radii,
+            width: self.width,
+            height: self.height,
+            near_pairs: None,
+        };
         front::compute(&input, pressure, self.gamma, self.capillary, previous).map(Some)
     }
 
