@@ -16,6 +16,8 @@ PYO3_PYTHON="$(realpath -s "$venv/bin/python")" cargo clippy --release --all-tar
 cargo clippy --release --all-targets -- -D warnings
 "$venv/bin/ruff" check python tests benches scripts
 "$venv/bin/ruff" format --check python tests benches scripts
+# No Rust function outside the tests over 100 lines (docs/architecture.md).
+"$venv/bin/python" scripts/long_fns.py --limit 100
 
 rm -rf dist
 "$venv/bin/maturin" build --release --out dist --interpreter "$venv/bin/python"
