@@ -218,40 +218,17 @@ impl Engine {
                 velocity_next,
                 PARTICLE_CHUNK,
                 |start, out, out_v| {
-                    let mut s = UpdateSummary::EMPTY;
-                    for (offset, (x_new, v_new)) in out.iter_mut().zip(out_v.iter_mut()).enumerate()
-                    {
-                        let i = start + offset;
-                        let v_old = p.velocity[i];
-                        let v = damped_velocity(v_old, p.force[i], p.inverse_mass[i], alpha, h);
-                        let dx = v * dt;
-                        *x_new = p.position[i] + dx;
-                        *v_new = v;
-                        let step_squared = dx.norm_squared();
-                        let limit = (MAX_STEP_FRACTION_OF_RADIUS * p.radius[i]).min(step_limit);
-                        // Written negated so that a NaN displacement fails too.
-                        #[allow(clippy::neg_cmp_op_on_partial_ord)]
-                        let too_far = !(step_squared <= limit * limit);
-                        if s.failure.is_none() && too_far {
-                            s.failure = Some((i, step_squared.sqrt()));
-                        }
-                        s.step_max_squared = larger(s.step_max_squared, step_squared);
-                        s.speed_max_squared = larger(s.speed_max_squared, v.norm_squared());
-                        s.height_max = larger(s.height_max, x_new.y);
-                        if track_drift {
-                            s.drift_top_squared = keep_top_two(
-                                s.drift_top_squared,
-                                (*x_new - n.reference[i]).norm_squared(),
-                            );
-                        }
-                        if alpha > 0.0 {
-                            s.dissipated += dissipated_energy(alpha, p.mass[i], v_old, v, h);
-                        }
-                        if !external.is_empty() {
-                            s.external_work += external[i].dot(&dx);
-                        }
-                    }
-                    s
+                    let update = UpdateInputs {
+                        p,
+                        reference: &n.reference,
+                        external,
+                        dt,
+                        h,
+                        alpha,
+                        step_limit,
+                        track_drift,
+                    };
+                    update_chunk(&update, start, out, out_v)
                 },
             )
         };
@@ -314,5 +291,127 @@ impl Engine {
             }
             Ok(())
         })
+    }
+}
+
+/// What the update pass of one step reads.
+struct UpdateInputs<'a> {
+    p: &'a Particles,
+    reference: &'a [V2],
+    external: &'a [V2],
+    dt: f64,
+    h: f64,
+    alpha: f64,
+    step_limit: f64,
+    track_drift: bool,
+}
+
+/// The update of the particles [start, start + out.len()): central differences with Eq. 9
+/// damping, and the chunk's summary. The AVX2 build when the CPU has it (no FMA: the same bits).
+fn update_chunk(
+    u: &UpdateInputs<'_>,
+    start: usize,
+    out: &mut [V2],
+    out_v: &mut [V2],
+) -> UpdateSummary {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        return unsafe { update_chunk_avx2(u, start, out, out_v) };
+    }
+    update_chunk_body(u, start, out, out_v)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn update_chunk_avx2(
+    u: &UpdateInputs<'_>,
+    start: usize,
+    out: &mut [V2],
+    out_v: &mut [V2],
+) -> UpdateSummary {
+    update_chunk_body(u, start, out, out_v)
+}
+
+#[inline(always)]
+fn update_chunk_body(
+    u: &UpdateInputs<'_>,
+    start: usize,
+    out: &mut [V2],
+    out_v: &mut [V2],
+) -> UpdateSummary {
+    let mut s = UpdateSummary::EMPTY;
+    for (offset, (x_new, v_new)) in out.iter_mut().zip(out_v.iter_mut()).enumerate() {
+        let i = start + offset;
+        let v_old = u.p.velocity[i];
+        let v = damped_velocity(v_old, u.p.force[i], u.p.inverse_mass[i], u.alpha, u.h);
+        let dx = v * u.dt;
+        *x_new = u.p.position[i] + dx;
+        *v_new = v;
+        let step_squared = dx.norm_squared();
+        let limit = (MAX_STEP_FRACTION_OF_RADIUS * u.p.radius[i]).min(u.step_limit);
+        // Written negated so that a NaN displacement fails too.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let too_far = !(step_squared <= limit * limit);
+        if s.failure.is_none() && too_far {
+            s.failure = Some((i, step_squared.sqrt()));
+        }
+        s.step_max_squared = larger(s.step_max_squared, step_squared);
+        s.speed_max_squared = larger(s.speed_max_squared, v.norm_squared());
+        s.height_max = larger(s.height_max, x_new.y);
+        if u.track_drift {
+            s.drift_top_squared =
+                keep_top_two(s.drift_top_squared, (*x_new - u.reference[i]).norm_squared());
+        }
+        if u.alpha > 0.0 {
+            s.dissipated += dissipated_energy(u.alpha, u.p.mass[i], v_old, v, u.h);
+        }
+        if !u.external.is_empty() {
+            s.external_work += u.external[i].dot(&dx);
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::scenes::random_packing;
+
+    #[test]
+    fn the_update_gives_the_same_bits_on_every_build() {
+        let m = Material::fly_ash();
+        let p = random_packing(0.4e-3, 0.2e-3, 0.0, 4e-6, 32e-6, 0.5, 0.2e-6, 2).unwrap();
+        let mut e =
+            Engine::new(&p.positions, &p.radii, p.width, &m, EngineOptions::default()).unwrap();
+        e.step_n(20).unwrap();
+        let external: Vec<V2> = (0..p.radii.len()).map(|k| V2::new(1e-9 * k as f64, 0.0)).collect();
+        let u = UpdateInputs {
+            p: &e.particles,
+            reference: &e.neighbors.reference,
+            external: &external,
+            dt: e.dt(),
+            h: e.dt(),
+            alpha: 1e5,
+            step_limit: 1e-6,
+            track_drift: true,
+        };
+        let n = p.radii.len();
+        let (mut x1, mut v1, mut x2, mut v2) = (
+            vec![V2::zeros(); n],
+            vec![V2::zeros(); n],
+            vec![V2::zeros(); n],
+            vec![V2::zeros(); n],
+        );
+        let a = update_chunk(&u, 0, &mut x1, &mut v1);
+        let b = update_chunk_body(&u, 0, &mut x2, &mut v2);
+        let bits =
+            |x: &[V2]| x.iter().flat_map(|v| [v.x.to_bits(), v.y.to_bits()]).collect::<Vec<_>>();
+        assert_eq!(bits(&x1), bits(&x2));
+        assert_eq!(bits(&v1), bits(&v2));
+        assert_eq!(a.dissipated.to_bits(), b.dissipated.to_bits());
+        assert_eq!(a.external_work.to_bits(), b.external_work.to_bits());
+        assert_eq!(a.drift_top_squared, b.drift_top_squared);
+        assert!(a.dissipated > 0.0 && a.external_work != 0.0);
     }
 }
