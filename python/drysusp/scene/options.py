@@ -1,5 +1,6 @@
-"""The scene's option names, defaults and checks that several parts share: the defaults
-from the core, the curing and time-scale options, the physics options a restart file must match."""
+"""The scene's option names, defaults and checks that several parts share (from the one table,
+``drysusp.config``): the choice lists, the curing option of a scene file, the output intervals,
+the physics options a restart file must match."""
 
 from __future__ import annotations
 
