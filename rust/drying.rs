@@ -262,43 +262,6 @@ impl DryingRun {
         self.record_queue.last().copied()
     }
 
-    /// Records an equilibrium that a solver found by itself at `pressure` (Pa): the particles at
-    /// rest at `positions` (input order, m), the front there and the air entries seen on the way,
-    /// `steps` counted as steps and `fronts` as front evaluations; then rows, snapshots and the
-    /// end as a step of the ramp records them.
-    pub(crate) fn settle(
-        &mut self,
-        pressure: f64,
-        positions: &[V2],
-        front: Option<Front>,
-        entries: &[EntryEvent],
-        steps: u64,
-        fronts: u64,
-    ) -> Result<()> {
-        self.engine.place(positions, pressure / self.options.rate, steps)?;
-        self.pressure = pressure;
-        for event in entries {
-            self.note_entry(*event, pressure);
-        }
-        if let Some(front) = front {
-            self.account_water(&front, positions, pressure);
-            self.engine.set_external_forces(&front.forces)?;
-            for _ in 0..fronts {
-                self.engine.record_front_evaluation();
-            }
-            self.front_positions = positions.to_vec();
-            self.front_pressure = pressure;
-            self.front = Some(front);
-        }
-        self.record_if_due(false);
-        if self.front.as_ref().is_some_and(|f| f.reached_bottom) {
-            self.finish(EndReason::AirReachedBottom);
-        } else if pressure >= self.options.p_max {
-            self.finish(EndReason::MaxPressure);
-        }
-        Ok(())
-    }
-
     /// Pressure of the current state, Pa.
     pub fn pressure(&self) -> f64 {
         self.pressure

@@ -27,7 +27,6 @@ else:  # Python 3.10: the same parser as the tomli package (a dependency there)
 # "beta", "count", or a tuple of allowed strings. The option tables ([solver], [relaxation],
 # [implicit], [drying], [output]) come from the one table of scene options, drysusp.config, with
 # the core's defaults; the specimen, the material and curing are the scene file's own.
-_D = CORE_DEFAULTS
 _OPTION_TABLES = file_schema()
 
 SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
@@ -50,7 +49,12 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         "enabled": (bool, False, "", None),
         "threshold_Pa": (float, 40e3, "Pa", "positive"),
         "rewet_to_Pa": (float, 20e3, "Pa", "positive"),
-        "rewet_rate_kg_per_m2_s": (float, _D["curing_rewet_rate"], "kg/m^2/s", "positive"),
+        "rewet_rate_kg_per_m2_s": (
+            float,
+            CORE_DEFAULTS["curing_rewet_rate"],
+            "kg/m^2/s",
+            "positive",
+        ),
         # Fractions of the front's next entry pressure; threshold_of_entry > 0 replaces the Pa keys.
         "threshold_of_entry": (float, 0.0, "(fraction of the entry pressure)", "non_negative"),
         "rewet_to_of_entry": (float, 0.4, "(fraction of the entry pressure)", "positive"),

@@ -26,6 +26,8 @@ impl crate::solver::implicit::SteppedRun for DryingRun {
     fn steps(&self) -> u64 {
         DryingRun::steps(self)
     }
+    /// Places the particles at the equilibrium, takes its front, and records rows, snapshots
+    /// and the end as a step of the ramp records them.
     fn settle(
         &mut self,
         pressure: f64,
@@ -35,7 +37,28 @@ impl crate::solver::implicit::SteppedRun for DryingRun {
         steps: u64,
         fronts: u64,
     ) -> Result<()> {
-        DryingRun::settle(self, pressure, positions, front, entries, steps, fronts)
+        self.engine.place(positions, pressure / self.options.rate, steps)?;
+        self.pressure = pressure;
+        for event in entries {
+            self.note_entry(*event, pressure);
+        }
+        if let Some(front) = front {
+            self.account_water(&front, positions, pressure);
+            self.engine.set_external_forces(&front.forces)?;
+            for _ in 0..fronts {
+                self.engine.record_front_evaluation();
+            }
+            self.front_positions = positions.to_vec();
+            self.front_pressure = pressure;
+            self.front = Some(front);
+        }
+        self.record_if_due(false);
+        if self.front.as_ref().is_some_and(|f| f.reached_bottom) {
+            self.finish(EndReason::AirReachedBottom);
+        } else if pressure >= self.options.p_max {
+            self.finish(EndReason::MaxPressure);
+        }
+        Ok(())
     }
 }
 

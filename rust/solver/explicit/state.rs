@@ -250,7 +250,7 @@ impl Engine {
     /// cutoff + skin less the two largest drifts since the build; `None` while unknown (no
     /// interparticle law, or a state restored from a restart file before its first step).
     pub fn listed_gap(&self) -> Option<f64> {
-        self.listed_gap.filter(|_| self.options.effects.interparticle)
+        self.listed_gap
     }
 
     /// The neighbour pairs as particle ids (input order, the smaller first). The water front
