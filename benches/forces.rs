@@ -7,7 +7,8 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use drysusp::forces::interparticle::effective_radius;
-use drysusp::forces::InterparticleLaw;
+use drysusp::forces::{InterparticleLaw, FORCE_BATCH};
+use drysusp::material::ForceEvaluation;
 use drysusp::Material;
 use std::hint::black_box;
 
@@ -71,11 +72,29 @@ fn bench_law(c: &mut Criterion, name: &str, material: Material) {
             BatchSize::SmallInput,
         )
     });
+    group.bench_function("force_batch(a, R) in batches of 32", |b| {
+        b.iter_batched_ref(
+            || (vec![0.0; PAIRS], vec![0.0; PAIRS]),
+            |(force, slope)| {
+                for ((a, r), (f, k)) in s
+                    .gaps
+                    .chunks(FORCE_BATCH)
+                    .zip(r_eff.chunks(FORCE_BATCH))
+                    .zip(force.chunks_mut(FORCE_BATCH).zip(slope.chunks_mut(FORCE_BATCH)))
+                {
+                    law.force_batch(black_box(a), r, f, k);
+                }
+            },
+            BatchSize::SmallInput,
+        )
+    });
     group.finish();
 }
 
 fn forces(c: &mut Criterion) {
     bench_law(c, "fly_ash", Material::fly_ash());
+    let exact = Material { force_evaluation: ForceEvaluation::Exact, ..Material::fly_ash() };
+    bench_law(c, "fly_ash_exact", exact);
     bench_law(c, "cement_paste", Material::cement_paste());
     bench_law(c, "fly_ash_taper", Material { cutoff_taper: 2e-6, ..Material::fly_ash() });
 }

@@ -38,6 +38,37 @@ impl Mapping {
     }
 }
 
+/// How the mapped force law is evaluated between the transition distance and the cutoff: a
+/// numerical choice, kept with the material because every consumer of the law builds it from here.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ForceEvaluation {
+    /// A piecewise polynomial of the law in the 3D gap, fitted once per material to a relative
+    /// error of 1e-12 of the law's terms (`forces::law_table`); no `exp` or division per pair.
+    Table,
+    /// The closed form of Eqs. 2-4 at every pair: one `exp` and one division.
+    Exact,
+}
+
+impl ForceEvaluation {
+    pub const ALL: [ForceEvaluation; 2] = [ForceEvaluation::Table, ForceEvaluation::Exact];
+
+    pub fn parse(name: &str) -> Result<Self> {
+        Self::ALL.into_iter().find(|e| e.name() == name).ok_or_else(|| {
+            Error::invalid(
+                "force_evaluation",
+                format!("must be \"table\" or \"exact\", got {name:?}"),
+            )
+        })
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ForceEvaluation::Table => "table",
+            ForceEvaluation::Exact => "exact",
+        }
+    }
+}
+
 /// Every physical parameter of a suspension, in SI units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Material {
@@ -82,6 +113,8 @@ pub struct Material {
     /// Tangential spring stiffness as a fraction of the contact's normal stiffness |dF/da|,
     /// dimensionless (used only with friction > 0).
     pub tangential_stiffness_ratio: f64,
+    /// How the force law is evaluated (a numerical choice, not a physical parameter).
+    pub force_evaluation: ForceEvaluation,
 }
 
 /// Default interaction cutoff in units of the 2D equilibrium distance.
@@ -109,6 +142,7 @@ impl Material {
             cutoff_taper: 0.0,
             friction: 0.0,
             tangential_stiffness_ratio: crate::forces::friction::DEFAULT_TANGENTIAL_STIFFNESS_RATIO,
+            force_evaluation: ForceEvaluation::Exact,
         }
     }
 

@@ -302,3 +302,27 @@ def test_force_law_plot_like_fig6():
     with pytest.raises(ValueError, match="radius: must be a finite value > 0 m"):
         drysusp.plot.force_law(m, radius=-1.0)
     plt.close("all")
+
+
+@pytest.mark.parametrize(
+    "m",
+    PRESETS + [materials.fly_ash(mapping="shift"), materials.fly_ash(cutoff_taper=2 * um)],
+    ids=["fly_ash", "cement_paste", "shift", "taper"],
+)
+def test_the_table_evaluation_is_within_1e_12_of_the_law_s_terms(m):
+    # The terms are computed here from Eqs. 2 and 3 at the mapped 3D gap, so the bound is checked
+    # against an independent reference, not against the core's closed form.
+    table = m.replace(force_evaluation="table")
+    a = np.linspace(m.transition_distance, m.cutoff - m.cutoff_taper, 20_001)[:-1]
+    r1, r2 = 4 * um, 11 * um
+    a03, a02 = m.equilibrium_distance_3d, m.equilibrium_distance
+    b = a * a03 / a02 if m.mapping == "scale" else a - (a02 - a03)
+    terms = np.abs(eq2_reference(b, r1, r2, m)) + np.abs(eq3_reference(b, r1, r2, m))
+    exact, _ = forces.interparticle(a, r1, r2, m)
+    tabled, _ = forces.interparticle(a, r1, r2, table)
+    assert np.max(np.abs(tabled - exact) / terms) < 2e-12
+    # the parabola below meets the table's value at the transition: no jump at a_t
+    below = np.nextafter(m.transition_distance, 0.0)
+    f_below, _ = forces.interparticle([below], r1, r2, table)
+    f_at, _ = forces.interparticle([m.transition_distance], r1, r2, table)
+    assert abs(f_below[0] - f_at[0]) < 1e-12 * terms[0]

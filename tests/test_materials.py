@@ -23,6 +23,7 @@ NAMES = [
     "gravity",
     "f_p",
     "mapping",
+    "force_evaluation",
     "equilibrium_distance",
     "transition_distance",
     "cutoff",
@@ -159,6 +160,7 @@ def test_debye_length_follows_concentration_and_valence():
         ("cutoff_taper", -1e-6, "cutoff_taper: must be a finite value >= 0 m"),
         ("cutoff_taper", 5e-6, "cutoff_taper: must be at most"),
         ("mapping", "stretch", 'mapping: must be "scale" or "shift"'),
+        ("force_evaluation", "fast", 'force_evaluation: must be "table" or "exact"'),
         ("colour", 1.0, "colour: unknown material parameter"),
     ],
 )
@@ -181,6 +183,15 @@ def test_zeta_too_small_message_says_why_and_gives_a_working_threshold():
 def test_non_numbers_raise_type_error(value):
     with pytest.raises(TypeError, match="hamaker: expected a number"):
         materials.fly_ash(hamaker=value)
+
+
+def test_force_evaluation_defaults_to_exact_and_the_table_is_a_distinct_material():
+    exact, table = materials.fly_ash(), materials.fly_ash(force_evaluation="table")
+    assert exact.force_evaluation == "exact" and table.force_evaluation == "table"
+    assert exact != table and table.replace(force_evaluation="exact") == exact
+    assert 'force_evaluation="table"' in repr(table) and "force_evaluation" not in repr(exact)
+    with pytest.raises(TypeError, match="force_evaluation"):
+        materials.fly_ash(force_evaluation=1)
 
 
 def test_mapping_must_be_text():

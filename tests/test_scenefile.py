@@ -2,6 +2,7 @@
 
 import pytest
 
+import drysusp
 from drysusp import scenefile
 
 
@@ -42,6 +43,15 @@ def test_material_overrides_are_accepted_by_name():
         "equilibrium_distance": 3e-6,
         "mapping": "shift",
     }
+
+
+def test_the_force_evaluation_is_a_material_key_and_reaches_the_material():
+    scene = scenefile.parse('[material]\nforce_evaluation = "table"\n')
+    assert scene["material"]["force_evaluation"] == "table"
+    material = dict(scene["material"])
+    assert drysusp.Material.preset(material.pop("preset"), **material).force_evaluation == "table"
+    with pytest.raises(ValueError, match="material.force_evaluation"):
+        scenefile.parse('[material]\nforce_evaluation = "fast"\n')
 
 
 @pytest.mark.parametrize(

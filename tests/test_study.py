@@ -199,12 +199,14 @@ def tiny_plan() -> study.StudyPlan:
             width=0.12e-3,
             relax_max_steps=2000,
             scheme="explicit",
+            force_evaluation="exact",
         ),
         knobs={
             "threads": (1,),
             "skin": (3e-6,),
             "front_update": ("every_k_steps:10",),
             "scheme": ("implicit:force_tolerance=1e-2",),
+            "force_evaluation": ("table",),
         },
         seeds=(1, 2),
     )
@@ -224,6 +226,7 @@ def test_smoke_rows_and_costs(tiny):
         "skin",
         "front_update",
         "scheme",
+        "force_evaluation",
         "seed",
     ]
     assert all(r["status"] == "ok" for r in table.rows), [r["message"] for r in table.rows]
@@ -253,6 +256,15 @@ def test_smoke_threads_and_skin_change_cost_only(tiny):
         assert np.array_equal(
             [row[m] for m in measured], [ref[m] for m in measured], equal_nan=True
         )
+
+
+def test_smoke_the_law_s_table_moves_the_curve_far_less_than_a_new_seed(tiny):
+    # The table is within 1e-12 of the law's terms; the run may still part from the reference
+    # (a drying specimen amplifies any rounding), but not by as much as another specimen does.
+    table, _ = tiny
+    row = table.select("force_evaluation")[0]
+    assert row["status"] == "ok" and row["steps"] > 0
+    assert row["max_water_loss_difference"] < table.scatter()["max_water_loss_difference"]
 
 
 def test_smoke_seed_scatter_is_reported(tiny):

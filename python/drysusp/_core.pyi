@@ -19,6 +19,7 @@ def _raise_error(kind: str) -> None: ...
 
 __all__ += [
     "MATERIAL_FLOAT_PARAMETERS",
+    "MATERIAL_FORCE_EVALUATIONS",
     "MATERIAL_MAPPINGS",
     "Material",
     "electrostatic_force",
@@ -61,6 +62,8 @@ class Material:
     @property
     def mapping(self) -> str: ...
     @property
+    def force_evaluation(self) -> str: ...
+    @property
     def equilibrium_distance(self) -> float: ...
     @property
     def cutoff_taper(self) -> float: ...
@@ -96,6 +99,7 @@ def interparticle_potential(
 # --- specimen (rust/python/specimen.rs) ---
 
 MATERIAL_FLOAT_PARAMETERS: list[str]
+MATERIAL_FORCE_EVALUATIONS: list[str]
 MATERIAL_MAPPINGS: list[str]
 
 __all__ += ["PSD", "Specimen"]

@@ -4,9 +4,11 @@ Every parameter can be overridden by name, e.g. ``fly_ash(equilibrium_distance=3
 Units: hamaker J, zeta V, electrolyte_concentration mol/m^3 (1 mol/L = 1000 mol/m^3),
 permittivity and valence dimensionless, temperature K, densities kg/m^3, surface_tension N/m,
 gravity m/s^2, f_p N/m^2, equilibrium_distance / transition_distance / cutoff / cutoff_taper m,
-mapping "scale" (default) or "shift", friction (Coulomb's mu, dimensionless; 0, the paper's
-model, by default) and tangential_stiffness_ratio (k_t / k_n, dimensionless; 2/7). Derived, read-only: debye_length and
-equilibrium_distance_3d (m). Formulas and sources: docs/forces.md.
+mapping "scale" (default) or "shift", force_evaluation "exact" (default, the closed form of
+Eqs. 2-4) or "table" (a piecewise polynomial of the law, within 1e-12 of its terms), friction
+(Coulomb's mu, dimensionless; 0, the paper's model, by default) and tangential_stiffness_ratio
+(k_t / k_n, dimensionless; 2/7). Derived, read-only: debye_length and equilibrium_distance_3d
+(m). Formulas and sources: docs/forces.md.
 """
 
 from __future__ import annotations

@@ -63,7 +63,10 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
 
 #: The material parameters a scene file takes besides ``preset``: the core's names.
 MATERIAL_FLOAT_KEYS = tuple(_core.MATERIAL_FLOAT_PARAMETERS)
-MATERIAL_STRING_KEYS = {"mapping": tuple(_core.MATERIAL_MAPPINGS)}
+MATERIAL_STRING_KEYS = {
+    "mapping": tuple(_core.MATERIAL_MAPPINGS),
+    "force_evaluation": tuple(_core.MATERIAL_FORCE_EVALUATIONS),
+}
 
 DEFAULT_SCENE_TOML = """\
 # The paper's Fig. 4 case: 2 mm x 0.2 mm, 4-32 um, 50 % particle area, 50 um bleeding film,

@@ -41,15 +41,28 @@ pub fn face_action(
     let mut action = FaceAction::default();
     for (gap, towards) in face_gaps(position, radius, width) {
         if gap < law.cutoff() {
-            let (f, k) = law.face(gap, radius);
-            action.force += towards * f;
-            let k = k.abs();
-            action.stiffness_max = action.stiffness_max.max(k);
-            action.stiffness_sum += k;
-            action.evaluations += 1;
+            add_face(&mut action, law, gap, radius, towards);
         }
     }
     action
+}
+
+/// One face in range; out of line, so the test of the three gaps that most particles fail
+/// stays small enough to inline into the engine's per-particle pass.
+#[inline(never)]
+fn add_face(
+    action: &mut FaceAction,
+    law: &InterparticleLaw,
+    gap: f64,
+    radius: f64,
+    towards: Vector2<f64>,
+) {
+    let (f, k) = law.face(gap, radius);
+    action.force += towards * f;
+    let k = k.abs();
+    action.stiffness_max = action.stiffness_max.max(k);
+    action.stiffness_sum += k;
+    action.evaluations += 1;
 }
 
 /// Potential energy (J) of the face interactions of one particle (zero beyond the cutoff).

@@ -5,8 +5,9 @@
 //! Every function returns the force and its derivative with respect to the gap (the tangent
 //! stiffness dF/da, N/m). Formulas, defaults and their sources: `docs/forces.md`.
 
+use super::law_table::{LawTable, Sample};
 use crate::error::{Error, Result};
-use crate::material::{Mapping, Material, VACUUM_PERMITTIVITY};
+use crate::material::{ForceEvaluation, Mapping, Material, VACUUM_PERMITTIVITY};
 
 /// Effective radius of Eq. 2, R = 2 r1 r2 / (r1 + r2). A mold face is the limit r2 -> inf, R = 2 r1.
 #[inline]
@@ -137,7 +138,7 @@ const GAUSS_LEGENDRE_8: [(f64, f64); 8] = [
 ];
 
 /// The largest batch of [`InterparticleLaw::force_batch`].
-pub const FORCE_BATCH: usize = 32;
+pub const FORCE_BATCH: usize = super::law_table::BATCH;
 
 /// The 2D model law used by the simulation: Eq. 4 mapped to the 2D section, the parabola of
 /// Eq. 5 below the transition point, zero beyond the cutoff (optionally reached by a smooth
@@ -167,6 +168,8 @@ pub struct InterparticleLaw {
     vertex_offset_per_r: f64,
     vertex_lift_per_r2: f64,
     inv_taper: f64,
+    /// The piecewise polynomial of the mapped law (`force_evaluation = "table"`); `None`: exact.
+    table: Option<LawTable>,
 }
 
 impl InterparticleLaw {
@@ -201,6 +204,7 @@ impl InterparticleLaw {
             vertex_offset_per_r: 0.0,
             vertex_lift_per_r2: 0.0,
             inv_taper: if m.cutoff_taper > 0.0 { 1.0 / m.cutoff_taper } else { 0.0 },
+            table: None,
         };
         if law.to_3d_gap(transition) <= 0.0 {
             return Err(Error::invalid(
@@ -211,7 +215,7 @@ impl InterparticleLaw {
                 ),
             ));
         }
-        let (ft, dft) = law.mapped(transition, 1.0);
+        let (_, dft) = law.mapped_exact(transition, 1.0);
         if dft.is_nan() || dft <= 0.0 {
             return Err(Error::invalid(
                 "transition_distance",
@@ -223,6 +227,12 @@ impl InterparticleLaw {
                 ),
             ));
         }
+        if m.force_evaluation == ForceEvaluation::Table {
+            let (lo, hi) = (law.to_3d_gap(transition), law.to_3d_gap(cutoff));
+            law.table = Some(LawTable::build(|b| law.exact_sample(b), lo, hi)?);
+        }
+        // The parabola meets the law as evaluated, so value and slope stay continuous.
+        let (ft, dft) = law.mapped(transition, 1.0);
         law.transition_force_per_r = ft;
         law.transition_slope_per_r = dft;
         law.vertex_offset_per_r = dft / (2.0 * m.f_p);
@@ -236,13 +246,45 @@ impl InterparticleLaw {
     }
 
     /// Eq. 4 carried over to the 2D gap by the chosen mapping (model.md 3), with the exact chain
-    /// rule: F_2D(a) = F_3D(b(a)), dF_2D/da = F_3D'(b) db/da. Valid for b(a) > 0.
-    ///
-    /// Same algebra as [`resultant_3d`], arranged for speed: one exp and one division.
+    /// rule: F_2D(a) = F_3D(b(a)), dF_2D/da = F_3D'(b) db/da, as the material's
+    /// `force_evaluation` evaluates it (the table, or [`Self::mapped_exact`]). Valid for
+    /// b(a) > 0; the table holds it between the transition and the cutoff.
     #[inline]
     pub fn mapped(&self, a: f64, r_eff: f64) -> (f64, f64) {
         let b = self.to_3d_gap(a);
+        match &self.table {
+            Some(table) => self.mapped_from_table(table, b, r_eff),
+            None => self.mapped_at(b, self.debye_factor(b), r_eff),
+        }
+    }
+
+    /// [`Self::mapped`] in closed form whatever the material's `force_evaluation`: the reference
+    /// the table is fitted to and tested against. Same algebra as [`resultant_3d`], arranged for
+    /// speed: one exp and one division.
+    #[inline]
+    pub fn mapped_exact(&self, a: f64, r_eff: f64) -> (f64, f64) {
+        let b = self.to_3d_gap(a);
         self.mapped_at(b, self.debye_factor(b), r_eff)
+    }
+
+    /// The table's (F, dF/da) at the 3D gap `b`: g and dg/db per unit R, times R and db/da.
+    #[inline(always)]
+    fn mapped_from_table(&self, table: &LawTable, b: f64, r_eff: f64) -> (f64, f64) {
+        let (g, dg) = table.eval(b);
+        (r_eff * g, r_eff * dg * self.gap_scale)
+    }
+
+    /// What the table reproduces at the 3D gap `b`, per unit effective radius.
+    fn exact_sample(&self, b: f64) -> Sample {
+        let x = self.debye_factor(b);
+        let (value, slope_in_a) = self.mapped_at(b, x, 1.0);
+        let scale = self.hamaker_12 / (b * b) + self.prefactor * x / (1.0 + x);
+        Sample { value, slope: slope_in_a / self.gap_scale, scale }
+    }
+
+    /// The table, when the law is evaluated from one.
+    pub fn table(&self) -> Option<&LawTable> {
+        self.table.as_ref()
     }
 
     /// exp(-b / lambda_D) at the 3D gap `b`: the one transcendental of the mapped law.
@@ -333,17 +375,24 @@ impl InterparticleLaw {
             // The taper, the cutoff and a NaN gap take the scalar law.
             special |= !(a[k] < self.taper_start);
         }
-        for k in 0..n {
-            if a[k] >= self.transition {
-                x[k] = self.debye_factor(b[k]);
+        match &self.table {
+            Some(table) => {
+                let (mut g, mut dg) = ([0.0; FORCE_BATCH], [0.0; FORCE_BATCH]);
+                table.eval_batch(&b[..n], &mut g[..n], &mut dg[..n]);
+                self.batch_branches(a, r_eff, force, stiffness, |k| {
+                    (r_eff[k] * g[k], r_eff[k] * dg[k] * self.gap_scale)
+                })
             }
-        }
-        for k in 0..n {
-            let (fm, km) = self.mapped_at(b[k], x[k], r_eff[k]);
-            let (fp, kp) = self.parabola(a[k], r_eff[k]);
-            let on_mapped = a[k] >= self.transition;
-            force[k] = if on_mapped { fm } else { fp };
-            stiffness[k] = if on_mapped { km } else { kp };
+            None => {
+                for k in 0..n {
+                    if a[k] >= self.transition {
+                        x[k] = self.debye_factor(b[k]);
+                    }
+                }
+                self.batch_branches(a, r_eff, force, stiffness, |k| {
+                    self.mapped_at(b[k], x[k], r_eff[k])
+                })
+            }
         }
         if special {
             for k in 0..n {
@@ -351,6 +400,26 @@ impl InterparticleLaw {
                     (force[k], stiffness[k]) = self.force(a[k], r_eff[k]);
                 }
             }
+        }
+    }
+
+    /// The batch's branch-free choice between the mapped law (`mapped(k)` for lane k) and the
+    /// parabola below the transition.
+    #[inline(always)]
+    fn batch_branches(
+        &self,
+        a: &[f64],
+        r_eff: &[f64],
+        force: &mut [f64],
+        stiffness: &mut [f64],
+        mapped: impl Fn(usize) -> (f64, f64),
+    ) {
+        for k in 0..a.len() {
+            let (fm, km) = mapped(k);
+            let (fp, kp) = self.parabola(a[k], r_eff[k]);
+            let on_mapped = a[k] >= self.transition;
+            force[k] = if on_mapped { fm } else { fp };
+            stiffness[k] = if on_mapped { km } else { kp };
         }
     }
 

@@ -10,6 +10,14 @@ fn fly() -> Material {
 fn cement() -> Material {
     Material::cement_paste()
 }
+/// `m` with the law in closed form: for the tests of the formulas themselves.
+fn exact(m: Material) -> Material {
+    Material { force_evaluation: ForceEvaluation::Exact, ..m }
+}
+/// `m` with the law from its table.
+fn table(m: Material) -> Material {
+    Material { force_evaluation: ForceEvaluation::Table, ..m }
+}
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
 }
@@ -144,8 +152,9 @@ fn parabola_vertex_from_eq5_conditions() {
 
 #[test]
 fn scale_and_shift_mappings_follow_their_definitions() {
-    let scale = InterparticleLaw::new(&fly()).unwrap();
-    let shift = InterparticleLaw::new(&Material { mapping: Mapping::Shift, ..fly() }).unwrap();
+    let scale = InterparticleLaw::new(&exact(fly())).unwrap();
+    let shift =
+        InterparticleLaw::new(&exact(Material { mapping: Mapping::Shift, ..fly() })).unwrap();
     let m = fly();
     let (c, d) = (electrostatic_prefactor(&m), m.debye_length());
     let a03 = equilibrium_distance_3d(&m).unwrap();
@@ -159,6 +168,58 @@ fn scale_and_shift_mappings_follow_their_definitions() {
         let (f2, d2) = shift.force(a, r);
         assert!(rel(f2, f3) < 1e-12 && rel(d2, d3) < 1e-12);
     }
+}
+
+/// The table against the closed form, densely between the transition and the cutoff (far more
+/// points than the build checks): the force within 2x the build's tolerance of the law's terms,
+/// the slope within 1e-8 of their scale, and the exact evaluation holding no table at all.
+#[test]
+fn the_table_matches_the_exact_law_to_its_bound_over_the_whole_mapped_range() {
+    use crate::forces::law_table::TABLE_TOLERANCE;
+    let materials = [
+        fly(),
+        cement(),
+        Material { mapping: Mapping::Shift, ..fly() },
+        Material { cutoff_taper: 2.0e-6, ..fly() },
+        Material { transition_distance: Some(1.2e-6), ..cement() },
+    ];
+    for m in materials {
+        assert!(InterparticleLaw::new(&m).unwrap().table().is_none(), "the default is exact");
+        let law = InterparticleLaw::new(&table(m.clone())).unwrap();
+        let table = law.table().expect("a table was asked for");
+        assert!(table.value_error() <= TABLE_TOLERANCE, "{m:?}: {:e}", table.value_error());
+        let (lo, hi) = (law.transition(), law.cutoff());
+        let n = 100_000;
+        let (mut worst_value, mut worst_slope) = (0.0_f64, 0.0_f64);
+        for i in 0..n {
+            let a = lo + (hi - lo) * (i as f64 + 0.37) / n as f64;
+            let b = law.to_3d_gap(a);
+            let reference = law.exact_sample(b);
+            for r in [1e-6, 1.6e-5] {
+                let (f, df) = law.mapped(a, r);
+                let (fe, dfe) = law.mapped_exact(a, r);
+                worst_value = worst_value.max((f - fe).abs() / (r * reference.scale));
+                let slope_scale = r * reference.scale / b * law.gap_scale;
+                worst_slope = worst_slope.max((df - dfe).abs() / slope_scale);
+            }
+        }
+        eprintln!(
+            "{} segments: force error {worst_value:.2e} (build {:.2e}), slope error {worst_slope:.2e}",
+            table.segments(),
+            table.value_error(),
+        );
+        assert!(worst_value <= 2.0 * TABLE_TOLERANCE, "{m:?}: force error {worst_value:e}");
+        assert!(worst_slope <= 1e-8, "{m:?}: slope error {worst_slope:e}");
+    }
+}
+
+#[test]
+fn the_evaluation_choice_parses_its_names_and_rejects_others_naming_itself() {
+    for e in ForceEvaluation::ALL {
+        assert_eq!(ForceEvaluation::parse(e.name()).unwrap(), e);
+    }
+    let message = ForceEvaluation::parse("fast").unwrap_err().to_string();
+    assert!(message.starts_with("force_evaluation"), "{message}");
 }
 
 fn central_difference(law: &InterparticleLaw, a: f64, r: f64, h: f64) -> f64 {
@@ -409,8 +470,10 @@ proptest! {
 #[test]
 fn the_batch_gives_the_bits_of_the_law_lane_by_lane() {
     // Every branch: overlap, parabola, the transition itself, the mapped law, the taper, the
-    // cutoff and beyond, a NaN gap; radii from 2 to 32 um; batches of every length.
-    for m in [fly(), cement(), Material { cutoff_taper: 2.0e-6, ..fly() }] {
+    // cutoff and beyond, a NaN gap; radii from 2 to 32 um; batches of every length; the closed
+    // form and the table.
+    let materials = [fly(), cement(), Material { cutoff_taper: 2.0e-6, ..fly() }];
+    for m in materials.iter().flat_map(|m| [m.clone(), table(m.clone())]) {
         let law = InterparticleLaw::new(&m).unwrap();
         let mut rng = crate::rng::Rng::new(7);
         let mut gaps =

@@ -6,5 +6,6 @@ pub mod faces;
 pub mod friction;
 pub mod gravity;
 pub mod interparticle;
+pub mod law_table;
 
 pub use interparticle::{InterparticleLaw, FORCE_BATCH};

@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 use super::to_py_err;
 use crate::forces::interparticle::{evaluate, evaluate_potential, Term};
 use crate::forces::InterparticleLaw;
-use crate::material::{Mapping, Material};
+use crate::material::{ForceEvaluation, Mapping, Material};
 
 /// A validated parameter set (SI units) with its force law built once.
 #[pyclass(name = "Material", module = "drysusp._core", frozen)]
@@ -87,6 +87,12 @@ impl PyMaterial {
                             .map_err(|_| PyTypeError::new_err("mapping: expected \"scale\" or \"shift\""))?;
                         base.mapping = Mapping::parse(&text).map_err(to_py_err)?;
                     }
+                    "force_evaluation" => {
+                        let text: String = value.extract().map_err(|_| {
+                            PyTypeError::new_err("force_evaluation: expected \"table\" or \"exact\"")
+                        })?;
+                        base.force_evaluation = ForceEvaluation::parse(&text).map_err(to_py_err)?;
+                    }
                     "transition_distance" | "cutoff" => {
                         let v = if value.is_none() { None } else { Some(extract_float(&name, &value)?) };
                         if name == "cutoff" {
@@ -99,7 +105,7 @@ impl PyMaterial {
                         Some(slot) => *slot = extract_float(&name, &value)?,
                         None => {
                             return Err(PyValueError::new_err(format!(
-                                "{name}: unknown material parameter; known: {}, mapping, transition_distance, cutoff",
+                                "{name}: unknown material parameter; known: {}, mapping, force_evaluation, transition_distance, cutoff",
                                 FLOAT_FIELDS.join(", ")
                             )))
                         }
@@ -151,6 +157,7 @@ impl PyMaterial {
             d.set_item(name, v)?;
         }
         d.set_item("mapping", self.inner.mapping.name())?;
+        d.set_item("force_evaluation", self.inner.force_evaluation.name())?;
         d.set_item("transition_distance", self.law.transition())?;
         d.set_item("cutoff", self.law.cutoff())?;
         d.set_item("debye_length", self.debye_length())?;
@@ -161,7 +168,7 @@ impl PyMaterial {
     fn __repr__(&self) -> String {
         format!(
             "Material(hamaker={:e} J, zeta={} V, electrolyte_concentration={} mol/m^3, density_solid={} kg/m^3, \
-             f_p={:e} N/m^2, mapping={:?}, equilibrium_distance={:e} m{})",
+             f_p={:e} N/m^2, mapping={:?}, equilibrium_distance={:e} m{}{})",
             self.inner.hamaker,
             self.inner.zeta,
             self.inner.electrolyte_concentration,
@@ -173,6 +180,10 @@ impl PyMaterial {
                 format!(", friction={}", self.inner.friction)
             } else {
                 String::new()
+            },
+            match self.inner.force_evaluation {
+                ForceEvaluation::Exact => String::new(),
+                other => format!(", force_evaluation={:?}", other.name()),
             }
         )
     }
@@ -231,6 +242,11 @@ impl PyMaterial {
     #[getter]
     fn mapping(&self) -> &'static str {
         self.inner.mapping.name()
+    }
+    /// How the force law is evaluated: "table" (a piecewise polynomial, the default) or "exact".
+    #[getter]
+    fn force_evaluation(&self) -> &'static str {
+        self.inner.force_evaluation.name()
     }
     #[getter]
     fn equilibrium_distance(&self) -> f64 {
@@ -377,5 +393,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MATERIAL_FLOAT_PARAMETERS", floats)?;
     let mappings = [crate::material::Mapping::Scale, crate::material::Mapping::Shift];
     m.add("MATERIAL_MAPPINGS", mappings.map(|x| x.name()).to_vec())?;
+    m.add("MATERIAL_FORCE_EVALUATIONS", ForceEvaluation::ALL.map(|x| x.name()).to_vec())?;
     Ok(())
 }

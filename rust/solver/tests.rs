@@ -327,13 +327,16 @@ fn per_particle_rule_picks_the_most_restrictive_particle() {
 }
 
 fn run_with_threads(threads: usize, steps: u64) -> (Vec<V2>, Vec<V2>, f64) {
-    let m = Material::fly_ash();
+    run_with_threads_of(&Material::fly_ash(), threads, steps)
+}
+
+fn run_with_threads_of(m: &Material, threads: usize, steps: u64) -> (Vec<V2>, Vec<V2>, f64) {
     let p = random_packing(0.6e-3, 0.2e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 11).unwrap();
     let opts = EngineOptions {
         threads: Some(threads),
         ..options(&["interparticle", "faces", "damping", "gravity"])
     };
-    let mut e = Engine::new(&p.positions, &p.radii, p.width, &m, opts).unwrap();
+    let mut e = Engine::new(&p.positions, &p.radii, p.width, m, opts).unwrap();
     assert_eq!(
         e.pool().is_some(),
         threads > 1,
@@ -354,6 +357,22 @@ fn one_and_two_threads_give_bitwise_equal_results() {
     assert_eq!(one.1, two.1);
     assert_eq!(one.2.to_bits(), two.2.to_bits());
     assert_eq!(one.0, three.0);
+}
+
+#[test]
+fn the_law_s_table_gives_the_same_bits_on_any_thread_count_and_differs_from_the_closed_form() {
+    use crate::material::ForceEvaluation;
+    let table = Material { force_evaluation: ForceEvaluation::Table, ..Material::fly_ash() };
+    let one = run_with_threads_of(&table, 1, 300);
+    let two = run_with_threads_of(&table, 2, 300);
+    assert_eq!(one.0, two.0);
+    assert_eq!(one.1, two.1);
+    // It is a different evaluation, not the same code under another name ...
+    let exact = run_with_threads(1, 300);
+    assert_ne!(one.0, exact.0);
+    // ... whose positions after 300 steps agree far below the particle size (m).
+    let worst = one.0.iter().zip(&exact.0).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+    assert!(worst < 1e-12, "largest position difference {worst:e} m");
 }
 
 #[test]
@@ -418,12 +437,19 @@ fn effects_that_are_off_cost_nothing() {
 
 #[test]
 fn engine_forces_equal_brute_force_forces_after_neighbour_rebuilds() {
-    let m = Material::fly_ash();
+    use crate::material::ForceEvaluation;
+    for evaluation in ForceEvaluation::ALL {
+        let m = Material { force_evaluation: evaluation, ..Material::fly_ash() };
+        engine_forces_equal_brute_force_forces(&m);
+    }
+}
+
+fn engine_forces_equal_brute_force_forces(m: &Material) {
     let (positions, radii, width) = small_packing(8);
     // A small skin forces rebuilds while the packing relaxes.
     let opts =
         EngineOptions { skin: Some(2e-7), ..options(&["interparticle", "faces", "damping"]) };
-    let mut e = Engine::new(&positions, &radii, width, &m, opts).unwrap();
+    let mut e = Engine::new(&positions, &radii, width, m, opts).unwrap();
     e.step_n(3000).unwrap();
     assert!(e.stats().neighbor_rebuilds > 2, "rebuilds: {}", e.stats().neighbor_rebuilds);
     let p = e.particles();

@@ -20,6 +20,7 @@ KNOBS: tuple[str, ...] = (
     "width",
     "relax_max_steps",
     "scheme",
+    "force_evaluation",
 )
 
 #: The pressure at which the water loss is compared (the paper's Table 1 reads 40 kPa), Pa.
@@ -47,8 +48,9 @@ class StudyPlan:
     ``reference`` holds the reference value of every knob: ``beta`` (1), ``rate`` (Pa/s),
     ``front_update`` (a policy string, see :func:`front_policy`), ``cutoff`` (m, None = the
     material default), ``skin`` (m, None = engine default), ``threads`` (None = all cores),
-    ``width`` (m), ``relax_max_steps`` and ``scheme`` (a scheme string, see
-    :func:`scheme_options`). ``knobs`` maps a knob name to the values tried
+    ``width`` (m), ``relax_max_steps``, ``scheme`` (a scheme string, see
+    :func:`scheme_options`) and ``force_evaluation`` (``"exact"`` or ``"table"``, the
+    material's). ``knobs`` maps a knob name to the values tried
     instead of the reference, one knob at a time. The knobs run at ``seeds[0]``; every seed runs
     the reference, for the seed-to-seed scatter.
     """
@@ -73,6 +75,8 @@ _NUMERICAL_KNOBS: dict[str, tuple[Any, ...]] = {
     ),
     "cutoff": (3e-6, 9e-6),
     "skin": (0.5e-6, 3e-6),
+    # The force law from its piecewise polynomial instead of the closed form.
+    "force_evaluation": ("table",),
     # The implicit scheme against the explicit reference, and its tolerance and increment.
     "scheme": (
         "implicit",
@@ -124,6 +128,7 @@ def _paper_reference(width: float, relax_max_steps: int) -> dict[str, Any]:
         width=width,
         relax_max_steps=relax_max_steps,
         scheme="explicit",
+        force_evaluation="exact",
     )
 
 

@@ -33,7 +33,9 @@ def _setting(plan: StudyPlan, knob: str | None, value: Any) -> dict[str, Any]:
 
 def _run_setting(plan: StudyPlan, setting: dict[str, Any], seed: int) -> Outcome:
     scene = plan.scene
-    overrides = {} if setting["cutoff"] is None else {"cutoff": float(setting["cutoff"])}
+    overrides: dict[str, Any] = {"force_evaluation": str(setting.get("force_evaluation", "exact"))}
+    if setting["cutoff"] is not None:
+        overrides["cutoff"] = float(setting["cutoff"])
     material = Material.preset(scene.material, **overrides)
     started, cpu_started = time.perf_counter(), time.process_time()
     specimen = Specimen.generate(
