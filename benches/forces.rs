@@ -93,8 +93,8 @@ fn bench_law(c: &mut Criterion, name: &str, material: Material) {
 
 fn forces(c: &mut Criterion) {
     bench_law(c, "fly_ash", Material::fly_ash());
-    let exact = Material { force_evaluation: ForceEvaluation::Exact, ..Material::fly_ash() };
-    bench_law(c, "fly_ash_exact", exact);
+    let table = Material { force_evaluation: ForceEvaluation::Table, ..Material::fly_ash() };
+    bench_law(c, "fly_ash_table", table);
     bench_law(c, "cement_paste", Material::cement_paste());
     bench_law(c, "fly_ash_taper", Material { cutoff_taper: 2e-6, ..Material::fly_ash() });
 }
