@@ -138,7 +138,7 @@ const GAUSS_LEGENDRE_8: [(f64, f64); 8] = [
 ];
 
 /// The largest batch of [`InterparticleLaw::force_batch`].
-pub const FORCE_BATCH: usize = super::law_table::BATCH;
+pub const FORCE_BATCH: usize = 32;
 
 /// The 2D model law used by the simulation: Eq. 4 mapped to the 2D section, the parabola of
 /// Eq. 5 below the transition point, zero beyond the cutoff (optionally reached by a smooth
@@ -376,13 +376,11 @@ impl InterparticleLaw {
             special |= !(a[k] < self.taper_start);
         }
         match &self.table {
-            Some(table) => {
-                let (mut g, mut dg) = ([0.0; FORCE_BATCH], [0.0; FORCE_BATCH]);
-                table.eval_batch(&b[..n], &mut g[..n], &mut dg[..n]);
-                self.batch_branches(a, r_eff, force, stiffness, |k| {
-                    (r_eff[k] * g[k], r_eff[k] * dg[k] * self.gap_scale)
-                })
-            }
+            // Lane by lane: a loop of its own for the table (gathered coefficients, then
+            // Horner's rule) measured slower in the engine (in-process A/B 0.967 against 1.046).
+            Some(table) => self.batch_branches(a, r_eff, force, stiffness, |k| {
+                self.mapped_from_table(table, b[k], r_eff[k])
+            }),
             None => {
                 for k in 0..n {
                     if a[k] >= self.transition {

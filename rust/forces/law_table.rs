@@ -20,9 +20,6 @@ use crate::error::{Error, Result};
 pub const DEGREE: usize = 5;
 const COEFFS: usize = DEGREE + 1;
 
-/// The largest batch of [`LawTable::eval_batch`] (the force law's batch).
-pub const BATCH: usize = 32;
-
 /// The build's target: |g_table - g| <= TABLE_TOLERANCE (|g_vdW| + |g_el|) at every check point,
 /// i.e. relative to the size of the two terms the law balances (the law itself is zero at the
 /// equilibrium distance, where a plain relative error has no meaning).
@@ -150,42 +147,6 @@ impl LawTable {
             value = value * t + c[j];
         }
         (value, slope)
-    }
-
-    /// [`Self::eval`] on a batch of gaps (at most [`BATCH`]), the same bits lane by lane, in
-    /// three loops the compiler can run several lanes at once: the segments and offsets (integer
-    /// work on the bits), the loads of the coefficients, and Horner's rule.
-    #[inline(always)]
-    pub fn eval_batch(&self, b: &[f64], value: &mut [f64], slope: &mut [f64]) {
-        let n = b.len();
-        assert!(n <= BATCH && value.len() == n && slope.len() == n);
-        let mut index = [0u64; BATCH];
-        let mut t = [0.0; BATCH];
-        for k in 0..n {
-            let bits = b[k].to_bits();
-            let i = (bits >> self.shift).wrapping_sub(self.first_key);
-            let i = if i > self.last_index { self.last_index } else { i };
-            index[k] = i;
-            t[k] = b[k] - f64::from_bits(((i + self.first_key) << self.shift) | self.half_bit);
-        }
-        let mut c = [[0.0; BATCH]; COEFFS];
-        for k in 0..n {
-            // SAFETY: index[k] <= last_index = coeffs.len() - 1, as in `eval`.
-            let row = unsafe { self.coeffs.get_unchecked(index[k] as usize) };
-            for j in 0..COEFFS {
-                c[j][k] = row[j];
-            }
-        }
-        for k in 0..n {
-            let mut v = c[DEGREE][k];
-            let mut s = 0.0;
-            for cj in c[..DEGREE].iter().rev() {
-                s = s * t[k] + v;
-                v = v * t[k] + cj[k];
-            }
-            value[k] = v;
-            slope[k] = s;
-        }
     }
 
     /// Largest error of g over the build's check points, relative to |g_vdW| + |g_el|.
