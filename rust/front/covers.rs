@@ -205,7 +205,7 @@ fn touching(
 
 /// Whether grown disks of meniscus radius `r` meet only across gaps below `gap`, with a
 /// margin that no rounding of the two tests can cross.
-pub(super) fn reaches_less_far(r: f64, gap: f64) -> bool {
+pub(crate) fn reaches_less_far(r: f64, gap: f64) -> bool {
     2.0 * r * (1.0 + 1e-9) + 1e-15 < gap
 }
 

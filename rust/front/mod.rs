@@ -39,6 +39,8 @@ use nalgebra::Vector2;
 use crate::error::{require_positive, Error, Result};
 use crate::forces::capillary::CapillaryModel;
 pub use bodies::WaterBody;
+#[cfg(test)]
+pub(crate) use covers::reaches_less_far;
 use geometry::V2;
 use menisci::PathPiece;
 pub use surface::Notch;

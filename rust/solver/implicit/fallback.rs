@@ -1,6 +1,7 @@
 //! The fallback of a pressure step that the secant iteration cannot bring to equilibrium: FIRE
 //! (Bitzek et al. 2006, the constants of `solver::fire`) on the truss itself, with the water front
-//! rebuilt at every step and the same two convergence criteria as the truss iteration.
+//! rebuilt at every step (its touching pairs from the truss's neighbour list where that holds
+//! them all, `listed.rs`) and the same two convergence criteria as the truss iteration.
 //!
 //! Why: in the consolidation stage, chains of surface particles pulled by the menisci have no
 //! equilibrium near where they are; every iteration's front follows them, and the secant
@@ -19,11 +20,11 @@
 
 use nalgebra::Vector2;
 
+use super::listed::Listed;
 use super::options::ImplicitOptions;
 use super::truss::{ratio, Equilibrium, NotConverged, Truss, TRUST_FRACTION_OF_RADIUS};
 use crate::error::Result;
 use crate::front::Front;
-use crate::particles::max_displacement;
 use crate::solver::fire::{ALPHA_START, F_ALPHA, F_DEC, F_INC, N_MIN};
 
 type V2 = Vector2<f64>;
@@ -64,8 +65,7 @@ impl Truss {
             self.radii.iter().map(|r| self.reference_stiffness * (r / r_min).powi(2)).collect();
         let mut x = start.to_vec();
         let mut v = vec![V2::zeros(); n];
-        let mut list = self.neighbors(&x, skin);
-        let mut built_at = x.clone();
+        let mut listed = Listed::new(self.neighbors(&x, skin));
         let mut front: Option<Front> = None;
         let mut entries = Vec::new();
         let mut control = FireControl::new();
@@ -77,12 +77,14 @@ impl Truss {
             displacement_ratio: f64::INFINITY,
         };
         for step in 0..=max_steps {
-            let loads = self.loads_at(&x, pressure, &mut front, previous, extra, &mut entries)?;
-            if max_displacement(&x, &built_at) > 0.5 * skin {
-                list = self.neighbors(&x, skin);
-                built_at.clone_from(&x);
+            // The list first, so that the front can take its touching pairs from it.
+            if listed.drift(&x) > 0.5 * skin {
+                listed = Listed::new(self.neighbors(&x, skin));
             }
-            let eval = self.evaluate(&x, &list, &loads);
+            let near = Some(listed.near_pairs(&x));
+            let loads =
+                self.loads_at(&x, pressure, near, &mut front, previous, extra, &mut entries)?;
+            let eval = self.evaluate(&x, &listed.list, &loads);
             let unbalanced = eval.residual.iter().map(|r| r.norm()).fold(0.0, f64::max);
             let force_ratio = ratio(unbalanced, eval.member_max.max(reference_floor));
             report = NotConverged {

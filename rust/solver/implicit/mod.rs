@@ -28,6 +28,7 @@
 mod driver;
 mod fallback;
 mod linear;
+mod listed;
 mod options;
 mod truss;
 

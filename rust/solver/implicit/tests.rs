@@ -292,3 +292,64 @@ fn steps_the_truss_cannot_solve_are_solved_by_fire_and_balance_in_the_explicit_e
         "unbalanced {unbalanced:e} N, reference {reference:e} N"
     );
 }
+
+#[test]
+fn the_front_from_the_truss_near_pairs_is_the_front_without_them_bit_for_bit() {
+    // A packing drifted since its truss list was built, each particle up to the FIRE fallback's
+    // rebuild limit (half the skin): every pair closer than the listed gap is listed, and where
+    // the grown disks reach less far the front from the listed pairs is the cell scan's.
+    let m = Material::fly_ash();
+    let p = crate::solver::scenes::random_packing(0.3e-3, 0.2e-3, 0.0, 4e-6, 32e-6, 0.5, 0.5e-6, 9)
+        .unwrap();
+    let law = InterparticleLaw::new(&m).unwrap();
+    let t = Truss::new(
+        law,
+        p.radii.clone(),
+        p.width,
+        p.height,
+        m.surface_tension,
+        CapillaryModel::Full,
+        Vec::new(),
+    );
+    let reach = super::TRUST_FRACTION_OF_RADIUS * t.r_min();
+    let listed = super::listed::Listed::new(t.neighbors(&p.positions, 2.0 * reach));
+    let mut rng = crate::rng::Rng::new(17);
+    let x: Vec<V2> = p
+        .positions
+        .iter()
+        .map(|c| {
+            let (angle, length) = (rng.uniform() * std::f64::consts::TAU, rng.uniform() * reach);
+            c + V2::new(angle.cos(), angle.sin()) * length
+        })
+        .collect();
+    let near = listed.near_pairs(&x);
+    assert!(near.gap >= t.law.cutoff() * (1.0 - 1e-9), "gap {:e} m", near.gap);
+    let pairs: std::collections::HashSet<(u32, u32)> = near.pairs.iter().copied().collect();
+    let mut close = 0;
+    for i in 0..x.len() {
+        for j in i + 1..x.len() {
+            if (x[j] - x[i]).norm() - p.radii[i] - p.radii[j] < near.gap {
+                assert!(pairs.contains(&(i as u32, j as u32)), "pair {i}, {j} missing");
+                close += 1;
+            }
+        }
+    }
+    assert!(close > x.len(), "{close} close pairs");
+    // Half the pairs only: where the shortcut applies the front reads them (and differs). (The
+    // listed gap here is about 6.0 um, the cutoff 6 um: used from 48.5 kPa, 4 gamma / p < gap.)
+    let half = crate::front::NearPairs { pairs: &near.pairs[..near.pairs.len() / 2], ..near };
+    let (mut used, mut read) = (0, 0);
+    for kpa in [8.0, 20.0, 40.0, 60.0, 100.0, 200.0] {
+        let pressure = kpa * 1e3;
+        used += usize::from(crate::front::reaches_less_far(
+            2.0 * m.surface_tension / pressure,
+            near.gap,
+        ));
+        let a = format!("{:?}", t.front_at(&x, pressure, None, None).unwrap().unwrap());
+        let b = format!("{:?}", t.front_at(&x, pressure, None, Some(near)).unwrap().unwrap());
+        assert_eq!(a, b, "{kpa} kPa");
+        let c = format!("{:?}", t.front_at(&x, pressure, None, Some(half)).unwrap().unwrap());
+        read += usize::from(c != a);
+    }
+    assert!(used >= 2 && read == used, "the pairs were used at {used} pressures, read at {read}");
+}

@@ -6,12 +6,13 @@ use nalgebra::Vector2;
 use nalgebra_sparse::{CooMatrix, CsrMatrix};
 
 use super::linear::solve_linear;
+use super::listed::Listed;
 use super::options::{ImplicitOptions, Stiffness};
 use crate::error::Result;
 use crate::forces::capillary::CapillaryModel;
 use crate::forces::faces::{face_gaps, face_potential};
 use crate::forces::InterparticleLaw;
-use crate::front::{self, EntryEvent, Front, FrontInput};
+use crate::front::{self, EntryEvent, Front, FrontInput, NearPairs};
 use crate::neighbors::NeighborList;
 
 type V2 = Vector2<f64>;
@@ -222,11 +223,14 @@ impl Truss {
         self.radii.iter().copied().fold(f64::INFINITY, f64::min)
     }
 
+    /// The front at `x` (m) and `pressure` (Pa), its touching pairs taken from `near` where they
+    /// hold them all (the same front with them or without).
     pub(super) fn front_at(
         &self,
         x: &[V2],
         pressure: f64,
         previous: Option<&Front>,
+        near: Option<NearPairs>,
     ) -> Result<Option<Front>> {
         if !self.capillary_on || pressure <= 0.0 {
             return Ok(None);
@@ -236,24 +240,26 @@ impl Truss {
             radii: &self.radii,
             width: self.width,
             height: self.height,
-            near_pairs: None,
+            near_pairs: near,
         };
         front::compute(&input, pressure, self.gamma, self.capillary, previous).map(Some)
     }
 
     /// The joint loads at `x` (m) and `pressure` (Pa): the capillary forces of a front rebuilt
     /// there (replacing `front`, with it, or else `previous`, as the air it keeps; its air
-    /// entries appended to `entries`) plus the `extra` loads (N).
+    /// entries appended to `entries`) plus the `extra` loads (N); `near`: the front's near pairs.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn loads_at(
         &self,
         x: &[V2],
         pressure: f64,
+        near: Option<NearPairs>,
         front: &mut Option<Front>,
         previous: Option<&Front>,
         extra: Option<&[V2]>,
         entries: &mut Vec<EntryEvent>,
     ) -> Result<Vec<V2>> {
-        let new_front = self.front_at(x, pressure, front.as_ref().or(previous))?;
+        let new_front = self.front_at(x, pressure, front.as_ref().or(previous), near)?;
         if let Some(f) = &new_front {
             entries.extend(f.entry_events.iter().copied());
         }
@@ -477,9 +483,12 @@ impl Truss {
             displacement_ratio: f64::INFINITY,
         };
         for iteration in 1..=options.max_iterations {
-            let loads = self.loads_at(&x, pressure, &mut front, previous, extra, &mut entries)?;
-            let list = self.neighbors(&x, skin);
-            let eval = self.evaluate(&x, &list, &loads);
+            let listed = Listed::new(self.neighbors(&x, skin));
+            let near = Some(listed.near_pairs(&x));
+            let loads =
+                self.loads_at(&x, pressure, near, &mut front, previous, extra, &mut entries)?;
+            let list = &listed.list;
+            let eval = self.evaluate(&x, list, &loads);
             let unbalanced = eval.residual.iter().map(|r| r.norm()).fold(0.0, f64::max);
             let force_ratio = ratio(unbalanced, eval.member_max.max(reference_floor));
             let displacement_ratio = match first_displacement {
@@ -517,7 +526,7 @@ impl Truss {
             }
             let k = self.stiffness(
                 &x,
-                &list,
+                list,
                 options.stiffness,
                 region.lambda,
                 &eval.residual,
@@ -530,7 +539,7 @@ impl Truss {
             };
             let (step, clipped) = trust_step(&d, n, region.trust);
             let scale = if options.line_search {
-                self.line_search(&x, &step, &list, &loads, &eval.residual)
+                self.line_search(&x, &step, list, &loads, &eval.residual)
             } else {
                 1.0
             };
