@@ -30,11 +30,11 @@ impl Listed {
         max_displacement(x, &self.list.reference)
     }
 
-    /// The listed pairs as the front's near pairs at `x` (input order, m).
+    /// The listed pairs as the front's near pairs at `x` (input order, m). `build` lists a pair
+    /// where |c_j - c_i| < R_i + R_j + cutoff + skin (`neighbors.rs`), and each member's drift
+    /// since is at most the largest.
     pub(super) fn near_pairs(&self, x: &[V2]) -> NearPairs<'_> {
-        // Built: every pair of surface gap below cutoff + skin (|c_j - c_i| < R_i + R_j +
-        // cutoff + skin, neighbors.rs); a gap has shrunk since by at most its two particles'
-        // drifts, each at most the largest.
+        // Listed at build: surface gap < cutoff + skin; since, a gap shrinks by <= 2 x max drift.
         let gap = self.list.cutoff + self.list.skin - 2.0 * self.drift(x);
         NearPairs { pairs: &self.pairs, gap }
     }
