@@ -251,10 +251,9 @@ impl InterparticleLaw {
     /// b(a) > 0; the table holds it between the transition and the cutoff.
     #[inline]
     pub fn mapped(&self, a: f64, r_eff: f64) -> (f64, f64) {
-        let b = self.to_3d_gap(a);
         match &self.table {
-            Some(table) => self.mapped_from_table(table, b, r_eff),
-            None => self.mapped_at(b, self.debye_factor(b), r_eff),
+            Some(table) => self.mapped_from_table(table, self.to_3d_gap(a), r_eff),
+            None => self.mapped_exact(a, r_eff),
         }
     }
 

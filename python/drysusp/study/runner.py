@@ -33,7 +33,9 @@ def _setting(plan: StudyPlan, knob: str | None, value: Any) -> dict[str, Any]:
 
 def _run_setting(plan: StudyPlan, setting: dict[str, Any], seed: int) -> Outcome:
     scene = plan.scene
-    overrides: dict[str, Any] = {"force_evaluation": str(setting.get("force_evaluation", "exact"))}
+    overrides: dict[str, Any] = {}
+    if "force_evaluation" in setting:  # a plan without it takes the material's default
+        overrides["force_evaluation"] = str(setting["force_evaluation"])
     if setting["cutoff"] is not None:
         overrides["cutoff"] = float(setting["cutoff"])
     material = Material.preset(scene.material, **overrides)
