@@ -15,7 +15,9 @@
 //! - local breach: at a curve row, the front's deepest notch below its mean surface level is
 //!   at least `BREACH_DEPTH` largest particle diameters deep (`front::Notch`);
 //! - first gap, first deep gap: the first curve row whose crack-opening profile has a gap (a
-//!   deep one), `cracks::opening`.
+//!   deep one), `cracks::opening`;
+//! - sites: entries, gaps and deep gaps merged along the surface (`sites`), and the first
+//!   separation of the surface band from each side face.
 //!
 //! Water accounting: the curve's water loss is the evaporated water, the largest geometric
 //! deficit seen so far, which can only grow; the geometric deficit of the current front is a
@@ -38,6 +40,7 @@ mod recording;
 mod records;
 mod restart;
 mod setup;
+mod sites;
 mod stepping;
 mod watch;
 
@@ -45,6 +48,7 @@ pub use options::*;
 pub use records::*;
 pub use restart::*;
 pub use setup::*;
+pub use sites::{entry_sites, EntrySite, FaceSeparation, SITE_SEPARATION};
 
 /// One drying run: the engine, the front that loads it, the programme, and what it records.
 pub struct DryingRun {
@@ -89,11 +93,13 @@ pub struct DryingRun {
     breach_depth: f64,
     breach: Option<Breach>,
     /// The crack-opening measure's reference (the state drying began from), the largest
-    /// diameter (m), and the first gap and first deep gap.
+    /// diameter (m), every gap site and deep-gap site, and the first separation from the left
+    /// and the right face (`sites`).
     opening: OpeningReference,
     d_max: f64,
-    first_gap: Option<GapEvent>,
-    first_deep_gap: Option<GapEvent>,
+    gap_sites: Vec<GapEvent>,
+    deep_gap_sites: Vec<GapEvent>,
+    face_separations: [Option<FaceSeparation>; 2],
     /// Evaporation control: the target deficit is `schedule.1 + schedule.2 x (t - schedule.0)`
     /// (real time t s, kg/m^2, kg/m^2/s): evaporation, or water added while rewetting.
     schedule: (f64, f64, f64),
@@ -171,8 +177,9 @@ impl DryingRun {
             breach: None,
             opening,
             d_max: 2.0 * r_max,
-            first_gap: None,
-            first_deep_gap: None,
+            gap_sites: Vec::new(),
+            deep_gap_sites: Vec::new(),
+            face_separations: [None; 2],
             schedule: (
                 0.0,
                 0.0,
@@ -297,11 +304,11 @@ impl DryingRun {
     }
     /// The first curve row with a gap of the opening profile (docs/drying.md).
     pub fn first_gap(&self) -> Option<&GapEvent> {
-        self.first_gap.as_ref()
+        sites::first_of_sites(&self.gap_sites)
     }
     /// The first curve row with a deep gap.
     pub fn first_deep_gap(&self) -> Option<&GapEvent> {
-        self.first_deep_gap.as_ref()
+        sites::first_of_sites(&self.deep_gap_sites)
     }
     /// The crack-opening measure's reference.
     pub fn opening_reference(&self) -> &OpeningReference {

@@ -69,6 +69,37 @@ impl ForceEvaluation {
     }
 }
 
+/// What the mold's faces do (docs/forces.md, "Mold faces"): the particles' law with R = 2 r, or
+/// only its repulsive branch, as a mold coated with a release agent would.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MoldFaces {
+    /// The inter-particle law with the sphere-plane limit R = 2 r (the paper's model).
+    Attracting,
+    /// The same law where it repels (gaps below the 2D equilibrium distance), zero beyond: an
+    /// oiled mold holds no particle by attraction.
+    Oiled,
+}
+
+impl MoldFaces {
+    pub const ALL: [MoldFaces; 2] = [MoldFaces::Attracting, MoldFaces::Oiled];
+
+    pub fn parse(name: &str) -> Result<Self> {
+        Self::ALL.into_iter().find(|e| e.name() == name).ok_or_else(|| {
+            Error::invalid(
+                "mold_faces",
+                format!("must be \"attracting\" or \"oiled\", got {name:?}"),
+            )
+        })
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            MoldFaces::Attracting => "attracting",
+            MoldFaces::Oiled => "oiled",
+        }
+    }
+}
+
 /// Every physical parameter of a suspension, in SI units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Material {
@@ -115,6 +146,8 @@ pub struct Material {
     pub tangential_stiffness_ratio: f64,
     /// How the force law is evaluated (a numerical choice, not a physical parameter).
     pub force_evaluation: ForceEvaluation,
+    /// What the mold faces do: attract as a particle would (default) or only repel (oiled).
+    pub mold_faces: MoldFaces,
 }
 
 /// Default interaction cutoff in units of the 2D equilibrium distance.
@@ -143,6 +176,7 @@ impl Material {
             friction: 0.0,
             tangential_stiffness_ratio: crate::forces::friction::DEFAULT_TANGENTIAL_STIFFNESS_RATIO,
             force_evaluation: ForceEvaluation::Exact,
+            mold_faces: MoldFaces::Attracting,
         }
     }
 

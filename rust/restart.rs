@@ -13,7 +13,7 @@ type V2 = Vector2<f64>;
 
 pub const MAGIC: &[u8; 16] = b"DRYSUSP-RESTART\0";
 /// Bumped whenever the payload changes; an older file is refused, not misread.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// FNV-1a, 64 bit: detects a damaged file (not an adversary).
 pub fn checksum(bytes: &[u8]) -> u64 {

@@ -20,6 +20,7 @@ def _raise_error(kind: str) -> None: ...
 __all__ += [
     "MATERIAL_FLOAT_PARAMETERS",
     "MATERIAL_FORCE_EVALUATIONS",
+    "MATERIAL_MOLD_FACES",
     "MATERIAL_MAPPINGS",
     "Material",
     "electrostatic_force",
@@ -64,6 +65,8 @@ class Material:
     @property
     def force_evaluation(self) -> str: ...
     @property
+    def mold_faces(self) -> str: ...
+    @property
     def equilibrium_distance(self) -> float: ...
     @property
     def cutoff_taper(self) -> float: ...
@@ -100,6 +103,7 @@ def interparticle_potential(
 
 MATERIAL_FLOAT_PARAMETERS: list[str]
 MATERIAL_FORCE_EVALUATIONS: list[str]
+MATERIAL_MOLD_FACES: list[str]
 MATERIAL_MAPPINGS: list[str]
 
 __all__ += ["PSD", "Specimen"]

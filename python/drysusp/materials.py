@@ -7,7 +7,8 @@ gravity m/s^2, f_p N/m^2, equilibrium_distance / transition_distance / cutoff / 
 mapping "scale" (default) or "shift", force_evaluation "exact" (default, the closed form of
 Eqs. 2-4) or "table" (a piecewise polynomial of the law, within 1e-12 of its terms), friction
 (Coulomb's mu, dimensionless; 0, the paper's model, by default) and tangential_stiffness_ratio
-(k_t / k_n, dimensionless; 2/7). Derived, read-only: debye_length and equilibrium_distance_3d
+(k_t / k_n, dimensionless; 2/7), mold_faces "attracting" (default: the faces act with the
+particles' law at R = 2 r) or "oiled" (a release agent: the faces only repel). Derived, read-only: debye_length and equilibrium_distance_3d
 (m). Formulas and sources: docs/forces.md.
 """
 

@@ -122,6 +122,18 @@ class Events:
     #: (pressure Pa, step, x m, opening m, deep_opening m; docs/drying.md).
     first_gap: dict[str, Any] | None = None
     first_deep_gap: dict[str, Any] | None = None
+    #: Air-entry sites: entries through a throat between two particles merged along the surface
+    #: (x m of the first entry, its pressure Pa, step, first_entry index, entries merged;
+    #: docs/drying.md, "Sites"). Empty in results written before sites were recorded.
+    sites: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    #: Every gap site and deep-gap site, in the order they opened (as ``first_gap``).
+    gap_sites: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    deep_gap_sites: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    #: The first separation of the surface band from the ``left`` and the ``right`` face by
+    #: more than the gap threshold (pressure Pa, step, opening m, threshold m), or None.
+    face_separations: dict[str, dict[str, Any] | None] = dataclasses.field(
+        default_factory=lambda: {"left": None, "right": None}
+    )
 
     def __repr__(self) -> str:
         def kpa(e: dict[str, Any] | None) -> str:
@@ -133,7 +145,7 @@ class Events:
             else f"{self.end['reason']} at {self.end['pressure'] / 1e3:.3g} kPa"
         )
         return (
-            f"Events(breach={kpa(self.breach)}, first_gap={kpa(self.first_gap)}, deep_gap={kpa(self.first_deep_gap)}, air_entry={kpa(self.air_entry)}, crack={kpa(self.crack)}, end={end}; {len(self.entries)} entries, "
+            f"Events(breach={kpa(self.breach)}, first_gap={kpa(self.first_gap)}, deep_gap={kpa(self.first_deep_gap)}, air_entry={kpa(self.air_entry)}, crack={kpa(self.crack)}, end={end}; {len(self.entries)} entries, {len(self.sites)} sites, {len(self.gap_sites)} gap sites, "
             f"{len(self.refills)} refills, {len(self.left_mold)} left the mold, {len(self.rewets)} rewettings)"
         )
 
@@ -143,7 +155,17 @@ class Events:
         for name in ("first_gap", "first_deep_gap", "breach", "air_entry", "crack", "end"):
             lines.append(f"{name}: {getattr(self, name)}")
         lines.append(f"max_speed: {self.max_speed} m/s")
-        for name in ("entries", "refills", "left_mold", "rewets", "jumps"):
+        lines.append(f"face_separations: {self.face_separations}")
+        for name in (
+            "sites",
+            "gap_sites",
+            "deep_gap_sites",
+            "entries",
+            "refills",
+            "left_mold",
+            "rewets",
+            "jumps",
+        ):
             items = getattr(self, name)
             lines.append(f"{name}: {len(items)}")
             lines.extend(f"  {item}" for item in items)

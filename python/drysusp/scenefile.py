@@ -66,6 +66,7 @@ MATERIAL_FLOAT_KEYS = tuple(_core.MATERIAL_FLOAT_PARAMETERS)
 MATERIAL_STRING_KEYS = {
     "mapping": tuple(_core.MATERIAL_MAPPINGS),
     "force_evaluation": tuple(_core.MATERIAL_FORCE_EVALUATIONS),
+    "mold_faces": tuple(_core.MATERIAL_MOLD_FACES),
 }
 
 DEFAULT_SCENE_TOML = """\
@@ -185,24 +186,32 @@ def validate(raw: dict[str, Any]) -> dict[str, dict[str, Any]]:
     return scene
 
 
-def parse(text: str, source: str = "scene") -> dict[str, dict[str, Any]]:
-    """Parses and validates TOML scene text."""
+def _loads(text: str, source: str) -> dict[str, Any]:
     try:
-        raw = tomllib.loads(text)
+        return dict(tomllib.loads(text))
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"{source}: not valid TOML: {exc}") from exc
-    return validate(raw)
 
 
-def load(path: str) -> dict[str, dict[str, Any]]:
-    """Reads and validates a scene file."""
+def parse(text: str, source: str = "scene") -> dict[str, dict[str, Any]]:
+    """Parses and validates TOML scene text."""
+    return validate(_loads(text, source))
+
+
+def read_toml(path: str) -> dict[str, Any]:
+    """A TOML file's table, not validated (a scene file's, or a study plan's)."""
     with open(path, "rb") as f:
         data = f.read()
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise SceneError(f"{path}: not UTF-8 text") from exc
-    return parse(text, source=str(path))
+    return _loads(text, str(path))
+
+
+def load(path: str) -> dict[str, dict[str, Any]]:
+    """Reads and validates a scene file."""
+    return validate(read_toml(path))
 
 
 def default(quick: bool = False) -> dict[str, dict[str, Any]]:

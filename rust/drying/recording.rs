@@ -2,7 +2,7 @@
 //! the skeleton stress), snapshots and movie frames.
 
 use super::*;
-use crate::cracks::{profile_edges, surface_level, LayerStress, Opening, Skeleton};
+use crate::cracks::{profile_edges, surface_level, LayerStress, Skeleton};
 
 impl DryingRun {
     pub(super) fn push_frame(&mut self) {
@@ -56,7 +56,7 @@ impl DryingRun {
         }
         let positions = self.current_positions();
         let opening = self.opening.measure(&positions);
-        self.note_gaps(&opening);
+        self.note_sites(&opening);
         let stress_ratio = self.skeleton_stress(&positions).last().map_or(f64::NAN, |l| l.ratio());
         let widest_throat = self.front.as_ref().and_then(|f| f.widest_throat()).unwrap_or(f64::NAN);
         self.rows.push(CurveRow {
@@ -80,31 +80,6 @@ impl DryingRun {
             face_opening_left: opening.left_face,
             face_opening_right: opening.right_face,
         });
-    }
-
-    /// The first gap and the first deep gap (the widest of the row's, when several appear).
-    fn note_gaps(&mut self, opening: &Opening) {
-        let (pressure, step) = (self.pressure, self.steps());
-        let event = |deep_only: bool| {
-            opening
-                .gaps
-                .iter()
-                .filter(|g| g.deep || !deep_only)
-                .max_by(|a, b| a.opening.total_cmp(&b.opening))
-                .map(|g| GapEvent {
-                    pressure,
-                    step,
-                    x: g.x,
-                    opening: g.opening,
-                    deep_opening: g.deep_opening,
-                })
-        };
-        if self.first_gap.is_none() {
-            self.first_gap = event(false);
-        }
-        if self.first_deep_gap.is_none() {
-            self.first_deep_gap = event(true);
-        }
     }
 
     /// The skeleton stress at `positions` (input order, m) by layer, bottom first: layers one
@@ -143,6 +118,9 @@ impl DryingRun {
             front: self.front.clone(),
             opening,
             stress,
+            entry_sites: self.entry_sites(),
+            gap_sites: self.gap_sites.clone(),
+            deep_gap_sites: self.deep_gap_sites.clone(),
         });
     }
 }

@@ -169,6 +169,10 @@ pub struct Snapshot {
     pub opening: Opening,
     /// The skeleton stress by layer, bottom first (the last is the top band).
     pub stress: Vec<LayerStress>,
+    /// The sites open by then: air entry, gap and deep gap (`DryingRun::entry_sites`, ...).
+    pub entry_sites: Vec<super::EntrySite>,
+    pub gap_sites: Vec<GapEvent>,
+    pub deep_gap_sites: Vec<GapEvent>,
 }
 
 /// A movie frame: the arrangement and the last front at a pressure (SI units).

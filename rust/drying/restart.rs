@@ -155,14 +155,23 @@ impl DryingRun {
             w.f64(b.depth);
             w.v2(b.position);
         }
-        for gap in [&self.first_gap, &self.first_deep_gap] {
-            w.bool(gap.is_some());
-            if let Some(g) = gap {
+        for sites in [&self.gap_sites, &self.deep_gap_sites] {
+            w.len(sites.len());
+            for g in sites {
                 w.f64(g.pressure);
                 w.u64(g.step);
                 for v in [g.x, g.opening, g.deep_opening] {
                     w.f64(v);
                 }
+            }
+        }
+        for face in &self.face_separations {
+            w.bool(face.is_some());
+            if let Some(f) = face {
+                w.f64(f.pressure);
+                w.u64(f.step);
+                w.f64(f.opening);
+                w.f64(f.threshold);
             }
         }
     }
@@ -257,20 +266,32 @@ impl DryingRun {
             }),
             false => None,
         };
-        let mut read_gap = || -> Result<Option<GapEvent>> {
-            Ok(match r.bool()? {
-                true => Some(GapEvent {
+        let mut read_sites = || -> Result<Vec<GapEvent>> {
+            (0..r.len(40)?)
+                .map(|_| {
+                    Ok(GapEvent {
+                        pressure: r.f64()?,
+                        step: r.u64()?,
+                        x: r.f64()?,
+                        opening: r.f64()?,
+                        deep_opening: r.f64()?,
+                    })
+                })
+                .collect()
+        };
+        self.gap_sites = read_sites()?;
+        self.deep_gap_sites = read_sites()?;
+        for side in 0..2 {
+            self.face_separations[side] = match r.bool()? {
+                true => Some(FaceSeparation {
                     pressure: r.f64()?,
                     step: r.u64()?,
-                    x: r.f64()?,
                     opening: r.f64()?,
-                    deep_opening: r.f64()?,
+                    threshold: r.f64()?,
                 }),
                 false => None,
-            })
-        };
-        self.first_gap = read_gap()?;
-        self.first_deep_gap = read_gap()?;
+            };
+        }
         Ok(())
     }
 

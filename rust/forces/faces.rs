@@ -40,7 +40,7 @@ pub fn face_action(
 ) -> FaceAction {
     let mut action = FaceAction::default();
     for (gap, towards) in face_gaps(position, radius, width) {
-        if gap < law.cutoff() {
+        if gap < law.face_reach() {
             add_face(&mut action, law, gap, radius, towards);
         }
     }
@@ -65,17 +65,14 @@ fn add_face(
     action.evaluations += 1;
 }
 
-/// Potential energy (J) of the face interactions of one particle (zero beyond the cutoff).
+/// Potential energy (J) of the face interactions of one particle (zero beyond the face's reach).
 pub fn face_potential(
     law: &InterparticleLaw,
     position: Vector2<f64>,
     radius: f64,
     width: f64,
 ) -> f64 {
-    face_gaps(position, radius, width)
-        .iter()
-        .map(|&(gap, _)| law.potential(gap, 2.0 * radius))
-        .sum()
+    face_gaps(position, radius, width).iter().map(|&(gap, _)| law.face_potential(gap, radius)).sum()
 }
 
 #[cfg(test)]
@@ -115,5 +112,39 @@ mod tests {
         let force_y = face_action(&law, Vector2::new(0.5e-3, y), r, 1e-3).force.y;
         let numeric = -(u(y + h) - u(y - h)) / (2.0 * h);
         assert!((numeric - force_y).abs() < 1e-5 * force_y.abs(), "{numeric} vs {force_y}");
+    }
+
+    #[test]
+    fn an_oiled_face_repels_as_the_law_does_and_never_attracts() {
+        use crate::material::MoldFaces;
+        let m = Material { mold_faces: MoldFaces::Oiled, ..Material::fly_ash() };
+        let oiled = InterparticleLaw::new(&m).unwrap();
+        let plain = InterparticleLaw::new(&Material::fly_ash()).unwrap();
+        let (r, w) = (5e-6, 1e-3);
+        assert_eq!(oiled.face_reach(), m.equilibrium_distance);
+        for k in 1..400 {
+            let gap = k as f64 * 0.02e-6; // 0.02 to 8 um, through repulsion and attraction
+            let (f, df) = oiled.face(gap, r);
+            let (f_plain, df_plain) = plain.face(gap, r);
+            assert!(f <= 0.0, "an oiled face attracts at {gap} m: {f} N");
+            if gap < m.equilibrium_distance {
+                assert_eq!((f, df), (f_plain, df_plain), "repulsion is the law's at {gap} m");
+            } else {
+                assert_eq!((f, df), (0.0, 0.0));
+            }
+            // The potential is the integral of the force, and zero at the reach.
+            let y = r + gap;
+            let u = |y: f64| face_potential(&oiled, Vector2::new(0.5e-3, y), r, w);
+            let force_y = face_action(&oiled, Vector2::new(0.5e-3, y), r, w).force.y;
+            let h = 1e-12;
+            let numeric = -(u(y + h) - u(y - h)) / (2.0 * h);
+            let scale = f_plain.abs().max(1e-15);
+            let near_reach = (gap - m.equilibrium_distance).abs() < 2.0 * h;
+            assert!(
+                near_reach || (numeric - force_y).abs() < 1e-4 * scale,
+                "{gap}: {numeric} vs {force_y}"
+            );
+        }
+        assert_eq!(face_potential(&oiled, Vector2::new(0.5e-3, r + 2e-6), r, w), 0.0);
     }
 }

@@ -7,7 +7,7 @@
 
 use super::law_table::{LawTable, Sample};
 use crate::error::{Error, Result};
-use crate::material::{ForceEvaluation, Mapping, Material, VACUUM_PERMITTIVITY};
+use crate::material::{ForceEvaluation, Mapping, Material, MoldFaces, VACUUM_PERMITTIVITY};
 
 /// Effective radius of Eq. 2, R = 2 r1 r2 / (r1 + r2). A mold face is the limit r2 -> inf, R = 2 r1.
 #[inline]
@@ -170,6 +170,9 @@ pub struct InterparticleLaw {
     inv_taper: f64,
     /// The piecewise polynomial of the mapped law (`force_evaluation = "table"`); `None`: exact.
     table: Option<LawTable>,
+    /// Gap beyond which a mold face exerts no force, m: the cutoff, or the 2D equilibrium
+    /// distance of an oiled mold (`MoldFaces::Oiled`: repulsion only).
+    face_reach: f64,
 }
 
 impl InterparticleLaw {
@@ -205,6 +208,10 @@ impl InterparticleLaw {
             vertex_lift_per_r2: 0.0,
             inv_taper: if m.cutoff_taper > 0.0 { 1.0 / m.cutoff_taper } else { 0.0 },
             table: None,
+            face_reach: match m.mold_faces {
+                MoldFaces::Attracting => cutoff,
+                MoldFaces::Oiled => a0.min(cutoff),
+            },
         };
         if law.to_3d_gap(transition) <= 0.0 {
             return Err(Error::invalid(
@@ -428,9 +435,28 @@ impl InterparticleLaw {
 
     /// Force between a particle of radius r and a mold face at gap `a` (R = 2 r, the
     /// sphere-plane limit of Eq. 2's R).
+    /// Zero at and beyond [`Self::face_reach`] (an oiled mold only repels).
     #[inline]
     pub fn face(&self, a: f64, r: f64) -> (f64, f64) {
+        if a >= self.face_reach {
+            return (0.0, 0.0);
+        }
         self.force(a, 2.0 * r)
+    }
+
+    /// Gap beyond which a mold face exerts no force, m (the cutoff, or a0 for an oiled mold).
+    #[inline]
+    pub fn face_reach(&self) -> f64 {
+        self.face_reach
+    }
+
+    /// Potential energy of a particle of radius r at gap `a` from a face, J: the law's potential
+    /// with R = 2 r, less its value at the face's reach (0 at the cutoff), so dU/da = the face force.
+    pub fn face_potential(&self, a: f64, r: f64) -> f64 {
+        if a >= self.face_reach {
+            return 0.0;
+        }
+        self.potential(a, 2.0 * r) - self.potential(self.face_reach, 2.0 * r)
     }
 
     /// Potential energy U(a), J, with dU/da = F (attraction raises the energy with the gap), U = 0

@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 use super::to_py_err;
 use crate::forces::interparticle::{evaluate, evaluate_potential, Term};
 use crate::forces::InterparticleLaw;
-use crate::material::{ForceEvaluation, Mapping, Material};
+use crate::material::{ForceEvaluation, Mapping, Material, MoldFaces};
 
 /// A validated parameter set (SI units) with its force law built once.
 #[pyclass(name = "Material", module = "drysusp._core", frozen)]
@@ -93,6 +93,12 @@ impl PyMaterial {
                         })?;
                         base.force_evaluation = ForceEvaluation::parse(&text).map_err(to_py_err)?;
                     }
+                    "mold_faces" => {
+                        let text: String = value.extract().map_err(|_| {
+                            PyTypeError::new_err("mold_faces: expected \"attracting\" or \"oiled\"")
+                        })?;
+                        base.mold_faces = MoldFaces::parse(&text).map_err(to_py_err)?;
+                    }
                     "transition_distance" | "cutoff" => {
                         let v = if value.is_none() { None } else { Some(extract_float(&name, &value)?) };
                         if name == "cutoff" {
@@ -105,7 +111,7 @@ impl PyMaterial {
                         Some(slot) => *slot = extract_float(&name, &value)?,
                         None => {
                             return Err(PyValueError::new_err(format!(
-                                "{name}: unknown material parameter; known: {}, mapping, force_evaluation, transition_distance, cutoff",
+                                "{name}: unknown material parameter; known: {}, mapping, force_evaluation, mold_faces, transition_distance, cutoff",
                                 FLOAT_FIELDS.join(", ")
                             )))
                         }
@@ -158,6 +164,7 @@ impl PyMaterial {
         }
         d.set_item("mapping", self.inner.mapping.name())?;
         d.set_item("force_evaluation", self.inner.force_evaluation.name())?;
+        d.set_item("mold_faces", self.inner.mold_faces.name())?;
         d.set_item("transition_distance", self.law.transition())?;
         d.set_item("cutoff", self.law.cutoff())?;
         d.set_item("debye_length", self.debye_length())?;
@@ -168,7 +175,7 @@ impl PyMaterial {
     fn __repr__(&self) -> String {
         format!(
             "Material(hamaker={:e} J, zeta={} V, electrolyte_concentration={} mol/m^3, density_solid={} kg/m^3, \
-             f_p={:e} N/m^2, mapping={:?}, equilibrium_distance={:e} m{}{})",
+             f_p={:e} N/m^2, mapping={:?}, equilibrium_distance={:e} m{}{}{})",
             self.inner.hamaker,
             self.inner.zeta,
             self.inner.electrolyte_concentration,
@@ -184,6 +191,10 @@ impl PyMaterial {
             match self.inner.force_evaluation {
                 ForceEvaluation::Exact => String::new(),
                 other => format!(", force_evaluation={:?}", other.name()),
+            },
+            match self.inner.mold_faces {
+                MoldFaces::Attracting => String::new(),
+                other => format!(", mold_faces={:?}", other.name()),
             }
         )
     }
@@ -247,6 +258,12 @@ impl PyMaterial {
     #[getter]
     fn force_evaluation(&self) -> &'static str {
         self.inner.force_evaluation.name()
+    }
+    /// What the mold faces do: "attracting" (the particles' law, the default) or "oiled"
+    /// (repulsion only).
+    #[getter]
+    fn mold_faces(&self) -> &'static str {
+        self.inner.mold_faces.name()
     }
     #[getter]
     fn equilibrium_distance(&self) -> f64 {
@@ -394,5 +411,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let mappings = [crate::material::Mapping::Scale, crate::material::Mapping::Shift];
     m.add("MATERIAL_MAPPINGS", mappings.map(|x| x.name()).to_vec())?;
     m.add("MATERIAL_FORCE_EVALUATIONS", ForceEvaluation::ALL.map(|x| x.name()).to_vec())?;
+    m.add("MATERIAL_MOLD_FACES", MoldFaces::ALL.map(|x| x.name()).to_vec())?;
     Ok(())
 }

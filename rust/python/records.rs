@@ -6,7 +6,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::cracks::{Gap, Opening};
-use crate::drying::{CurveRow, DryingRun, Entry, Frame, GapEvent, Snapshot};
+use crate::drying::{
+    CurveRow, DryingRun, Entry, EntrySite, FaceSeparation, Frame, GapEvent, Snapshot,
+};
 use crate::scene::SceneRun;
 
 /// Columns of a curve row, in the order of ``drysusp.io.CURVE_COLUMNS``.
@@ -80,7 +82,23 @@ pub(super) fn snapshot_dict<'py>(
         s.stress.iter().flat_map(|l| [l.bottom, l.top, l.xx, l.yy, l.xy]).collect();
     let count = s.stress.len();
     d.set_item("stress_layers", numpy::PyArray1::from_vec(py, layers).reshape([count, 5])?)?;
+    site_arrays(py, &d, "entry_site", s.entry_sites.iter().map(|e| (e.x, e.pressure)))?;
+    site_arrays(py, &d, "gap_site", s.gap_sites.iter().map(|g| (g.x, g.pressure)))?;
+    site_arrays(py, &d, "deep_gap_site", s.deep_gap_sites.iter().map(|g| (g.x, g.pressure)))?;
     Ok(d)
+}
+
+/// Sites open at a snapshot as `{prefix}_x` (m) and `{prefix}_pressure` (Pa, when each opened).
+fn site_arrays(
+    py: Python<'_>,
+    d: &Bound<'_, PyDict>,
+    prefix: &str,
+    sites: impl Iterator<Item = (f64, f64)>,
+) -> PyResult<()> {
+    let (x, p): (Vec<f64>, Vec<f64>) = sites.unzip();
+    d.set_item(format!("{prefix}_x"), numpy::PyArray1::from_vec(py, x))?;
+    d.set_item(format!("{prefix}_pressure"), numpy::PyArray1::from_vec(py, p))?;
+    Ok(())
 }
 
 /// The opening profile of a snapshot: the cuts, the openings of both bands, the face
@@ -135,6 +153,43 @@ pub(super) fn frame_dict<'py>(py: Python<'py>, f: &Frame) -> PyResult<Bound<'py,
     Ok(d)
 }
 
+fn entry_site_dict<'py>(py: Python<'py>, s: &EntrySite) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("x", s.x)?;
+    d.set_item("pressure", s.pressure)?;
+    d.set_item("step", s.step)?;
+    d.set_item("first_entry", s.first_entry)?;
+    d.set_item("entries", s.entries)?;
+    Ok(d)
+}
+
+fn face_separation_dict<'py>(py: Python<'py>, f: &FaceSeparation) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("pressure", f.pressure)?;
+    d.set_item("step", f.step)?;
+    d.set_item("opening", f.opening)?;
+    d.set_item("threshold", f.threshold)?;
+    Ok(d)
+}
+
+/// The sites of a run: air-entry sites, gap and deep-gap sites, the face separations.
+fn set_sites(py: Python<'_>, d: &Bound<'_, PyDict>, run: &DryingRun) -> PyResult<()> {
+    let sites: PyResult<Vec<_>> =
+        run.entry_sites().iter().map(|s| entry_site_dict(py, s)).collect();
+    d.set_item("sites", sites?)?;
+    let gaps: PyResult<Vec<_>> = run.gap_sites().iter().map(|g| gap_event_dict(py, g)).collect();
+    d.set_item("gap_sites", gaps?)?;
+    let deep: PyResult<Vec<_>> =
+        run.deep_gap_sites().iter().map(|g| gap_event_dict(py, g)).collect();
+    d.set_item("deep_gap_sites", deep?)?;
+    let faces = PyDict::new(py);
+    for (side, f) in ["left", "right"].into_iter().zip(run.face_separations()) {
+        faces.set_item(side, f.map(|f| face_separation_dict(py, &f)).transpose()?)?;
+    }
+    d.set_item("face_separations", faces)?;
+    Ok(())
+}
+
 fn entry_dict<'py>(py: Python<'py>, e: &Entry) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("pressure", e.event.pressure)?;
@@ -156,7 +211,7 @@ fn dict<'py>(py: Python<'py>, items: &[(&str, Bound<'py, PyAny>)]) -> PyResult<B
 }
 
 /// The events so far: air_entry, crack, end, breach, first_gap, first_deep_gap (dicts or None),
-/// the lists of entries,
+/// the lists of entries, sites, gap and deep-gap sites, the face separations (left, right),
 /// refills, particles that left the mold, rewets and jumps, and the largest speed.
 pub(super) fn events_dict<'py>(
     py: Python<'py>,
@@ -174,9 +229,13 @@ pub(super) fn events_dict<'py>(
         for key in ["breach", "first_gap", "first_deep_gap"] {
             d.set_item(key, py.None())?;
         }
-        for key in ["rewets", "jumps"] {
+        for key in ["rewets", "jumps", "sites", "gap_sites", "deep_gap_sites"] {
             d.set_item(key, Vec::<i64>::new())?;
         }
+        let faces = PyDict::new(py);
+        faces.set_item("left", py.None())?;
+        faces.set_item("right", py.None())?;
+        d.set_item("face_separations", faces)?;
         return Ok(d);
     };
     d.set_item("air_entry", run.air_entry().map(|e| entry_dict(py, e)).transpose()?)?;
@@ -208,6 +267,7 @@ pub(super) fn events_dict<'py>(
     d.set_item("first_gap", run.first_gap().map(|g| gap_event_dict(py, g)).transpose()?)?;
     d.set_item("first_deep_gap", run.first_deep_gap().map(|g| gap_event_dict(py, g)).transpose()?)?;
     set_programme_events(py, &d, run)?;
+    set_sites(py, &d, run)?;
     Ok(d)
 }
 

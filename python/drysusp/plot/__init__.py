@@ -5,7 +5,7 @@ Conventions, the same for every function here:
 * A function that draws one panel takes ``ax`` (a matplotlib Axes; ``None``: a new figure
   through pyplot) and returns the Axes it drew into.
 * A figure-level function, one that needs several panels (:func:`arrangement_panels`,
-  :func:`ensemble_events`, :func:`accuracy_pareto`, :func:`crack_panels`), takes ``fig`` instead (a matplotlib
+  :func:`ensemble_events`, :func:`accuracy_pareto`, :func:`crack_panels`, :func:`verdict_table`), takes ``fig`` instead (a matplotlib
   Figure; ``None``: a new figure through pyplot) and returns the Figure.
 * Nothing here chooses the matplotlib backend: that is the caller's (the ``drysusp`` command
   line picks a non-interactive one, since it only writes files).
@@ -16,6 +16,7 @@ The methods ``Run.plot.*``, ``Ensemble.plot_*`` and ``StudyTable.plot`` call the
 
 from __future__ import annotations
 
+from .air_entry import entry_survival, site_density, sites_along, verdict_table
 from .arrangement import arrangement, arrangement_panels, draw_arrangement
 from .cracks import arrangement_zoom, crack_opening, crack_panels, stress
 from .ensembles import ensemble_curves, ensemble_events
@@ -32,6 +33,10 @@ __all__ = [
     "crack_opening",
     "crack_panels",
     "stress",
+    "entry_survival",
+    "site_density",
+    "sites_along",
+    "verdict_table",
     "curve_groups",
     "curves",
     "draw_arrangement",

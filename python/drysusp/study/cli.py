@@ -1,4 +1,5 @@
-"""``drysusp study accuracy``: the subcommand's parser and its handler (docs/accuracy.md)."""
+"""``drysusp study accuracy`` and ``drysusp study air-entry``: the subcommands' parsers and
+handlers (docs/accuracy.md, docs/cracking.md)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,8 @@ import argparse
 import sys
 from typing import Any
 
+from .air_entry import air_entry
+from .entry_plan import StudyError, load_plan
 from .plan import KNOBS
 from .runner import accuracy
 
@@ -16,7 +19,9 @@ def add_cli(subparsers: Any) -> argparse.ArgumentParser:
     The parser sets ``func``: call ``args.func(args)``, which runs the study and returns the exit
     status (0 done, 130 stopped by Ctrl-C). ``drysusp.cli.add_study_cli`` is this function.
     """
-    study = subparsers.add_parser("study", help="numerical studies (accuracy versus cost)")
+    study = subparsers.add_parser(
+        "study", help="studies over many runs (accuracy versus cost; the air entry value)"
+    )
     kinds = study.add_subparsers(dest="study", metavar="STUDY", required=True)
     acc = kinds.add_parser(
         "accuracy",
@@ -54,7 +59,60 @@ def add_cli(subparsers: Any) -> argparse.ArgumentParser:
         help="run the cases on the Dask cluster at this address (tcp://host:8786)",
     )
     acc.set_defaults(func=_study_accuracy)
+    _add_air_entry(kinds)
     return acc
+
+
+def _add_air_entry(kinds: Any) -> None:
+    entry = kinds.add_parser(
+        "air-entry",
+        help="the air entry value as a material property: widths x seeds x variants, censored "
+        "statistics, weakest link, critical pressure",
+        description="Runs a plan of material variants x specimen widths x seeds (each group an "
+        "ensemble in OUT/<variant>/W<width>mm, resumed where it exists) and writes "
+        "air_entry.json, air_entry.md and the figures to --out (see docs/cracking.md).",
+    )
+    entry.add_argument("--plan", default=None, help="plan file (TOML); default: the standard plan")
+    entry.add_argument(
+        "--quick", action="store_true", help="the quick plan (the small scene, four seeds)"
+    )
+    entry.add_argument("--out", required=True, help="study directory")
+    entry.add_argument(
+        "--analyse-only", action="store_true", help="analyse the finished runs in --out, run none"
+    )
+    entry.add_argument("--no-progress", action="store_true", help="no line per run on stderr")
+    entry.add_argument("--no-figures", action="store_true", help="write no figures")
+    entry.add_argument(
+        "--threads-per-member", type=int, default=None, help="engine threads of each run"
+    )
+    where = entry.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None, help="local Dask worker processes")
+    where.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
+    entry.set_defaults(func=_study_air_entry)
+
+
+def _study_air_entry(args: argparse.Namespace) -> int:
+    try:
+        plan = load_plan(args.plan, quick=args.quick) if args.plan else None
+    except (StudyError, OSError, ValueError) as exc:
+        print(f"drysusp study air-entry: {exc}", file=sys.stderr)
+        return 2
+    analysis = air_entry(
+        plan,
+        args.out,
+        quick=args.quick,
+        run=not args.analyse_only,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        threads_per_member=args.threads_per_member,
+        progress=not args.no_progress,
+        figures=not args.no_figures,
+    )
+    runs = sum(g["runs"] for g in analysis["groups"])
+    print(
+        f"air-entry study: {runs} runs analysed, report in {args.out}/air_entry.md", file=sys.stderr
+    )
+    return 0
 
 
 def _study_accuracy(args: argparse.Namespace) -> int:

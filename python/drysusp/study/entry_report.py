@@ -1,0 +1,316 @@
+"""The air-entry study's analysis (docs/cracking.md): first events per group, site densities per
+variant (interior and edge band apart), the weakest-link check of the reference variant, the
+critical pressures, the verdicts of the plan's comparisons, and the report files.
+
+Units: pressures Pa, widths and lengths mm, densities 1/mm (sites per mm of surface).
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .. import io
+from . import entry_stats as es
+from .entry_plan import FIRST_EVENTS, EntryPlan
+from .entry_runs import RunRecord
+
+#: Spacing of the pressure grid on which densities and survivals are evaluated, Pa.
+PRESSURE_STEP = 250.0
+#: Site kinds whose densities the study estimates: (name, RunRecord field, label).
+SITE_KINDS: tuple[tuple[str, str, str], ...] = (
+    ("entry", "entry_sites", "air-entry sites"),
+    ("deep_gap", "deep_gap_sites", "deep-gap sites"),
+)
+REPORT_JSON = "air_entry.json"
+REPORT_MD = "air_entry.md"
+
+
+def pressure_grid(records: Sequence[RunRecord]) -> np.ndarray:
+    """0 to the largest run end, every ``PRESSURE_STEP`` Pa."""
+    top = max((r.end for r in records), default=0.0)
+    return np.arange(0.0, top + PRESSURE_STEP, PRESSURE_STEP)
+
+
+def edge_band(record: RunRecord, band_dmax: float) -> float:
+    """Width of the edge band at each side face, m: ``band_dmax`` largest diameters."""
+    return band_dmax * record.d_max
+
+
+def _sites_in(record: RunRecord, field: str, where: str, band_dmax: float) -> list[float]:
+    """Opening pressures of a run's sites in the interior, in the edge bands, or all."""
+    b = edge_band(record, band_dmax)
+    out = []
+    for x, p in getattr(record, field):
+        at_edge = x < b or x > record.width - b
+        if where == "all" or (where == "edge") == at_edge:
+            out.append(p)
+    return out
+
+
+def _length_mm(record: RunRecord, where: str, band_dmax: float) -> float:
+    """Surface length a run offers to the sites of ``where``, mm."""
+    b = min(edge_band(record, band_dmax), record.width / 2)
+    length = {"all": record.width, "edge": 2 * b, "interior": record.width - 2 * b}[where]
+    return max(length, 0.0) * 1e3
+
+
+def density(
+    records: Sequence[RunRecord], field: str, where: str, band_dmax: float, grid: np.ndarray
+) -> dict[str, Any]:
+    """The pooled site density of ``records`` (``es.site_density``), per mm of ``where``."""
+    kept = [r for r in records if _length_mm(r, where, band_dmax) > 0]
+    return es.site_density(
+        [np.asarray(_sites_in(r, field, where, band_dmax), dtype=float) for r in kept],
+        np.array([_length_mm(r, where, band_dmax) for r in kept]),
+        np.array([r.end for r in kept]),
+        grid,
+    )
+
+
+def specimen_density(
+    records: Sequence[RunRecord], band_dmax: float, width_mm: float, grid: np.ndarray
+) -> dict[str, Any]:
+    """Air-entry sites expected per mm of a specimen of ``width_mm`` with its two edge bands:
+    (lambda_interior (W - 2b) + lambda_edge 2b) / W, with the bands combined end to end (a
+    conservative interval). The input of the weakest-link check at that width."""
+    inner = density(records, "entry_sites", "interior", band_dmax, grid)
+    edge = density(records, "entry_sites", "edge", band_dmax, grid)
+    b_mm = band_dmax * float(np.median([r.d_max for r in records])) * 1e3
+    wi, we = max(width_mm - 2 * b_mm, 0.0), min(2 * b_mm, width_mm)
+    out = {"pressure": grid}
+    for key in ("density", "lo", "hi"):
+        out[key] = (np.nan_to_num(inner[key]) * wi + np.nan_to_num(edge[key]) * we) / width_mm
+    out["count"] = inner["count"] + edge["count"]
+    out["exposure"] = inner["exposure"] + edge["exposure"]
+    return out
+
+
+def _first_events(records: Sequence[RunRecord], name: str) -> tuple[np.ndarray, np.ndarray]:
+    pairs = [r.first_event(name) for r in records]
+    return np.array([p for p, _ in pairs], dtype=float), np.array([o for _, o in pairs], dtype=bool)
+
+
+def _group_summary(records: Sequence[RunRecord]) -> dict[str, Any]:
+    walls = [r.wall_time_s for r in records if math.isfinite(r.wall_time_s)]
+    steps, survival = es.kaplan_meier(*_first_events(records, "air_entry"))
+    return {
+        "runs": len(records),
+        "seeds": [r.seed for r in records],
+        "wall_time_s_median": float(np.median(walls)) if walls else math.nan,
+        "wall_time_s_total": float(np.sum(walls)) if walls else math.nan,
+        "left_mold": sum(r.left_mold for r in records),
+        "above_rim_max": max((r.above_rim_max for r in records), default=0),
+        "sites_per_run": float(np.mean([len(r.entry_sites) for r in records])),
+        "first": {
+            name: es.first_event_summary(*_first_events(records, name)) for name, _ in FIRST_EVENTS
+        },
+        "entry_survival": {"pressure": steps, "S": survival},
+    }
+
+
+def _verdict(expect: str, comparison: dict[str, Any]) -> str:
+    """confirmed / refuted / not decidable, at the comparison's confidence."""
+    if not comparison["decided"]:
+        return "not decidable"
+    if expect == "equal":
+        return "refuted"
+    return "confirmed" if comparison["direction"] == expect else "refuted"
+
+
+def _weakest_link(plan: EntryPlan, records: Sequence[RunRecord], grid: np.ndarray) -> Any:
+    """The reference variant's widest first entries against the prediction from its other
+    widths; None with a single width."""
+    ref = [r for r in records if r.variant == plan.reference]
+    widths = sorted({round(r.width * 1e3, 9) for r in ref})
+    if len(widths) < 2:
+        return None
+    widest = widths[-1]
+    narrower = [r for r in ref if round(r.width * 1e3, 9) < widest]
+    observed = [r for r in ref if round(r.width * 1e3, 9) == widest]
+    predicted = specimen_density(narrower, plan.edge_band_dmax, widest, grid)
+    check = es.weakest_link_check(predicted, widest, *_first_events(observed, "air_entry"))
+    survival = {
+        "pressure": grid,
+        "S": es.weakest_link_survival(predicted["density"], widest),
+        "S_lo": es.weakest_link_survival(predicted["hi"], widest),
+        "S_hi": es.weakest_link_survival(predicted["lo"], widest),
+    }
+    return {"width_mm": widest, "from_widths_mm": widths[:-1], **check, "prediction": survival}
+
+
+def analyse(plan: EntryPlan, records: Sequence[RunRecord]) -> dict[str, Any]:
+    """Every number of the report, from the runs' records (see the module's docstring)."""
+    grid = pressure_grid(records)
+    groups = []
+    for variant, width_mm, _ in plan.groups():
+        mine = [
+            r for r in records if r.variant == variant and math.isclose(r.width * 1e3, width_mm)
+        ]
+        groups.append({"variant": variant, "width_mm": width_mm, **_group_summary(mine)})
+    densities: dict[str, Any] = {}
+    critical: dict[str, Any] = {}
+    for variant in plan.variants:
+        mine = [r for r in records if r.variant == variant]
+        if not mine:
+            continue
+        densities[variant] = {
+            kind: {
+                where: density(mine, field, where, plan.edge_band_dmax, grid)
+                for where in ("interior", "edge")
+            }
+            for kind, field, _ in SITE_KINDS
+        }
+        interior = densities[variant]["entry"]["interior"]
+        critical[variant] = [
+            {
+                "probability": q,
+                "length_mm": plan.length_mm,
+                **es.critical_pressure(interior, plan.length_mm, q),
+            }
+            for q in plan.probabilities
+        ]
+    comparisons = []
+    for c in plan.comparisons:
+        sides = [
+            [r for r in records if r.variant == v and math.isclose(r.width * 1e3, c.width_mm)]
+            for v in (c.a, c.b)
+        ]
+        if not all(sides):
+            continue
+        result = es.compare_first_events(
+            *_first_events(sides[0], "air_entry"), *_first_events(sides[1], "air_entry")
+        )
+        comparisons.append(
+            {
+                **vars(c),
+                **result,
+                "n_a": len(sides[0]),
+                "n_b": len(sides[1]),
+                "verdict": _verdict(c.expect, result),
+            }
+        )
+    reference = critical.get(plan.reference) or []
+    curing = min(reference, key=lambda c: c["probability"], default=None)
+    return {
+        "plan": plan.to_dict(),
+        "pressure_step_Pa": PRESSURE_STEP,
+        "groups": groups,
+        "densities": densities,
+        "critical": critical,
+        "curing_threshold": None
+        if curing is None or not math.isfinite(curing["pressure"])
+        else {"variant": plan.reference, **curing},
+        "weakest_link": _weakest_link(plan, records, grid),
+        "comparisons": comparisons,
+    }
+
+
+def curing_threshold(directory: str | pathlib.Path) -> float:
+    """The curing threshold a study recommends, Pa: the reference variant's critical pressure
+    at the plan's smallest probability (``air_entry.json``'s ``curing_threshold``)."""
+    import json
+
+    path = pathlib.Path(directory) / REPORT_JSON
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ValueError(
+            f"threshold_of_study: {str(path)!r} does not exist; run `drysusp study air-entry --out {directory}` first"
+        ) from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"threshold_of_study: {str(path)!r} is corrupt: {exc}") from None
+    threshold = data.get("curing_threshold") if isinstance(data, dict) else None
+    if not threshold or not isinstance(threshold.get("pressure"), (int, float)):
+        raise ValueError(
+            f"threshold_of_study: {str(path)!r} gives no critical pressure (no air entry observed)"
+        )
+    pressure = float(threshold["pressure"])
+    if not pressure > 0:
+        raise ValueError(f"threshold_of_study: {str(path)!r} gives {pressure} Pa, not > 0")
+    return pressure
+
+
+# --- the report files -----------------------------------------------------------------------------
+
+
+def _kpa(value: Any) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "-"
+    if isinstance(value, float) and math.isinf(value):
+        return "unbounded"
+    return f"{value / 1e3:.1f}"
+
+
+def _interval(lo: Any, hi: Any) -> str:
+    return "-" if _kpa(lo) == "-" else f"{_kpa(lo)}-{_kpa(hi)}"
+
+
+def markdown(analysis: dict[str, Any]) -> str:
+    """The report as Markdown: groups, first events, critical pressures, weakest link, verdicts."""
+    lines = ["# Air entry as a material property", ""]
+    lines += [
+        "## First events per group (kPa: Kaplan-Meier median [bootstrap 95 % interval], quartiles; censored at the run's end)",
+        "",
+        "| variant | W (mm) | runs | "
+        + " | ".join(label for _, label in FIRST_EVENTS)
+        + " | median wall time (s) | left the mold |",
+        "|---|---|---|" + "---|" * len(FIRST_EVENTS) + "---|---|",
+    ]
+    for g in analysis["groups"]:
+        cells = []
+        for name, _ in FIRST_EVENTS:
+            f = g["first"][name]
+            cells.append(
+                f"{_kpa(f['median'])} [{_interval(f['median_lo'], f['median_hi'])}], {_kpa(f['q25'])}-{_kpa(f['q75'])} ({f['censored']} cens.)"
+            )
+        wall = g["wall_time_s_median"]
+        lines.append(
+            f"| {g['variant']} | {g['width_mm']:g} | {g['runs']} | "
+            + " | ".join(cells)
+            + f" | {wall:.0f} | {g['left_mold']} |"
+        )
+    lines += ["", "## Critical pressure (interior sites, weakest link)", ""]
+    lines += [
+        "| variant | surface (mm) | probability | pressure (kPa) | 95 % interval | extrapolation |",
+        "|---|---|---|---|---|---|",
+    ]
+    for variant, rows in analysis["critical"].items():
+        for c in rows:
+            lines.append(
+                f"| {variant} | {c['length_mm']:g} | {c['probability']:g} | {_kpa(c['pressure'])} | {_interval(c['lo'], c['hi'])} | {'yes' if c['extrapolation'] else 'no'} |"
+            )
+    wl = analysis["weakest_link"]
+    lines += ["", "## Weakest-link check", ""]
+    if wl is None:
+        lines.append("One width only: no check.")
+    else:
+        lines.append(
+            f"First air entry at W = {wl['width_mm']:g} mm predicted from W = {', '.join(f'{w:g}' for w in wl['from_widths_mm'])} mm: "
+            f"median {_kpa(wl['predicted_median'])} kPa [{_interval(wl['predicted_median_lo'], wl['predicted_median_hi'])}], "
+            f"observed {_kpa(wl['observed_median'])} kPa over {wl['n']} runs; KS distance {wl['ks_distance']:.2f} "
+            f"(to the band {wl.get('ks_distance_band', math.nan):.2f}, critical {wl['ks_critical']:.2f}): "
+            f"**{'supported' if wl['supported'] else 'not supported'}**."
+        )
+    lines += ["", "## Verdicts (log-rank test of the first air entry, 95 %)", ""]
+    lines += [
+        "| statement | source | W (mm) | median a / b (kPa) | p | verdict | seeds per group to decide |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for c in analysis["comparisons"]:
+        need = c["seeds_needed"]
+        lines.append(
+            f"| {c['statement']} | {c['source']} | {c['width_mm']:g} | {_kpa(c['median_a'])} / {_kpa(c['median_b'])} | {c['p_value']:.3f} | {c['verdict']} | {need if c['verdict'] == 'not decidable' else '-'} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def write_report(out: str | pathlib.Path, analysis: dict[str, Any]) -> None:
+    """``air_entry.json`` and ``air_entry.md`` in ``out``."""
+    out = pathlib.Path(out)
+    io.write_json(out / REPORT_JSON, analysis)
+    io.write_text(out / REPORT_MD, markdown(analysis))
