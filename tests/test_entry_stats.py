@@ -1,5 +1,6 @@
 """Tests of the air-entry statistics (drysusp.study.entry_stats): Kaplan-Meier curves, bootstrap
-intervals, pooled Poisson site densities, the weakest-link law and the site-merging rule.
+intervals, pooled Poisson site densities, the weakest-link law, the power-law fit of the site
+density and the site-merging rule.
 
 Units as in the module: pressures Pa, lengths mm, densities 1/mm. Random draws use fixed seeds;
 the coverage tests draw 100 independent data sets and count how often the interval holds the
@@ -452,7 +453,175 @@ def test_merge_sites_chain_far_apart_and_order():
     assert x.shape == p.shape == n.shape == (0,)
 
 
+# --- power-law (Weibull) site density -----------------------------------------------------------
+
+PL_P0 = 150e3  # Pa: the power law Lambda(p) = (p / PL_P0)^PL_M per mm of the recovery test
+PL_M = 5.0
+
+
+def power_law_runs(
+    rng: np.random.Generator, lengths: np.ndarray, ends: np.ndarray
+) -> list[np.ndarray]:
+    """Site pressures (Pa) of runs under Lambda = (p / PL_P0)^PL_M: a Poisson count with mean
+    L Lambda(P_end), then pressures by inversion of Lambda(p) / Lambda(P_end) = (p / P_end)^m."""
+    return [
+        end * rng.random(rng.poisson(length * (end / PL_P0) ** PL_M)) ** (1.0 / PL_M)
+        for length, end in zip(lengths, ends)
+    ]
+
+
+def power_law_loglik(log_p0: float, m: float, sites, lengths, ends) -> float:
+    """The pooled log-likelihood written out directly: sum ln(L dLambda/dp) - sum L Lambda(P)."""
+    p0 = math.exp(log_p0)
+    total = 0.0
+    for s, length, end in zip(sites, lengths, ends):
+        s = np.asarray(s, float)
+        s = s[s <= end]
+        total += float(np.sum(np.log(length * m / p0 * (s / p0) ** (m - 1.0))))
+        total -= length * (end / p0) ** m
+    return total
+
+
+def test_power_law_fit_recovers_the_law_within_its_intervals():
+    # 20 runs x 8 mm and 10 x 32 mm, every third one ending at 70 kPa instead of 100 kPa:
+    # about 45 sites per data set. Measured over 1000 data sets (99 resamples): p0 inside its
+    # 95 % interval 89.6 %, m 89.7 %, p_q 89.9 % (the percentile bootstrap of a small sample
+    # undercovers a little; 999 resamples, 200 sets: 93.5, 91.5, 89.5 %).
+    rng = np.random.default_rng(2025)
+    lengths = np.r_[np.full(20, 8.0), np.full(10, 32.0)]
+    ends = np.where(np.arange(30) % 3 == 0, 70e3, 100e3)
+    true_pq = PL_P0 * (-math.log(0.95) / 100.0) ** (1.0 / PL_M)  # 32.9 kPa: below every site
+    hits = np.zeros(3, int)
+    wrong = np.zeros(3, int)  # how often twice the truth is inside: the intervals are not vacuous
+    below_lowest = 0
+    for i in range(100):
+        sites = power_law_runs(rng, lengths, ends)
+        fit = es.power_law_fit(sites, lengths, ends, n_resamples=99, seed=i)
+        assert fit["converged"] is True and fit["runs"] == 30
+        assert fit["sites"] == sum(len(s) for s in sites)
+        assert fit["resamples"].shape == (99 - fit["failed_resamples"], 2)
+        assert fit["p0_lo"] <= fit["p0"] <= fit["p0_hi"] and fit["m_lo"] <= fit["m"] <= fit["m_hi"]
+        crit = es.power_law_critical_pressure(fit, 100.0, 0.05)
+        assert crit["lo"] <= crit["pressure"] <= crit["hi"]
+        below_lowest += crit["pressure"] < min(s.min() for s in sites if len(s))
+        for k, (lo, hi, truth) in enumerate(
+            [
+                (fit["p0_lo"], fit["p0_hi"], PL_P0),
+                (fit["m_lo"], fit["m_hi"], PL_M),
+                (crit["lo"], crit["hi"], true_pq),
+            ]
+        ):
+            hits[k] += lo <= truth <= hi
+            wrong[k] += lo <= 2.0 * truth <= hi
+    assert (hits >= 85).all(), hits  # 90, 88, 87 with this seed
+    assert (wrong <= 10).all(), wrong  # 0, 2, 0
+    # The point of the fit: p_q extrapolates below the data. On 480 mm the chance of a site
+    # below the true p_q is 1 - exp(-480 Lambda(p_q)) = 22 %: 70 of these 100 sets lie above it.
+    assert below_lowest >= 55, below_lowest
+
+
+def test_power_law_fit_shared_end_closed_form():
+    # One shared end P: m_hat = N / sum ln(P / p_i) and p0_hat = P (L_total / N)^(1 / m_hat).
+    rng = np.random.default_rng(8)
+    end = 100e3
+    lengths = np.array([4.0, 8.0, 16.0, 8.0])
+    sites = [end * rng.random(k) ** 0.25 for k in (3, 0, 9, 5)]
+    pooled = np.concatenate(sites)
+    sites[1] = np.array([120e3])  # above the end: not observed, ignored
+    fit = es.power_law_fit(sites, lengths, [end] * 4, n_resamples=19)
+    n = len(pooled)
+    m = n / np.sum(np.log(end / pooled))
+    assert fit["sites"] == n == 17
+    assert fit["converged"] is True
+    assert fit["m"] == pytest.approx(m, rel=1e-6)
+    assert fit["p0"] == pytest.approx(end * (lengths.sum() / n) ** (1.0 / m), rel=1e-6)
+
+
+def test_power_law_fit_maximises_the_direct_likelihood():
+    # Mixed ends and lengths (no closed form): the profile root must be the maximum of the
+    # two-parameter likelihood written out independently, found here by Nelder-Mead.
+    from scipy import optimize
+
+    sites = [
+        np.array([30e3, 52e3, 61e3]),
+        np.array([45e3]),
+        np.array([38e3, 49e3, 66e3, 70e3]),
+        np.array([]),
+        np.array([57e3, 90e3]),
+    ]
+    lengths = [8.0, 2.0, 32.0, 8.0, 16.0]
+    ends = [70e3, 50e3, 100e3, 60e3, 95e3]
+    fit = es.power_law_fit(sites, lengths, ends, n_resamples=49, seed=2)
+    assert fit["converged"] is True and fit["sites"] == 10 and fit["runs"] == 5
+
+    def neg(x):
+        return -power_law_loglik(x[0], x[1], sites, lengths, ends)
+
+    res = optimize.minimize(
+        neg,
+        x0=[math.log(200e3), 2.0],
+        method="Nelder-Mead",
+        options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 20000},
+    )
+    assert res.success
+    assert fit["p0"] == pytest.approx(math.exp(res.x[0]), rel=1e-5)
+    assert fit["m"] == pytest.approx(res.x[1], rel=1e-5)
+    best = power_law_loglik(math.log(fit["p0"]), fit["m"], sites, lengths, ends)
+    assert fit["log_likelihood"] == pytest.approx(best, rel=1e-12)
+    assert best >= -res.fun - 1e-9
+    # Same seed, same bootstrap; another seed, another one.
+    again = es.power_law_fit(sites, lengths, ends, n_resamples=49, seed=2)
+    np.testing.assert_array_equal(again["resamples"], fit["resamples"])
+    other = es.power_law_fit(sites, lengths, ends, n_resamples=49, seed=3)
+    assert not np.array_equal(other["resamples"], fit["resamples"])
+
+
+def test_power_law_critical_pressure_and_density_by_hand():
+    resamples = np.array([[90e3, 3.0], [100e3, 4.0], [110e3, 5.0], [120e3, 4.5]])
+    fit = {"p0": 100e3, "m": 4.0, "converged": True, "resamples": resamples}
+    length, q = 50.0, 0.1
+    target = -math.log(1.0 - q) / length
+    r = es.power_law_critical_pressure(fit, length, q, confidence=0.9)
+    assert r["model"] == "power law (p/p0)^m"
+    assert r["target_density"] == pytest.approx(target, rel=1e-12)
+    assert r["pressure"] == pytest.approx(100e3 * target**0.25, rel=1e-12)
+    each = resamples[:, 0] * target ** (1.0 / resamples[:, 1])
+    assert r["lo"] == pytest.approx(np.quantile(each, 0.05), rel=1e-12)
+    assert r["hi"] == pytest.approx(np.quantile(each, 0.95), rel=1e-12)
+    # The weakest link at p_q: probability q of at least one site on L mm.
+    dens = es.power_law_density(fit, [0.0, r["pressure"], 200e3])
+    assert dens[0] == 0.0 and dens[2] == pytest.approx(16.0, rel=1e-12)
+    assert -math.expm1(-length * dens[1]) == pytest.approx(q, rel=1e-12)
+
+
+def test_power_law_fit_degenerate():
+    nan_keys = ("p0", "m", "p0_lo", "p0_hi", "m_lo", "m_hi", "log_likelihood")
+    cases = [
+        ([np.array([50e3]), np.array([])], [8.0, 8.0], [100e3, 100e3]),  # one site
+        ([np.array([50e3]), np.array([50e3])], [8.0, 8.0], [100e3, 60e3]),  # one pressure
+        ([np.array([]), np.array([])], [8.0, 8.0], [100e3, 100e3]),  # no site
+        ([], [], []),  # no run
+    ]
+    for sites, lengths, ends in cases:
+        fit = es.power_law_fit(sites, lengths, ends, n_resamples=19)
+        assert fit["converged"] is False
+        assert all(math.isnan(fit[k]) for k in nan_keys), fit
+        assert fit["resamples"].shape == (0, 2)
+        crit = es.power_law_critical_pressure(fit, 100.0, 0.05)
+        assert math.isnan(crit["pressure"]) and math.isnan(crit["lo"]) and math.isnan(crit["hi"])
+        assert np.isnan(es.power_law_density(fit, [1e3, 1e5])).all()
+    # All sites on one of five runs: resamples without it (about 1/3) cannot be fitted.
+    fit = es.power_law_fit(
+        [np.array([40e3, 60e3, 80e3])] + [np.array([])] * 4, [8.0] * 5, [100e3] * 5, n_resamples=99
+    )
+    assert fit["converged"] is True
+    assert 15 <= fit["failed_resamples"] <= 50
+    assert len(fit["resamples"]) + fit["failed_resamples"] == 99
+
+
 # --- bad input ----------------------------------------------------------------------------------
+
+PL_FIT = {"p0": 1e5, "m": 4.0, "converged": True, "resamples": np.empty((0, 2))}
 
 
 @pytest.mark.parametrize(
@@ -483,6 +652,20 @@ def test_merge_sites_chain_far_apart_and_order():
         (lambda: es.merge_sites([0.0, 1.0], [1.0], 1.0), "pressure"),
         (lambda: es.merge_sites([0.0], [np.nan], 1.0), "pressure"),
         (lambda: es.merge_sites([0.0], [1.0], -1.0), "distance"),
+        (lambda: es.power_law_fit([[1.0]], [-1.0], [5.0]), "lengths"),
+        (lambda: es.power_law_fit([[1.0, np.nan]], [1.0], [5.0]), "site_pressures"),
+        (lambda: es.power_law_fit([[0.0, 1.0]], [1.0], [5.0]), "site_pressures"),
+        (lambda: es.power_law_fit([[1.0]], [0.0], [5.0]), "site_pressures"),
+        (lambda: es.power_law_fit([[1.0]], [1.0], [np.nan]), "ends"),
+        (lambda: es.power_law_fit([[1.0]], [1.0], [np.inf]), "ends"),
+        (lambda: es.power_law_fit([[1.0], [2.0]], [1.0], [5.0]), "site_pressures"),
+        (lambda: es.power_law_fit([[1.0]], [1.0], [5.0], confidence=0.0), "confidence"),
+        (lambda: es.power_law_fit([[1.0]], [1.0], [5.0], n_resamples=0), "n_resamples"),
+        (lambda: es.power_law_critical_pressure({"p0": 1.0}, 1.0, 0.5), "fit"),
+        (lambda: es.power_law_critical_pressure(PL_FIT, -1.0, 0.5), "length_mm"),
+        (lambda: es.power_law_critical_pressure(PL_FIT, 1.0, 1.0), "probability"),
+        (lambda: es.power_law_density(PL_FIT, [1.0, np.nan]), "pressure"),
+        (lambda: es.power_law_density(PL_FIT, [-1.0]), "pressure"),
     ],
 )
 def test_bad_input_names_the_parameter(call, name):

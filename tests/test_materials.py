@@ -8,6 +8,7 @@ from scipy import constants
 from scipy.optimize import brentq
 
 import drysusp
+import drysusp as ds
 from drysusp import materials, nm, um
 
 NAMES = [
@@ -206,3 +207,33 @@ def test_unknown_preset_lists_the_known_ones():
 
 def test_numpy_scalars_are_accepted():
     assert materials.fly_ash(zeta=np.float64(0.03)).zeta == 0.03
+
+
+def test_an_oiled_mold_only_repels_as_the_law_does():
+    plain, oiled = ds.materials.fly_ash(), ds.materials.fly_ash(mold_faces="oiled")
+    assert plain.mold_faces == "attracting" and oiled.mold_faces == "oiled"
+    assert (
+        oiled != plain and "mold_faces" in repr(oiled) and oiled.to_dict()["mold_faces"] == "oiled"
+    )
+    a = np.linspace(0.05e-6, 8e-6, 400)
+    r = np.full_like(a, 5e-6)
+    f_plain, k_plain = ds.forces.face(a, r, plain)
+    f_oiled, k_oiled = ds.forces.face(a, r, oiled)
+    assert np.any(f_plain > 0), "the plain mold attracts somewhere: the check proves nothing"
+    assert np.all(f_oiled <= 0), "an oiled face never attracts (positive = attraction)"
+    repel = a < oiled.equilibrium_distance
+    assert np.array_equal(f_oiled[repel], f_plain[repel]) and np.array_equal(
+        k_oiled[repel], k_plain[repel]
+    )
+    assert np.all(f_oiled[~repel] == 0) and np.all(k_oiled[~repel] == 0)
+    # The particles' law is the same: only the faces change.
+    assert np.array_equal(
+        ds.forces.interparticle(a, r, r, oiled)[0], ds.forces.interparticle(a, r, r, plain)[0]
+    )
+
+
+def test_mold_faces_names_itself_when_wrong():
+    with pytest.raises(ValueError, match="^mold_faces"):
+        ds.materials.fly_ash(mold_faces="greased")
+    with pytest.raises(TypeError, match="^mold_faces"):
+        ds.materials.fly_ash(mold_faces=1)

@@ -53,6 +53,8 @@ CURVE_HEADER = [f"{name} [{unit}]" for name, unit in CURVE_COLUMNS]
 FORMAT_VERSION = 1
 #: The restart file of a run (docs/restart.md), in its results directory.
 RESTART_FILE = "restart.bin"
+#: The air-entry study's report (docs/cracking.md), in its study directory.
+AIR_ENTRY_REPORT = "air_entry.json"
 
 
 class ResultsError(ValueError):
@@ -90,6 +92,29 @@ def json_default(obj: Any) -> Any:
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     raise TypeError(f"cannot store {type(obj).__name__} in JSON")
+
+
+def curing_threshold_of_study(directory: str | os.PathLike[str]) -> float:
+    """The curing threshold an air-entry study recommends, Pa: its reference variant's critical
+    pressure at the plan's smallest probability (``air_entry.json``, ``curing_threshold``)."""
+    path = pathlib.Path(directory) / AIR_ENTRY_REPORT
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ValueError(
+            f"curing.threshold_of_study: {str(path)!r} does not exist; run "
+            f"`drysusp study air-entry --out {directory}` first"
+        ) from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"curing.threshold_of_study: {str(path)!r} is corrupt: {exc}") from None
+    threshold = data.get("curing_threshold") if isinstance(data, dict) else None
+    pressure = threshold.get("pressure") if isinstance(threshold, dict) else None
+    if isinstance(pressure, bool) or not isinstance(pressure, (int, float)) or not pressure > 0:
+        raise ValueError(
+            f"curing.threshold_of_study: {str(path)!r} gives no critical pressure "
+            "(the study saw no air entry in its reference variant)"
+        )
+    return float(pressure)
 
 
 def write_bytes(path: pathlib.Path, data: bytes) -> None:

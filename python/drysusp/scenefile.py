@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 import math
+import os
 import sys
 from typing import Any
 
@@ -57,6 +58,8 @@ SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
         ),
         # Fractions of the front's next entry pressure; threshold_of_entry > 0 replaces the Pa keys.
         "threshold_of_entry": (float, 0.0, "(fraction of the entry pressure)", "non_negative"),
+        # An air-entry study's directory: its critical pressure replaces threshold_Pa.
+        "threshold_of_study": (str, "", "(a study directory)", None),
         "rewet_to_of_entry": (float, 0.4, "(fraction of the entry pressure)", "positive"),
     },
 }
@@ -210,8 +213,13 @@ def read_toml(path: str) -> dict[str, Any]:
 
 
 def load(path: str) -> dict[str, dict[str, Any]]:
-    """Reads and validates a scene file."""
-    return validate(read_toml(path))
+    """Reads and validates a scene file; a relative ``curing.threshold_of_study`` is taken from
+    the scene file's folder."""
+    scene = validate(read_toml(path))
+    study = scene["curing"]["threshold_of_study"]
+    if study and not os.path.isabs(study):
+        scene["curing"]["threshold_of_study"] = os.path.join(os.path.dirname(path), study)
+    return scene
 
 
 def default(quick: bool = False) -> dict[str, dict[str, Any]]:

@@ -104,6 +104,25 @@ pub(super) fn first_of_sites(sites: &[GapEvent]) -> Option<&GapEvent> {
     sites.iter().take_while(|s| s.step == step).max_by(|a, b| a.opening.total_cmp(&b.opening))
 }
 
+/// The first row at which the band's separation from each side face (left, right) exceeds
+/// that row's gap threshold; later rows change nothing.
+pub(super) fn note_face_separations(
+    separations: &mut [Option<FaceSeparation>; 2],
+    opening: &Opening,
+    (pressure, step): (f64, u64),
+) {
+    for (side, opened) in [opening.left_face, opening.right_face].into_iter().enumerate() {
+        if separations[side].is_none() && opened > opening.threshold {
+            separations[side] = Some(FaceSeparation {
+                pressure,
+                step,
+                opening: opened,
+                threshold: opening.threshold,
+            });
+        }
+    }
+}
+
 impl DryingRun {
     /// The gap sites, the deep-gap sites and the face separations of a row's opening profile.
     pub(super) fn note_sites(&mut self, opening: &Opening) {
@@ -116,16 +135,7 @@ impl DryingRun {
             distance,
             at,
         );
-        for (side, opened) in [opening.left_face, opening.right_face].into_iter().enumerate() {
-            if self.face_separations[side].is_none() && opened > opening.threshold {
-                self.face_separations[side] = Some(FaceSeparation {
-                    pressure: at.0,
-                    step: at.1,
-                    opening: opened,
-                    threshold: opening.threshold,
-                });
-            }
-        }
+        note_face_separations(&mut self.face_separations, opening, at);
     }
 
     /// The air-entry sites so far (`entry_sites` over the run's entries).
@@ -197,5 +207,27 @@ mod tests {
         let first = first_of_sites(&sites).unwrap();
         assert_eq!((first.x, first.pressure), (2e-3, 10e3), "the earliest row's widest");
         assert!(first_of_sites(&[]).is_none());
+    }
+
+    #[test]
+    fn a_face_separates_at_the_first_row_above_its_threshold_and_nan_never_does() {
+        let opening = |left: f64, right: f64, threshold: f64| Opening {
+            cuts: vec![],
+            delta: vec![],
+            deep_delta: vec![],
+            left_face: left,
+            right_face: right,
+            noise: 0.0,
+            threshold,
+            gaps: vec![],
+        };
+        let mut faces = [None; 2];
+        note_face_separations(&mut faces, &opening(1e-6, f64::NAN, 2e-6), (10e3, 1));
+        assert_eq!(faces, [None, None]);
+        note_face_separations(&mut faces, &opening(3e-6, 1e-6, 2e-6), (20e3, 2));
+        note_face_separations(&mut faces, &opening(5e-6, 4e-6, 3e-6), (30e3, 3));
+        let expected = FaceSeparation { pressure: 20e3, step: 2, opening: 3e-6, threshold: 2e-6 };
+        assert_eq!(faces[0], Some(expected), "the first row above the threshold, kept");
+        assert_eq!(faces[1].map(|f| (f.pressure, f.opening)), Some((30e3, 4e-6)));
     }
 }

@@ -8,6 +8,7 @@ import json
 import math
 from typing import Any
 
+from .. import io
 from ..config import CHOICES, CORE_DEFAULTS, OUTPUT_DEFAULTS
 
 # The scene's default options are the core's (``_core.scene_defaults``), through drysusp.config.
@@ -45,12 +46,25 @@ def unrelaxed_message(report: dict[str, Any]) -> str:
 
 def _curing_from_table(table: dict[str, Any]) -> dict[str, Any] | None:
     """The ``curing`` option from a scene file's ``[curing]`` table: the thresholds in Pa, or,
-    where ``threshold_of_entry`` is set (> 0), as fractions of the front's next entry pressure."""
+    where ``threshold_of_entry`` is set (> 0), as fractions of the front's next entry pressure,
+    or the threshold of an air-entry study (``threshold_of_study``, docs/cracking.md)."""
     if not table["enabled"]:
         return None
     relative = table["threshold_of_entry"] > 0
+    threshold = table["threshold_of_entry"] if relative else table["threshold_Pa"]
+    if table["threshold_of_study"]:
+        if relative:
+            raise ValueError(
+                "curing.threshold_of_study: give it or curing.threshold_of_entry, not both"
+            )
+        threshold = io.curing_threshold_of_study(table["threshold_of_study"])
+        if not threshold > table["rewet_to_Pa"]:
+            raise ValueError(
+                f"curing.threshold_of_study: the study's {threshold:.6g} Pa is not above "
+                f"curing.rewet_to_Pa = {table['rewet_to_Pa']:.6g} Pa"
+            )
     return {
-        "threshold": table["threshold_of_entry"] if relative else table["threshold_Pa"],
+        "threshold": threshold,
         "rewet_to": table["rewet_to_of_entry"] if relative else table["rewet_to_Pa"],
         "rewet_rate": table["rewet_rate_kg_per_m2_s"],
         "relative_to_entry": relative,

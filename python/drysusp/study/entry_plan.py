@@ -35,7 +35,7 @@ import pathlib
 from collections.abc import Mapping
 from typing import Any
 
-from ..ensemble import EnsembleError, parse_grid, parse_seeds
+from ..ensemble import EnsembleError, _base_config, parse_grid, parse_seeds, plan_members
 
 #: The scene-file key that sets a group's width (m).
 WIDTH_KEY = "specimen.width_m"
@@ -72,8 +72,8 @@ class EntryPlan:
 
     ``variants`` maps a name to its scene-file overrides (``{"material.friction": 0.3}``);
     ``widths`` maps a variant to ``{width mm: seeds}``. ``scene`` is a scene file path or None
-    (the embedded Fig. 4 scene); ``quick`` takes its small version (``--quick``) and keeps the
-    quick scene's own width.
+    (the embedded Fig. 4 scene); ``quick`` takes its small version (``--quick``: 0.1 mm high,
+    a 25 um film), at the plan's widths.
     """
 
     variants: dict[str, dict[str, Any]]
@@ -94,11 +94,8 @@ class EntryPlan:
         return [(v, w, s) for v in self.variants for w, s in self.widths[v].items()]
 
     def grid(self, variant: str, width_mm: float) -> dict[str, list[Any]]:
-        """The ensemble grid of one group: the variant's keys and (unless quick) the width."""
-        grid = {k: [v] for k, v in self.variants[variant].items()}
-        if not self.quick:
-            grid[WIDTH_KEY] = [width_mm * 1e-3]
-        return grid
+        """The ensemble grid of one group: the variant's keys and the width."""
+        return {**{k: [v] for k, v in self.variants[variant].items()}, WIDTH_KEY: [width_mm * 1e-3]}
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -136,16 +133,28 @@ def _positive(name: str, value: Any) -> float:
     return float(value)
 
 
+def _check_variant(plan: EntryPlan, name: str) -> None:
+    """A variant's scene validates (scene-file schema) and its material builds (the core's
+    checks), so a bad value is refused before anything runs."""
+    from .._core import Material
+
+    try:
+        config = _base_config(plan.scene, plan.quick)
+        grid = parse_grid({k: [v] for k, v in plan.variants[name].items()})
+        (member,) = plan_members(config, [1], grid)
+        material = dict(member["config"]["material"])
+        Material.preset(material.pop("preset"), **material)
+    except (EnsembleError, ValueError, TypeError) as exc:
+        raise StudyError(f"variants.{name}.set: {exc}") from None
+
+
 def _check_plan(plan: EntryPlan) -> None:
     if not plan.variants:
         raise StudyError("variants: the plan has no variant")
     for name, keys in plan.variants.items():
         if WIDTH_KEY in keys:
             raise StudyError(f"variants.{name}.set: {WIDTH_KEY} is set by widths_mm")
-        try:
-            parse_grid({k: [v] for k, v in keys.items()})
-        except EnsembleError as exc:
-            raise StudyError(f"variants.{name}.set: {exc}") from None
+        _check_variant(plan, name)
         if not plan.widths.get(name):
             raise StudyError(f"variants.{name}.widths_mm: no width")
         for width, seeds in plan.widths[name].items():
@@ -299,11 +308,14 @@ def standard_plan() -> EntryPlan:
 
 
 def quick_plan() -> EntryPlan:
-    """The small study of the tests (about a minute on two cores): the quick scene (0.2 mm wide)
-    and an oiled-mold variant, four seeds each; the weakest-link check then has one width only."""
+    """The small study of the tests (about a minute on two cores): the quick scene (0.1 mm high)
+    at 0.4 mm with six seeds and 0.8 mm with three, and an oiled mold at 0.4 mm."""
     return EntryPlan(
         variants={"fig4": {}, "oiled_mold": {"material.mold_faces": "oiled"}},
-        widths={"fig4": {0.2: [1, 2, 3, 4]}, "oiled_mold": {0.2: [1, 2, 3, 4]}},
+        widths={
+            "fig4": {0.4: [1, 2, 3, 4, 5, 6], 0.8: [1, 2, 3]},
+            "oiled_mold": {0.4: [1, 2, 3, 4, 5, 6]},
+        },
         quick=True,
         comparisons=(
             Comparison(
@@ -311,7 +323,7 @@ def quick_plan() -> EntryPlan:
                 "quick",
                 "fig4",
                 "oiled_mold",
-                0.2,
+                0.4,
                 "equal",
             ),
         ),

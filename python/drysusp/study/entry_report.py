@@ -26,14 +26,15 @@ SITE_KINDS: tuple[tuple[str, str, str], ...] = (
     ("entry", "entry_sites", "air-entry sites"),
     ("deep_gap", "deep_gap_sites", "deep-gap sites"),
 )
-REPORT_JSON = "air_entry.json"
+REPORT_JSON = io.AIR_ENTRY_REPORT
 REPORT_MD = "air_entry.md"
 
 
 def pressure_grid(records: Sequence[RunRecord]) -> np.ndarray:
-    """0 to the largest run end, every ``PRESSURE_STEP`` Pa."""
+    """Every ``PRESSURE_STEP`` Pa from 0 to the largest run end (the last step at or below it:
+    a run ends a fraction of a Pa past p_max)."""
     top = max((r.end for r in records), default=0.0)
-    return np.arange(0.0, top + PRESSURE_STEP, PRESSURE_STEP)
+    return np.arange(0.0, math.floor(top / PRESSURE_STEP) * PRESSURE_STEP + 1.0, PRESSURE_STEP)
 
 
 def edge_band(record: RunRecord, band_dmax: float) -> float:
@@ -90,6 +91,16 @@ def specimen_density(
     return out
 
 
+def _interior_fit(records: Sequence[RunRecord], band_dmax: float) -> dict[str, Any]:
+    """The power law (p / p0)^m of the interior air-entry sites (``es.power_law_fit``)."""
+    kept = [r for r in records if _length_mm(r, "interior", band_dmax) > 0]
+    return es.power_law_fit(
+        [np.asarray(_sites_in(r, "entry_sites", "interior", band_dmax), dtype=float) for r in kept],
+        np.array([_length_mm(r, "interior", band_dmax) for r in kept]),
+        np.array([r.end for r in kept]),
+    )
+
+
 def _first_events(records: Sequence[RunRecord], name: str) -> tuple[np.ndarray, np.ndarray]:
     pairs = [r.first_event(name) for r in records]
     return np.array([p for p, _ in pairs], dtype=float), np.array([o for _, o in pairs], dtype=bool)
@@ -110,6 +121,39 @@ def _group_summary(records: Sequence[RunRecord]) -> dict[str, Any]:
             name: es.first_event_summary(*_first_events(records, name)) for name, _ in FIRST_EVENTS
         },
         "entry_survival": {"pressure": steps, "S": survival},
+    }
+
+
+def _curing_threshold(critical: dict[str, Any] | None) -> dict[str, Any] | None:
+    """The recommended curing threshold from the reference variant's critical pressure at the
+    smallest probability: the power law's estimate (it extrapolates below the lowest observed
+    entry, where the empirical density has no site), else the empirical one; None without
+    either."""
+    if critical is None:
+        return None
+    law = critical["power_law"]
+    if math.isfinite(law["pressure"]):
+        chosen = {
+            "pressure": law["pressure"],
+            "lo": law["lo"],
+            "hi": law["hi"],
+            "source": law["model"],
+        }
+    elif math.isfinite(critical["pressure"]):
+        chosen = {
+            "pressure": critical["pressure"],
+            "lo": critical["lo"],
+            "hi": critical["hi"],
+            "source": "empirical density",
+        }
+    else:
+        return None
+    return {
+        **chosen,
+        "probability": critical["probability"],
+        "length_mm": critical["length_mm"],
+        "below_lowest_observed": bool(chosen["pressure"] < critical["lowest_observed"]),
+        "lowest_observed": critical["lowest_observed"],
     }
 
 
@@ -166,11 +210,18 @@ def analyse(plan: EntryPlan, records: Sequence[RunRecord]) -> dict[str, Any]:
             for kind, field, _ in SITE_KINDS
         }
         interior = densities[variant]["entry"]["interior"]
+        fit = _interior_fit(mine, plan.edge_band_dmax)
+        densities[variant]["entry"]["power_law"] = {
+            **{k: v for k, v in fit.items() if k != "resamples"},
+            "pressure": grid,
+            "density": es.power_law_density(fit, grid),
+        }
         critical[variant] = [
             {
                 "probability": q,
                 "length_mm": plan.length_mm,
                 **es.critical_pressure(interior, plan.length_mm, q),
+                "power_law": es.power_law_critical_pressure(fit, plan.length_mm, q),
             }
             for q in plan.probabilities
         ]
@@ -195,44 +246,18 @@ def analyse(plan: EntryPlan, records: Sequence[RunRecord]) -> dict[str, Any]:
             }
         )
     reference = critical.get(plan.reference) or []
-    curing = min(reference, key=lambda c: c["probability"], default=None)
+    smallest = min(reference, key=lambda c: c["probability"], default=None)
+    curing = _curing_threshold(smallest)
     return {
         "plan": plan.to_dict(),
         "pressure_step_Pa": PRESSURE_STEP,
         "groups": groups,
         "densities": densities,
         "critical": critical,
-        "curing_threshold": None
-        if curing is None or not math.isfinite(curing["pressure"])
-        else {"variant": plan.reference, **curing},
+        "curing_threshold": None if curing is None else {"variant": plan.reference, **curing},
         "weakest_link": _weakest_link(plan, records, grid),
         "comparisons": comparisons,
     }
-
-
-def curing_threshold(directory: str | pathlib.Path) -> float:
-    """The curing threshold a study recommends, Pa: the reference variant's critical pressure
-    at the plan's smallest probability (``air_entry.json``'s ``curing_threshold``)."""
-    import json
-
-    path = pathlib.Path(directory) / REPORT_JSON
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ValueError(
-            f"threshold_of_study: {str(path)!r} does not exist; run `drysusp study air-entry --out {directory}` first"
-        ) from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ValueError(f"threshold_of_study: {str(path)!r} is corrupt: {exc}") from None
-    threshold = data.get("curing_threshold") if isinstance(data, dict) else None
-    if not threshold or not isinstance(threshold.get("pressure"), (int, float)):
-        raise ValueError(
-            f"threshold_of_study: {str(path)!r} gives no critical pressure (no air entry observed)"
-        )
-    pressure = float(threshold["pressure"])
-    if not pressure > 0:
-        raise ValueError(f"threshold_of_study: {str(path)!r} gives {pressure} Pa, not > 0")
-    return pressure
 
 
 # --- the report files -----------------------------------------------------------------------------
@@ -276,14 +301,24 @@ def markdown(analysis: dict[str, Any]) -> str:
         )
     lines += ["", "## Critical pressure (interior sites, weakest link)", ""]
     lines += [
-        "| variant | surface (mm) | probability | pressure (kPa) | 95 % interval | extrapolation |",
-        "|---|---|---|---|---|---|",
+        "| variant | surface (mm) | probability | empirical (kPa) | 95 % interval | below the lowest entry seen | power law (kPa) | 95 % interval |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for variant, rows in analysis["critical"].items():
         for c in rows:
+            law = c["power_law"]
             lines.append(
-                f"| {variant} | {c['length_mm']:g} | {c['probability']:g} | {_kpa(c['pressure'])} | {_interval(c['lo'], c['hi'])} | {'yes' if c['extrapolation'] else 'no'} |"
+                f"| {variant} | {c['length_mm']:g} | {c['probability']:g} | {_kpa(c['pressure'])} | {_interval(c['lo'], c['hi'])} | "
+                f"{'yes: extrapolation' if c['extrapolation'] else 'no'} | {_kpa(law['pressure'])} | {_interval(law['lo'], law['hi'])} |"
             )
+    cure = analysis["curing_threshold"]
+    if cure:
+        lines += [
+            "",
+            f"Curing threshold (`[curing] threshold_of_study`): **{_kpa(cure['pressure'])} kPa** "
+            f"({cure['source']}, {cure['variant']}, probability {cure['probability']:g} over {cure['length_mm']:g} mm; "
+            f"interval {_interval(cure['lo'], cure['hi'])} kPa; lowest entry seen {_kpa(cure['lowest_observed'])} kPa).",
+        ]
     wl = analysis["weakest_link"]
     lines += ["", "## Weakest-link check", ""]
     if wl is None:
