@@ -10,8 +10,8 @@ import pytest
 import drysusp as ds
 from drysusp import kPa
 from drysusp.study import entry_stats
-from drysusp.study.entry_runs import record_of_run
 from drysusp.study.entry_plan import StudyError
+from drysusp.study.entry_runs import record_of_run
 
 #: Sites closer than this many largest diameters are one (rust/drying/sites.rs).
 SITE_SEPARATION = 2.0
