@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
+from drysusp.study import entry_power_law as pl
 from drysusp.study import entry_stats as es
 
 P0 = 60e3  # Pa: density law lambda(p) = (p / P0)^M per mm
@@ -496,12 +497,12 @@ def test_power_law_fit_recovers_the_law_within_its_intervals():
     below_lowest = 0
     for i in range(100):
         sites = power_law_runs(rng, lengths, ends)
-        fit = es.power_law_fit(sites, lengths, ends, n_resamples=99, seed=i)
+        fit = pl.power_law_fit(sites, lengths, ends, n_resamples=99, seed=i)
         assert fit["converged"] is True and fit["runs"] == 30
         assert fit["sites"] == sum(len(s) for s in sites)
         assert fit["resamples"].shape == (99 - fit["failed_resamples"], 2)
         assert fit["p0_lo"] <= fit["p0"] <= fit["p0_hi"] and fit["m_lo"] <= fit["m"] <= fit["m_hi"]
-        crit = es.power_law_critical_pressure(fit, 100.0, 0.05)
+        crit = pl.power_law_critical_pressure(fit, 100.0, 0.05)
         assert crit["lo"] <= crit["pressure"] <= crit["hi"]
         below_lowest += crit["pressure"] < min(s.min() for s in sites if len(s))
         for k, (lo, hi, truth) in enumerate(
@@ -528,7 +529,7 @@ def test_power_law_fit_shared_end_closed_form():
     sites = [end * rng.random(k) ** 0.25 for k in (3, 0, 9, 5)]
     pooled = np.concatenate(sites)
     sites[1] = np.array([120e3])  # above the end: not observed, ignored
-    fit = es.power_law_fit(sites, lengths, [end] * 4, n_resamples=19)
+    fit = pl.power_law_fit(sites, lengths, [end] * 4, n_resamples=19)
     n = len(pooled)
     m = n / np.sum(np.log(end / pooled))
     assert fit["sites"] == n == 17
@@ -551,7 +552,7 @@ def test_power_law_fit_maximises_the_direct_likelihood():
     ]
     lengths = [8.0, 2.0, 32.0, 8.0, 16.0]
     ends = [70e3, 50e3, 100e3, 60e3, 95e3]
-    fit = es.power_law_fit(sites, lengths, ends, n_resamples=49, seed=2)
+    fit = pl.power_law_fit(sites, lengths, ends, n_resamples=49, seed=2)
     assert fit["converged"] is True and fit["sites"] == 10 and fit["runs"] == 5
 
     def neg(x):
@@ -570,9 +571,9 @@ def test_power_law_fit_maximises_the_direct_likelihood():
     assert fit["log_likelihood"] == pytest.approx(best, rel=1e-12)
     assert best >= -res.fun - 1e-9
     # Same seed, same bootstrap; another seed, another one.
-    again = es.power_law_fit(sites, lengths, ends, n_resamples=49, seed=2)
+    again = pl.power_law_fit(sites, lengths, ends, n_resamples=49, seed=2)
     np.testing.assert_array_equal(again["resamples"], fit["resamples"])
-    other = es.power_law_fit(sites, lengths, ends, n_resamples=49, seed=3)
+    other = pl.power_law_fit(sites, lengths, ends, n_resamples=49, seed=3)
     assert not np.array_equal(other["resamples"], fit["resamples"])
 
 
@@ -581,7 +582,7 @@ def test_power_law_critical_pressure_and_density_by_hand():
     fit = {"p0": 100e3, "m": 4.0, "converged": True, "resamples": resamples}
     length, q = 50.0, 0.1
     target = -math.log(1.0 - q) / length
-    r = es.power_law_critical_pressure(fit, length, q, confidence=0.9)
+    r = pl.power_law_critical_pressure(fit, length, q, confidence=0.9)
     assert r["model"] == "power law (p/p0)^m"
     assert r["target_density"] == pytest.approx(target, rel=1e-12)
     assert r["pressure"] == pytest.approx(100e3 * target**0.25, rel=1e-12)
@@ -589,7 +590,7 @@ def test_power_law_critical_pressure_and_density_by_hand():
     assert r["lo"] == pytest.approx(np.quantile(each, 0.05), rel=1e-12)
     assert r["hi"] == pytest.approx(np.quantile(each, 0.95), rel=1e-12)
     # The weakest link at p_q: probability q of at least one site on L mm.
-    dens = es.power_law_density(fit, [0.0, r["pressure"], 200e3])
+    dens = pl.power_law_density(fit, [0.0, r["pressure"], 200e3])
     assert dens[0] == 0.0 and dens[2] == pytest.approx(16.0, rel=1e-12)
     assert -math.expm1(-length * dens[1]) == pytest.approx(q, rel=1e-12)
 
@@ -603,15 +604,15 @@ def test_power_law_fit_degenerate():
         ([], [], []),  # no run
     ]
     for sites, lengths, ends in cases:
-        fit = es.power_law_fit(sites, lengths, ends, n_resamples=19)
+        fit = pl.power_law_fit(sites, lengths, ends, n_resamples=19)
         assert fit["converged"] is False
         assert all(math.isnan(fit[k]) for k in nan_keys), fit
         assert fit["resamples"].shape == (0, 2)
-        crit = es.power_law_critical_pressure(fit, 100.0, 0.05)
+        crit = pl.power_law_critical_pressure(fit, 100.0, 0.05)
         assert math.isnan(crit["pressure"]) and math.isnan(crit["lo"]) and math.isnan(crit["hi"])
-        assert np.isnan(es.power_law_density(fit, [1e3, 1e5])).all()
+        assert np.isnan(pl.power_law_density(fit, [1e3, 1e5])).all()
     # All sites on one of five runs: resamples without it (about 1/3) cannot be fitted.
-    fit = es.power_law_fit(
+    fit = pl.power_law_fit(
         [np.array([40e3, 60e3, 80e3])] + [np.array([])] * 4, [8.0] * 5, [100e3] * 5, n_resamples=99
     )
     assert fit["converged"] is True
@@ -652,20 +653,20 @@ PL_FIT = {"p0": 1e5, "m": 4.0, "converged": True, "resamples": np.empty((0, 2))}
         (lambda: es.merge_sites([0.0, 1.0], [1.0], 1.0), "pressure"),
         (lambda: es.merge_sites([0.0], [np.nan], 1.0), "pressure"),
         (lambda: es.merge_sites([0.0], [1.0], -1.0), "distance"),
-        (lambda: es.power_law_fit([[1.0]], [-1.0], [5.0]), "lengths"),
-        (lambda: es.power_law_fit([[1.0, np.nan]], [1.0], [5.0]), "site_pressures"),
-        (lambda: es.power_law_fit([[0.0, 1.0]], [1.0], [5.0]), "site_pressures"),
-        (lambda: es.power_law_fit([[1.0]], [0.0], [5.0]), "site_pressures"),
-        (lambda: es.power_law_fit([[1.0]], [1.0], [np.nan]), "ends"),
-        (lambda: es.power_law_fit([[1.0]], [1.0], [np.inf]), "ends"),
-        (lambda: es.power_law_fit([[1.0], [2.0]], [1.0], [5.0]), "site_pressures"),
-        (lambda: es.power_law_fit([[1.0]], [1.0], [5.0], confidence=0.0), "confidence"),
-        (lambda: es.power_law_fit([[1.0]], [1.0], [5.0], n_resamples=0), "n_resamples"),
-        (lambda: es.power_law_critical_pressure({"p0": 1.0}, 1.0, 0.5), "fit"),
-        (lambda: es.power_law_critical_pressure(PL_FIT, -1.0, 0.5), "length_mm"),
-        (lambda: es.power_law_critical_pressure(PL_FIT, 1.0, 1.0), "probability"),
-        (lambda: es.power_law_density(PL_FIT, [1.0, np.nan]), "pressure"),
-        (lambda: es.power_law_density(PL_FIT, [-1.0]), "pressure"),
+        (lambda: pl.power_law_fit([[1.0]], [-1.0], [5.0]), "lengths"),
+        (lambda: pl.power_law_fit([[1.0, np.nan]], [1.0], [5.0]), "site_pressures"),
+        (lambda: pl.power_law_fit([[0.0, 1.0]], [1.0], [5.0]), "site_pressures"),
+        (lambda: pl.power_law_fit([[1.0]], [0.0], [5.0]), "site_pressures"),
+        (lambda: pl.power_law_fit([[1.0]], [1.0], [np.nan]), "ends"),
+        (lambda: pl.power_law_fit([[1.0]], [1.0], [np.inf]), "ends"),
+        (lambda: pl.power_law_fit([[1.0], [2.0]], [1.0], [5.0]), "site_pressures"),
+        (lambda: pl.power_law_fit([[1.0]], [1.0], [5.0], confidence=0.0), "confidence"),
+        (lambda: pl.power_law_fit([[1.0]], [1.0], [5.0], n_resamples=0), "n_resamples"),
+        (lambda: pl.power_law_critical_pressure({"p0": 1.0}, 1.0, 0.5), "fit"),
+        (lambda: pl.power_law_critical_pressure(PL_FIT, -1.0, 0.5), "length_mm"),
+        (lambda: pl.power_law_critical_pressure(PL_FIT, 1.0, 1.0), "probability"),
+        (lambda: pl.power_law_density(PL_FIT, [1.0, np.nan]), "pressure"),
+        (lambda: pl.power_law_density(PL_FIT, [-1.0]), "pressure"),
     ],
 )
 def test_bad_input_names_the_parameter(call, name):

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from .. import io
+from . import entry_power_law as pl
 from . import entry_stats as es
 from .entry_plan import FIRST_EVENTS, EntryPlan
 from .entry_runs import RunRecord
@@ -94,7 +95,7 @@ def specimen_density(
 def _interior_fit(records: Sequence[RunRecord], band_dmax: float) -> dict[str, Any]:
     """The power law (p / p0)^m of the interior air-entry sites (``es.power_law_fit``)."""
     kept = [r for r in records if _length_mm(r, "interior", band_dmax) > 0]
-    return es.power_law_fit(
+    return pl.power_law_fit(
         [np.asarray(_sites_in(r, "entry_sites", "interior", band_dmax), dtype=float) for r in kept],
         np.array([_length_mm(r, "interior", band_dmax) for r in kept]),
         np.array([r.end for r in kept]),
@@ -214,14 +215,14 @@ def analyse(plan: EntryPlan, records: Sequence[RunRecord]) -> dict[str, Any]:
         densities[variant]["entry"]["power_law"] = {
             **{k: v for k, v in fit.items() if k != "resamples"},
             "pressure": grid,
-            "density": es.power_law_density(fit, grid),
+            "density": pl.power_law_density(fit, grid),
         }
         critical[variant] = [
             {
                 "probability": q,
                 "length_mm": plan.length_mm,
                 **es.critical_pressure(interior, plan.length_mm, q),
-                "power_law": es.power_law_critical_pressure(fit, plan.length_mm, q),
+                "power_law": pl.power_law_critical_pressure(fit, plan.length_mm, q),
             }
             for q in plan.probabilities
         ]
