@@ -1,5 +1,10 @@
-"""What accuracy costs in time: the accuracy-versus-cost study (``drysusp study accuracy``).
+"""Studies over many runs: what accuracy costs in time (``drysusp study accuracy``), and the air
+entry value as a property of a material (``drysusp study air-entry``, docs/cracking.md: the
+modules :mod:`~drysusp.study.air_entry`, :mod:`~drysusp.study.entry_plan`,
+:mod:`~drysusp.study.entry_runs`, :mod:`~drysusp.study.entry_stats`,
+:mod:`~drysusp.study.entry_power_law` and :mod:`~drysusp.study.entry_report`).
 
+The accuracy study:
 One drying scene is run at a reference setting, then again with one numerical knob changed at a
 time: the time-step factor beta (Eq. 8), the pressure rate, the front update policy, the
 interaction cutoff, the neighbour-list skin, the number of threads, the specimen width and the
@@ -20,6 +25,7 @@ reachable here, as ``drysusp.study.<name>``. The command line is in :mod:`drysus
 
 from __future__ import annotations
 
+from .air_entry import air_entry
 from .cli import add_cli
 from .metrics import Outcome, compare, loss_at, max_curve_difference
 from .metrics import _monotone as _monotone  # private, used by the ensemble curves
@@ -46,6 +52,7 @@ __all__ = [
     "StudyScene",
     "StudyTable",
     "accuracy",
+    "air_entry",
     "add_cli",
     "compare",
     "front_policy",

@@ -117,7 +117,9 @@ def _group_summary(records: Sequence[RunRecord]) -> dict[str, Any]:
         "wall_time_s_total": float(np.sum(walls)) if walls else math.nan,
         "left_mold": sum(r.left_mold for r in records),
         "above_rim_max": max((r.above_rim_max for r in records), default=0),
-        "sites_per_run": float(np.mean([len(r.entry_sites) for r in records])),
+        "sites_per_run": float(np.mean([len(r.entry_sites) for r in records]))
+        if records
+        else math.nan,
         "first": {
             name: es.first_event_summary(*_first_events(records, name)) for name, _ in FIRST_EVENTS
         },
@@ -167,25 +169,43 @@ def _verdict(expect: str, comparison: dict[str, Any]) -> str:
     return "confirmed" if comparison["direction"] == expect else "refuted"
 
 
+#: Fewer runs at the tested width leave the weakest-link check undecided (its KS critical
+#: distance exceeds 0.7 and a median interval needs two runs).
+MIN_RUNS_FOR_CHECK = 3
+
+
+def _width_check(ref: Sequence[RunRecord], width: float, band_dmax: float, grid: np.ndarray) -> Any:
+    """The first entries at ``width`` (mm) against the weakest-link prediction from the runs of
+    the other widths."""
+    others = [r for r in ref if round(r.width * 1e3, 9) != width]
+    observed = [r for r in ref if round(r.width * 1e3, 9) == width]
+    predicted = specimen_density(others, band_dmax, width, grid)
+    check = es.weakest_link_check(predicted, width, *_first_events(observed, "air_entry"))
+    if len(observed) < MIN_RUNS_FOR_CHECK:
+        check["supported"] = None
+    survival = {
+        "pressure": grid,
+        "S": es.weakest_link_survival(predicted["density"], width),
+        "S_lo": es.weakest_link_survival(predicted["hi"], width),
+        "S_hi": es.weakest_link_survival(predicted["lo"], width),
+    }
+    from_widths = sorted({round(r.width * 1e3, 9) for r in others})
+    return {"width_mm": width, "from_widths_mm": from_widths, **check, "prediction": survival}
+
+
 def _weakest_link(plan: EntryPlan, records: Sequence[RunRecord], grid: np.ndarray) -> Any:
-    """The reference variant's widest first entries against the prediction from its other
-    widths; None with a single width."""
+    """The reference variant's first entries at each width against the prediction from its other
+    widths, the widest first; None with a single width. ``supported`` is None with fewer than
+    ``MIN_RUNS_FOR_CHECK`` runs at the width."""
     ref = [r for r in records if r.variant == plan.reference]
     widths = sorted({round(r.width * 1e3, 9) for r in ref})
     if len(widths) < 2:
         return None
-    widest = widths[-1]
-    narrower = [r for r in ref if round(r.width * 1e3, 9) < widest]
-    observed = [r for r in ref if round(r.width * 1e3, 9) == widest]
-    predicted = specimen_density(narrower, plan.edge_band_dmax, widest, grid)
-    check = es.weakest_link_check(predicted, widest, *_first_events(observed, "air_entry"))
-    survival = {
-        "pressure": grid,
-        "S": es.weakest_link_survival(predicted["density"], widest),
-        "S_lo": es.weakest_link_survival(predicted["hi"], widest),
-        "S_hi": es.weakest_link_survival(predicted["lo"], widest),
+    checks = [_width_check(ref, w, plan.edge_band_dmax, grid) for w in reversed(widths)]
+    return {
+        **checks[0],
+        "by_width": [{k: v for k, v in c.items() if k != "prediction"} for c in checks],
     }
-    return {"width_mm": widest, "from_widths_mm": widths[:-1], **check, "prediction": survival}
 
 
 def analyse(plan: EntryPlan, records: Sequence[RunRecord]) -> dict[str, Any]:
@@ -325,13 +345,22 @@ def markdown(analysis: dict[str, Any]) -> str:
     if wl is None:
         lines.append("One width only: no check.")
     else:
-        lines.append(
-            f"First air entry at W = {wl['width_mm']:g} mm predicted from W = {', '.join(f'{w:g}' for w in wl['from_widths_mm'])} mm: "
-            f"median {_kpa(wl['predicted_median'])} kPa [{_interval(wl['predicted_median_lo'], wl['predicted_median_hi'])}], "
-            f"observed {_kpa(wl['observed_median'])} kPa over {wl['n']} runs; KS distance {wl['ks_distance']:.2f} "
-            f"(to the band {wl.get('ks_distance_band', math.nan):.2f}, critical {wl['ks_critical']:.2f}): "
-            f"**{'supported' if wl['supported'] else 'not supported'}**."
-        )
+        lines += [
+            "| W (mm) | predicted from W (mm) | runs | predicted median (kPa) | observed median (kPa) | KS distance (to the band) | KS critical | verdict |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for c in wl["by_width"]:
+            verdict = {
+                True: "supported",
+                False: "not supported",
+                None: f"not decidable ({c['n']} runs)",
+            }
+            lines.append(
+                f"| {c['width_mm']:g} | {', '.join(f'{w:g}' for w in c['from_widths_mm'])} | {c['n']} | "
+                f"{_kpa(c['predicted_median'])} [{_interval(c['predicted_median_lo'], c['predicted_median_hi'])}] | "
+                f"{_kpa(c['observed_median'])} [{_interval(c['observed_median_lo'], c['observed_median_hi'])}] | "
+                f"{c['ks_distance']:.2f} ({c['ks_distance_band']:.2f}) | {c['ks_critical']:.2f} | **{verdict[c['supported']]}** |"
+            )
     lines += ["", "## Verdicts (log-rank test of the first air entry, 95 %)", ""]
     lines += [
         "| statement | source | W (mm) | median a / b (kPa) | p | verdict | seeds per group to decide |",
