@@ -107,6 +107,14 @@ def _first_events(records: Sequence[RunRecord], name: str) -> tuple[np.ndarray, 
     return np.array([p for p, _ in pairs], dtype=float), np.array([o for _, o in pairs], dtype=bool)
 
 
+def _spread(values: Sequence[float]) -> dict[str, float]:
+    """Median, min and max of the finite values (NaN for none)."""
+    v = np.array([x for x in values if math.isfinite(x)], dtype=float)
+    if not len(v):
+        return {"median": math.nan, "min": math.nan, "max": math.nan}
+    return {"median": float(np.median(v)), "min": float(v.min()), "max": float(v.max())}
+
+
 def _group_summary(records: Sequence[RunRecord]) -> dict[str, Any]:
     walls = [r.wall_time_s for r in records if math.isfinite(r.wall_time_s)]
     steps, survival = es.kaplan_meier(*_first_events(records, "air_entry"))
@@ -117,6 +125,7 @@ def _group_summary(records: Sequence[RunRecord]) -> dict[str, Any]:
         "wall_time_s_total": float(np.sum(walls)) if walls else math.nan,
         "left_mold": sum(r.left_mold for r in records),
         "above_rim_max": max((r.above_rim_max for r in records), default=0),
+        "water_loss_at_40kPa": _spread([r.water_loss_at_40kPa for r in records]),
         "sites_per_run": float(np.mean([len(r.entry_sites) for r in records]))
         if records
         else math.nan,
@@ -304,8 +313,8 @@ def markdown(analysis: dict[str, Any]) -> str:
         "",
         "| variant | W (mm) | runs | "
         + " | ".join(label for _, label in FIRST_EVENTS)
-        + " | median wall time (s) | left the mold |",
-        "|---|---|---|" + "---|" * len(FIRST_EVENTS) + "---|---|",
+        + " | water loss at 40 kPa (kg/m^2: median, range) | median wall time (s) | most above the rim / left the mold |",
+        "|---|---|---|" + "---|" * len(FIRST_EVENTS) + "---|---|---|",
     ]
     for g in analysis["groups"]:
         cells = []
@@ -314,11 +323,11 @@ def markdown(analysis: dict[str, Any]) -> str:
             cells.append(
                 f"{_kpa(f['median'])} [{_interval(f['median_lo'], f['median_hi'])}], {_kpa(f['q25'])}-{_kpa(f['q75'])} ({f['censored']} cens.)"
             )
-        wall = g["wall_time_s_median"]
+        wall, w40 = g["wall_time_s_median"], g["water_loss_at_40kPa"]
         lines.append(
             f"| {g['variant']} | {g['width_mm']:g} | {g['runs']} | "
             + " | ".join(cells)
-            + f" | {wall:.0f} | {g['left_mold']} |"
+            + f" | {w40['median']:.4f} ({w40['min']:.4f}-{w40['max']:.4f}) | {wall:.0f} | {g['above_rim_max']} / {g['left_mold']} |"
         )
     lines += ["", "## Critical pressure (interior sites, weakest link)", ""]
     lines += [

@@ -21,7 +21,7 @@ from .entry_plan import EntryPlan, StudyError, group_directory
 
 RECORDS_FILE = "records.json"
 #: Version of the cached records: bumped when a RunRecord field changes meaning.
-RECORDS_VERSION = 1
+RECORDS_VERSION = 2
 
 
 @dataclasses.dataclass(frozen=True)
@@ -44,6 +44,8 @@ class RunRecord:
     first: dict[str, float]
     left_mold: int
     above_rim_max: int
+    #: Water loss at 40 kPa, kg/m^2 (``observables.water_loss_at``): the curve per unit surface.
+    water_loss_at_40kPa: float
     wall_time_s: float
     #: The run's results directory, relative to the study directory ("" if not in one).
     member: str = ""
@@ -86,6 +88,7 @@ def record_of_run(
         },
         left_mold=int(summary["left_mold"]),
         above_rim_max=int(summary["above_rim_max"]),
+        water_loss_at_40kPa=float(summary["water_loss_at_40kPa"]),
         wall_time_s=float(wall_time_s),
         member=member,
     )
