@@ -285,23 +285,26 @@ PAPER_COMPARISONS: tuple[Comparison, ...] = (
 
 def standard_plan() -> EntryPlan:
     """The study recorded in docs/cracking.md: the Fig. 4 material at 2, 8 and 32 mm with 20, 10
-    and 5 seeds, and five material variants at 2 mm with 10 seeds each."""
-    material_widths = {2.0: list(range(1, 11))}
+    and 5 seeds; a0 = 3 um with 40 % particles and an oiled mold at 2 mm with 10 seeds each; the
+    two other PSDs of Table 2 and friction 0.3 at 2 mm with 5 seeds each (a 2-um PSD costs about
+    five times the 4-32 um one)."""
+    ten, five = list(range(1, 11)), list(range(1, 6))
     return EntryPlan(
         variants={
             "fig4": {},
             "a0_3um_c40": {"material.equilibrium_distance": 3e-6, "specimen.content": 0.4},
+            "oiled_mold": {"material.mold_faces": "oiled"},
             "psd_2-64": {"specimen.psd": "2-64"},
             "psd_2-32": {"specimen.psd": "2-32"},
             "friction_0.3": {"material.friction": 0.3},
-            "oiled_mold": {"material.mold_faces": "oiled"},
         },
         widths={
-            "fig4": {2.0: list(range(1, 21)), 8.0: list(range(1, 11)), 32.0: list(range(1, 6))},
-            **{
-                v: dict(material_widths)
-                for v in ("a0_3um_c40", "psd_2-64", "psd_2-32", "friction_0.3", "oiled_mold")
-            },
+            "fig4": {2.0: list(range(1, 21)), 8.0: ten, 32.0: five},
+            "a0_3um_c40": {2.0: ten},
+            "oiled_mold": {2.0: ten},
+            "psd_2-64": {2.0: five},
+            "psd_2-32": {2.0: five},
+            "friction_0.3": {2.0: five},
         },
         comparisons=PAPER_COMPARISONS,
     )
