@@ -156,3 +156,10 @@ def test_curing_at_the_study_threshold_keeps_air_out_of_a_new_seed(study) -> Non
 def test_a_missing_study_is_named(tmp_path) -> None:
     with pytest.raises(ValueError, match="curing.threshold_of_study"):
         ds.Scene.from_config(_curing_scene(tmp_path / "none", 1, True))
+
+
+def test_an_unknown_accuracy_knob_is_named_without_a_traceback(tmp_path) -> None:
+    done = _cli(
+        "study", "accuracy", "--quick", "--knobs", "beta,no_such_knob", "--out", str(tmp_path)
+    )
+    assert done.returncode == 2 and "no_such_knob" in done.stderr and "Traceback" not in done.stderr

@@ -111,13 +111,17 @@ def _deep_gap_figure(out: pathlib.Path, record: RunRecord) -> None:
     if not record.member or not math.isfinite(p_deep):
         return
     run = results.load(out / record.member)
-    x = next((x for x, p in record.deep_gap_sites if p == p_deep), record.deep_gap_sites[0][0])
+    site = next(g for g in run.events.deep_gap_sites if g["pressure"] == p_deep)
+    x = float(site["x"])
     later = [s for s in run.snapshots if float(s["pressure"]) >= p_deep] or list(run.snapshots)[-1:]
     fig, ax = plt.subplots(figsize=(7, 4))
     plot.arrangement_zoom(later[0], x, ax=ax)
+    # The gap is an opening of the surface layer of a few um: marked, since it is not visible.
+    ax.axvline(x * 1e3, color="tab:red", lw=1, ls="--")
     ax.set_title(
-        f"first deep gap at {p_deep / 1e3:.1f} kPa, x = {x * 1e3:.2f} mm (snapshot at "
-        f"{float(later[0]['pressure']) / 1e3:.1f} kPa)",
+        f"first deep gap at {p_deep / 1e3:.1f} kPa, x = {x * 1e3:.2f} mm (dashed): opening "
+        f"{site['opening'] * 1e6:.1f} um, deep band {site['deep_opening'] * 1e6:.1f} um; "
+        f"snapshot at {float(later[0]['pressure']) / 1e3:.1f} kPa",
         fontsize="small",
     )
     fig.savefig(out / "deep_gap.png", dpi=130, bbox_inches="tight")

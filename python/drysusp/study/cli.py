@@ -117,6 +117,13 @@ def _study_air_entry(args: argparse.Namespace) -> int:
 
 def _study_accuracy(args: argparse.Namespace) -> int:
     knobs = None if args.knobs is None else [k.strip() for k in args.knobs.split(",") if k.strip()]
+    unknown = [k for k in knobs or [] if k not in KNOBS]
+    if unknown:
+        print(
+            f"drysusp study accuracy: knobs: unknown {', '.join(unknown)}; known: {', '.join(KNOBS)}",
+            file=sys.stderr,
+        )
+        return 2
     table = accuracy(
         quick=args.quick,
         out=args.out,
