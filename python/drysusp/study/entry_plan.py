@@ -286,8 +286,8 @@ PAPER_COMPARISONS: tuple[Comparison, ...] = (
 def standard_plan() -> EntryPlan:
     """The study recorded in docs/cracking.md: the Fig. 4 material at 2, 8 and 32 mm with 20, 10
     and 5 seeds; a0 = 3 um with 40 % particles and an oiled mold at 2 mm with 10 seeds each; the
-    two other PSDs of Table 2 and friction 0.3 at 2 mm with 5 seeds each (a 2-um PSD costs about
-    five times the 4-32 um one)."""
+    2-64 um PSD and friction 0.3 at 2 mm with 5 seeds each, the 2-32 um PSD with 3 (a 2-um PSD
+    costs five to ten times the 4-32 um one)."""
     ten, five = list(range(1, 11)), list(range(1, 6))
     return EntryPlan(
         variants={
@@ -303,7 +303,7 @@ def standard_plan() -> EntryPlan:
             "a0_3um_c40": {2.0: ten},
             "oiled_mold": {2.0: ten},
             "psd_2-64": {2.0: five},
-            "psd_2-32": {2.0: five},
+            "psd_2-32": {2.0: [1, 2, 3]},
             "friction_0.3": {2.0: five},
         },
         comparisons=PAPER_COMPARISONS,
