@@ -265,7 +265,7 @@ PAPER_COMPARISONS: tuple[Comparison, ...] = (
         "equal",
     ),
     Comparison(
-        "Coulomb friction 0.3 changes the air entry value (not in the paper)",
+        "Coulomb friction 0.3 leaves the air entry value unchanged (no statement of the paper)",
         "this study",
         "fig4",
         "friction_0.3",
@@ -273,7 +273,7 @@ PAPER_COMPARISONS: tuple[Comparison, ...] = (
         "equal",
     ),
     Comparison(
-        "an oiled mold (faces that only repel) changes the air entry value (not in the paper)",
+        "an oiled mold (faces that only repel) leaves the air entry value unchanged (no statement of the paper)",
         "this study",
         "fig4",
         "oiled_mold",
@@ -322,7 +322,7 @@ def quick_plan() -> EntryPlan:
         quick=True,
         comparisons=(
             Comparison(
-                "an oiled mold changes the air entry value",
+                "an oiled mold leaves the air entry value unchanged",
                 "quick",
                 "fig4",
                 "oiled_mold",
