@@ -92,14 +92,26 @@ def specimen_density(
     return out
 
 
-def _interior_fit(records: Sequence[RunRecord], band_dmax: float) -> dict[str, Any]:
-    """The power law (p / p0)^m of the interior air-entry sites (``es.power_law_fit``)."""
+def _interior_fits(records: Sequence[RunRecord], band_dmax: float) -> tuple[dict, dict]:
+    """The power law (p / p0)^m and the shifted one ((p - p_t) / p0)^m of the interior air-entry
+    sites (``entry_power_law``), fitted to the same pooled runs."""
     kept = [r for r in records if _length_mm(r, "interior", band_dmax) > 0]
-    return pl.power_law_fit(
+    data = (
         [np.asarray(_sites_in(r, "entry_sites", "interior", band_dmax), dtype=float) for r in kept],
         np.array([_length_mm(r, "interior", band_dmax) for r in kept]),
         np.array([r.end for r in kept]),
     )
+    return pl.power_law_fit(*data), pl.shifted_power_law_fit(*data)
+
+
+def _fit_summary(fit: dict, grid: np.ndarray, interior: dict, shifted: bool) -> dict[str, Any]:
+    curve = pl.shifted_power_law_density if shifted else pl.power_law_density
+    return {
+        **{k: v for k, v in fit.items() if k != "resamples"},
+        "pressure": grid,
+        "density": curve(fit, grid),
+        "distance": pl.density_fit_distance(fit, interior),
+    }
 
 
 def _first_events(records: Sequence[RunRecord], name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -138,12 +150,12 @@ def _group_summary(records: Sequence[RunRecord]) -> dict[str, Any]:
 
 def _curing_threshold(critical: dict[str, Any] | None) -> dict[str, Any] | None:
     """The recommended curing threshold from the reference variant's critical pressure at the
-    smallest probability: the power law's estimate (it extrapolates below the lowest observed
-    entry, where the empirical density has no site), else the empirical one; None without
-    either."""
+    smallest probability: the estimate of the fitted law the likelihood ratio prefers (plain or
+    shifted power law; it extrapolates below the lowest observed entry, where the empirical
+    density has no site), else the empirical one; None without either."""
     if critical is None:
         return None
-    law = critical["power_law"]
+    law = critical["shifted_power_law" if critical["preferred"] == "shifted" else "power_law"]
     if math.isfinite(law["pressure"]):
         chosen = {
             "pressure": law["pressure"],
@@ -240,18 +252,20 @@ def analyse(plan: EntryPlan, records: Sequence[RunRecord]) -> dict[str, Any]:
             for kind, field, _ in SITE_KINDS
         }
         interior = densities[variant]["entry"]["interior"]
-        fit = _interior_fit(mine, plan.edge_band_dmax)
-        densities[variant]["entry"]["power_law"] = {
-            **{k: v for k, v in fit.items() if k != "resamples"},
-            "pressure": grid,
-            "density": pl.power_law_density(fit, grid),
-        }
+        plain, shifted = _interior_fits(mine, plan.edge_band_dmax)
+        entry = densities[variant]["entry"]
+        entry["power_law"] = _fit_summary(plain, grid, interior, shifted=False)
+        entry["shifted_power_law"] = _fit_summary(shifted, grid, interior, shifted=True)
         critical[variant] = [
             {
                 "probability": q,
                 "length_mm": plan.length_mm,
                 **es.critical_pressure(interior, plan.length_mm, q),
-                "power_law": pl.power_law_critical_pressure(fit, plan.length_mm, q),
+                "power_law": pl.power_law_critical_pressure(plain, plan.length_mm, q),
+                "shifted_power_law": pl.shifted_power_law_critical_pressure(
+                    shifted, plan.length_mm, q
+                ),
+                "preferred": shifted["preferred"],
             }
             for q in plan.probabilities
         ]
@@ -331,16 +345,30 @@ def markdown(analysis: dict[str, Any]) -> str:
         )
     lines += ["", "## Critical pressure (interior sites, weakest link)", ""]
     lines += [
-        "| variant | surface (mm) | probability | empirical (kPa) | 95 % interval | below the lowest entry seen | power law (kPa) | 95 % interval |",
-        "|---|---|---|---|---|---|---|---|",
+        "| variant | surface (mm) | probability | empirical (kPa) | 95 % interval | below the lowest entry seen | power law (kPa) | shifted power law (kPa) | preferred (likelihood ratio) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for variant, rows in analysis["critical"].items():
         for c in rows:
-            law = c["power_law"]
+            law, shifted = c["power_law"], c["shifted_power_law"]
             lines.append(
                 f"| {variant} | {c['length_mm']:g} | {c['probability']:g} | {_kpa(c['pressure'])} | {_interval(c['lo'], c['hi'])} | "
-                f"{'yes: extrapolation' if c['extrapolation'] else 'no'} | {_kpa(law['pressure'])} | {_interval(law['lo'], law['hi'])} |"
+                f"{'yes: extrapolation' if c['extrapolation'] else 'no'} | {_kpa(law['pressure'])} [{_interval(law['lo'], law['hi'])}] | "
+                f"{_kpa(shifted['pressure'])} [{_interval(shifted['lo'], shifted['hi'])}] | {c['preferred']} |"
             )
+    lines += [
+        "",
+        "Fits of the interior sites (Lambda per mm; the distance is the largest gap to the empirical density, relative to its largest value):",
+        "",
+        "| variant | power law p0 (kPa), m | distance | shifted: p_t (kPa), p0 (kPa), m | distance | LR p-value |",
+        "|---|---|---|---|---|---|",
+    ]
+    for variant, kinds in analysis["densities"].items():
+        a, b = kinds["entry"]["power_law"], kinds["entry"]["shifted_power_law"]
+        lines.append(
+            f"| {variant} | {_kpa(a['p0'])}, {a['m']:.2f} | {a['distance']:.2f} | "
+            f"{_kpa(b['p_t'])}, {_kpa(b['p0'])}, {b['m']:.2f} | {b['distance']:.2f} | {b['lr_p_value']:.3g} |"
+        )
     cure = analysis["curing_threshold"]
     if cure:
         lines += [
