@@ -109,7 +109,7 @@ def verdict_table(analysis: dict[str, Any], fig: Figure | None = None) -> Figure
             c["verdict"]
             + (f" ({c['seeds_needed']} seeds)" if c["verdict"] == "not decidable" else ""),
         ]
-        for c in analysis["comparisons"]
+        for c in analysis["comparisons"] + analysis.get("size_effect", [])
     ]
     fig = _figure(fig, (13.0, 0.6 + 0.45 * max(len(rows), 1)))
     ax = fig.add_subplot(1, 1, 1)

@@ -17,7 +17,7 @@ import numpy as np
 from .. import io
 from . import entry_power_law as pl
 from . import entry_stats as es
-from .entry_plan import FIRST_EVENTS, EntryPlan
+from .entry_plan import FIRST_EVENTS, Comparison, EntryPlan
 from .entry_runs import RunRecord
 
 #: Spacing of the pressure grid on which densities and survivals are evaluated, Pa.
@@ -181,6 +181,45 @@ def _curing_threshold(critical: dict[str, Any] | None) -> dict[str, Any] | None:
     }
 
 
+def _at(records: Sequence[RunRecord], variant: str, width_mm: float) -> list[RunRecord]:
+    return [r for r in records if r.variant == variant and math.isclose(r.width * 1e3, width_mm)]
+
+
+def _compare(
+    c: Comparison, records: Sequence[RunRecord], width_a: float, width_b: float
+) -> dict[str, Any]:
+    """A comparison's log-rank test and verdict on the first air entries of its two groups."""
+    a, b = _at(records, c.a, width_a), _at(records, c.b, width_b)
+    result = es.compare_first_events(*_first_events(a, "air_entry"), *_first_events(b, "air_entry"))
+    return {
+        **vars(c),
+        **result,
+        "n_a": len(a),
+        "n_b": len(b),
+        "verdict": _verdict(c.expect, result),
+    }
+
+
+def _size_effect(plan: EntryPlan, records: Sequence[RunRecord]) -> list[dict[str, Any]]:
+    """The paper's "material parameter" read literally: the reference variant's first air entry
+    at the narrowest width against each wider one (expected equal)."""
+    widths = sorted(plan.widths[plan.reference])
+    out = []
+    for wide in widths[1:]:
+        if not (_at(records, plan.reference, widths[0]) and _at(records, plan.reference, wide)):
+            continue
+        c = Comparison(
+            f"the first air entry does not depend on the specimen width ({wide:g} mm against {widths[0]:g} mm)",
+            'section 1: "a material parameter of the suspension"',
+            plan.reference,
+            plan.reference,
+            wide,
+            "equal",
+        )
+        out.append({**_compare(c, records, widths[0], wide), "width_a_mm": widths[0]})
+    return out
+
+
 def _verdict(expect: str, comparison: dict[str, Any]) -> str:
     """confirmed / refuted / not decidable, at the comparison's confidence."""
     if not comparison["decided"]:
@@ -269,26 +308,11 @@ def analyse(plan: EntryPlan, records: Sequence[RunRecord]) -> dict[str, Any]:
             }
             for q in plan.probabilities
         ]
-    comparisons = []
-    for c in plan.comparisons:
-        sides = [
-            [r for r in records if r.variant == v and math.isclose(r.width * 1e3, c.width_mm)]
-            for v in (c.a, c.b)
-        ]
-        if not all(sides):
-            continue
-        result = es.compare_first_events(
-            *_first_events(sides[0], "air_entry"), *_first_events(sides[1], "air_entry")
-        )
-        comparisons.append(
-            {
-                **vars(c),
-                **result,
-                "n_a": len(sides[0]),
-                "n_b": len(sides[1]),
-                "verdict": _verdict(c.expect, result),
-            }
-        )
+    comparisons = [
+        _compare(c, records, c.width_mm, c.width_mm)
+        for c in plan.comparisons
+        if _at(records, c.a, c.width_mm) and _at(records, c.b, c.width_mm)
+    ]
     reference = critical.get(plan.reference) or []
     smallest = min(reference, key=lambda c: c["probability"], default=None)
     curing = _curing_threshold(smallest)
@@ -301,6 +325,7 @@ def analyse(plan: EntryPlan, records: Sequence[RunRecord]) -> dict[str, Any]:
         "curing_threshold": None if curing is None else {"variant": plan.reference, **curing},
         "weakest_link": _weakest_link(plan, records, grid),
         "comparisons": comparisons,
+        "size_effect": _size_effect(plan, records),
     }
 
 
@@ -403,7 +428,7 @@ def markdown(analysis: dict[str, Any]) -> str:
         "| statement | source | W (mm) | median a / b (kPa) | p | verdict | seeds per group to decide |",
         "|---|---|---|---|---|---|---|",
     ]
-    for c in analysis["comparisons"]:
+    for c in analysis["comparisons"] + analysis["size_effect"]:
         need = c["seeds_needed"]
         lines.append(
             f"| {c['statement']} | {c['source']} | {c['width_mm']:g} | {_kpa(c['median_a'])} / {_kpa(c['median_b'])} | {c['p_value']:.3f} | {c['verdict']} | {need if c['verdict'] == 'not decidable' else '-'} |"
