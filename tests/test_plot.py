@@ -21,7 +21,13 @@ from matplotlib.figure import Figure  # noqa: E402
 import drysusp  # noqa: E402
 from drysusp import plot  # noqa: E402
 
-FIGURE_LEVEL = {"arrangement_panels", "ensemble_events", "accuracy_pareto", "crack_panels"}
+FIGURE_LEVEL = {
+    "arrangement_panels",
+    "ensemble_events",
+    "accuracy_pareto",
+    "crack_panels",
+    "verdict_table",
+}
 
 
 def snapshot(pressure: float = 20e3) -> dict[str, np.ndarray]:

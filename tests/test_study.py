@@ -308,8 +308,9 @@ def test_the_package_keeps_every_name_of_the_former_module():
         "COLUMNS ERROR_COLUMNS KNOBS LOSS_PRESSURE Outcome StudyPlan StudyScene StudyTable "
         "accuracy add_cli compare front_policy loss_at max_curve_difference quick_plan standard_plan"
     ).split()
-    # scheme_options came after the split, with the implicit scheme's knob.
-    assert sorted(study.__all__) == sorted([*names, "scheme_options"])
+    # scheme_options came after the split, with the implicit scheme's knob; air_entry with the
+    # air-entry study.
+    assert sorted(study.__all__) == sorted([*names, "scheme_options", "air_entry"])
     assert all(hasattr(study, n) for n in names)
     from drysusp.study import metrics, plan, runner, table
 
