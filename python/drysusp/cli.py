@@ -158,6 +158,11 @@ def summary(run: Any) -> str:
             if e
             else f"{label}: none"
         )
+    faces = [side for side, f in ev.face_separations.items() if f]
+    lines.append(
+        f"sites (docs/drying.md): {len(ev.sites)} air-entry, {len(ev.gap_sites)} gap, "
+        f"{len(ev.deep_gap_sites)} deep-gap; separated from a side face: {', '.join(faces) or 'none'}"
+    )
     if len(c) and np.isfinite(c.crack_opening[-1]):
         lines.append(
             f"crack opening: largest {np.nanmax(c.crack_opening) * 1e6:.2f} um; at the end {c.crack_opening[-1] * 1e6:.2f} um, "
