@@ -97,17 +97,28 @@ def _study_air_entry(args: argparse.Namespace) -> int:
     except (StudyError, OSError, ValueError) as exc:
         print(f"drysusp study air-entry: {exc}", file=sys.stderr)
         return 2
-    analysis = air_entry(
-        plan,
-        args.out,
-        quick=args.quick,
-        run=not args.analyse_only,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        threads_per_member=args.threads_per_member,
-        progress=not args.no_progress,
-        figures=not args.no_figures,
-    )
+    try:
+        analysis = air_entry(
+            plan,
+            args.out,
+            quick=args.quick,
+            run=not args.analyse_only,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            threads_per_member=args.threads_per_member,
+            progress=not args.no_progress,
+            figures=not args.no_figures,
+        )
+    except StudyError as exc:
+        print(f"drysusp study air-entry: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(
+            f"drysusp study air-entry: stopped; the finished runs are kept in {args.out}, and "
+            "the same command resumes the others",
+            file=sys.stderr,
+        )
+        return 130
     runs = sum(g["runs"] for g in analysis["groups"])
     print(
         f"air-entry study: {runs} runs analysed, report in {args.out}/air_entry.md", file=sys.stderr
