@@ -26,7 +26,7 @@ from drysusp import scenefile
 
 def scene_config(quick: bool, model: str, seed: int, overrides: list[str]) -> dict:
     config = copy.deepcopy(scenefile.default(quick=quick))
-    config["drying"]["capillary_forces"] = model
+    config["front"]["capillary_forces"] = model
     config["specimen"]["seed"] = seed
     for item in overrides:
         key, value = item.split("=", 1)
@@ -48,7 +48,7 @@ def measure(config: dict) -> dict:
     before_end = c.pressure < end_p
     deficit_gap = (c.water_loss - c.water_deficit) / np.maximum(c.water_loss, 1e-300)
     return {
-        "model": config["drying"]["capillary_forces"],
+        "model": config["front"]["capillary_forces"],
         "seed": config["specimen"]["seed"],
         "particles": len(scene.specimen.radii),
         "loss_40kPa": c.water_loss_at(40e3) if c.pressure[-1] >= 40e3 else None,

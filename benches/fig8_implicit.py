@@ -41,7 +41,9 @@ def scene_for(
 ) -> Scene:
     cfg = scenefile.default()
     cfg["specimen"].update(width_m=width, height_m=height, film_m=film, seed=seed)
-    cfg["solver"].update(scheme=scheme, damping_per_s=damping, threads=args.threads)
+    cfg["solver"]["scheme"] = scheme
+    cfg["explicit"]["damping_per_s"] = damping
+    cfg["output"]["threads"] = args.threads
     cfg["relaxation"]["method"] = args.relax_method
     cfg["implicit"].update(
         increment_Pa=args.increment,

@@ -41,10 +41,8 @@ def main() -> None:
         scene = ds.Scene.drying(
             spec,
             ds.materials.fly_ash(),
-            p_max=41 * kPa,
-            record_at=[0],
-            front_update=policy,
-            front_every_k_steps=max(args.every, 1),
+            drying=ds.Drying(p_max=41 * kPa, record_at=[0]),
+            front=ds.Front(update=policy, every_k_steps=max(args.every, 1)),
         )
         start = time.perf_counter()
         run = scene.run(progress=False)

@@ -31,10 +31,8 @@ def main() -> None:
         scene = ds.Scene.drying(
             base.specimen,
             base.material,
-            p_max=41e3,
-            record_at=[0.0],
-            relax_beta=beta,
-            relax_damping=args.relax_damping,
+            drying=ds.Drying(p_max=41e3, record_at=[0.0]),
+            relaxation=ds.Relaxation(beta=beta, damping=args.relax_damping),
         )
         start = time.perf_counter()
         run = scene.run(progress=False)

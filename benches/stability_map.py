@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 import drysusp
-from drysusp import Scene, Simulation, Specimen, scenefile
+from drysusp import Drying, Explicit, Output, Relaxation, Scene, Simulation, Specimen, scenefile
 
 BETAS = (0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0)
 
@@ -106,13 +106,10 @@ def dry_case(
     scene = Scene.drying(
         specimen,
         material,
-        p_max=500e3,
-        rate=rate,
-        record_at=(0.0,),
-        beta=beta,
-        threads=1,
-        time_step_rule=rule,
-        relax_max_steps=relax_steps,
+        drying=Drying(p_max=500e3, rate=rate, record_at=(0.0,)),
+        relaxation=Relaxation(max_steps=relax_steps),
+        output=Output(threads=1),
+        solver=Explicit(beta=beta, time_step_rule=rule),
     )
     started = time.perf_counter()
     try:

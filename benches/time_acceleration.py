@@ -29,10 +29,8 @@ def main() -> None:
             run = ds.Scene.drying(
                 spec,
                 material,
-                p_max=100e3,
-                record_at=[0],
-                control="evaporation",
-                time_acceleration=acc,
+                drying=ds.Drying(p_max=100e3, record_at=[0], control="evaporation"),
+                evaporation=ds.Evaporation(time_acceleration=acc),
             ).run(progress=False)
             wall = time.perf_counter() - start
             c = run.curve

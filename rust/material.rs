@@ -2,6 +2,12 @@
 
 use crate::error::{require_non_negative, require_positive, Error, Result};
 
+/// Default tangential-to-normal stiffness ratio k_t / k_n. With I = 2/5 m R^2 a tangential
+/// contact mode has the effective mass m / 3.5 (translation and spin together), so k_t = 2/7 k_n
+/// gives the tangential mode the period of the normal one and Eq. 8's time step covers both
+/// (`forces::friction::moment_of_inertia`).
+pub const DEFAULT_TANGENTIAL_STIFFNESS_RATIO: f64 = 2.0 / 7.0;
+
 /// CODATA 2022 (the other three constants are exact in the 2019 SI).
 pub const VACUUM_PERMITTIVITY: f64 = 8.8541878188e-12; // F/m
 pub const BOLTZMANN: f64 = 1.380649e-23; // J/K
@@ -174,7 +180,7 @@ impl Material {
             cutoff: None,
             cutoff_taper: 0.0,
             friction: 0.0,
-            tangential_stiffness_ratio: crate::forces::friction::DEFAULT_TANGENTIAL_STIFFNESS_RATIO,
+            tangential_stiffness_ratio: DEFAULT_TANGENTIAL_STIFFNESS_RATIO,
             force_evaluation: ForceEvaluation::Exact,
             mold_faces: MoldFaces::Attracting,
         }

@@ -134,7 +134,8 @@ def _curing_scene(study_dir, seed: int, cured: bool, rewet_to: float = 1e3) -> d
     """The quick scene at 0.4 mm under evaporation control for 600 s of real time."""
     config = scenefile.default(quick=True)
     config["specimen"].update(seed=seed, width_m=0.4e-3)
-    config["drying"].update(control="evaporation", time_max_s=600.0, time_acceleration=1e6)
+    config["drying"].update(control="evaporation", time_max_s=600.0)
+    config["evaporation"]["time_acceleration"] = 1e6
     config["curing"].update(enabled=cured, threshold_of_study=str(study_dir), rewet_to_Pa=rewet_to)
     return scenefile.validate(config)
 

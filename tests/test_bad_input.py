@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import drysusp
-from drysusp import Scene, Simulation, Specimen, io, scenefile
+from drysusp import Drying, Explicit, Front, Relaxation, Scene, Simulation, Specimen, io, scenefile
 
 FLY_ASH = drysusp.materials.fly_ash()
 GOOD_POSITIONS = np.array([[30e-6, 20e-6], [60e-6, 20e-6]])
@@ -124,7 +124,7 @@ def test_beta_outside_0_1_is_rejected(beta: float) -> None:
     with pytest.raises(ValueError, match=r"beta.*\(0, 1\]"):
         Simulation(good_specimen(), FLY_ASH, beta=beta)
     with pytest.raises(ValueError, match="beta"):
-        Scene.drying(good_specimen(), FLY_ASH, beta=beta)
+        Scene.drying(good_specimen(), FLY_ASH, solver=Explicit(beta=beta))
 
 
 @pytest.mark.parametrize("damping", [-1.0, -1e-300, math.nan, math.inf])
@@ -132,14 +132,14 @@ def test_negative_or_non_finite_damping_is_rejected(damping: float) -> None:
     with pytest.raises(ValueError, match="damping"):
         Simulation(good_specimen(), FLY_ASH, damping=damping)
     with pytest.raises(ValueError, match="damping"):
-        Scene.drying(good_specimen(), FLY_ASH, damping=damping)
+        Scene.drying(good_specimen(), FLY_ASH, solver=Explicit(damping=damping))
 
 
 @pytest.mark.parametrize("name", ["rate", "p_max"])
 @pytest.mark.parametrize("value", BAD_NUMBERS)
 def test_non_positive_rate_or_p_max_is_rejected(name: str, value: float) -> None:
-    with pytest.raises(ValueError, match=name):
-        Scene.drying(good_specimen(), FLY_ASH, **{name: value})  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=f"drying.{name}"):
+        Scene.drying(good_specimen(), FLY_ASH, drying={name: value})
 
 
 def test_unknown_effect_and_option_names() -> None:
@@ -147,18 +147,19 @@ def test_unknown_effect_and_option_names() -> None:
         Simulation(good_specimen(), FLY_ASH, effects=("interparticle", "gravty"))
     with pytest.raises(TypeError, match="effects"):
         Simulation(good_specimen(), FLY_ASH, effects="faces")
-    with pytest.raises(ValueError, match="front_update"):
-        Scene.drying(good_specimen(), FLY_ASH, front_update="sometimes")
+    with pytest.raises(ValueError, match="front.update"):
+        Scene.drying(good_specimen(), FLY_ASH, front=Front(update="sometimes"))
     with pytest.raises(
-        ValueError, match="capillary_forces: must be one of 'balanced', 'full', 'pressure_only'"
+        ValueError,
+        match="front.capillary_forces: must be one of 'balanced', 'full', 'pressure_only'",
     ):
-        Scene.drying(good_specimen(), FLY_ASH, capillary_forces="magic")
+        Scene.drying(good_specimen(), FLY_ASH, front=Front(capillary_forces="magic"))
     with pytest.raises(ValueError, match="time_step_rule"):
         Simulation(good_specimen(), FLY_ASH, time_step_rule="eq9")
     with pytest.raises(ValueError, match="threads"):
         Simulation(good_specimen(), FLY_ASH, threads=0)
     with pytest.raises(ValueError, match="record_at"):
-        Scene.drying(good_specimen(), FLY_ASH, record_at=(-1.0,))
+        Scene.drying(good_specimen(), FLY_ASH, drying=Drying(record_at=(-1.0,)))
 
 
 @pytest.mark.parametrize(
@@ -209,10 +210,10 @@ SCENE_CASES = [
     ("[specimen]\nwidth_m = -1.0\n", "width_m"),
     ("[specimen]\ncontent = 1.2\n", "content"),
     ("[specimen]\nheight_m = 1e-4\nfilm_m = 2e-4\n", "film_m"),
-    ("[solver]\nbeta = 1.5\n", "beta"),
-    ("[solver]\ndamping_per_s = -1.0\n", "damping_per_s"),
+    ("[explicit]\nbeta = 1.5\n", "explicit.beta"),
+    ("[explicit]\ndamping_per_s = -1.0\n", "explicit.damping_per_s"),
     ("[drying]\nrate_Pa_per_s = 0.0\n", "rate_Pa_per_s"),
-    ('[drying]\nfront_update = "often"\n', "front_update"),
+    ('[front]\nupdate = "often"\n', "front.update"),
     ("[relaxation]\nmax_steps = 1.5\n", "max_steps"),
     ("[relaxation]\nbeta = 0.0\n", "relaxation.beta"),
     ("[specimen]\nwidth_m =\n", "TOML"),
@@ -239,7 +240,10 @@ def test_missing_scene_file_is_an_os_error(tmp_path: pathlib.Path) -> None:
 @pytest.fixture(scope="module")
 def tiny_scene() -> Scene:
     return Scene.drying(
-        good_specimen(), FLY_ASH, p_max=20e3, rate=1e9, record_at=(0.0, 1e3), relax_max_steps=100
+        good_specimen(),
+        FLY_ASH,
+        drying=Drying(p_max=20e3, rate=1e9, record_at=(0.0, 1e3)),
+        relaxation=Relaxation(max_steps=100),
     )
 
 

@@ -120,13 +120,10 @@ def quick_run(model):
     scene = ds.Scene.drying(
         scene.specimen,
         scene.material,
-        p_max=100 * kPa,
-        record_at=[0],
-        capillary_forces=model,
-        relax_max_steps=50_000,
-        # The scene this check was built on: with gravity the caps happen not to throw a
-        # particle out of it.
-        gravity=False,
+        drying=ds.Drying(p_max=100 * kPa, record_at=[0]),
+        front=ds.Front(capillary_forces=model),
+        relaxation=ds.Relaxation(max_steps=50_000),
+        effects=ds.Effects(gravity=False),
     )
     return scene.run(progress=False)
 

@@ -30,7 +30,9 @@ def _scene(record_at=(0, 20e3, 50e3)):
         width=0.4e-3, height=0.1e-3, psd="2-32", content=0.5, film=25e-6, seed=2
     )
     return ds.Scene.drying(
-        spec, ds.materials.fly_ash(), p_max=60 * kPa, rate=1e6 * kPa, record_at=list(record_at)
+        spec,
+        ds.materials.fly_ash(),
+        drying=ds.Drying(p_max=60 * kPa, rate=1e6 * kPa, record_at=list(record_at)),
     )
 
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import drysusp
-from drysusp import Scene, Simulation, Specimen
+from drysusp import Drying, Front, Output, Relaxation, Scene, Simulation, Specimen
 
 FLY_ASH = drysusp.materials.fly_ash()
 
@@ -66,13 +66,10 @@ def _drying_record(specimen: Specimen, threads: int) -> dict[str, Any]:
     scene = Scene.drying(
         specimen,
         FLY_ASH,
-        p_max=200e3,
-        rate=1e10,
-        record_at=(0.0, 10e3, 30e3),
-        threads=threads,
-        relax_max_steps=1500,
-        front_update="every_k_steps",
-        front_every_k_steps=5,
+        drying=Drying(p_max=200e3, rate=1e10, record_at=(0.0, 10e3, 30e3)),
+        front=Front(update="every_k_steps", every_k_steps=5),
+        relaxation=Relaxation(max_steps=1500),
+        output=Output(threads=threads),
     )
     run = scene.run(progress=False)
     curve = np.column_stack(

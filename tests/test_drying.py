@@ -17,16 +17,15 @@ from drysusp import io, kPa, mm, um
 GAMMA = 0.07275
 
 
-def small_scene(seed=3, **options):
+def small_scene(seed=3, threads=None, **groups):
     spec = ds.Specimen.generate(0.15 * mm, 0.08 * mm, "4-32", 0.45, 15 * um, seed)
     defaults = dict(
-        p_max=60 * kPa,
-        record_at=[0, 10 * kPa, 30 * kPa],
-        front_update="every_k_steps",
-        front_every_k_steps=4,
-        relax_max_steps=20_000,
+        drying=ds.Drying(p_max=60 * kPa, record_at=[0, 10 * kPa, 30 * kPa]),
+        front=ds.Front(update="every_k_steps", every_k_steps=4),
+        relaxation=ds.Relaxation(max_steps=20_000),
+        output=ds.Output(threads=threads),
     )
-    defaults.update(options)
+    defaults.update(groups)
     return ds.Scene.drying(spec, ds.materials.fly_ash(), **defaults)
 
 
@@ -53,10 +52,9 @@ def run_row(gap):
     scene = ds.Scene.drying(
         row_of_particles(gap),
         ds.materials.fly_ash(),
-        p_max=100 * kPa,
-        record_at=[0],
-        front_update="every_step",
-        relax_max_steps=1,
+        drying=ds.Drying(p_max=100 * kPa, record_at=[0]),
+        front=ds.Front(update="every_step"),
+        relaxation=ds.Relaxation(max_steps=1),
     )
     return scene.run(progress=False)
 
@@ -142,8 +140,10 @@ def test_metadata_names_every_parameter(small_run):
         assert key in md["specimen"]
     for key in ("density_water", "surface_tension", "f_p", "equilibrium_distance", "cutoff"):
         assert key in md["material"]
-    for key in ("p_max", "rate", "beta", "damping", "front_update", "relax_beta", "relax_damping"):
-        assert key in md["scene"]
+    for key in ("drying.p_max", "drying.rate", "explicit.beta", "explicit.damping", "front.update"):
+        table, field = key.split(".")
+        assert field in md["scene"][table], key
+    assert {"beta", "damping"} <= set(md["scene"]["relaxation"])
     assert md["drysusp_version"] == ds.__version__
     assert md["wall_time_s"] > 0
 
@@ -219,8 +219,12 @@ def _relaxed(scene):
 
 def test_relax_beta_halves_the_relaxation_and_lands_on_the_same_packing():
     spec = small_scene().specimen
-    fine, fine_positions = _relaxed(small_scene(relax_beta=0.1))
-    coarse, coarse_positions = _relaxed(small_scene(relax_beta=0.2))
+    fine, fine_positions = _relaxed(
+        small_scene(relaxation=ds.Relaxation(max_steps=20_000, beta=0.1))
+    )
+    coarse, coarse_positions = _relaxed(
+        small_scene(relaxation=ds.Relaxation(max_steps=20_000, beta=0.2))
+    )
     assert fine["outcome"] == coarse["outcome"] == "converged"
     assert coarse["steps"] < 0.6 * fine["steps"]
     moved = np.linalg.norm(fine_positions - spec.positions, axis=1).max()
@@ -231,8 +235,13 @@ def test_relax_beta_halves_the_relaxation_and_lands_on_the_same_packing():
 
 def test_the_drying_skin_changes_the_work_not_the_curve():
     cutoff = ds.materials.fly_ash().cutoff
-    thin = small_scene(p_max=30 * kPa, skin=0.25 * cutoff).run(progress=False)
-    default = small_scene(p_max=30 * kPa).run(progress=False)  # 0.5 x cutoff while drying
+    thin = small_scene(
+        drying=ds.Drying(p_max=30 * kPa, record_at=[0, 10 * kPa, 30 * kPa]),
+        solver=ds.Explicit(skin=0.25 * cutoff),
+    ).run(progress=False)
+    default = small_scene(drying=ds.Drying(p_max=30 * kPa, record_at=[0, 10 * kPa, 30 * kPa])).run(
+        progress=False
+    )  # 0.5 x cutoff while drying
     assert thin.curve.water_loss.tobytes() == default.curve.water_loss.tobytes()
     assert thin.curve.pressure.tobytes() == default.curve.pressure.tobytes()
     assert (
@@ -244,17 +253,18 @@ def test_bad_scene_options_are_rejected_before_any_work():
     spec = ds.Specimen.generate(0.1 * mm, 0.06 * mm, "4-32", 0.4, 10 * um, 1)
     m = ds.materials.fly_ash()
     for kwargs, message in [
-        (dict(p_max=-1.0), "p_max"),
-        (dict(rate=0.0), "rate"),
-        (dict(front_update="sometimes"), "front_update"),
-        (dict(beta=1.5), "beta"),
-        (dict(damping=-1.0), "damping"),
-        (dict(capillary_forces="some"), "forces"),
-        (dict(record_at=[-1.0]), "record_at"),
-        (dict(threads=0), "threads"),
-        (dict(relax_beta=0.0), "relax_beta"),
-        (dict(relax_beta=1.5), "relax_beta"),
-        (dict(relax_damping=-1.0), "relax_damping"),
+        (dict(drying={"p_max": -1.0}), "drying.p_max"),
+        (dict(drying={"rate": 0.0}), "drying.rate"),
+        (dict(front={"update": "sometimes"}), "front.update"),
+        (dict(solver=ds.Explicit), "solver.scheme"),
+        (dict(solver="semi-implicit"), "solver.scheme"),
+        (dict(drying={"record_at": [-1.0]}), "drying.record_at"),
+        (dict(output={"threads": -1}), "output.threads"),
+        (dict(relaxation={"beta": 0.0}), "relaxation.beta"),
+        (dict(relaxation={"beta": 1.5}), "relaxation.beta"),
+        (dict(relaxation={"damping": -1.0}), "relaxation.damping"),
+        (dict(front={"capillary_forces": "some"}), "front.capillary_forces"),
+        (dict(front=3), "front: expected a drysusp.Front"),
     ]:
         with pytest.raises(ValueError, match=message):
             ds.Scene.drying(spec, m, **kwargs)
@@ -273,7 +283,7 @@ def test_cli_run_with_a_scene_file_and_show(tmp_path):
     scene.write_text(
         "[specimen]\nwidth_m = 0.12e-3\nheight_m = 0.07e-3\ncontent = 0.45\nfilm_m = 12e-6\nseed = 2\n"
         "[relaxation]\nmax_steps = 20000\n"
-        '[drying]\np_max_Pa = 40e3\nrecord_at_Pa = [0.0, 20e3]\nfront_update = "every_k_steps"\n'
+        '[drying]\np_max_Pa = 40e3\nrecord_at_Pa = [0.0, 20e3]\n[front]\nupdate = "every_k_steps"\n'
     )
     out = tmp_path / "out"
     done = _cli("run", str(scene), "--out", str(out), "--no-progress", timeout=600)
@@ -302,7 +312,7 @@ def test_a_killed_run_leaves_a_readable_partial_record(tmp_path):
     # The quick scene with a front every step (~4 s; the plain quick run takes ~1 s, too short
     # to be interrupted reliably after its first curve rows).
     scene = tmp_path / "slow_quick.toml"
-    scene.write_text('[drying]\nfront_update = "every_step"\n')
+    scene.write_text('[front]\nupdate = "every_step"\n')
     out = tmp_path / "out"
     # Ctrl-C as from a terminal: the child gets the default SIGINT disposition even where this
     # test runs in a background job (whose SIGINT a non-interactive shell sets to ignored).

@@ -249,7 +249,7 @@ def test_a_failing_member_is_reported_and_the_others_finish(
     result = drysusp.ensemble(
         scene_file,
         seeds="1",
-        grid=["solver.beta=0.1,1.0"],
+        grid=["explicit.beta=0.1,1.0"],
         out=tmp_path / "fail",
         scheduler=cluster.scheduler_address,
         progress=True,
@@ -259,12 +259,12 @@ def test_a_failing_member_is_reported_and_the_others_finish(
     assert any("p1-s1 failed in" in line and "SimulationError" in line for line in progress)
     assert "2/2 done, 1 failed, 0 running, 0 waiting" in progress[-1] and "s left" in progress[-1]
     good, bad = result.rows
-    assert good["id"] == "p0-s1" and good["solver.beta"] == 0.1 and good["status"] == "finished"
-    assert bad["id"] == "p1-s1" and bad["solver.beta"] == 1.0 and bad["status"] == "failed"
+    assert good["id"] == "p0-s1" and good["explicit.beta"] == 0.1 and good["status"] == "finished"
+    assert bad["id"] == "p1-s1" and bad["explicit.beta"] == 1.0 and bad["status"] == "failed"
     assert bad["message"].startswith("SimulationError: ") and "time step" in bad["message"]
     assert result.summary["counts"]["failed"] == 1 and result.summary["counts"]["finished"] == 1
     reference = {k: v for k, v in two_workers.rows[0].items() if k != "wall_time_s"}
-    assert {k: v for k, v in good.items() if k not in ("wall_time_s", "solver.beta")} == reference
+    assert {k: v for k, v in good.items() if k not in ("wall_time_s", "explicit.beta")} == reference
     stats = [s for s in result.statistics if s["point"] == 1]
     assert all(s["failed"] == 1 and s["n"] == 0 and math.isnan(s["median"]) for s in stats)
     # The failed member's partial record is a results directory too, marked failed.
@@ -319,9 +319,10 @@ def test_grid_values_are_typed_and_checked_by_the_scene_schema():
         "material.mapping": ["scale", "shift"],
         "drying.rate_Pa_per_s": [1e8, 2e8],
     }
-    assert ens.parse_grid(
-        {"solver.gravity": ["true", False], "drying.front_every_k_steps": ["5"]}
-    ) == {"solver.gravity": [True, False], "drying.front_every_k_steps": [5]}
+    assert ens.parse_grid({"effects.gravity": ["true", False], "front.every_k_steps": ["5"]}) == {
+        "effects.gravity": [True, False],
+        "front.every_k_steps": [5],
+    }
     cases = [
         (["nosuch.key=1"], "grid nosuch.key: unknown table"),
         (["drying.rate=1"], "grid drying.rate: unknown key of \\[drying\\]"),
@@ -330,10 +331,10 @@ def test_grid_values_are_typed_and_checked_by_the_scene_schema():
             "grid drying.rate_Pa_per_s: 'fast' is not a number \\(Pa/s\\)",
         ),
         (["specimen.seed=1,2"], "grid specimen.seed: not a grid key"),
-        (["solver.threads=1"], "grid solver.threads: not a grid key"),
+        (["output.threads=1"], "grid output.threads: not a grid key"),
         (["drying.record_at_Pa=1"], "list-valued"),
         (["material.mapping"], "expected key=v1,v2"),
-        (["solver.beta="], "grid solver.beta: no values"),
+        (["explicit.beta="], "grid explicit.beta: no values"),
     ]
     for grid, match in cases:
         with pytest.raises(ens.EnsembleError, match=match):
@@ -341,8 +342,8 @@ def test_grid_values_are_typed_and_checked_by_the_scene_schema():
     config = ens._base_config(None, quick=True)
     for grid, match in (
         (["material.mapping=scale,sideways"], "material.mapping: must be one of"),
-        (["solver.beta=0.1,2"], "solver.beta: must lie in"),
-        (["drying.capillary_forces=full,none"], "drying.capillary_forces: must be one of"),
+        (["explicit.beta=0.1,2"], "explicit.beta: must lie in"),
+        (["front.capillary_forces=full,none"], "front.capillary_forces: must be one of"),
     ):
         with pytest.raises(ens.EnsembleError, match=match):
             ens.plan_members(config, [1], ens.parse_grid(grid))

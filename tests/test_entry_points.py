@@ -13,7 +13,10 @@ from drysusp import cli, kPa
 def _unrelaxed_scene():
     spec = ds.Specimen.generate(0.2e-3, 0.1e-3, "4-32", 0.5, 25e-6, 1)
     return ds.Scene.drying(
-        spec, ds.materials.fly_ash(), p_max=10 * kPa, record_at=[0], relax_max_steps=300
+        spec,
+        ds.materials.fly_ash(),
+        drying=ds.Drying(p_max=10 * kPa, record_at=[0]),
+        relaxation=ds.Relaxation(max_steps=300),
     )
 
 
@@ -33,9 +36,9 @@ def test_an_unconverged_relaxation_warns_and_heads_the_summary():
 
 def test_a_converged_run_has_no_warning_line():
     spec = ds.Specimen.generate(0.2e-3, 0.1e-3, "4-32", 0.5, 25e-6, 1)
-    run = ds.Scene.drying(spec, ds.materials.fly_ash(), p_max=10 * kPa, record_at=[0]).run(
-        progress=False
-    )
+    run = ds.Scene.drying(
+        spec, ds.materials.fly_ash(), drying=ds.Drying(p_max=10 * kPa, record_at=[0])
+    ).run(progress=False)
     assert run.metadata["relaxation"]["outcome"] == "converged"
     lines = cli.summary(run).splitlines()
     assert lines[0].startswith("ended: reached p_max")

@@ -31,11 +31,8 @@ def evaporation_run(quick):
     return ds.Scene.drying(
         spec,
         material,
-        p_max=100 * kPa,
-        record_at=[0],
-        control="evaporation",
-        evaporation_rate=RATE,
-        time_acceleration=ACCELERATION,
+        drying=ds.Drying(p_max=100 * kPa, record_at=[0], control="evaporation"),
+        evaporation=ds.Evaporation(rate=RATE, time_acceleration=ACCELERATION),
     ).run(progress=False)
 
 
@@ -60,7 +57,7 @@ def test_the_pressure_falls_where_air_enters_a_pore(evaporation_run):
     assert events.jumps, "no deficit jump: the check proves nothing"
     assert np.any(np.diff(c.pressure) < 0)
     assert events.air_entry is not None
-    assert evaporation_run.metadata["scene"]["control"] == "evaporation"
+    assert evaporation_run.metadata["scene"]["drying"]["control"] == "evaporation"
 
 
 def test_controlled_curing_keeps_the_pressure_below_the_entry_value(quick, evaporation_run):
@@ -70,13 +67,9 @@ def test_controlled_curing_keeps_the_pressure_below_the_entry_value(quick, evapo
     run = ds.Scene.drying(
         spec,
         material,
-        p_max=100 * kPa,
-        record_at=[0],
-        control="evaporation",
-        evaporation_rate=RATE,
-        time_acceleration=ACCELERATION,
+        drying=ds.Drying(p_max=100 * kPa, record_at=[0], control="evaporation", time_max=400.0),
+        evaporation=ds.Evaporation(rate=RATE, time_acceleration=ACCELERATION),
         curing={"threshold": threshold, "rewet_to": target},
-        time_max=400.0,
     ).run(progress=False)
     rewets = run.events.rewets
     assert len(rewets) >= 2
@@ -99,16 +92,25 @@ def test_controlled_curing_keeps_the_pressure_below_the_entry_value(quick, evapo
 @pytest.mark.parametrize(
     "kwargs, name",
     [
-        (dict(control="wind"), "control"),
-        (dict(control="evaporation", evaporation_rate=0.0), "evaporation_rate"),
-        (dict(control="evaporation", time_acceleration=-1.0), "time_acceleration"),
-        (dict(curing={"threshold": 4e4, "rewet_to": 2e4}, time_max=10.0), "curing"),
-        (dict(control="evaporation", curing={"threshold": 4e4, "rewet_to": 2e4}), "time_max"),
+        (dict(drying={"control": "wind"}), "drying.control"),
         (
-            dict(control="evaporation", curing={"threshold": 4e4, "rewet_to": 5e4}, time_max=10.0),
+            dict(drying={"control": "evaporation"}, evaporation={"rate": 0.0}),
+            "evaporation.rate",
+        ),
+        (
+            dict(drying={"control": "evaporation"}, evaporation={"time_acceleration": -1.0}),
+            "evaporation.time_acceleration",
+        ),
+        (dict(curing=ds.Curing(), drying={"time_max": 10.0}), "curing"),
+        (dict(drying={"control": "evaporation"}, curing=ds.Curing()), "drying.time_max"),
+        (
+            dict(
+                drying={"control": "evaporation", "time_max": 10.0},
+                curing=ds.Curing(threshold=4e4, rewet_to=5e4),
+            ),
             "curing.rewet_to",
         ),
-        (dict(control="evaporation", curing={"threshold": 4e4}, time_max=10.0), "curing"),
+        (dict(curing={"no_such_field": 1.0}), "curing.no_such_field"),
     ],
 )
 def test_bad_programme_options_name_the_parameter(quick, kwargs, name):
@@ -121,8 +123,9 @@ def test_the_curing_scene_file_reads():
     path = pathlib.Path(__file__).resolve().parents[1] / "benches" / "curing.toml"
     scene = ds.Scene.from_file(str(path))
     o = scene.options
-    assert o["control"] == "evaporation" and o["curing"]["rewet_to"] < o["curing"]["threshold"]
-    assert o["time_max"] > 0
+    assert o["drying"]["control"] == "evaporation"
+    assert o["curing"]["rewet_to"] < o["curing"]["threshold"]
+    assert o["drying"]["time_max"] > 0
 
 
 def test_water_loss_at_a_pressure_is_read_where_the_pressure_first_reaches_it():
@@ -148,11 +151,13 @@ def test_the_default_time_scale_gives_evaporation_the_ramps_cost():
     runs = {}
     for control in ("pressure", "evaporation"):
         scene = ds.Scene.drying(
-            spec, ds.materials.fly_ash(), p_max=45e3, record_at=[0], control=control
+            spec,
+            ds.materials.fly_ash(),
+            drying=ds.Drying(p_max=45e3, record_at=[0], control=control),
         )
         runs[control] = scene.run(progress=False)
     ramp, evap = runs["pressure"], runs["evaporation"]
-    assert evap.metadata["scene"]["time_acceleration"] == "auto"
+    assert evap.metadata["scene"]["evaporation"]["time_acceleration"] == "auto"
     used = evap.metadata["scene"]["time_acceleration_used"]
     assert used == ds._core.time_acceleration(
         None,
@@ -160,7 +165,7 @@ def test_the_default_time_scale_gives_evaporation_the_ramps_cost():
         spec.height,
         spec.film,
         1000.0,
-        evap.metadata["scene"]["evaporation_rate"],
+        evap.metadata["scene"]["evaporation"]["rate"],
         1e8,
     )
     assert ramp.metadata["scene"]["time_acceleration_used"] == 1.0
@@ -176,16 +181,24 @@ def test_the_default_time_scale_gives_evaporation_the_ramps_cost():
     assert abs(loss[1] / loss[0] - 1) < 0.02, loss
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        ds.Scene.drying(spec, ds.materials.fly_ash(), control="evaporation", time_acceleration=1.0)
+        ds.Scene.drying(
+            spec,
+            ds.materials.fly_ash(),
+            drying=ds.Drying(control="evaporation"),
+            evaporation=ds.Evaporation(time_acceleration=1.0),
+        )
     assert any("time_acceleration" in str(w.message) and "auto" in str(w.message) for w in caught)
     with pytest.raises(ValueError, match="time_acceleration"):
         ds.Scene.drying(
-            spec, ds.materials.fly_ash(), control="evaporation", time_acceleration="fast"
+            spec,
+            ds.materials.fly_ash(),
+            drying=ds.Drying(control="evaporation"),
+            evaporation=ds.Evaporation(time_acceleration="fast"),
         )
     config = scenefile.parse('[drying]\ncontrol = "evaporation"\ntime_acceleration = "auto"\n')
-    assert config["drying"]["time_acceleration"] == "auto"
+    assert config["evaporation"]["time_acceleration"] == "auto"
     assert (
-        scenefile.parse("[drying]\ntime_acceleration = 2.0e5\n")["drying"]["time_acceleration"]
+        scenefile.parse("[drying]\ntime_acceleration = 2.0e5\n")["evaporation"]["time_acceleration"]
         == 2e5
     )
     with pytest.raises(scenefile.SceneError, match="time_acceleration"):
@@ -220,7 +233,10 @@ def test_relative_curing_thresholds_are_checked():
     ):
         with pytest.raises(ValueError, match=name):
             ds.Scene.drying(
-                spec, ds.materials.fly_ash(), control="evaporation", curing=curing, time_max=10.0
+                spec,
+                ds.materials.fly_ash(),
+                drying=ds.Drying(control="evaporation", time_max=10.0),
+                curing=curing,
             )
     config = scenefile.parse("[curing]\nenabled = true\nthreshold_of_entry = 0.7\n")
     scene = ds.Scene.from_config(

@@ -44,9 +44,7 @@ def _scene(mu, **options):
     return ds.Scene.drying(
         spec,
         ds.materials.fly_ash(friction=mu),
-        p_max=40 * kPa,
-        rate=1e6 * kPa,
-        record_at=[0, 30 * kPa],
+        drying=ds.Drying(p_max=40 * kPa, rate=1e6 * kPa, record_at=[0, 30 * kPa]),
         **options,
     )
 
@@ -93,8 +91,8 @@ def test_the_implicit_scheme_refuses_friction():
 
 def test_reproduce_vary_sets_a_value_in_every_case_and_names_bad_keys():
     assert reproduce.parse_vary(["material.friction=0.3"]) == {"material.friction": 0.3}
-    assert reproduce.parse_vary({"drying.capillary_forces": "full"}) == {
-        "drying.capillary_forces": "full"
+    assert reproduce.parse_vary({"front.capillary_forces": "full"}) == {
+        "front.capillary_forces": "full"
     }
     for bad in (["material.friction=0.1,0.2"], ["material.grip=1"], ["friction=1"]):
         with pytest.raises(reproduce.ReproduceError, match="vary"):

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import drysusp
-from drysusp import Scene, Simulation, Specimen
+from drysusp import Drying, Effects, Front, Relaxation, Scene, Simulation, Specimen
 
 GAMMA = 0.07275
 RHO_W = 1000.0
@@ -140,13 +140,9 @@ def test_first_increments_drain_the_film_by_the_analytic_meniscus(
     run = Scene.drying(
         small_specimen,
         fly_ash,
-        p_max=p_max,
-        rate=rate,
-        record_at=(0.0,),
-        relax_max_steps=2000,
-        front_update="every_k_steps",
-        front_every_k_steps=10,
-        curve_every=20.0,
+        drying=Drying(p_max=p_max, rate=rate, record_at=(0.0,), curve_every=20.0),
+        front=Front(update="every_k_steps", every_k_steps=10),
+        relaxation=Relaxation(max_steps=2000),
     ).run(progress=False)
     c = run.curve
     start = run.snapshots[0]
@@ -178,7 +174,10 @@ def test_fast_ramp_runs_to_the_end_event(
 ) -> None:
     """Case 5, fastest ramp (1e7 kPa/s): the run stays finite and ends when air reaches the bottom."""
     run = Scene.drying(
-        small_specimen, fly_ash, p_max=500e3, rate=1e10, record_at=(0.0,), relax_max_steps=2000
+        small_specimen,
+        fly_ash,
+        drying=Drying(p_max=500e3, rate=1e10, record_at=(0.0,)),
+        relaxation=Relaxation(max_steps=2000),
     ).run(progress=False)
     assert run.events.end["reason"] == "air_reached_bottom"
     assert np.all(np.isfinite(run.curve.water_loss))
@@ -194,12 +193,9 @@ def test_pressure_far_past_the_end_stops_cleanly_at_the_end_event(
     run = Scene.drying(
         small_specimen,
         fly_ash,
-        p_max=500e3,
-        rate=1e9,
-        record_at=(0.0,),
-        relax_max_steps=2000,
-        front_update="every_k_steps",
-        front_every_k_steps=5,
+        drying=Drying(p_max=500e3, rate=1e9, record_at=(0.0,)),
+        front=Front(update="every_k_steps", every_k_steps=5),
+        relaxation=Relaxation(max_steps=2000),
     ).run(progress=False)
     end = run.events.end
     assert end["reason"] == "air_reached_bottom"
@@ -221,13 +217,10 @@ def test_particle_almost_as_wide_as_the_specimen_lets_air_in_at_4_gamma_over_the
     run = Scene.drying(
         s,
         fly_ash,
-        p_max=400e3,
-        rate=1e8,
-        record_at=(0.0,),
-        relax_max_steps=1000,
-        front_update="every_step",
-        # The built case: without its weight the particle stays where the snapshot shows it.
-        gravity=False,
+        drying=Drying(p_max=400e3, rate=1e8, record_at=(0.0,)),
+        front=Front(update="every_step"),
+        relaxation=Relaxation(max_steps=1000),
+        effects=Effects(gravity=False),
     ).run(progress=False)
     assert run.events.end["reason"] == "air_reached_bottom"
     entry = run.events.entries[0]
@@ -250,7 +243,10 @@ def test_one_and_two_small_particles_end_when_the_meniscus_fits_the_mold(
     positions = [[30e-6, 10e-6], [60e-6, 10e-6]][:n]
     s = Specimen.from_arrays(positions, [8e-6] * n, width, height)
     run = Scene.drying(
-        s, fly_ash, p_max=300e3, rate=1e9, record_at=(0.0,), relax_max_steps=1000
+        s,
+        fly_ash,
+        drying=Drying(p_max=300e3, rate=1e9, record_at=(0.0,)),
+        relaxation=Relaxation(max_steps=1000),
     ).run(progress=False)
     assert run.events.end["reason"] == "air_reached_bottom"
     assert run.events.entries[0]["pressure"] == pytest.approx(4 * GAMMA / width, rel=1e-9)
@@ -270,7 +266,10 @@ def test_particles_touching_faces_and_corners(fly_ash: drysusp.Material) -> None
     p = sim.positions
     assert np.all(p[:, 0] - r > 0) and np.all(p[:, 0] + r < width) and np.all(p[:, 1] - r > 0)
     run = Scene.drying(
-        s, fly_ash, p_max=300e3, rate=1e9, record_at=(0.0,), relax_max_steps=1000
+        s,
+        fly_ash,
+        drying=Drying(p_max=300e3, rate=1e9, record_at=(0.0,)),
+        relaxation=Relaxation(max_steps=1000),
     ).run(progress=False)
     assert run.events.end["reason"] == "air_reached_bottom"
     assert np.all(np.isfinite(run.curve.water_loss))

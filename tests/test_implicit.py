@@ -11,17 +11,19 @@ from drysusp import kPa, mm, scenefile, um
 from drysusp.results import load
 
 
-def tiny_scene(**options):
+def tiny_scene(drying=None, relaxation=None, **groups):
     spec = ds.Specimen.generate(0.15 * mm, 0.08 * mm, "4-32", 0.45, 15 * um, 3)
-    defaults = dict(p_max=60 * kPa, record_at=[0, 10 * kPa], relax_max_steps=20_000)
-    defaults.update(options)
-    return ds.Scene.drying(spec, ds.materials.fly_ash(), **defaults)
+    drying = {"p_max": 60 * kPa, "record_at": [0, 10 * kPa], **(drying or {})}
+    relaxation = {"max_steps": 20_000, **(relaxation or {})}
+    return ds.Scene.drying(
+        spec, ds.materials.fly_ash(), drying=drying, relaxation=relaxation, **groups
+    )
 
 
 def test_fire_relaxation_converges_in_fewer_steps_than_the_damped_dynamics():
     reports = {}
     for method in ("damped", "fire"):
-        core = tiny_scene(relax_method=method)._core_run()
+        core = tiny_scene(relaxation={"method": method})._core_run()
         reports[method] = core.relax(20_000, 1e-9, 1e-3, "initial", method)
         assert reports[method]["outcome"] == "converged", reports[method]
         assert reports[method]["method"] == method
@@ -29,16 +31,16 @@ def test_fire_relaxation_converges_in_fewer_steps_than_the_damped_dynamics():
 
 
 def test_bad_solver_options_name_the_parameter():
-    with pytest.raises(ValueError, match="solver"):
+    with pytest.raises(ValueError, match="solver.scheme"):
         tiny_scene(solver="newton")
-    with pytest.raises(ValueError, match="relax_method"):
-        tiny_scene(relax_method="verlet")
-    with pytest.raises(ValueError, match="implicit_stiffness"):
-        tiny_scene(solver="implicit", implicit_stiffness="chord")
-    with pytest.raises(ValueError, match="implicit_increment"):
-        tiny_scene(solver="implicit", implicit_increment=-1.0)
-    with pytest.raises(ValueError, match="implicit_min_increment"):
-        tiny_scene(solver="implicit", implicit_increment=100.0, implicit_min_increment=200.0)
+    with pytest.raises(ValueError, match="relaxation.method"):
+        tiny_scene(relaxation={"method": "verlet"})
+    with pytest.raises(ValueError, match="implicit.stiffness"):
+        tiny_scene(solver=ds.Implicit(stiffness="chord"))
+    with pytest.raises(ValueError, match="implicit.increment"):
+        tiny_scene(solver=ds.Implicit(increment=-1.0))
+    with pytest.raises(ValueError, match="implicit.min_increment: must not exceed"):
+        tiny_scene(solver=ds.Implicit(increment=100.0, min_increment=200.0))
 
 
 def test_scene_files_take_the_scheme_and_the_implicit_table():
@@ -49,10 +51,9 @@ def test_scene_files_take_the_scheme_and_the_implicit_table():
     assert cfg["solver"]["scheme"] == "implicit" and cfg["relaxation"]["method"] == "fire"
     assert cfg["implicit"]["increment_Pa"] == 250.0 and cfg["implicit"]["linear_solver"] == "cg"
     scene = ds.Scene.from_config(cfg)
-    assert (
-        scene.options["solver"] == "implicit" and scene.options["implicit_stiffness"] == "tangent"
-    )
-    assert scene.options["relax_method"] == "fire"
+    assert scene.options["solver"]["scheme"] == "implicit"
+    assert scene.options["implicit"]["stiffness"] == "tangent"
+    assert scene.options["relaxation"]["method"] == "fire"
     with pytest.raises(scenefile.SceneError, match="implicit.stiffness"):
         scenefile.parse('[implicit]\nstiffness = "chord"\n')
     with pytest.raises(scenefile.SceneError, match="solver.scheme"):
@@ -61,13 +62,14 @@ def test_scene_files_take_the_scheme_and_the_implicit_table():
 
 def test_a_step_that_cannot_converge_raises_and_keeps_the_results(tmp_path):
     scene = tiny_scene(
-        solver="implicit",
-        relax_method="fire",
-        implicit_max_iterations=1,
-        implicit_increment=500.0,
-        implicit_min_increment=500.0,
-        implicit_force_tolerance=1e-14,
-        implicit_displacement_floor=0.0,
+        relaxation={"method": "fire"},
+        solver=ds.Implicit(
+            max_iterations=1,
+            increment=500.0,
+            min_increment=500.0,
+            force_tolerance=1e-14,
+            displacement_floor=0.0,
+        ),
     )
     with pytest.raises(
         ds.SimulationError, match=r"capillary pressure 500(\.0)? Pa.*unbalanced force"
@@ -85,9 +87,9 @@ def test_an_implicit_run_is_an_ordinary_run(tmp_path):
     runs = {}
     for solver in ("explicit", "implicit"):
         out = tmp_path / solver
-        runs[solver] = tiny_scene(solver=solver, p_max=1 * kPa, record_at=[0, 500]).run(
-            progress=False, out=str(out)
-        )
+        runs[solver] = tiny_scene(
+            solver=solver, drying={"p_max": 1 * kPa, "record_at": [0, 500]}
+        ).run(progress=False, out=str(out))
     run = runs["implicit"]
     assert run.events.end["reason"] == "p_max" and run.events.end["pressure"] == 1 * kPa
     p = np.asarray(run.curve.pressure)
@@ -114,11 +116,11 @@ def test_the_implicit_scheme_dries_to_the_end_and_meets_the_explicit_curve_above
 
 
 def test_the_fallback_option_names_the_parameter():
-    with pytest.raises(ValueError, match="implicit_fallback"):
-        tiny_scene(solver="implicit", implicit_fallback="newton")
-    with pytest.raises(ValueError, match="implicit_fallback_steps"):
-        tiny_scene(solver="implicit", implicit_fallback_steps=0)
+    with pytest.raises(ValueError, match="implicit.fallback"):
+        tiny_scene(solver=ds.Implicit(fallback="newton"))
+    with pytest.raises(ValueError, match="implicit.fallback_steps"):
+        tiny_scene(solver=ds.Implicit(fallback_steps=0))
     cfg = scenefile.parse('[solver]\nscheme = "implicit"\n[implicit]\nfallback = "none"\n')
-    assert ds.Scene.from_config(cfg).options["implicit_fallback"] == "none"
+    assert ds.Scene.from_config(cfg).options["implicit"]["fallback"] == "none"
     with pytest.raises(scenefile.SceneError, match="implicit.fallback"):
         scenefile.parse('[implicit]\nfallback = "newton"\n')

@@ -36,6 +36,19 @@ def _imports(path: pathlib.Path, package: list[str]) -> set[tuple[str, tuple[str
     return found
 
 
+def _reexported() -> dict[str, str]:
+    """Name -> module of every name the top package re-exports (``from .scene import Scene``)."""
+    names = {}
+    for path, package in [(ROOT / "__init__.py", [])]:
+        for module, imported in _imports(path, package):
+            for name in imported:
+                names[name] = module
+    return names
+
+
+REEXPORTED = _reexported()
+
+
 def _graph() -> dict[str, set[str]]:
     """Module -> the modules it imports. ``from pkg import sub`` is an edge to the submodule
     ``pkg.sub`` (a package's ``__init__`` runs before any of its modules in any case). The top
@@ -51,6 +64,8 @@ def _graph() -> dict[str, set[str]]:
         edges = set()
         for module, names in found:
             subs = {f"{module}.{n}" if module != "drysusp" else n for n in names}
+            if module == "drysusp":  # a name the top package re-exports: its own module
+                subs |= {REEXPORTED[n] for n in names if n in REEXPORTED}
             subs &= imports.keys()
             edges |= subs if subs else {module}
         graph[name] = {e for e in edges if e in imports and e not in (name, "drysusp")}
@@ -115,7 +130,7 @@ def test_no_module_over_600_lines():
 #: from its own package or from a lower layer: the drawing layer takes arrays and rows, the
 #: objects with a ``plot`` method sit above it, the workflows above the single run.
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("units", "io", "observables", "forces", "materials", "simulation", "config"),
+    ("units", "io", "observables", "forces", "materials", "simulation", "options"),
     ("scenefile",),
     ("plot",),
     ("specimen", "front", "plotting", "results"),
@@ -150,5 +165,37 @@ def test_imports_go_only_downward_through_the_layers():
     assert _upward_edges(graph) == []
 
 
+def test_a_name_the_top_package_re_exports_is_an_edge_to_its_module():
+    assert REEXPORTED["Scene"] == "scene" and REEXPORTED["Drying"] == "options"
+
+
 def test_the_layer_check_can_fail():
     assert _upward_edges({"plot": {"results"}, "results": {"plot"}}) == [("plot", "results")]
+
+
+RUST = pathlib.Path(__file__).resolve().parent.parent / "rust"
+
+
+def _rust_graph() -> dict[str, set[str]]:
+    """Top-level module of the Rust core -> the top-level modules its code uses (``crate::x``),
+    comments and the test modules at the end of a file (``#[cfg(test)]``) aside; the binding
+    (``rust/python``) is the layer above all of them."""
+    import re
+
+    graph: dict[str, set[str]] = {}
+    for path in sorted(RUST.rglob("*.rs")):
+        parts = path.relative_to(RUST).parts
+        top = parts[0].removesuffix(".rs")
+        if top in ("lib", "python") or path.stem.endswith("tests") or path.stem == "tests":
+            continue
+        text = path.read_text(encoding="utf-8").split("#[cfg(test)]")[0]
+        code = "\n".join(line.split("//")[0] for line in text.splitlines())
+        used = set(re.findall(r"crate::(\w+)", code)) - {top}
+        graph.setdefault(top, set()).update(used)
+    return {module: edges & set(graph) for module, edges in graph.items()}
+
+
+def test_the_rust_core_has_no_module_cycle():
+    graph = _rust_graph()
+    assert {"material", "forces", "drying", "solver", "front", "scene"} <= graph.keys()
+    assert _cycles(graph) == []

@@ -111,7 +111,9 @@ def test_breach_event_agrees_with_the_curve_column(tmp_path) -> None:
     spec = ds.Specimen.generate(
         width=0.3e-3, height=0.1e-3, psd="4-32", content=0.5, film=25e-6, seed=2
     )
-    scene = ds.Scene.drying(spec, ds.materials.fly_ash(), p_max=60 * kPa, record_at=[0])
+    scene = ds.Scene.drying(
+        spec, ds.materials.fly_ash(), drying=ds.Drying(p_max=60 * kPa, record_at=[0])
+    )
     run = scene.run(progress=False)
     d_max = 2 * spec.radii.max()
     c = run.curve

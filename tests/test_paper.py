@@ -27,10 +27,8 @@ def test_water_loss_at_40_kpa_of_a_0_1_mm_specimen_matches_table_1(seed):
     scene = ds.Scene.drying(
         spec,
         ds.materials.fly_ash(),
-        p_max=41 * kPa,
-        record_at=[0],
-        front_update="every_k_steps",
-        front_every_k_steps=5,
+        drying=ds.Drying(p_max=41 * kPa, record_at=[0]),
+        front=ds.Front(update="every_k_steps", every_k_steps=5),
     )
     run = scene.run(progress=False)
     loss = run.curve.water_loss_at(40 * kPa)

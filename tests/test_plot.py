@@ -80,7 +80,12 @@ def test_figure_level_helpers_return_the_figure():
 
 
 def test_the_former_plotting_module_is_the_plot_module():
-    from drysusp import plotting
+    import importlib
+    import sys
+
+    sys.modules.pop("drysusp.plotting", None)
+    with pytest.warns(DeprecationWarning, match="drysusp.plot"):
+        plotting = importlib.import_module("drysusp.plotting")
 
     assert plotting.draw_arrangement is plot.draw_arrangement
     assert plotting.arrangement is plot.arrangement

@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
 import drysusp
-from drysusp import Scene, Simulation, Specimen
+from drysusp import Drying, Explicit, Scene, Simulation, Specimen
 
 FLY_ASH = drysusp.materials.fly_ash()
 FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -69,7 +69,12 @@ def test_scene_options_are_valid_or_rejected_before_any_work(
         0 < beta <= 1 and 0 <= damping < math.inf and 0 < rate < math.inf and 0 < p_max < math.inf
     )
     try:
-        Scene.drying(specimen, FLY_ASH, beta=beta, damping=damping, rate=rate, p_max=p_max)
+        Scene.drying(
+            specimen,
+            FLY_ASH,
+            drying=Drying(rate=rate, p_max=p_max),
+            solver=Explicit(beta=beta, damping=damping),
+        )
     except ValueError:
         assert not valid
         return

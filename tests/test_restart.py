@@ -152,20 +152,20 @@ def _quick_scene(**changes) -> drysusp.Scene:
 def _relaxing_restart(scene: drysusp.Scene, out: pathlib.Path) -> pathlib.Path:
     """A restart file taken 2000 steps into the relaxation, written by the core directly."""
     core = scene._core_run()
-    o = scene.options
+    r = scene.groups.relaxation
     assert (
         core.relax(
-            o["relax_max_steps"],
-            o["relax_displacement_tolerance"],
-            o["relax_force_tolerance"],
-            o["relax_force_reference"],
-            o["relax_method"],
+            r.max_steps,
+            r.displacement_tolerance,
+            r.force_tolerance,
+            r.force_reference,
+            r.method,
             budget=2000,
         )
         is None
     )
     note = {"rows": 0, "snapshots": 0, "frames": 0, "relaxation": None, "wall_time_s": 0.0}
-    note["options"] = drysusp.scene._physics_options(o)
+    note["options"] = drysusp.scene._physics_options(scene.options)
     out.mkdir(parents=True, exist_ok=True)
     path = out / io.RESTART_FILE
     path.write_bytes(core.checkpoint(json.dumps(note)))
@@ -197,7 +197,7 @@ def test_damaged_missing_or_foreign_restart_files_are_named(tmp_path):
         _quick_scene(**{"specimen.seed": 2}).run(progress=False, out=str(path.parent), resume=True)
     assert str(path) in str(info.value)
     # Settings the core does not see (the relaxation's tolerances) are checked by the note.
-    with pytest.raises(io.ResultsError, match="relax_force_tolerance"):
+    with pytest.raises(io.ResultsError, match="relaxation.force_tolerance"):
         _quick_scene(**{"relaxation.force_tolerance": 2e-3}).run(
             progress=False, out=str(path.parent), resume=True
         )
@@ -220,7 +220,9 @@ def test_checkpoint_options_are_checked():
         scenefile.validate({"output": {"checkpoint_every_steps": 1.5}})
     with pytest.raises(ValueError, match="movie_every"):
         drysusp.Scene.drying(
-            _quick_scene().specimen, drysusp.Material.preset("fly_ash"), movie_every_pa=-5.0
+            _quick_scene().specimen,
+            drysusp.Material.preset("fly_ash"),
+            output=drysusp.Output(movie_every=-5.0),
         )
 
 
@@ -275,13 +277,9 @@ def test_evaporation_control_and_a_rewetting_in_progress_are_restored():
     scene = drysusp.Scene.drying(
         base.specimen,
         base.material,
-        p_max=100e3,
-        record_at=[0],
-        control="evaporation",
-        evaporation_rate=0.5 / 3600.0,
-        time_acceleration=1e6,
+        drying=drysusp.Drying(p_max=100e3, record_at=[0], control="evaporation", time_max=100.0),
+        evaporation=drysusp.Evaporation(rate=0.5 / 3600.0, time_acceleration=1e6),
         curing={"threshold": 200.0, "rewet_to": 100.0},
-        time_max=100.0,
     )
     a = scene._core_run()
     a.relax(*scene._relax_arguments())

@@ -18,8 +18,8 @@ def test_default_scene_is_the_papers_fig4_case():
     )
     assert scene["material"]["preset"] == "fly_ash"
     assert scene["drying"]["rate_Pa_per_s"] == pytest.approx(1e8)  # 1e5 kPa/s
-    assert scene["solver"]["beta"] == 0.1
-    assert scene["solver"]["damping_per_s"] == 1e5
+    assert scene["explicit"]["beta"] == 0.1
+    assert scene["explicit"]["damping_per_s"] == 1e5
 
 
 def test_quick_scene_is_smaller():
@@ -65,13 +65,13 @@ def test_the_force_evaluation_is_a_material_key_and_reaches_the_material():
         ("[specimen]\nseed = 1.5\n", "specimen.seed: expected an integer"),
         ('[specimen]\npsd = "1-2"\n', "specimen.psd: must be one of"),
         ("[specimen]\nfilm_m = 0.3e-3\n", "specimen.film_m: must be below"),
-        ("[solver]\nbeta = 1.5\n", r"solver.beta: must lie in \(0, 1\]"),
-        ("[solver]\ndamping_per_s = -1.0\n", "solver.damping_per_s: must be >= 0"),
-        ("[solver]\ngravity = 1\n", "solver.gravity: expected true or false"),
+        ("[explicit]\nbeta = 1.5\n", r"explicit.beta: must lie in \(0, 1\]"),
+        ("[explicit]\ndamping_per_s = -1.0\n", "explicit.damping_per_s: must be >= 0"),
+        ("[effects]\ngravity = 1\n", "effects.gravity: expected true or false"),
         ("[drying]\nrate_Pa_per_s = 0.0\n", "drying.rate_Pa_per_s: must be > 0"),
         ("[drying]\np_max_Pa = -5.0\n", "drying.p_max_Pa: must be > 0"),
         ('[drying]\nrecord_at_Pa = ["a"]\n', "drying.record_at_Pa: expected a list"),
-        ('[drying]\nfront_update = "sometimes"\n', "drying.front_update: must be one of"),
+        ('[front]\nupdate = "sometimes"\n', "front.update: must be one of"),
         ('[material]\nzeta = "high"\n', "material.zeta: expected a number"),
         ("[material]\nviscosity = 1.0\n", "material.viscosity: unknown key"),
         ("[specimen\n", "not valid TOML"),
@@ -108,8 +108,10 @@ content = 0.4
 min_gap_m = 0.5e-6
 [drying]
 control = "evaporation"
-time_acceleration = 5e5
 time_max_s = 100.0
+[evaporation]
+time_acceleration = 5e5
+[front]
 capillary_forces = "full"
 [curing]
 enabled = true
@@ -119,7 +121,12 @@ rewet_to_Pa = 15e3
     scene = ds.Scene.from_config(scenefile.parse(text))
     assert scene.specimen.parameters["min_gap"] == 0.5e-6
     o = scene.options
-    assert (o["control"], o["time_acceleration"], o["time_max"], o["capillary_forces"]) == (
+    assert (
+        o["drying"]["control"],
+        o["evaporation"]["time_acceleration"],
+        o["drying"]["time_max"],
+        o["front"]["capillary_forces"],
+    ) == (
         "evaporation",
         5e5,
         100.0,
@@ -131,7 +138,7 @@ rewet_to_Pa = 15e3
         "rewet_rate": 1e-4,
         "relative_to_entry": False,
     }
-    assert scenefile.default()["drying"]["capillary_forces"] == "balanced"
+    assert scenefile.default()["front"]["capillary_forces"] == "balanced"
     with pytest.raises(scenefile.SceneError, match="drying.control"):
         scenefile.parse('[drying]\ncontrol = "wind"\n')
 
@@ -144,5 +151,5 @@ def test_to_toml_writes_every_key_and_reads_back_the_same_scene():
     edited = scenefile.default(quick=True)
     edited["material"]["zeta"] = 0.03
     edited["curing"].update(enabled=True, threshold_of_entry=0.8)
-    edited["drying"]["time_acceleration"] = 2.5e4
+    edited["evaporation"]["time_acceleration"] = 2.5e4
     assert scenefile.parse(scenefile.to_toml(edited)) == edited

@@ -31,9 +31,9 @@ def run(out):
     scene = ds.Scene.drying(
         spec,
         ds.materials.fly_ash(),
-        p_max=100 * kPa,
-        rate=1e6 * kPa,
-        record_at=[0, 30e3, 50e3, 60e3, 80e3, 100e3],
+        drying=ds.Drying(
+            p_max=100 * kPa, rate=1e6 * kPa, record_at=[0, 30e3, 50e3, 60e3, 80e3, 100e3]
+        ),
     )
     return scene.run(out=out, progress=False)
 

@@ -18,6 +18,7 @@ matplotlib.use("Agg")
 import numpy as np
 import pytest
 
+import drysusp as ds
 from drysusp import study
 
 
@@ -110,13 +111,13 @@ def test_compare_without_air_entry_gives_nan_not_a_number_pretending():
 @pytest.mark.parametrize(
     "text, expected",
     [
-        ("every_step", {"front_update": "every_step"}),
-        ("every_k_steps:25", {"front_update": "every_k_steps", "front_every_k_steps": 25}),
-        ("displacement:1e-7", {"front_update": "displacement", "front_displacement": 1e-7}),
+        ("every_step", {"update": "every_step"}),
+        ("every_k_steps:25", {"update": "every_k_steps", "every_k_steps": 25}),
+        ("displacement:1e-7", {"update": "displacement", "displacement": 1e-7}),
     ],
 )
 def test_front_policy_strings(text, expected):
-    assert study.front_policy(text) == expected
+    assert study.front_policy(text) == ds.Front(**expected)
 
 
 @pytest.mark.parametrize(
@@ -136,13 +137,10 @@ def test_front_policy_rejects_bad_strings_naming_the_parameter(text):
 
 
 def test_scheme_strings_become_the_implicit_options():
-    assert study.scheme_options("explicit") == {"solver": "explicit"}
-    assert study.scheme_options("implicit:force_tolerance=1e-2, increment=2000,adaptive=false") == {
-        "solver": "implicit",
-        "implicit_force_tolerance": 1e-2,
-        "implicit_increment": 2000.0,
-        "implicit_adaptive": False,
-    }
+    assert study.scheme_options("explicit") == ds.Explicit()
+    assert study.scheme_options(
+        "implicit:force_tolerance=1e-2, increment=2000,adaptive=false"
+    ) == ds.Implicit(force_tolerance=1e-2, increment=2000.0, adaptive=False)
 
 
 @pytest.mark.parametrize(

@@ -14,6 +14,7 @@ from . import (
     front,
     materials,
     observables,
+    options,
     plot,
     reproduce,
     study,
@@ -21,6 +22,17 @@ from . import (
 from ._core import SimulationError
 from .ensemble import Ensemble
 from .materials import Material
+from .options import (
+    Curing,
+    Drying,
+    Effects,
+    Evaporation,
+    Explicit,
+    Front,
+    Implicit,
+    Output,
+    Relaxation,
+)
 from .results import Run, load
 from .scene import Scene, resume
 from .simulation import EjectionRisk, EjectionWarning, RelaxResult, Simulation
@@ -30,6 +42,16 @@ from .units import kPa, mm, nm, um
 __version__: str = _core.__version__
 
 __all__ = [
+    "Curing",
+    "Drying",
+    "Effects",
+    "Evaporation",
+    "Explicit",
+    "Front",
+    "Implicit",
+    "Output",
+    "Relaxation",
+    "options",
     "EjectionRisk",
     "EjectionWarning",
     "Material",

@@ -301,6 +301,7 @@ __all__ += [
     "DEFAULT_RELAX_BETA",
     "DEFAULT_RELAX_DAMPING",
     "DryingRun",
+    "OPTION_GROUPS",
     "scene_defaults",
     "time_acceleration",
 ]
@@ -351,7 +352,7 @@ class DryingRun:
     @property
     def stats(self) -> dict[str, int]: ...
 
-def scene_defaults() -> dict[str, Any]: ...
+def scene_defaults() -> dict[str, dict[str, Any]]: ...
 def time_acceleration(
     given: float | None,
     control: str,
@@ -363,3 +364,4 @@ def time_acceleration(
 ) -> float: ...
 
 COSTLY_TIME_SCALE_FACTOR: float
+OPTION_GROUPS: list[str]

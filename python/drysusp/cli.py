@@ -12,6 +12,7 @@ import numpy as np
 
 from . import __version__
 from .observables import LOSS_PRESSURE
+from .options import stored_option
 from .study import add_cli as add_study_cli
 
 
@@ -194,7 +195,10 @@ def write_figures(run: Any, directory: pathlib.Path) -> list[pathlib.Path]:
         ax.figure.savefig(path, dpi=150, bbox_inches="tight")
         plt.close(ax.figure)
         written.append(path)
-    if len(run.curve) and run.metadata.get("scene", {}).get("control") == "evaporation":
+    if (
+        len(run.curve)
+        and stored_option(run.metadata.get("scene", {}), "drying", "control") == "evaporation"
+    ):
         span = float(run.curve.real_time[-1])
         ax = run.plot.pressure_time(unit="h" if span > 7200 else "min" if span > 120 else "s")
         path = directory / "pressure_time.png"

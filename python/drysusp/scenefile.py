@@ -1,67 +1,103 @@
 """Scene files (TOML): every parameter of a drying run, with its unit in the key name.
 
-A scene file has the tables ``[specimen]``, ``[material]``, ``[solver]``, ``[relaxation]``, ``[implicit]``
-(the implicit scheme's options), ``[drying]``, ``[curing]`` and ``[output]`` (restart files and movie
-frames). Unknown tables or keys, wrong types and out-of-range values are rejected with a
-message that names the key. Missing keys take the defaults of :data:`DEFAULT_SCENE` (the paper's
-Fig. 4 case). ``[material]`` takes ``preset`` plus any :class:`drysusp.Material` parameter by
-name, in SI units (see ``drysusp.materials``).
+A scene file has the tables ``[specimen]``, ``[material]`` and one table per option group of
+:mod:`drysusp.options` (``[drying]``, ``[evaporation]``, ``[curing]``, ``[front]``,
+``[relaxation]``, ``[solver]`` (its ``scheme``), ``[explicit]``, ``[implicit]``, ``[effects]``,
+``[output]``). A key is its field's name, with the field's unit as a suffix where it has one
+(``[drying] rate_Pa_per_s`` is ``drysusp.Drying(rate=...)``). Unknown tables or keys, wrong types
+and out-of-range values are rejected with a message that names the key. Missing keys take the
+defaults (the paper's Fig. 4 case). ``[material]`` takes ``preset`` plus any
+:class:`drysusp.Material` parameter by name, in SI units; the material is built to check them.
+Keys of the scene files before the groups (``[solver] beta``, ``[drying] front_update``) are
+read with a DeprecationWarning that names the new key (docs/options.md).
 """
 
 from __future__ import annotations
 
 import copy
-import math
 import os
 import sys
+import warnings
 from typing import Any
 
 from . import _core
-from .config import AUTO_OR_FLOAT, CORE_DEFAULTS, file_schema
+from .materials import Material
+from .options import (
+    AUTO_OR_FLOAT,
+    BY_TABLE,
+    MOVED_KEYS,
+    SOLVERS,
+    OptionError,
+    Spec,
+    check_value,
+    spec_of,
+)
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # Python 3.10: the same parser as the tomli package (a dependency there)
     import tomli as tomllib
 
-# Each key: (type, default, unit, check). check is "positive", "non_negative", "fraction",
-# "beta", "count", or a tuple of allowed strings. The option tables ([solver], [relaxation],
-# [implicit], [drying], [output]) come from the one table of scene options, drysusp.config, with
-# the core's defaults; the specimen, the material and curing are the scene file's own.
-_OPTION_TABLES = file_schema()
+__all__ = ["AUTO_OR_FLOAT", "SCHEMA", "SceneError", "load", "parse", "to_toml", "validate"]
 
-SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any, str, Any]]] = {
+#: The scene file's own tables (the specimen, the material's preset, the solver's scheme, the
+#: curing switch), declared as the option groups are.
+_OWN: dict[str, dict[str, tuple[Spec, Any]]] = {
     "specimen": {
-        "width_m": (float, 2e-3, "m", "positive"),
-        "height_m": (float, 0.2e-3, "m", "positive"),
-        "psd": (str, "4-32", "", ("2-64", "2-32", "4-32")),
-        "content": (float, 0.5, "area fraction", "fraction"),
-        "film_m": (float, 50e-6, "m", "non_negative"),
-        "seed": (int, 1, "", "non_negative"),
-        "min_gap_m": (float, 0.0, "m", "non_negative"),
+        "width_m": (Spec(float, "m", check="positive"), 2e-3),
+        "height_m": (Spec(float, "m", check="positive"), 0.2e-3),
+        "psd": (Spec(str, choices=("2-64", "2-32", "4-32")), "4-32"),
+        "content": (Spec(float, "area fraction", check="fraction"), 0.5),
+        "film_m": (Spec(float, "m", check="non_negative"), 50e-6),
+        "seed": (Spec(int, check="non_negative"), 1),
+        "min_gap_m": (Spec(float, "m", check="non_negative"), 0.0),
     },
-    "material": {
-        "preset": (str, "fly_ash", "", ("fly_ash", "cement_paste")),
-    },
-    **{table: _OPTION_TABLES[table] for table in ("solver", "relaxation", "implicit", "drying")},
-    # Restart files and movie frames (docs/restart.md); they change no result.
-    "output": _OPTION_TABLES["output"],
-    "curing": {
-        "enabled": (bool, False, "", None),
-        "threshold_Pa": (float, 40e3, "Pa", "positive"),
-        "rewet_to_Pa": (float, 20e3, "Pa", "positive"),
-        "rewet_rate_kg_per_m2_s": (
-            float,
-            CORE_DEFAULTS["curing_rewet_rate"],
-            "kg/m^2/s",
-            "positive",
-        ),
-        # Fractions of the front's next entry pressure; threshold_of_entry > 0 replaces the Pa keys.
-        "threshold_of_entry": (float, 0.0, "(fraction of the entry pressure)", "non_negative"),
-        # An air-entry study's directory: its critical pressure replaces threshold_Pa.
-        "threshold_of_study": (str, "", "(a study directory)", None),
-        "rewet_to_of_entry": (float, 0.4, "(fraction of the entry pressure)", "positive"),
-    },
+    "material": {"preset": (Spec(str, choices=("fly_ash", "cement_paste")), "fly_ash")},
+    "solver": {"scheme": (Spec(str, choices=tuple(SOLVERS)), "explicit")},
+    "curing": {"enabled": (Spec(bool), False)},
+}
+
+#: The tables of a scene file in order: the specimen and the material, then the option groups.
+TABLES = (
+    "specimen",
+    "material",
+    "drying",
+    "evaporation",
+    "curing",
+    "front",
+    "relaxation",
+    "solver",
+    "explicit",
+    "implicit",
+    "effects",
+    "output",
+)
+
+
+def _specs(table: str) -> dict[str, tuple[Spec, Any]]:
+    """``{key: (spec, default)}`` of a table (a group's keys carry their unit suffixes)."""
+    specs = dict(_OWN.get(table, {}))
+    if table in BY_TABLE:
+        for f in BY_TABLE[table].fields():
+            spec = spec_of(f)
+            default = BY_TABLE[table]().to_table()[f.name + spec.suffix]
+            specs[f.name + spec.suffix] = (spec, default)
+    return specs
+
+
+#: Each key: (kind, default, unit, check); check is a range rule or the tuple of allowed strings.
+#: Generated from the declaration (drysusp.options) and the scene file's own tables.
+SCHEMA: dict[str, dict[str, tuple[Any, Any, str, Any]]] = {
+    table: {
+        key: (
+            list if spec.kind is tuple else spec.kind,
+            default,
+            spec.unit,
+            spec.choices or spec.check,
+        )
+        for key, (spec, default) in _specs(table).items()
+    }
+    for table in TABLES
 }
 
 #: The material parameters a scene file takes besides ``preset``: the core's names.
@@ -99,93 +135,93 @@ class SceneError(ValueError):
     """A scene file or scene table is invalid; the message names the key."""
 
 
-def _check_value(where: str, value: Any, kind: Any, check: Any, unit: str) -> Any:
-    if kind is AUTO_OR_FLOAT:
-        if value == "auto":
-            return value
-        kind = float
-    if kind is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise SceneError(
-                f"{where}: expected a number ({unit}), got {type(value).__name__} {value!r}"
-            )
-        value = float(value)
-        if not math.isfinite(value):
-            raise SceneError(f"{where}: must be finite, got {value}")
-    elif kind is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise SceneError(f"{where}: expected an integer, got {type(value).__name__} {value!r}")
-    elif kind is bool:
-        if not isinstance(value, bool):
-            raise SceneError(f"{where}: expected true or false, got {value!r}")
-    elif kind is str:
-        if not isinstance(value, str):
-            raise SceneError(f"{where}: expected a string, got {type(value).__name__} {value!r}")
-    elif kind is list:
-        if not isinstance(value, list) or not all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0
-            for v in value
-        ):
-            raise SceneError(
-                f"{where}: expected a list of finite numbers >= 0 ({unit}), got {value!r}"
-            )
-        value = sorted(float(v) for v in value)
-    if check == "positive" and not value > 0:
-        raise SceneError(f"{where}: must be > 0 {unit}, got {value}")
-    if check == "non_negative" and not value >= 0:
-        raise SceneError(f"{where}: must be >= 0 {unit}, got {value}")
-    if check == "fraction" and not 0 < value < 1:
-        raise SceneError(f"{where}: must lie in (0, 1), got {value}")
-    if check == "beta" and not 0 < value <= 1:
-        raise SceneError(f"{where}: must lie in (0, 1], got {value}")
-    if check == "count" and not value >= 1:
-        raise SceneError(f"{where}: must be an integer >= 1, got {value}")
-    if isinstance(check, tuple) and value not in check:
-        raise SceneError(
-            f"{where}: must be one of {', '.join(repr(c) for c in check)}, got {value!r}"
+def _material_spec(key: str) -> Spec | None:
+    if key in MATERIAL_FLOAT_KEYS:
+        return Spec(float, "SI")
+    if key in MATERIAL_STRING_KEYS:
+        return Spec(str, choices=MATERIAL_STRING_KEYS[key])
+    return None
+
+
+def _moved(raw: dict[str, Any]) -> dict[str, Any]:
+    """``raw`` with the keys of the scene files before the groups under their new tables, each
+    with a DeprecationWarning naming the new key."""
+    raw = {t: dict(v) if isinstance(v, dict) else v for t, v in raw.items()}
+    moved = []
+    for old, (table, key) in MOVED_KEYS.items():
+        old_table, _, old_key = old.partition(".")
+        if isinstance(raw.get(old_table), dict) and old_key in raw[old_table]:
+            value = raw[old_table].pop(old_key)
+            given = raw.setdefault(table, {})
+            if isinstance(given, dict) and key in given:
+                raise SceneError(f"{table}.{key}: given twice (also as the old {old})")
+            if isinstance(given, dict):
+                given[key] = value
+            moved.append(f"{old} -> [{table}] {key}")
+    if moved:
+        warnings.warn(
+            f"scene file: keys of the form before the option groups are deprecated; write "
+            f"{'; '.join(moved)} (docs/options.md)",
+            DeprecationWarning,
+            stacklevel=4,
         )
-    return value
+    return raw
+
+
+def _check_table(table: str, given: dict[str, Any]) -> dict[str, Any]:
+    specs = _specs(table)
+    out: dict[str, Any] = {}
+    for key, value in given.items():
+        where = f"{table}.{key}"
+        spec = (
+            specs[key][0]
+            if key in specs
+            else (_material_spec(key) if table == "material" else None)
+        )
+        if spec is None:
+            known = sorted(specs) + (
+                sorted(MATERIAL_FLOAT_KEYS) + sorted(MATERIAL_STRING_KEYS)
+                if table == "material"
+                else []
+            )
+            raise SceneError(f"{where}: unknown key; known keys of [{table}]: {', '.join(known)}")
+        try:
+            value = check_value(where, value, spec)
+        except OptionError as exc:
+            raise SceneError(str(exc)) from None
+        if spec.optional and value is None:
+            value = 0 if spec.kind is int else 0.0
+        out[key] = list(value) if isinstance(value, tuple) else value
+    for key, (_, default) in specs.items():
+        out.setdefault(key, copy.deepcopy(default))
+    return out
 
 
 def validate(raw: dict[str, Any]) -> dict[str, dict[str, Any]]:
-    """Checks a scene table against the schema and fills in defaults."""
+    """Checks a scene table against the schema and fills in defaults; the material is built
+    from its preset and overrides, so that a value the material refuses is refused here."""
     if not isinstance(raw, dict):
         raise SceneError(f"scene: expected a table, got {type(raw).__name__}")
     unknown = set(raw) - set(SCHEMA)
     if unknown:
         raise SceneError(f"scene: unknown table(s) {sorted(unknown)}; known: {sorted(SCHEMA)}")
+    raw = _moved(raw)
     scene: dict[str, dict[str, Any]] = {}
-    for table, keys in SCHEMA.items():
+    for table in TABLES:
         given = raw.get(table, {})
         if not isinstance(given, dict):
             raise SceneError(f"{table}: expected a table, got {type(given).__name__}")
-        out: dict[str, Any] = {}
-        for key, value in given.items():
-            where = f"{table}.{key}"
-            if key in keys:
-                kind, _, unit, check = keys[key]
-                out[key] = _check_value(where, value, kind, check, unit)
-            elif table == "material" and key in MATERIAL_FLOAT_KEYS:
-                out[key] = _check_value(where, value, float, None, "SI")
-            elif table == "material" and key in MATERIAL_STRING_KEYS:
-                out[key] = _check_value(where, value, str, MATERIAL_STRING_KEYS[key], "")
-            else:
-                known = sorted(keys) + (
-                    sorted(MATERIAL_FLOAT_KEYS) + sorted(MATERIAL_STRING_KEYS)
-                    if table == "material"
-                    else []
-                )
-                raise SceneError(
-                    f"{where}: unknown key; known keys of [{table}]: {', '.join(known)}"
-                )
-        for key, (_, default, _, _) in keys.items():
-            out.setdefault(key, copy.deepcopy(default))
-        scene[table] = out
+        scene[table] = _check_table(table, given)
     spec = scene["specimen"]
     if spec["film_m"] >= spec["height_m"]:
         raise SceneError(
             f"specimen.film_m: must be below specimen.height_m = {spec['height_m']} m, got {spec['film_m']} m"
         )
+    material = dict(scene["material"])
+    try:
+        Material.preset(material.pop("preset"), **material)
+    except ValueError as exc:
+        raise SceneError(f"material.{exc}") from None
     return scene
 
 

@@ -99,9 +99,9 @@ pub const EVAPORATION_P_MIN: f64 = 1e-3;
 
 impl DryingOptions {
     pub fn validate(&self) -> Result<()> {
-        require_positive("rate", self.rate, "Pa/s")?;
-        require_positive("p_max", self.p_max, "Pa")?;
-        require_positive("curve_every", self.curve_every, "Pa")?;
+        require_positive("drying.rate", self.rate, "Pa/s")?;
+        require_positive("drying.p_max", self.p_max, "Pa")?;
+        require_positive("drying.curve_every", self.curve_every, "Pa")?;
         require_positive("height", self.height, "m")?;
         require_non_negative("film", self.film, "m")?;
         if self.film >= self.height {
@@ -112,25 +112,29 @@ impl DryingOptions {
         }
         match self.front_update {
             FrontUpdate::EveryKSteps(0) => {
-                return Err(Error::invalid("front_update", "every k steps needs k >= 1"));
+                return Err(Error::invalid("front.every_k_steps", "must be at least 1"));
             }
-            FrontUpdate::Displacement(d) => require_positive("front_update", d, "m")?,
+            FrontUpdate::Displacement(d) => require_positive("front.displacement", d, "m")?,
             _ => {}
         }
         for &p in &self.record_at {
-            require_non_negative("record_at", p, "Pa")?;
+            require_non_negative("drying.record_at", p, "Pa")?;
         }
         let g = &self.programme;
-        require_positive("time_acceleration", g.time_acceleration, "real s per pseudo s")?;
+        require_positive(
+            "evaporation.time_acceleration",
+            g.time_acceleration,
+            "real s per pseudo s",
+        )?;
         if let Control::Evaporation { rate } = g.control {
-            require_positive("evaporation_rate", rate, "kg/m^2/s")?;
+            require_positive("evaporation.rate", rate, "kg/m^2/s")?;
         }
         if let Some(t) = g.time_max {
-            require_positive("time_max", t, "s")?;
+            require_positive("drying.time_max", t, "s")?;
         }
         if let Some(c) = g.curing {
             if g.control == Control::Pressure {
-                return Err(Error::invalid("curing", "needs control = \"evaporation\" (under pressure control the pressure cannot fall)"));
+                return Err(Error::invalid("curing", "needs drying.control = \"evaporation\" (under pressure control the pressure cannot fall)"));
             }
             let unit = if c.relative_to_entry { "(fraction of the entry pressure)" } else { "Pa" };
             require_positive("curing.threshold", c.threshold, unit)?;
@@ -156,7 +160,7 @@ impl DryingOptions {
             }
             if g.time_max.is_none() {
                 return Err(Error::invalid(
-                    "time_max",
+                    "drying.time_max",
                     "is needed with curing (a cured specimen dries for ever)",
                 ));
             }

@@ -15,10 +15,9 @@ pub fn moment_of_inertia(mass: f64, radius: f64) -> f64 {
     0.4 * mass * radius * radius
 }
 
-/// Default tangential-to-normal stiffness ratio k_t / k_n. With I = 2/5 m R^2 a tangential
-/// contact mode has the effective mass m / 3.5 (translation and spin together), so k_t = 2/7 k_n
-/// gives the tangential mode the period of the normal one and Eq. 8's time step covers both.
-pub const DEFAULT_TANGENTIAL_STIFFNESS_RATIO: f64 = 2.0 / 7.0;
+/// The material's default k_t / k_n (defined with the material, which the forces read: the
+/// material module imports no force).
+pub use crate::material::DEFAULT_TANGENTIAL_STIFFNESS_RATIO;
 
 /// 1 + m R^2 / I for I = 2/5 m R^2: how much stiffer a tangential spring acts on a free disk
 /// than on a sliding block, since the contact point also moves by spin.

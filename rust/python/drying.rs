@@ -238,8 +238,17 @@ fn time_acceleration(
     )
 }
 
-/// The scene's default options, keyed by the keyword names of ``drysusp.Scene.drying`` (SI
-/// units; ``curing_rewet_rate`` the default of ``curing["rewet_rate"]``), from the core's
+/// A dict of `key => value` pairs (a group of `scene_defaults`).
+macro_rules! group {
+    ($py:expr, $($k:literal => $v:expr),* $(,)?) => {{
+        let g = PyDict::new($py);
+        $( g.set_item($k, $v)?; )*
+        g
+    }};
+}
+
+/// The scene's default options as option groups (those of a scene file and of
+/// `drysusp.options`, SI units; `curing` holds the default `rewet_rate`), from the core's
 /// `SceneOptions::default()`: the one place they are defined.
 #[pyfunction]
 fn scene_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
@@ -251,49 +260,81 @@ fn scene_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         _ => DEFAULT_FRONT_EVERY_K_STEPS,
     };
     let out = PyDict::new(py);
-    out.set_item("p_max", d.p_max)?;
-    out.set_item("rate", d.rate)?;
-    out.set_item("record_at", d.record_at.clone())?;
-    out.set_item("front_update", front_update_name(d.front_update))?;
-    out.set_item("front_every_k_steps", every_k)?;
-    out.set_item("front_displacement", DEFAULT_FRONT_DISPLACEMENT)?;
-    out.set_item("capillary_forces", d.capillary.name())?;
-    out.set_item("curve_every", d.curve_every)?;
-    out.set_item("beta", e.beta)?;
-    out.set_item("damping", e.damping)?;
-    out.set_item("threads", e.threads)?;
-    out.set_item("gravity", e.effects.gravity)?;
-    out.set_item("skin", e.skin)?;
-    out.set_item("time_step_rule", e.time_step_rule.name())?;
-    out.set_item("relax_max_steps", r.stop.max_steps)?;
-    out.set_item("relax_damping", r.damping)?;
-    out.set_item("relax_beta", r.beta)?;
-    out.set_item("relax_displacement_tolerance", r.stop.displacement_tolerance)?;
-    out.set_item("relax_force_tolerance", r.stop.force_tolerance)?;
-    out.set_item("relax_force_reference", r.stop.force_reference.name())?;
-    out.set_item("control", control_name(d.programme.control))?;
-    out.set_item("evaporation_rate", DEFAULT_EVAPORATION_RATE)?;
+    out.set_item(
+        "drying",
+        group!(py,
+            "control" => control_name(d.programme.control),
+            "rate" => d.rate,
+            "p_max" => d.p_max,
+            "curve_every" => d.curve_every,
+            "record_at" => d.record_at.clone(),
+            "time_max" => d.programme.time_max,
+        ),
+    )?;
     // "auto": the time scale of `crate::scene::time_acceleration` (the binding's None).
-    out.set_item("time_acceleration", "auto")?;
-    out.set_item("time_max", d.programme.time_max)?;
-    out.set_item("relax_method", r.stop.method.name())?;
-    out.set_item("solver", o.solver.name())?;
-    out.set_item("implicit_increment", i.increment)?;
-    out.set_item("implicit_adaptive", i.adaptive)?;
-    out.set_item("implicit_max_increment", i.max_increment)?;
-    out.set_item("implicit_min_increment", i.min_increment)?;
-    out.set_item("implicit_displacement_tolerance", i.displacement_tolerance)?;
-    out.set_item("implicit_force_tolerance", i.force_tolerance)?;
-    out.set_item("implicit_max_iterations", i.max_iterations)?;
-    out.set_item("implicit_stiffness", i.stiffness.name())?;
-    out.set_item("implicit_line_search", i.line_search)?;
-    out.set_item("implicit_linear_solver", i.linear_solver.name())?;
-    out.set_item("implicit_force_reference", i.force_reference.name())?;
-    out.set_item("implicit_displacement_floor", i.displacement_floor)?;
-    out.set_item("implicit_fallback", i.fallback.name())?;
-    out.set_item("implicit_fallback_steps", i.fallback_steps)?;
-    out.set_item("movie_every_pa", o.movie_every)?;
-    out.set_item("curing_rewet_rate", DEFAULT_REWET_RATE)?;
+    out.set_item(
+        "evaporation",
+        group!(py, "rate" => DEFAULT_EVAPORATION_RATE, "time_acceleration" => "auto"),
+    )?;
+    out.set_item("curing", group!(py, "rewet_rate" => DEFAULT_REWET_RATE))?;
+    out.set_item(
+        "front",
+        group!(py,
+            "update" => front_update_name(d.front_update),
+            "every_k_steps" => every_k,
+            "displacement" => DEFAULT_FRONT_DISPLACEMENT,
+            "capillary_forces" => d.capillary.name(),
+        ),
+    )?;
+    out.set_item(
+        "relaxation",
+        group!(py,
+            "max_steps" => r.stop.max_steps,
+            "damping" => r.damping,
+            "beta" => r.beta,
+            "displacement_tolerance" => r.stop.displacement_tolerance,
+            "force_tolerance" => r.stop.force_tolerance,
+            "force_reference" => r.stop.force_reference.name(),
+            "method" => r.stop.method.name(),
+        ),
+    )?;
+    out.set_item("solver", group!(py, "scheme" => o.solver.name()))?;
+    out.set_item(
+        "explicit",
+        group!(py,
+            "beta" => e.beta,
+            "damping" => e.damping,
+            "skin" => e.skin,
+            "time_step_rule" => e.time_step_rule.name(),
+        ),
+    )?;
+    out.set_item(
+        "implicit",
+        group!(py,
+            "increment" => i.increment,
+            "adaptive" => i.adaptive,
+            "max_increment" => i.max_increment,
+            "min_increment" => i.min_increment,
+            "displacement_tolerance" => i.displacement_tolerance,
+            "force_tolerance" => i.force_tolerance,
+            "max_iterations" => i.max_iterations,
+            "stiffness" => i.stiffness.name(),
+            "line_search" => i.line_search,
+            "linear_solver" => i.linear_solver.name(),
+            "force_reference" => i.force_reference.name(),
+            "displacement_floor" => i.displacement_floor,
+            "fallback" => i.fallback.name(),
+            "fallback_steps" => i.fallback_steps,
+        ),
+    )?;
+    out.set_item("effects", group!(py, "gravity" => e.effects.gravity))?;
+    out.set_item(
+        "output",
+        group!(py,
+            "threads" => e.threads,
+            "movie_every" => o.movie_every,
+        ),
+    )?;
     Ok(out)
 }
 
@@ -301,6 +342,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyDryingRun>()?;
     m.add_function(wrap_pyfunction!(scene_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(time_acceleration, m)?)?;
+    m.add("OPTION_GROUPS", super::scene_options::OPTION_GROUPS.to_vec())?;
     m.add("COSTLY_TIME_SCALE_FACTOR", crate::drying::COSTLY_TIME_SCALE_FACTOR)?;
     m.add("DEFAULT_RELAX_DAMPING", crate::drying::DEFAULT_RELAX_DAMPING)?;
     m.add("DEFAULT_RELAX_BETA", crate::drying::DEFAULT_RELAX_BETA)?;

@@ -1,7 +1,8 @@
-//! A scene's options from one Python dict keyed by the scene option names (those of
-//! `scene_defaults` and `drysusp.Scene.drying`): every key the dict lacks takes the core's
-//! default (`SceneOptions::default()`), and a key the core does not know is an error naming it.
-//! Conversion only; the core validates the values.
+//! A scene's options from one Python dict of option groups, the tables of a scene file
+//! (`drysusp.options`, docs/options.md): `{"drying": {"rate": ..}, "front": {"update": ..}, ..}`.
+//! Every group or key the dict lacks takes the core's default (`SceneOptions::default()`), and a
+//! group or key the core does not know is an error naming it as `group.key`. Conversion only; the
+//! core validates the values.
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -16,9 +17,25 @@ use crate::scene::{
 };
 use crate::solver::implicit::ImplicitOptions;
 
-/// The keys of a dict, taken one by one; what is left at the end is unknown.
+/// The option groups the core reads, in the order of a scene file.
+pub const OPTION_GROUPS: [&str; 10] = [
+    "drying",
+    "evaporation",
+    "curing",
+    "front",
+    "relaxation",
+    "solver",
+    "explicit",
+    "implicit",
+    "effects",
+    "output",
+];
+
+/// The keys of one dict, taken one by one; what is left at the end is unknown. `path` is the
+/// group's name in messages ("" for the top level).
 struct Given<'py> {
     left: Bound<'py, PyDict>,
+    path: String,
 }
 
 impl<'py> Given<'py> {
@@ -27,7 +44,26 @@ impl<'py> Given<'py> {
             Some(d) => d.copy()?,
             None => PyDict::new(py),
         };
-        Ok(Given { left })
+        Ok(Given { left, path: String::new() })
+    }
+
+    fn name(&self, key: &str) -> String {
+        if self.path.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{key}", self.path)
+        }
+    }
+
+    /// The group under `key` (removed; empty where the dict has none).
+    fn group(&self, key: &str) -> PyResult<Given<'py>> {
+        let py = self.left.py();
+        let table: Option<Bound<'py, PyDict>> = self.take(key, None)?;
+        let left = match table {
+            Some(t) => t.copy()?,
+            None => PyDict::new(py),
+        };
+        Ok(Given { left, path: self.name(key) })
     }
 
     /// The value under `key` (removed), or `default` where the dict has none.
@@ -37,7 +73,7 @@ impl<'py> Given<'py> {
             Some(value) => {
                 self.left.del_item(key)?;
                 value.extract::<T>().map_err(|e| {
-                    PyValueError::new_err(format!("{key}: {}", Into::<PyErr>::into(e)))
+                    PyValueError::new_err(format!("{}: {}", self.name(key), Into::<PyErr>::into(e)))
                 })
             }
         }
@@ -47,7 +83,7 @@ impl<'py> Given<'py> {
         self.take(key, default.to_string())
     }
 
-    /// A choice option under `key`, parsed by the core; a wrong name's error names `key`.
+    /// A choice option under `key`, parsed by the core; a wrong name's error names `group.key`.
     fn take_choice<T: std::str::FromStr<Err = Error>>(
         &self,
         key: &str,
@@ -55,7 +91,7 @@ impl<'py> Given<'py> {
     ) -> PyResult<T> {
         self.take_name(key, default)?.parse().map_err(|e| match e {
             Error::InvalidInput { message, .. } => {
-                PyValueError::new_err(format!("{key}: {message}"))
+                PyValueError::new_err(format!("{}: {message}", self.name(key)))
             }
             other => to_py_err(other),
         })
@@ -65,7 +101,8 @@ impl<'py> Given<'py> {
         if self.left.is_empty() {
             return Ok(());
         }
-        let keys: Vec<String> = self.left.keys().iter().map(|k| k.to_string()).collect();
+        let keys: Vec<String> =
+            self.left.keys().iter().map(|k| self.name(&k.to_string())).collect();
         Err(PyValueError::new_err(format!(
             "options: unknown key(s) {}; the scene options are those of drysusp._core.scene_defaults()",
             keys.join(", ")
@@ -73,7 +110,7 @@ impl<'py> Given<'py> {
     }
 }
 
-/// `time_acceleration`: "auto" (None) or a number, real s per pseudo s.
+/// `evaporation.time_acceleration`: "auto" (None) or a number, real s per pseudo s.
 fn time_acceleration_given(given: &Given<'_>) -> PyResult<Option<f64>> {
     let value: Option<Bound<'_, PyAny>> = given.take("time_acceleration", None)?;
     match value {
@@ -81,18 +118,20 @@ fn time_acceleration_given(given: &Given<'_>) -> PyResult<Option<f64>> {
         Some(v) if v.extract::<String>().is_ok_and(|s| s == "auto") => Ok(None),
         Some(v) => v.extract::<f64>().map(Some).map_err(|_| {
             PyValueError::new_err(format!(
-                "time_acceleration: expected \"auto\" or a number (real s per pseudo s), got {v}"
+                "{}: expected \"auto\" or a number (real s per pseudo s), got {v}",
+                given.name("time_acceleration")
             ))
         }),
     }
 }
 
-/// `curing`: None, or a dict of `threshold`, `rewet_to` (Pa, or fractions of the entry pressure
-/// with `relative_to_entry`) and `rewet_rate` (kg/m^2/s).
+/// `curing`: None or an empty group (no curing), or `threshold`, `rewet_to` (Pa, or fractions
+/// of the entry pressure with `relative_to_entry`) and `rewet_rate` (kg/m^2/s).
 fn curing_given(given: &Given<'_>) -> PyResult<Option<Curing>> {
-    let table: Option<Bound<'_, PyDict>> = given.take("curing", None)?;
-    let Some(table) = table else { return Ok(None) };
-    let curing = Given { left: table.copy()? };
+    let curing = given.group("curing")?;
+    if curing.left.is_empty() {
+        return Ok(None);
+    }
     let threshold: f64 = curing.take("threshold", f64::NAN)?;
     let rewet_to: f64 = curing.take("rewet_to", f64::NAN)?;
     if threshold.is_nan() || rewet_to.is_nan() {
@@ -104,35 +143,117 @@ fn curing_given(given: &Given<'_>) -> PyResult<Option<Curing>> {
         rewet_rate: curing.take("rewet_rate", DEFAULT_REWET_RATE)?,
         relative_to_entry: curing.take("relative_to_entry", false)?,
     };
-    curing.finish().map_err(|e| PyValueError::new_err(format!("curing: {e}")))?;
+    curing.finish()?;
     Ok(Some(parsed))
 }
 
-/// The implicit scheme's options (`implicit_*` keys), or the explicit engine.
+/// The implicit scheme's options (group `implicit`) where `solver.scheme` is "implicit".
 fn solver_given(given: &Given<'_>, default: &Solver) -> PyResult<Solver> {
-    let name = given.take_name("solver", default.name())?;
+    let solver = given.group("solver")?;
+    let scheme: Solver = solver.take_choice("scheme", default.name())?;
+    solver.finish()?;
+    let g = given.group("implicit")?;
     let d = ImplicitOptions::default();
     let implicit = ImplicitOptions {
-        increment: given.take("implicit_increment", d.increment)?,
-        adaptive: given.take("implicit_adaptive", d.adaptive)?,
-        max_increment: given.take("implicit_max_increment", d.max_increment)?,
-        min_increment: given.take("implicit_min_increment", d.min_increment)?,
-        displacement_tolerance: given
-            .take("implicit_displacement_tolerance", d.displacement_tolerance)?,
-        displacement_floor: given.take("implicit_displacement_floor", d.displacement_floor)?,
-        force_tolerance: given.take("implicit_force_tolerance", d.force_tolerance)?,
-        force_reference: given.take_choice("implicit_force_reference", d.force_reference.name())?,
-        max_iterations: given.take("implicit_max_iterations", d.max_iterations)?,
-        stiffness: given.take_choice("implicit_stiffness", d.stiffness.name())?,
-        line_search: given.take("implicit_line_search", d.line_search)?,
-        linear_solver: given.take_choice("implicit_linear_solver", d.linear_solver.name())?,
-        fallback: given.take_choice("implicit_fallback", d.fallback.name())?,
-        fallback_steps: given.take("implicit_fallback_steps", d.fallback_steps)?,
+        increment: g.take("increment", d.increment)?,
+        adaptive: g.take("adaptive", d.adaptive)?,
+        max_increment: g.take("max_increment", d.max_increment)?,
+        min_increment: g.take("min_increment", d.min_increment)?,
+        displacement_tolerance: g.take("displacement_tolerance", d.displacement_tolerance)?,
+        displacement_floor: g.take("displacement_floor", d.displacement_floor)?,
+        force_tolerance: g.take("force_tolerance", d.force_tolerance)?,
+        force_reference: g.take_choice("force_reference", d.force_reference.name())?,
+        max_iterations: g.take("max_iterations", d.max_iterations)?,
+        stiffness: g.take_choice("stiffness", d.stiffness.name())?,
+        line_search: g.take("line_search", d.line_search)?,
+        linear_solver: g.take_choice("linear_solver", d.linear_solver.name())?,
+        fallback: g.take_choice("fallback", d.fallback.name())?,
+        fallback_steps: g.take("fallback_steps", d.fallback_steps)?,
     };
-    Ok(match name.parse::<Solver>()? {
+    g.finish()?;
+    Ok(match scheme {
         Solver::Explicit => Solver::Explicit,
         Solver::Implicit(_) => Solver::Implicit(implicit),
     })
+}
+
+/// Groups `explicit`, `effects` and `output` (threads): the DEM engine of the drying.
+fn engine_given(given: &Given<'_>, o: &mut SceneOptions) -> PyResult<()> {
+    let engine = &mut o.engine;
+    let explicit = given.group("explicit")?;
+    engine.beta = explicit.take("beta", engine.beta)?;
+    engine.damping = explicit.take("damping", engine.damping)?;
+    engine.skin = explicit.take("skin", engine.skin)?;
+    engine.time_step_rule = explicit.take_choice("time_step_rule", engine.time_step_rule.name())?;
+    explicit.finish()?;
+    let effects = given.group("effects")?;
+    engine.effects.gravity = effects.take("gravity", engine.effects.gravity)?;
+    effects.finish()?;
+    let output = given.group("output")?;
+    engine.threads = output.take("threads", engine.threads)?;
+    o.movie_every = output.take("movie_every", o.movie_every)?;
+    // The restart cadence is the Python runner's (files only, no number depends on it).
+    let _: Option<f64> = output.take("checkpoint_every_s", None)?;
+    let _: Option<u64> = output.take("checkpoint_every_steps", None)?;
+    output.finish()
+}
+
+/// Group `relaxation`: the relaxation before drying.
+fn relaxation_given(given: &Given<'_>, o: &mut SceneOptions) -> PyResult<()> {
+    let g = given.group("relaxation")?;
+    let relax = &mut o.relaxation;
+    relax.damping = g.take("damping", relax.damping)?;
+    relax.beta = g.take("beta", relax.beta)?;
+    let stop = &mut relax.stop;
+    stop.max_steps = g.take("max_steps", stop.max_steps)?;
+    stop.displacement_tolerance = g.take("displacement_tolerance", stop.displacement_tolerance)?;
+    stop.force_tolerance = g.take("force_tolerance", stop.force_tolerance)?;
+    stop.force_reference = g.take_choice("force_reference", stop.force_reference.name())?;
+    stop.method = g.take_choice("method", stop.method.name())?;
+    g.finish()
+}
+
+/// Groups `drying`, `front`, `evaporation` and `curing`: the drying programme.
+fn programme_given(
+    given: &Given<'_>,
+    o: &mut SceneOptions,
+    (height, film, density_water): (f64, f64, f64),
+) -> PyResult<()> {
+    let d = &mut o.drying;
+    let drying = given.group("drying")?;
+    d.rate = drying.take("rate", d.rate)?;
+    d.p_max = drying.take("p_max", d.p_max)?;
+    d.record_at = drying.take("record_at", std::mem::take(&mut d.record_at))?;
+    d.curve_every = drying.take("curve_every", d.curve_every)?;
+    let control = drying.take_name("control", control_name(d.programme.control))?;
+    let time_max = drying.take("time_max", d.programme.time_max)?;
+    drying.finish()?;
+    let front = given.group("front")?;
+    d.capillary = front.take_choice("capillary_forces", d.capillary.name())?;
+    d.front_update = crate::scene::front_update(
+        &front.take_name("update", front_update_name(d.front_update))?,
+        front.take("every_k_steps", DEFAULT_FRONT_EVERY_K_STEPS)?,
+        front.take("displacement", DEFAULT_FRONT_DISPLACEMENT)?,
+    )?;
+    front.finish()?;
+    d.height = height;
+    d.film = film;
+    let evaporation = given.group("evaporation")?;
+    let evaporation_rate = evaporation.take("rate", DEFAULT_EVAPORATION_RATE)?;
+    let acceleration = time_acceleration_given(&evaporation)?;
+    evaporation.finish()?;
+    d.programme = Programme {
+        control: crate::scene::control(&control, evaporation_rate)?,
+        time_acceleration: crate::scene::time_acceleration(
+            acceleration,
+            &control,
+            (height, film, density_water),
+            (evaporation_rate, d.rate),
+        ),
+        curing: curing_given(given)?,
+        time_max,
+    };
+    Ok(())
 }
 
 /// The scene's options from `options` for a specimen of `height` and `film` (m) whose water has
@@ -140,58 +261,14 @@ fn solver_given(given: &Given<'_>, default: &Solver) -> PyResult<Solver> {
 pub fn scene_options(
     py: Python<'_>,
     options: Option<&Bound<'_, PyDict>>,
-    (height, film, density_water): (f64, f64, f64),
+    specimen: (f64, f64, f64),
 ) -> PyResult<SceneOptions> {
     let given = Given::new(py, options)?;
     let mut o = SceneOptions::default();
-    let engine = &mut o.engine;
-    engine.beta = given.take("beta", engine.beta)?;
-    engine.damping = given.take("damping", engine.damping)?;
-    engine.threads = given.take("threads", engine.threads)?;
-    engine.skin = given.take("skin", engine.skin)?;
-    engine.effects.gravity = given.take("gravity", engine.effects.gravity)?;
-    engine.time_step_rule = given.take_choice("time_step_rule", engine.time_step_rule.name())?;
-
-    let relax = &mut o.relaxation;
-    relax.damping = given.take("relax_damping", relax.damping)?;
-    relax.beta = given.take("relax_beta", relax.beta)?;
-    let stop = &mut relax.stop;
-    stop.max_steps = given.take("relax_max_steps", stop.max_steps)?;
-    stop.displacement_tolerance =
-        given.take("relax_displacement_tolerance", stop.displacement_tolerance)?;
-    stop.force_tolerance = given.take("relax_force_tolerance", stop.force_tolerance)?;
-    stop.force_reference =
-        given.take_choice("relax_force_reference", stop.force_reference.name())?;
-    stop.method = given.take_choice("relax_method", stop.method.name())?;
-
-    let d = &mut o.drying;
-    d.rate = given.take("rate", d.rate)?;
-    d.p_max = given.take("p_max", d.p_max)?;
-    d.record_at = given.take("record_at", std::mem::take(&mut d.record_at))?;
-    d.curve_every = given.take("curve_every", d.curve_every)?;
-    d.capillary = given.take_choice("capillary_forces", d.capillary.name())?;
-    d.front_update = crate::scene::front_update(
-        &given.take_name("front_update", front_update_name(d.front_update))?,
-        given.take("front_every_k_steps", DEFAULT_FRONT_EVERY_K_STEPS)?,
-        given.take("front_displacement", DEFAULT_FRONT_DISPLACEMENT)?,
-    )?;
-    d.height = height;
-    d.film = film;
-    let control = given.take_name("control", control_name(d.programme.control))?;
-    let evaporation_rate = given.take("evaporation_rate", DEFAULT_EVAPORATION_RATE)?;
-    d.programme = Programme {
-        control: crate::scene::control(&control, evaporation_rate)?,
-        time_acceleration: crate::scene::time_acceleration(
-            time_acceleration_given(&given)?,
-            &control,
-            (height, film, density_water),
-            (evaporation_rate, d.rate),
-        ),
-        curing: curing_given(&given)?,
-        time_max: given.take("time_max", d.programme.time_max)?,
-    };
+    engine_given(&given, &mut o)?;
+    relaxation_given(&given, &mut o)?;
+    programme_given(&given, &mut o, specimen)?;
     o.solver = solver_given(&given, &o.solver)?;
-    o.movie_every = given.take("movie_every_pa", o.movie_every)?;
     given.finish()?;
     Ok(o)
 }

@@ -220,7 +220,7 @@ pub fn front_update(name: &str, k: u64, displacement: f64) -> Result<FrontUpdate
         "every_k_steps" => Ok(FrontUpdate::EveryKSteps(k)),
         "displacement" => Ok(FrontUpdate::Displacement(displacement)),
         other => Err(Error::invalid(
-            "front_update",
+            "front.update",
             format!("must be \"every_step\", \"every_k_steps\" or \"displacement\", got {other:?}"),
         )),
     }
@@ -232,7 +232,7 @@ pub fn control(name: &str, evaporation_rate: f64) -> Result<Control> {
         "pressure" => Ok(Control::Pressure),
         "evaporation" => Ok(Control::Evaporation { rate: evaporation_rate }),
         other => Err(Error::invalid(
-            "control",
+            "drying.control",
             format!("must be \"pressure\" or \"evaporation\", got {other:?}"),
         )),
     }

@@ -151,16 +151,16 @@ fn options_are_checked_before_any_work_and_name_the_parameter() {
     assert!(fails(&|o| o.relaxation.beta = 1.5).starts_with("relax_beta:"));
     assert!(fails(&|o| o.relaxation.damping = -1.0).starts_with("relax_damping:"));
     assert!(fails(&|o| o.relaxation.stop.max_steps = 0).starts_with("max_steps:"));
-    assert!(fails(&|o| o.drying.p_max = 0.0).starts_with("p_max:"));
+    assert!(fails(&|o| o.drying.p_max = 0.0).starts_with("drying.p_max:"));
     assert!(fails(&|o| o.engine.beta = 0.0).starts_with("beta:"));
     let bad = crate::solver::implicit::ImplicitOptions { increment: -1.0, ..Default::default() };
-    assert!(fails(&|o| o.solver = Solver::Implicit(bad)).starts_with("implicit_increment:"));
+    assert!(fails(&|o| o.solver = Solver::Implicit(bad)).starts_with("implicit.increment:"));
     let empty = SceneRun::new(&[], &[], p.width, &Material::fly_ash(), p.options.clone());
     let empty = empty.err().unwrap().to_string();
     assert!(empty.starts_with("positions:"), "{empty}");
     assert!("nope".parse::<Solver>().unwrap_err().to_string().starts_with("solver:"));
-    assert!(front_update("often", 1, 1.0).unwrap_err().to_string().starts_with("front_update:"));
-    assert!(control("wind", 1.0).unwrap_err().to_string().starts_with("control:"));
+    assert!(front_update("often", 1, 1.0).unwrap_err().to_string().starts_with("front.update:"));
+    assert!(control("wind", 1.0).unwrap_err().to_string().starts_with("drying.control:"));
     assert_eq!("fire".parse::<RelaxMethod>().unwrap().name(), "fire");
 }
 

@@ -57,7 +57,7 @@ def run_member(member: Mapping[str, Any], directory: str, threads: int) -> dict[
 
     path = pathlib.Path(directory)
     config = copy.deepcopy(member["config"])
-    config["solver"]["threads"] = int(threads)
+    config["output"]["threads"] = int(threads)
     row = _blank_row(member)
     started = time.perf_counter()
     try:

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from .. import observables, scenefile
+from ..options import MOVED_KEYS
 
 FORMAT_VERSION = 1
 PLAN_FILE = "ensemble.json"
@@ -25,7 +26,7 @@ LOSS_PRESSURE = observables.LOSS_PRESSURE
 #: Grid keys the ensemble sets itself.
 RESERVED_KEYS = {
     "specimen.seed": "the seed is the ensemble's other axis: give it with seeds (--seeds)",
-    "solver.threads": "the ensemble chooses the threads of each member (threads_per_member, --threads-per-member)",
+    "output.threads": "the ensemble chooses the threads of each member (threads_per_member, --threads-per-member)",
 }
 
 #: Quantities of a member, in summary order: (name, unit).
@@ -86,6 +87,9 @@ def parse_seeds(text: str | int | Iterable[int]) -> list[int]:
 def _key_type(key: str) -> tuple[Any, str]:
     """The schema type and unit of a scene-file key ``table.key``; raises naming the key."""
     table, dot, name = key.partition(".")
+    if key in MOVED_KEYS:  # a key of the scene files before the groups: validate() warns
+        table, name = MOVED_KEYS[key]
+        key = f"{table}.{name}"
     if not dot or not name:
         raise EnsembleError(
             f"grid {key!r}: expected a scene-file key table.key, e.g. material.mapping"
@@ -116,6 +120,8 @@ def _key_type(key: str) -> tuple[Any, str]:
 
 
 def _parse_value(key: str, kind: Any, unit: str, value: Any) -> Any:
+    """A CLI string in the key's kind; a string that is not one stays a string, so that the
+    scene file's check refuses it with the message every road gives."""
     if not isinstance(value, str) or kind is str:
         return value
     text = value.strip()
@@ -129,13 +135,10 @@ def _parse_value(key: str, kind: Any, unit: str, value: Any) -> Any:
         if kind is int:
             return int(text)
     except ValueError:
-        what = "a number" + (f" ({unit})" if unit else "") if kind is float else "an integer"
-        raise EnsembleError(f"grid {key}: {value!r} is not {what}") from None
-    if kind is bool:
-        if text.lower() in ("true", "false"):
-            return text.lower() == "true"
-        raise EnsembleError(f"grid {key}: {value!r} is not true or false")
-    return value
+        return text
+    if kind is bool and text.lower() in ("true", "false"):
+        return text.lower() == "true"
+    return text
 
 
 def parse_grid(grid: Mapping[str, Sequence[Any]] | Sequence[str] | None) -> dict[str, list[Any]]:

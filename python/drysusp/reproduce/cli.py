@@ -45,7 +45,7 @@ def add_cli(subparsers: Any) -> argparse.ArgumentParser:
         default=[],
         metavar="KEY=VALUE",
         help="a scene-file value every case takes instead of the paper's, e.g. "
-        "material.friction=0.3 or drying.capillary_forces=full (repeatable)",
+        "material.friction=0.3 or front.capillary_forces=full (repeatable)",
     )
     p.add_argument("--no-progress", action="store_true")
     return p

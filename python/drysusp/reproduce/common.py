@@ -137,7 +137,9 @@ def _scene(
     """The paper's scene (gravity with buoyancy on, section 2.2) with the given changes."""
     config = scenefile.default()
     config["specimen"].update(width_m=width, height_m=height, psd=psd, content=content, film_m=film)
-    config["solver"].update(gravity=True, damping_per_s=damping, scheme=scheme)
+    config["effects"]["gravity"] = True
+    config["explicit"]["damping_per_s"] = damping
+    config["solver"]["scheme"] = scheme
     config["drying"].update(p_max_Pa=p_max, rate_Pa_per_s=rate, record_at_Pa=list(record_at))
     if a0 is not None:
         config["material"]["equilibrium_distance"] = a0

@@ -9,20 +9,7 @@ directory as it goes. All values SI: Pa, Pa/s, m, s.
 
 from __future__ import annotations
 
-from .options import (
-    CAPILLARY_FORCES,
-    CONTROLS,
-    DEFAULT_CHECKPOINT_EVERY_S,
-    DEFAULT_EVAPORATION_RATE,
-    DEFAULT_RECORD_AT,
-    DEFAULT_REWET_RATE,
-    FRONT_UPDATES,
-    OUTPUT_OPTIONS,
-    RELAX_BUDGET,
-    RELAX_METHODS,
-    SOLVERS,
-    unrelaxed_message,
-)
+from .options import OUTPUT_OPTIONS, RELAX_BUDGET, unrelaxed_message
 from .options import _physics_options as _physics_options
 from .progress import _Progress as _Progress
 from .resume import resume, resume_config
@@ -30,17 +17,8 @@ from .runner import run_scene
 from .scene import Scene
 
 __all__ = [
-    "CAPILLARY_FORCES",
-    "CONTROLS",
-    "DEFAULT_CHECKPOINT_EVERY_S",
-    "DEFAULT_EVAPORATION_RATE",
-    "DEFAULT_RECORD_AT",
-    "DEFAULT_REWET_RATE",
-    "FRONT_UPDATES",
     "OUTPUT_OPTIONS",
     "RELAX_BUDGET",
-    "RELAX_METHODS",
-    "SOLVERS",
     "Scene",
     "resume",
     "resume_config",

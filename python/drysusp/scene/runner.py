@@ -57,14 +57,16 @@ def run_scene(
             rows.append(kept)
         for snapshot in writer.kept_snapshots():
             snapshots.append(snapshot)
-    if writer is not None and scene.options["movie_every_pa"] is not None:
+    if writer is not None and scene.groups.output.movie_every is not None:
         writer.start_movie(scene.specimen.radii, scene.specimen.width, scene.specimen.height)
     checkpoints = (
-        _Checkpoints(scene.options["checkpoint_every_s"], scene.options["checkpoint_every_steps"])
-        if writer is not None and scene.options["solver"] != "implicit"
+        _Checkpoints(
+            scene.groups.output.checkpoint_every_s, scene.groups.output.checkpoint_every_steps
+        )
+        if writer is not None and scene.groups.scheme != "implicit"
         else None
     )
-    bar = _Progress(enabled=progress, p_max=scene.options.get("p_max"))
+    bar = _Progress(enabled=progress, p_max=scene.groups.drying.p_max)
     started = time.perf_counter()
     earlier_wall = float(note["wall_time_s"]) if note is not None else 0.0
     status = "running"
@@ -158,7 +160,7 @@ def run_scene(
                 "implicit_iterations": core.implicit_iterations,
                 "implicit_fire_steps": core.implicit_fire_steps,
             }
-            if scene.options["solver"] == "implicit"
+            if scene.groups.scheme == "implicit"
             else {}
         )
         metadata.update(extra)
@@ -200,12 +202,24 @@ def _restore(scene: Scene, core: Any, out: pathlib.Path) -> dict[str, Any]:
         raise ResultsError(f"{path}: cannot resume from it: {exc}") from exc
     saved = note.get("options", {})
     now = _physics_options(scene.options)
+    saved, now = _flat(_physics_options(saved)), _flat(now)
     differ = sorted(k for k in set(saved) | set(now) if saved.get(k) != now.get(k))
     if differ:
         raise ResultsError(
             f"{path}: written by a run with other settings ({', '.join(differ)} differ)"
         )
     return note
+
+
+def _flat(options: dict[str, Any]) -> dict[str, Any]:
+    """``{"group.field": value}`` of grouped options (a key that is no group stays as it is)."""
+    flat: dict[str, Any] = {}
+    for table, group in options.items():
+        if isinstance(group, dict):
+            flat.update({f"{table}.{k}": v for k, v in group.items()})
+        else:
+            flat[table] = group
+    return flat
 
 
 def _collect(

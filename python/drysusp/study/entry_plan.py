@@ -134,16 +134,12 @@ def _positive(name: str, value: Any) -> float:
 
 
 def _check_variant(plan: EntryPlan, name: str) -> None:
-    """A variant's scene validates (scene-file schema) and its material builds (the core's
-    checks), so a bad value is refused before anything runs."""
-    from .._core import Material
-
+    """A variant's scene validates (the scene file's checks, the material's among them), so a
+    bad value is refused before anything runs."""
     try:
         config = _base_config(plan.scene, plan.quick)
         grid = parse_grid({k: [v] for k, v in plan.variants[name].items()})
-        (member,) = plan_members(config, [1], grid)
-        material = dict(member["config"]["material"])
-        Material.preset(material.pop("preset"), **material)
+        plan_members(config, [1], grid)
     except (EnsembleError, ValueError, TypeError) as exc:
         raise StudyError(f"variants.{name}.set: {exc}") from None
 

@@ -8,6 +8,7 @@ import math
 from typing import Any
 
 from .. import observables
+from ..options import Explicit, Front, Implicit, Spec, check_value, spec_of
 
 #: Knobs in the order they appear in the table and the plot.
 KNOBS: tuple[str, ...] = (
@@ -132,58 +133,50 @@ def _paper_reference(width: float, relax_max_steps: int) -> dict[str, Any]:
     )
 
 
-#: Options of the implicit scheme a ``scheme`` knob value may set, with their types.
-_SCHEME_KEYS: dict[str, type] = {
-    "force_tolerance": float,
-    "displacement_tolerance": float,
-    "increment": float,
-    "max_increment": float,
-    "max_iterations": int,
-    "stiffness": str,
-    "fallback": str,
-    "adaptive": bool,
-}
-
-
-def scheme_options(value: str) -> dict[str, Any]:
-    """Scene options of a scheme string.
+def scheme_options(value: str) -> Explicit | Implicit:
+    """The solver of a scheme string.
 
     ``"explicit"`` (the DEM ramp); ``"implicit"`` (the truss scheme at its defaults);
-    ``"implicit:key=value,..."`` with keys among ``force_tolerance``, ``displacement_tolerance``,
-    ``increment`` (Pa), ``max_increment`` (Pa), ``max_iterations``, ``stiffness``, ``fallback``,
-    ``adaptive`` (true/false); each becomes the ``implicit_<key>`` option of ``Scene.drying``.
+    ``"implicit:key=value,..."`` with keys among the fields of :class:`drysusp.Implicit`
+    (``increment`` Pa, ``max_iterations``, ``adaptive`` true/false, ...), each checked as the
+    scene file checks ``[implicit] key``.
     """
     name, _, args = str(value).partition(":")
     if name == "explicit" and not args:
-        return {"solver": "explicit"}
+        return Explicit()
+    fields = {f.name: spec_of(f) for f in Implicit.fields()}
     if name == "implicit":
-        options: dict[str, Any] = {"solver": "implicit"}
+        given: dict[str, Any] = {}
         for item in filter(None, (a.strip() for a in args.split(","))):
-            key, eq, text = item.partition("=")
-            kind = _SCHEME_KEYS.get(key.strip())
-            if not eq or kind is None:
+            key, eq, text = (t.strip() for t in item.partition("="))
+            if not eq or key not in fields:
                 break
-            text = text.strip()
-            try:
-                if kind is bool:
-                    if text.lower() not in ("true", "false"):
-                        break
-                    parsed: Any = text.lower() == "true"
-                else:
-                    parsed = kind(text)
-            except ValueError:
-                break
-            options[f"implicit_{key.strip()}"] = parsed
+            given[key] = _typed(f"scheme: implicit.{key}", text, fields[key])
         else:
-            return options
+            return Implicit(**given)
     raise ValueError(
         f"scheme: expected 'explicit', 'implicit' or 'implicit:key=value,...' with keys among "
-        f"{', '.join(_SCHEME_KEYS)}, got {value!r}"
+        f"{', '.join(fields)}, got {value!r}"
     )
 
 
-def front_policy(value: str) -> dict[str, Any]:
-    """Scene options of a front policy string.
+def _typed(where: str, text: str, spec: Spec) -> Any:
+    """``text`` as the value of a field of ``spec``'s kind, checked (OptionError names ``where``)."""
+    value: Any = text
+    try:
+        if spec.kind is float:
+            value = float(text)
+        elif spec.kind is int:
+            value = int(text)
+    except ValueError:
+        pass
+    if spec.kind is bool and text.lower() in ("true", "false"):
+        value = text.lower() == "true"
+    return check_value(where, value, spec)
+
+
+def front_policy(value: str) -> Front:
+    """The front of a front policy string.
 
     ``"every_step"``; ``"every_k_steps:K"`` (rebuild every K steps); ``"displacement:D"``
     (rebuild when a particle moved D m, or the pressure rose 1 %, since the last front).
@@ -191,15 +184,15 @@ def front_policy(value: str) -> dict[str, Any]:
     name, _, arg = str(value).partition(":")
     try:
         if name == "every_step" and not arg:
-            return {"front_update": "every_step"}
+            return Front(update="every_step")
         if name == "every_k_steps":
             k = int(arg)
             if k >= 1:
-                return {"front_update": name, "front_every_k_steps": k}
+                return Front(update=name, every_k_steps=k)
         if name == "displacement":
             d = float(arg)
             if math.isfinite(d) and d > 0:
-                return {"front_update": name, "front_displacement": d}
+                return Front(update=name, displacement=d)
     except ValueError:
         pass
     raise ValueError(

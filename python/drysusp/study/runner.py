@@ -15,6 +15,7 @@ from typing import Any
 
 from .. import _core
 from ..materials import Material
+from ..options import Drying, Explicit, Implicit, Output, Relaxation
 from ..scene import Scene
 from ..specimen import Specimen
 from .metrics import Outcome, compare
@@ -46,21 +47,26 @@ def _run_setting(plan: StudyPlan, setting: dict[str, Any], seed: int) -> Outcome
     drying = Scene.drying(
         specimen,
         material,
-        p_max=scene.p_max,
-        rate=float(setting["rate"]),
-        record_at=scene.record_at,
-        beta=float(setting["beta"]),
-        threads=setting["threads"],
-        skin=None if setting["skin"] is None else float(setting["skin"]),
-        relax_max_steps=int(setting["relax_max_steps"]),
-        **front_policy(setting["front_update"]),
-        **scheme_options(setting.get("scheme", "explicit")),
+        solver=_solver(setting),
+        drying=Drying(p_max=scene.p_max, rate=float(setting["rate"]), record_at=scene.record_at),
+        front=front_policy(setting["front_update"]),
+        relaxation=Relaxation(max_steps=int(setting["relax_max_steps"])),
+        output=Output(threads=setting["threads"]),
     )
     run = drying.run(progress=False)
     wall, cpu = time.perf_counter() - started, time.process_time() - cpu_started
     if run.metadata.get("status") == "interrupted":
         raise KeyboardInterrupt
     return Outcome.from_run(run, wall, cpu)
+
+
+def _solver(setting: dict[str, Any]) -> Explicit | Implicit:
+    """The setting's solver; ``beta`` and ``skin`` are the explicit engine's."""
+    solver = scheme_options(setting.get("scheme", "explicit"))
+    if isinstance(solver, Explicit):
+        skin = None if setting["skin"] is None else float(setting["skin"])
+        solver = solver.replace(beta=float(setting["beta"]), skin=skin)
+    return solver
 
 
 def _run_case(

@@ -30,7 +30,7 @@ impl Stiffness {
             "secant" => Ok(Stiffness::Secant),
             "tangent" => Ok(Stiffness::Tangent),
             other => Err(Error::invalid(
-                "implicit_stiffness",
+                "implicit.stiffness",
                 format!("must be \"secant\" or \"tangent\", got {other:?}"),
             )),
         }
@@ -61,7 +61,7 @@ impl LinearSolver {
             "cg" => Ok(LinearSolver::Cg),
             "cholesky" => Ok(LinearSolver::Cholesky),
             other => Err(Error::invalid(
-                "implicit_linear_solver",
+                "implicit.linear_solver",
                 format!("must be \"cg\" or \"cholesky\", got {other:?}"),
             )),
         }
@@ -85,7 +85,7 @@ impl Fallback {
             "fire" => Ok(Fallback::Fire),
             "none" => Ok(Fallback::None),
             other => Err(Error::invalid(
-                "implicit_fallback",
+                "implicit.fallback",
                 format!("must be \"fire\" or \"none\", got {other:?}"),
             )),
         }
@@ -155,34 +155,34 @@ impl Default for ImplicitOptions {
 
 impl ImplicitOptions {
     pub fn validate(&self) -> Result<()> {
-        require_positive("implicit_increment", self.increment, "Pa")?;
-        require_positive("implicit_max_increment", self.max_increment, "Pa")?;
-        require_positive("implicit_min_increment", self.min_increment, "Pa")?;
+        require_positive("implicit.increment", self.increment, "Pa")?;
+        require_positive("implicit.max_increment", self.max_increment, "Pa")?;
+        require_positive("implicit.min_increment", self.min_increment, "Pa")?;
         if self.min_increment > self.increment {
             return Err(Error::invalid(
-                "implicit_min_increment",
+                "implicit.min_increment",
                 format!(
-                    "must not exceed implicit_increment = {} Pa, got {} Pa",
+                    "must not exceed implicit.increment = {} Pa, got {} Pa",
                     self.increment, self.min_increment
                 ),
             ));
         }
         require_positive(
-            "implicit_displacement_tolerance",
+            "implicit.displacement_tolerance",
             self.displacement_tolerance,
             "(ratio)",
         )?;
-        require_positive("implicit_force_tolerance", self.force_tolerance, "(ratio)")?;
+        require_positive("implicit.force_tolerance", self.force_tolerance, "(ratio)")?;
         crate::error::require_non_negative(
-            "implicit_displacement_floor",
+            "implicit.displacement_floor",
             self.displacement_floor,
             "m",
         )?;
         if self.fallback == Fallback::Fire && self.fallback_steps == 0 {
-            return Err(Error::invalid("implicit_fallback_steps", "must be at least 1"));
+            return Err(Error::invalid("implicit.fallback_steps", "must be at least 1"));
         }
         if self.max_iterations == 0 {
-            return Err(Error::invalid("implicit_max_iterations", "must be at least 1"));
+            return Err(Error::invalid("implicit.max_iterations", "must be at least 1"));
         }
         Ok(())
     }
