@@ -380,7 +380,7 @@ def test_a_killed_run_leaves_a_readable_partial_record(tmp_path):
 
 
 def test_the_relaxation_reports_its_progress_between_chunks():
-    core = small_scene(relax_max_steps=7000)._core_run()
+    core = small_scene(relaxation=ds.Relaxation(max_steps=7000))._core_run()
     seen = []
     report = core.relax(
         7000, 1e-30, 1e-30, "initial", progress=seen.append

@@ -326,10 +326,6 @@ def test_grid_values_are_typed_and_checked_by_the_scene_schema():
     cases = [
         (["nosuch.key=1"], "grid nosuch.key: unknown table"),
         (["drying.rate=1"], "grid drying.rate: unknown key of \\[drying\\]"),
-        (
-            ["drying.rate_Pa_per_s=fast"],
-            "grid drying.rate_Pa_per_s: 'fast' is not a number \\(Pa/s\\)",
-        ),
         (["specimen.seed=1,2"], "grid specimen.seed: not a grid key"),
         (["output.threads=1"], "grid output.threads: not a grid key"),
         (["drying.record_at_Pa=1"], "list-valued"),
@@ -344,6 +340,12 @@ def test_grid_values_are_typed_and_checked_by_the_scene_schema():
         (["material.mapping=scale,sideways"], "material.mapping: must be one of"),
         (["explicit.beta=0.1,2"], "explicit.beta: must lie in"),
         (["front.capillary_forces=full,none"], "front.capillary_forces: must be one of"),
+        # A value that is not of the key's kind is refused by the scene file's check, with the
+        # message of every other road.
+        (
+            ["drying.rate_Pa_per_s=fast"],
+            "drying.rate_Pa_per_s: expected a number \\(Pa/s\\), got str 'fast'",
+        ),
     ):
         with pytest.raises(ens.EnsembleError, match=match):
             ens.plan_members(config, [1], ens.parse_grid(grid))

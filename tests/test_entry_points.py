@@ -21,7 +21,7 @@ def _unrelaxed_scene():
 
 
 def test_an_unconverged_relaxation_warns_and_heads_the_summary():
-    with pytest.warns(UserWarning, match="relaxation: not converged .* relax_max_steps"):
+    with pytest.warns(UserWarning, match="relaxation: not converged .* relaxation.max_steps"):
         run = _unrelaxed_scene().run(progress=False)
     assert run.metadata["relaxation"]["outcome"] == "step_limit"
     lines = cli.summary(run).splitlines()

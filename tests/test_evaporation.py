@@ -195,14 +195,16 @@ def test_the_default_time_scale_gives_evaporation_the_ramps_cost():
             drying=ds.Drying(control="evaporation"),
             evaporation=ds.Evaporation(time_acceleration="fast"),
         )
-    config = scenefile.parse('[drying]\ncontrol = "evaporation"\ntime_acceleration = "auto"\n')
-    assert config["evaporation"]["time_acceleration"] == "auto"
-    assert (
-        scenefile.parse("[drying]\ntime_acceleration = 2.0e5\n")["evaporation"]["time_acceleration"]
-        == 2e5
+    config = scenefile.parse(
+        '[drying]\ncontrol = "evaporation"\n[evaporation]\ntime_acceleration = "auto"\n'
     )
-    with pytest.raises(scenefile.SceneError, match="time_acceleration"):
-        scenefile.parse('[drying]\ntime_acceleration = "soon"\n')
+    assert config["evaporation"]["time_acceleration"] == "auto"
+    # The key's place before the option groups still reads, and warns.
+    with pytest.warns(DeprecationWarning, match=r"\[evaporation\] time_acceleration"):
+        old = scenefile.parse("[drying]\ntime_acceleration = 2.0e5\n")
+    assert old["evaporation"]["time_acceleration"] == 2e5
+    with pytest.raises(scenefile.SceneError, match="evaporation.time_acceleration"):
+        scenefile.parse('[evaporation]\ntime_acceleration = "soon"\n')
 
 
 @pytest.mark.parametrize("seed", [1, 2])
@@ -227,8 +229,8 @@ def test_the_curing_example_keeps_air_out_at_a_quick_size(seed):
 def test_relative_curing_thresholds_are_checked():
     spec = ds.Specimen.generate(0.2e-3, 0.1e-3, "4-32", 0.5, 25e-6, 1)
     for curing, name in (
-        ({"threshold": 1.2, "rewet_to": 0.4, "relative_to_entry": True}, "curing.threshold"),
-        ({"threshold": 0.5, "rewet_to": 0.6, "relative_to_entry": True}, "curing.rewet_to"),
+        (ds.Curing(threshold_of_entry=1.2, rewet_to_of_entry=0.4), "curing.threshold"),
+        (ds.Curing(threshold_of_entry=0.5, rewet_to_of_entry=0.6), "curing.rewet_to"),
         ({"threshold": 0.5, "rewet_to": 0.2, "relative_to_entry": "yes"}, "relative_to_entry"),
     ):
         with pytest.raises(ValueError, match=name):
@@ -248,3 +250,12 @@ def test_relative_curing_thresholds_are_checked():
         "rewet_rate": scene.options["curing"]["rewet_rate"],
         "relative_to_entry": True,
     }
+    # The curing dict of the form before the option groups still reads, and warns.
+    with pytest.warns(DeprecationWarning, match="relative_to_entry"):
+        old = ds.Scene.drying(
+            spec,
+            ds.materials.fly_ash(),
+            drying=ds.Drying(control="evaporation", time_max=10.0),
+            curing={"threshold": 0.7, "rewet_to": 0.4, "relative_to_entry": True},
+        )
+    assert old.options["curing"] == scene.options["curing"]

@@ -130,7 +130,8 @@ def test_no_module_over_600_lines():
 #: from its own package or from a lower layer: the drawing layer takes arrays and rows, the
 #: objects with a ``plot`` method sit above it, the workflows above the single run.
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("units", "io", "observables", "forces", "materials", "simulation", "options"),
+    ("units", "io", "observables", "forces", "materials", "simulation"),
+    ("options",),
     ("scenefile",),
     ("plot",),
     ("specimen", "front", "plotting", "results"),

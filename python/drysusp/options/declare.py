@@ -96,6 +96,8 @@ def check_value(where: str, value: Any, spec: Spec) -> Any:
     elif kind is tuple:
         if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
             raise OptionError(f"{where}: expected a list of numbers ({unit}), got {value!r}")
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            raise OptionError(f"{where}: expected a list of numbers ({unit}), got {list(value)!r}")
         value = tuple(sorted(_number(where, v, unit) for v in value))
         if any(v < 0 for v in value):
             raise OptionError(f"{where}: every value must be >= 0 {unit}, got {list(value)}")

@@ -46,8 +46,8 @@ class Scene:
 
     @property
     def options(self) -> dict[str, Any]:
-        """The options as the core takes them and results files store them: ``{table: {field:
-        value}}`` (docs/options.md)."""
+        """The options as the core takes them and results files store them, a dict of groups
+        (``options["front"]["update"]``; docs/options.md)."""
         return self.groups.core()
 
     @classmethod
