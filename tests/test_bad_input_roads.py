@@ -111,3 +111,26 @@ def test_the_cli_roads_exit_2_naming_the_key_before_anything_runs(
         )
         # Nothing ran: no results directory holds a curve.
         assert not list(tmp_path.rglob("curve.csv")), road
+
+
+@pytest.mark.parametrize(
+    "knobs, message",
+    [("beta,no_such_knob", "unknown no_such_knob"), ("temperature", "unknown temperature")],
+)
+def test_the_accuracy_studys_knobs_exit_2_naming_the_knob(knobs, message, tmp_path, capsys):
+    """The accuracy study's knobs are its own names (docs/accuracy.md); a bad one is refused
+    before any case runs."""
+    rc, err = _cli(
+        ["study", "accuracy", "--quick", "--knobs", knobs, "--out", str(tmp_path)], capsys
+    )
+    assert rc == 2 and message in err, err
+    assert not list(tmp_path.rglob("*.csv"))
+
+
+def test_the_implicit_scheme_knob_checks_its_fields_as_the_scene_file_does():
+    from drysusp import study
+
+    with pytest.raises(ValueError, match=r"implicit.increment: must be > 0 Pa, got -1.0"):
+        study.scheme_options("implicit:increment=-1")
+    with pytest.raises(ValueError, match=r"implicit.adaptive: expected true or false"):
+        study.scheme_options("implicit:adaptive=maybe")

@@ -218,3 +218,20 @@ def test_the_docs_table_of_options_is_the_declarations():
     for g in options.GROUPS:
         for f in g.fields():
             assert f"`[{g.TABLE}] {f.name}{options.spec_of(f).suffix}`" in text
+
+
+def test_a_restart_note_of_the_flat_form_matches_the_same_scene_in_groups():
+    """A restart file written before the groups stored the options flat under the old keywords;
+    resuming compares them, upgraded, with the scene's groups."""
+    from drysusp.scene import _physics_options
+
+    scene = ds.Scene.default(quick=True)
+    grouped = scene.options
+    flat = {"curing": grouped["curing"]}
+    for old, (table, field) in options.OLD_KEYWORDS.items():
+        if table == "output":
+            continue  # the output options were never part of the note
+        flat[old] = grouped[table][field]
+    assert _physics_options(flat) == _physics_options(grouped)
+    flat["front_update"] = "every_step"
+    assert _physics_options(flat) != _physics_options(grouped)
