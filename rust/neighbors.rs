@@ -36,6 +36,22 @@ pub struct NeighborList {
     pub skin: f64,
     /// Interaction cutoff of the force law (surface gap), m.
     pub cutoff: f64,
+    /// Cells of the centres at the last build for the local rebuild check, made on first use.
+    drift_grid: Option<DriftGrid>,
+}
+
+/// A coarse grid of the centres at the last build, for [`NeighborList::local_drift_bound`]:
+/// cells of side `2 r_max + cutoff + 2 skin`, so two particles whose drifts add up to at most
+/// two skins and that can have come within the cutoff of each other sit in the same or in
+/// neighbouring cells.
+#[derive(Debug, Clone, Default)]
+struct DriftGrid {
+    /// The cell of each particle (row-major, `nx` cells per row).
+    cell: Vec<u32>,
+    nx: usize,
+    ny: usize,
+    /// Scratch: the two largest squared drifts in each cell.
+    top: Vec<[f64; 2]>,
 }
 
 impl NeighborList {
@@ -52,11 +68,53 @@ impl NeighborList {
         largest + second > self.skin
     }
 
+    /// A bound on d_i + d_j (m) over every pair of distinct particles that can have come within
+    /// the cutoff since the last build, where d is a particle's drift from its centre then
+    /// (`positions` are the current centres): the largest sum of two drifts in a block of 3 x 3
+    /// cells of the build's centres. Valid while `global` (the sum of the two largest drifts
+    /// anywhere, m) is at most two skins; above that it returns `global`. So the list needs a
+    /// rebuild only where one neighbourhood's particles moved by more than the skin, not
+    /// wherever the fastest particle of the specimen and the second fastest, far from it, add
+    /// up to it. The bound never exceeds `global`.
+    pub fn local_drift_bound(
+        &mut self,
+        positions: &[Vector2<f64>],
+        radii: &[f64],
+        global: f64,
+    ) -> f64 {
+        if !(global <= 2.0 * self.skin) || positions.len() != self.reference.len() {
+            return global;
+        }
+        let reach = self.cutoff + 2.0 * self.skin;
+        let reference = &self.reference;
+        let grid = self.drift_grid.get_or_insert_with(|| DriftGrid::new(reference, radii, reach));
+        grid.top.fill([0.0; 2]);
+        for (i, (x, x0)) in positions.iter().zip(reference).enumerate() {
+            let c = grid.cell[i] as usize;
+            grid.top[c] = keep_top_two(grid.top[c], (x - x0).norm_squared());
+        }
+        let mut worst = 0.0_f64;
+        for cy in 0..grid.ny {
+            for cx in 0..grid.nx {
+                let mut t = [0.0; 2];
+                for gy in cy.saturating_sub(1)..=(cy + 1).min(grid.ny - 1) {
+                    for gx in cx.saturating_sub(1)..=(cx + 1).min(grid.nx - 1) {
+                        let [a, b] = grid.top[gy * grid.nx + gx];
+                        t = keep_top_two(keep_top_two(t, a), b);
+                    }
+                }
+                worst = worst.max(t[0].sqrt() + t[1].sqrt());
+            }
+        }
+        worst.min(global)
+    }
+
     /// Rebuilds the list from scratch: every pair whose surface gap is below cutoff + skin.
     pub fn build(&mut self, positions: &[Vector2<f64>], radii: &[f64], parallel: bool) {
         let n = positions.len();
         self.reference.clear();
         self.reference.extend_from_slice(positions);
+        self.drift_grid = None;
         self.pairs.clear();
         if n == 0 {
             self.offsets = vec![0];
@@ -149,6 +207,35 @@ impl NeighborList {
     #[inline]
     pub fn entries_of(&self, i: usize) -> &[u32] {
         &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+}
+
+/// The two largest of `top` (sorted, largest first) and `x`.
+#[inline]
+fn keep_top_two(top: [f64; 2], x: f64) -> [f64; 2] {
+    if x > top[0] {
+        [x, top[0]]
+    } else if x > top[1] {
+        [top[0], x]
+    } else {
+        top
+    }
+}
+
+impl DriftGrid {
+    fn new(reference: &[Vector2<f64>], radii: &[f64], reach: f64) -> Self {
+        if reference.is_empty() {
+            return DriftGrid::default();
+        }
+        let r_max = radii.iter().copied().fold(0.0, f64::max);
+        let grid = CellGrid::new(reference, 2.0 * r_max + reach);
+        let mut cell = vec![0u32; reference.len()];
+        for (c, w) in grid.start.windows(2).enumerate() {
+            for &i in &grid.members[w[0] as usize..w[1] as usize] {
+                cell[i as usize] = c as u32;
+            }
+        }
+        DriftGrid { cell, nx: grid.nx, ny: grid.ny, top: vec![[0.0; 2]; grid.nx * grid.ny] }
     }
 }
 
@@ -307,6 +394,61 @@ mod tests {
                 assert_eq!(member as usize, i);
             }
         }
+    }
+
+    #[test]
+    fn the_local_drift_bound_keeps_every_close_pair_listed() {
+        // Two fast particles far apart: the global rule would rebuild, the local one need not;
+        // every pair whose gap is now below cutoff + skin - bound must be in the list.
+        let (p, r) = layout(900, 31);
+        let (cutoff, skin) = (6e-6, 3e-6);
+        let mut tighter = 0;
+        for seed in 1..40u64 {
+            let mut list = NeighborList::new(cutoff, skin);
+            list.build(&p, &r, false);
+            let mut s = seed;
+            let mut next = move || {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            let mut moved = p.clone();
+            for x in moved.iter_mut() {
+                *x += Vector2::new(next(), next()) * 0.6e-6;
+            }
+            // One fast particle in the left quarter, one in the right quarter.
+            let left = (0..900).filter(|&i| p[i].x < 1e-4).nth(seed as usize).unwrap();
+            let right = (0..900).filter(|&i| p[i].x > 3e-4).nth(seed as usize).unwrap();
+            let fast = [left, right];
+            for (k, &i) in fast.iter().enumerate() {
+                let angle = 6.0 * next();
+                moved[i] += Vector2::new(angle.cos(), angle.sin()) * (1.6e-6 + 0.4e-6 * k as f64);
+            }
+            let drift: Vec<f64> = moved.iter().zip(&p).map(|(a, b)| (a - b).norm()).collect();
+            let mut top = [0.0, 0.0];
+            for &d in &drift {
+                top = keep_top_two(top, d);
+            }
+            let global = top[0] + top[1];
+            let bound = list.local_drift_bound(&moved, &r, global);
+            assert!(bound <= global);
+            tighter += usize::from(bound < 0.8 * global);
+            let listed: std::collections::HashSet<(u32, u32)> =
+                list.pairs.iter().map(|q| (q.i, q.j)).collect();
+            for (i, j) in brute_force(&moved, &r, cutoff + skin - bound) {
+                assert!(listed.contains(&(i, j)), "seed {seed}: pair ({i}, {j}) missing");
+            }
+            for i in 0..p.len() {
+                for j in i + 1..p.len() {
+                    let near = (moved[j] - moved[i]).norm() < r[i] + r[j] + cutoff;
+                    if near {
+                        assert!(drift[i] + drift[j] <= bound + 1e-18, "seed {seed}");
+                    }
+                }
+            }
+        }
+        assert!(tighter > 20, "the local bound was tighter in only {tighter} of 39 layouts");
     }
 
     #[test]
