@@ -7,6 +7,7 @@
 #   bash benches/ab_engine.sh OLD_COMMIT                 # relaxation of the default specimen
 #   THREADS=2 BURSTS=150 bash benches/ab_engine.sh OLD   # two threads, more bursts
 #   MODE=dry bash benches/ab_engine.sh OLD               # the whole standard drying run, chunked
+#   MODE=dry WIDTH=8e-3 CHUNKS=20 bash benches/ab_engine.sh OLD  # an 8 mm specimen, 20 chunks
 set -euo pipefail
 old=${1:?usage: ab_engine.sh OLD_COMMIT}
 repo=$(git rev-parse --show-toplevel)
@@ -52,7 +53,8 @@ macro_rules! dry {
         use $c::forces::capillary::CapillaryModel;
         let m = Material::fly_ash();
         let psd = Psd::preset("4-32").unwrap();
-        let s = Specimen::generate(2e-3, 2e-4, &psd, 0.5, 5e-5, 1, &GeneratorOptions::default()).unwrap();
+        let width: f64 = std::env::var("WIDTH").ok().map(|s| s.parse().unwrap()).unwrap_or(2e-3);
+        let s = Specimen::generate(width, 2e-4, &psd, 0.5, 5e-5, 1, &GeneratorOptions::default()).unwrap();
         let base = EngineOptions { effects: Effects::relaxation(), beta: 0.1, damping: 1e5, threads: Some($threads), ..Default::default() };
         let ropts = EngineOptions { damping: DEFAULT_RELAX_DAMPING, beta: 0.2, ..base.clone() };
         let mut e = Engine::new(&s.positions, &s.radii, s.width, &m, ropts).unwrap();
@@ -79,7 +81,8 @@ macro_rules! dry_scene {
         use new::forces::capillary::CapillaryModel;
         let m = Material::fly_ash();
         let psd = Psd::preset("4-32").unwrap();
-        let s = Specimen::generate(2e-3, 2e-4, &psd, 0.5, 5e-5, 1, &GeneratorOptions::default()).unwrap();
+        let width: f64 = std::env::var("WIDTH").ok().map(|s| s.parse().unwrap()).unwrap_or(2e-3);
+        let s = Specimen::generate(width, 2e-4, &psd, 0.5, 5e-5, 1, &GeneratorOptions::default()).unwrap();
         let engine = EngineOptions { effects: Effects { capillary: true, ..Effects::relaxation() }, beta: 0.1, damping: 1e5, threads: Some($threads), ..Default::default() };
         let stop = RelaxOptions { displacement_tolerance: 1e-9, force_tolerance: 1e-3, max_steps: 200_000, force_reference: ForceReference::Initial, ..Default::default() };
         let relaxation = RelaxationOptions { damping: DEFAULT_RELAX_DAMPING, beta: 0.2, stop };
@@ -97,6 +100,7 @@ fn main() {
     if std::env::var("MODE").as_deref() == Ok("dry") {
         let threads: usize = std::env::var("THREADS").ok().map(|s| s.parse().unwrap()).unwrap_or(2);
         let chunk: u64 = std::env::var("CHUNK").ok().map(|s| s.parse().unwrap()).unwrap_or(2000);
+        let chunks: usize = std::env::var("CHUNKS").ok().map(|s| s.parse().unwrap()).unwrap_or(usize::MAX);
         let mut a = dry!(old, threads);
         let mut b = dry_scene!(threads);
         let (mut ta, mut tb, mut ratios) = (0.0, 0.0, vec![]);
@@ -105,11 +109,11 @@ fn main() {
             let t = Instant::now(); let db = b.advance(chunk).unwrap(); let y = t.elapsed().as_secs_f64();
             ta += x; tb += y; ratios.push(x / y);
             assert_eq!(a.steps(), b.drying().unwrap().steps());
-            if da || db { break; }
+            if da || db || ratios.len() >= chunks { break; }
         }
         ratios.sort_by(f64::total_cmp);
         println!("positions bitwise equal at the end: {}", a.engine().particles().position == b.engine().unwrap().particles().position);
-        println!("drying on {threads} threads: old {ta:.2} s new {tb:.2} s, old/new {:.3}, median chunk ratio {:.3}, steps {}", ta / tb, ratios[ratios.len() / 2], a.steps());
+        println!("drying on {threads} threads: old {ta:.2} s new {tb:.2} s, old/new {:.3}, median chunk ratio {:.3}, steps {}, particles {}, rebuilds old {} new {}", ta / tb, ratios[ratios.len() / 2], a.steps(), a.engine().particles().len(), a.engine().stats().neighbor_rebuilds, b.engine().unwrap().stats().neighbor_rebuilds);
         return;
     }
     let threads: usize = std::env::var("THREADS").ok().map(|s| s.parse().unwrap()).unwrap_or(1);

@@ -38,6 +38,10 @@ pub struct NeighborList {
     pub cutoff: f64,
     /// Cells of the centres at the last build for the local rebuild check, made on first use.
     drift_grid: Option<DriftGrid>,
+    /// The last local bound ([`NeighborList::local_drift_bound`]), grown by twice each later
+    /// step's largest displacement: still a bound until the skin, with no pass over the
+    /// particles. `None` until the first local check after a build.
+    carried_bound: Option<f64>,
 }
 
 /// A coarse grid of the centres at the last build, for [`NeighborList::local_drift_bound`]:
@@ -66,6 +70,37 @@ impl NeighborList {
     /// case of two equal displacements; one fast particle then rebuilds twice as often.)
     pub fn needs_rebuild(&self, largest: f64, second: f64) -> bool {
         largest + second > self.skin
+    }
+
+    /// A bound on d_i + d_j (m) over every pair of distinct particles that can have come within
+    /// the cutoff since the last build, after a step whose largest displacement was `step` (m):
+    /// the two largest drifts anywhere (`largest`, `second`, m) while they stay within the skin;
+    /// beyond it, the local bound, carried forward from the last local check by twice the
+    /// steps' largest displacements since, and checked again where that reaches the skin.
+    /// The list must be rebuilt where the result exceeds the skin.
+    pub fn drift_bound(
+        &mut self,
+        positions: &[Vector2<f64>],
+        radii: &[f64],
+        (largest, second): (f64, f64),
+        step: f64,
+    ) -> f64 {
+        let global = largest + second;
+        if let Some(b) = &mut self.carried_bound {
+            // Each drift grew by at most the step (the margin covers the rounding of drifts).
+            *b += 2.0 * step * (1.0 + 1e-9);
+        }
+        if !(global > self.skin && global <= 2.0 * self.skin) {
+            return global;
+        }
+        match self.carried_bound {
+            Some(b) if b <= self.skin => b.min(global),
+            _ => {
+                let b = self.local_drift_bound(positions, radii, global);
+                self.carried_bound = Some(b);
+                b
+            }
+        }
     }
 
     /// A bound on d_i + d_j (m) over every pair of distinct particles that can have come within
@@ -115,6 +150,7 @@ impl NeighborList {
         self.reference.clear();
         self.reference.extend_from_slice(positions);
         self.drift_grid = None;
+        self.carried_bound = None;
         self.pairs.clear();
         if n == 0 {
             self.offsets = vec![0];
@@ -449,6 +485,47 @@ mod tests {
             }
         }
         assert!(tighter > 20, "the local bound was tighter in only {tighter} of 39 layouts");
+    }
+
+    #[test]
+    fn the_carried_bound_keeps_every_close_pair_listed_step_after_step() {
+        // Two fast particles at the two ends drift a little at every step, the rest barely:
+        // until the bound passes the skin, every pair within cutoff + skin - bound is listed.
+        let (p, r) = layout(700, 5);
+        let (cutoff, skin) = (6e-6, 3e-6);
+        let mut list = NeighborList::new(cutoff, skin);
+        list.build(&p, &r, false);
+        let left = (0..700).find(|&i| p[i].x < 0.5e-4).unwrap();
+        let right = (0..700).find(|&i| p[i].x > 3.5e-4).unwrap();
+        let mut x = p.clone();
+        let (mut steps, mut local_steps) = (0, 0);
+        loop {
+            let before = x.clone();
+            for (k, xi) in x.iter_mut().enumerate() {
+                let a = 0.37 * k as f64;
+                let speed = if k == left || k == right { 0.12e-6 } else { 0.004e-6 };
+                *xi += Vector2::new(a.cos(), a.sin()) * speed;
+            }
+            let step = x.iter().zip(&before).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+            let mut top = [0.0, 0.0];
+            for (a, b) in x.iter().zip(&p) {
+                top = keep_top_two(top, (a - b).norm());
+            }
+            let bound = list.drift_bound(&x, &r, (top[0], top[1]), step);
+            steps += 1;
+            if bound > skin || steps > 400 {
+                break;
+            }
+            local_steps += usize::from(top[0] + top[1] > skin);
+            let listed: std::collections::HashSet<(u32, u32)> =
+                list.pairs.iter().map(|q| (q.i, q.j)).collect();
+            for pair in brute_force(&x, &r, cutoff + skin - bound) {
+                assert!(listed.contains(&pair), "step {steps}: pair {pair:?} missing");
+            }
+        }
+        // The global rule would have rebuilt after about 13 steps, the local one much later.
+        assert!(local_steps > 5, "{local_steps} steps past the global rule of {steps}");
+        assert!(steps < 400, "the bound never reached the skin");
     }
 
     #[test]

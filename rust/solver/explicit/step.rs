@@ -259,11 +259,14 @@ impl Engine {
             let (first, second) = (a.sqrt(), b.sqrt());
             // A pair's gap has shrunk by at most the two largest drifts since the build; where
             // those two exceed the skin, by at most the two largest of one neighbourhood.
-            let mut drift = first + second;
-            if self.neighbors.needs_rebuild(first, second) {
-                let Engine { neighbors, particles, .. } = self;
-                drift = neighbors.local_drift_bound(&particles.position, &particles.radius, drift);
-            }
+            let step = self.last_step_displacement;
+            let Engine { neighbors, particles, .. } = self;
+            let drift = neighbors.drift_bound(
+                &particles.position,
+                &particles.radius,
+                (first, second),
+                step,
+            );
             self.listed_gap = Some(self.neighbors.cutoff + self.neighbors.skin - drift);
             if drift > self.neighbors.skin {
                 self.rebuild_neighbors();
