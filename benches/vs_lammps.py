@@ -88,15 +88,9 @@ def relaxed_disks(cache: Path | None) -> SimpleNamespace:
     from drysusp.scene import Scene  # noqa: PLC0415
 
     base = Scene.default()
-    o = base.options
+    r = base.groups.relaxation
     core = base._core_run()
-    core.relax(
-        o["relax_max_steps"],
-        o["relax_displacement_tolerance"],
-        o["relax_force_tolerance"],
-        o["relax_force_reference"],
-        "fire",
-    )
+    core.relax(r.max_steps, r.displacement_tolerance, r.force_tolerance, r.force_reference, "fire")
     core.start_drying()
     positions = np.asarray(core.take_snapshots()[0]["positions"])
     s = base.specimen
