@@ -7,10 +7,12 @@ file runs in well under a minute on two cores; what is checked does not depend o
 
 from __future__ import annotations
 
+import copy
 import json
 import logging
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -200,6 +202,37 @@ def test_a_killed_ensemble_resumes_and_ends_with_the_same_summary(
     again = drysusp.ensemble(out=out, resume=True, progress=False, plots=False)
     assert again.summary["skipped"] == 4 and "where" not in again.summary
     assert comparable(again.rows) == comparable(two_workers.rows)
+
+
+def _before_the_groups(config):
+    """A validated scene table in the layout of the scene files before the option groups."""
+    from drysusp.options import MOVED_KEYS
+
+    old = copy.deepcopy(config)
+    for before, (table, key) in MOVED_KEYS.items():
+        old_table, _, old_key = before.partition(".")
+        old.setdefault(old_table, {})[old_key] = old[table].pop(key)
+    for table in ("explicit", "effects", "evaporation", "front"):
+        old.pop(table)
+    old["relaxation"].pop("force_reference")
+    return old
+
+
+def test_an_ensemble_written_before_the_option_groups_resumes_without_rerunning(
+    two_workers, tmp_path
+):
+    out = tmp_path / "old"
+    shutil.copytree(two_workers.directory, out)
+    plan = json.loads((out / "ensemble.json").read_text())
+    plan["scene"] = _before_the_groups(plan["scene"])
+    (out / "ensemble.json").write_text(json.dumps(plan))
+    for marker in (out / "members").glob("*/member.json"):
+        data = json.loads(marker.read_text())
+        data["config"] = _before_the_groups(data["config"])
+        marker.write_text(json.dumps(data))
+    assert "front" not in plan["scene"] and "front_update" in plan["scene"]["drying"]
+    again = drysusp.ensemble(out=out, resume=True, progress=False, plots=False)
+    assert again.summary["skipped"] == len(two_workers.rows)  # every member kept, none rerun
 
 
 def test_ctrl_c_stops_the_ensemble_and_keeps_the_finished_members(scene_file, tmp_path):

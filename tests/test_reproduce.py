@@ -14,7 +14,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from drysusp import reproduce
+from drysusp import reproduce, scenefile
 
 CHECK_KEYS = {"name", "unit", "paper", "ours", "tolerance", "pass", "note"}
 
@@ -280,3 +280,37 @@ def test_members_are_paired_by_seed_when_one_is_missing() -> None:
         (3, 3),
     ]
     assert all(a.scheme == "explicit" and b.scheme == "implicit" for a, b in pairs)
+
+
+def test_a_digest_is_taken_over_the_layout_before_the_option_groups():
+    """Stored reproduction runs are named by the digest of their scene table; it is taken over
+    the tables and keys of the scene files before the option groups, so that runs stored then
+    keep their names (the key sets of that layout, from its table of options)."""
+    from drysusp.reproduce.common import _digest_form
+
+    old_layout = {
+        "solver": ["beta", "damping_per_s", "gravity", "scheme", "threads"],
+        "relaxation": [
+            "beta", "damping_per_s", "displacement_tolerance_m", "force_tolerance", "max_steps",
+            "method",
+        ],
+        "implicit": [
+            "adaptive", "displacement_floor_m", "displacement_tolerance", "fallback",
+            "fallback_steps", "force_reference", "force_tolerance", "increment_Pa", "line_search",
+            "linear_solver", "max_increment_Pa", "max_iterations", "min_increment_Pa", "stiffness",
+        ],
+        "drying": [
+            "capillary_forces", "control", "curve_every_Pa", "evaporation_rate_kg_per_m2_s",
+            "front_displacement_m", "front_every_k_steps", "front_update", "p_max_Pa",
+            "rate_Pa_per_s", "record_at_Pa", "time_acceleration", "time_max_s",
+        ],
+        "output": ["checkpoint_every_s", "checkpoint_every_steps", "movie_every_Pa"],
+    }  # fmt: skip
+    form = _digest_form(scenefile.default())
+    assert set(form) == {*old_layout, "specimen", "material", "curing"}
+    for table, keys in old_layout.items():
+        assert sorted(form[table]) == keys, table
+    # A key that came with the groups, away from its default, is part of the digest.
+    config = scenefile.default()
+    config["explicit"]["time_step_rule"] = "per_particle"
+    assert _digest_form(config)["explicit"] == {"time_step_rule": "per_particle"}

@@ -38,7 +38,16 @@ if sys.version_info >= (3, 11):
 else:  # Python 3.10: the same parser as the tomli package (a dependency there)
     import tomli as tomllib
 
-__all__ = ["AUTO_OR_FLOAT", "SCHEMA", "SceneError", "load", "parse", "to_toml", "validate"]
+__all__ = [
+    "AUTO_OR_FLOAT",
+    "SCHEMA",
+    "SceneError",
+    "load",
+    "parse",
+    "to_toml",
+    "upgrade",
+    "validate",
+]
 
 #: The scene file's own tables (the specimen, the material's preset, the solver's scheme, the
 #: curing switch), declared as the option groups are.
@@ -223,6 +232,15 @@ def validate(raw: dict[str, Any]) -> dict[str, dict[str, Any]]:
     except ValueError as exc:
         raise SceneError(f"material.{exc}") from None
     return scene
+
+
+def upgrade(config: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """A scene table that the package stored (an ensemble's plan, a member's marker, a run's
+    metadata), of this form or of the form before the option groups, in this form: validated,
+    its moved keys in their new tables, without a warning (the file is the package's own)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        return validate(copy.deepcopy(config))
 
 
 def _loads(text: str, source: str) -> dict[str, Any]:

@@ -11,7 +11,7 @@ import time
 from collections.abc import Mapping
 from typing import Any
 
-from .. import io, observables
+from .. import io, observables, scenefile
 from .plan import FORMAT_VERSION, MARKER_FILE, QUANTITIES
 from .summary import _blank_row, _json_row, _row_from_json
 
@@ -110,7 +110,13 @@ def _read_marker(path: pathlib.Path, member: Mapping[str, Any]) -> dict[str, Any
         data = json.loads((path / MARKER_FILE).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    if not isinstance(data, dict) or data.get("config") != json.loads(json.dumps(member["config"])):
+    if not isinstance(data, dict) or not isinstance(data.get("config"), dict):
+        return None
+    try:  # a marker written before the option groups compares in their form
+        stored = scenefile.upgrade(data["config"])
+    except (scenefile.SceneError, TypeError):
+        return None
+    if json.loads(json.dumps(stored)) != json.loads(json.dumps(member["config"])):
         return None
     row = data.get("row")
     if not isinstance(row, dict) or row.get("status") not in ("finished", "failed"):

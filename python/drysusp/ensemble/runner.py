@@ -11,7 +11,7 @@ import uuid
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from .. import io
+from .. import io, scenefile
 from .cluster import Cluster, _Progress
 from .directory import Ensemble
 from .member import _member_record, _read_marker, run_member
@@ -201,4 +201,8 @@ def _read_plan(path: pathlib.Path) -> dict[str, Any]:
         raise EnsembleError(
             f"out: {path} is not a drysusp ensemble plan of format {FORMAT_VERSION}"
         )
+    try:  # a plan written before the option groups compares in their form
+        plan["scene"] = scenefile.upgrade(plan["scene"])
+    except (scenefile.SceneError, TypeError) as exc:
+        raise EnsembleError(f"out: {path}: its scene is not valid: {exc}") from None
     return plan

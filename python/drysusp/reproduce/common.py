@@ -3,6 +3,7 @@ call (quick, seeds, vary), the paper's scene as a scene table, and the target pr
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import hashlib
 import json
@@ -13,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from .. import observables, scenefile
+from ..options import MOVED_KEYS
 
 kPa = 1e3
 
@@ -36,6 +38,30 @@ class ReproduceError(ValueError):
     """A reproduction's input is invalid; the message names the parameter."""
 
 
+#: Keys that came with the option groups, at their defaults: left out of a digest, with the
+#: moved keys in their earlier tables, so that the runs stored before the groups keep their names.
+_NEW_KEYS_AT_DEFAULT = {
+    ("explicit", "skin_m"): 0.0,
+    ("explicit", "time_step_rule"): "eq8",
+    ("relaxation", "force_reference"): "initial",
+}
+
+
+def _digest_form(config: dict[str, Any]) -> dict[str, Any]:
+    """The scene table in the layout of the scene files before the option groups (what the
+    digests of stored runs were taken over)."""
+    form = copy.deepcopy(config)
+    for (table, key), default in _NEW_KEYS_AT_DEFAULT.items():
+        if form.get(table, {}).get(key) == default:
+            del form[table][key]
+    for old, (table, key) in MOVED_KEYS.items():
+        if key in form.get(table, {}):
+            old_table, _, old_key = old.partition(".")
+            form.setdefault(old_table, {})[old_key] = form[table].pop(key)
+    new_tables = ("explicit", "effects", "evaporation", "front")
+    return {table: keys for table, keys in form.items() if keys or table not in new_tables}
+
+
 @dataclasses.dataclass
 class Case:
     """One scene of a target, run over ``seeds``."""
@@ -52,7 +78,7 @@ class Case:
         """What the runs depend on, the scene table and the seeds, not the label."""
         # The implicit scheme's options do not touch an explicit run: left out of its digest, so
         # new implicit options do not orphan the stored explicit runs.
-        config = dict(self.config)
+        config = _digest_form(self.config)
         if config.get("solver", {}).get("scheme") == "explicit":
             config.pop("implicit", None)
         text = json.dumps([config, self.seeds], sort_keys=True)
