@@ -30,6 +30,7 @@ from .options import (
     OptionError,
     Spec,
     check_value,
+    file_value,
     spec_of,
 )
 
@@ -67,20 +68,7 @@ _OWN: dict[str, dict[str, tuple[Spec, Any]]] = {
 }
 
 #: The tables of a scene file in order: the specimen and the material, then the option groups.
-TABLES = (
-    "specimen",
-    "material",
-    "drying",
-    "evaporation",
-    "curing",
-    "front",
-    "relaxation",
-    "solver",
-    "explicit",
-    "implicit",
-    "effects",
-    "output",
-)
+TABLES = ("specimen", "material", *_core.OPTION_GROUPS)
 
 
 def _specs(table: str) -> dict[str, tuple[Spec, Any]]:
@@ -198,9 +186,7 @@ def _check_table(table: str, given: dict[str, Any]) -> dict[str, Any]:
             value = check_value(where, value, spec)
         except OptionError as exc:
             raise SceneError(str(exc)) from None
-        if spec.optional and value is None:
-            value = 0 if spec.kind is int else 0.0
-        out[key] = list(value) if isinstance(value, tuple) else value
+        out[key] = file_value(spec, value)
     for key, (_, default) in specs.items():
         out.setdefault(key, copy.deepcopy(default))
     return out

@@ -22,6 +22,7 @@ from .declare import (
     OptionError,
     Spec,
     check_value,
+    file_value,
     option,
     spec_of,
 )
@@ -75,6 +76,7 @@ __all__ = [
     "Spec",
     "check_value",
     "curing_of",
+    "file_value",
     "legacy_groups",
     "markdown_table",
     "option",

@@ -106,6 +106,14 @@ def check_value(where: str, value: Any, spec: Spec) -> Any:
     return value
 
 
+def file_value(spec: Spec, value: Any) -> Any:
+    """A checked value as a scene file writes it: None of an optional field as 0, tuples as
+    lists."""
+    if value is None and spec.optional:
+        return 0 if spec.kind is int else 0.0
+    return list(value) if isinstance(value, tuple) else value
+
+
 def _check_range(where: str, value: Any, spec: Spec) -> None:
     check, unit = spec.check, spec.unit
     if check == "positive" and not value > 0:
@@ -192,10 +200,8 @@ class Group:
         """The scene-file table (keys with their unit suffixes; None of an optional field as 0)."""
         table = {}
         for f in self.fields():
-            spec, value = spec_of(f), getattr(self, f.name)
-            if value is None and spec.optional:
-                value = 0 if spec.kind is int else 0.0
-            table[f.name + spec.suffix] = list(value) if isinstance(value, tuple) else value
+            spec = spec_of(f)
+            table[f.name + spec.suffix] = file_value(spec, getattr(self, f.name))
         return table
 
     def replace(self, **changes: Any) -> Group:
