@@ -19,3 +19,12 @@ def test_tall_scene_is_the_issue_20_specimen_relaxed_by_fire():
     assert cfg["material"] == default["material"]
     assert cfg["solver"] == default["solver"]
     assert cfg["specimen"]["seed"] == default["specimen"]["seed"]
+
+
+def test_the_wide_scenes_are_the_default_scene_at_their_width():
+    default = scenefile.default()
+    for width in (8, 32):
+        cfg = scenefile.load(str(BENCHES / f"wide_{width}mm.toml"))
+        assert cfg["specimen"]["width_m"] == width * 1e-3
+        cfg["specimen"]["width_m"] = default["specimen"]["width_m"]
+        assert cfg == default, width
