@@ -55,7 +55,9 @@ def scene_text(items: list[str], seed: int) -> str:
         if not sep or not dot:
             raise SystemExit(f"seed_ab.py: {item!r} is not table.key=value")
         tables.setdefault(table, []).append(f"{name} = {_literal(value.strip())}")
-    return "".join(f"[{t}]\n" + "".join(f"{line}\n" for line in lines) for t, lines in tables.items())
+    return "".join(
+        f"[{t}]\n" + "".join(f"{line}\n" for line in lines) for t, lines in tables.items()
+    )
 
 
 def _status(directory: pathlib.Path) -> str | None:
@@ -72,7 +74,7 @@ def run_one(directory: pathlib.Path, text: str) -> None:
     scene = directory.with_suffix(".toml")
     scene.write_text(text, encoding="utf-8")
     where = ["--resume", str(directory)] if status else [str(scene), "--out", str(directory)]
-    cmd = ["drysusp", "run", *where, "--no-plots", "--no-progress"]
+    cmd = [sys.executable, "-m", "drysusp", "run", *where, "--no-plots", "--no-progress"]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
 
 
