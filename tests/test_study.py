@@ -196,6 +196,7 @@ def tiny_plan() -> study.StudyPlan:
             threads=None,
             width=0.12e-3,
             relax_max_steps=2000,
+            relax_force_tolerance=1e-3,
             scheme="explicit",
             force_evaluation="exact",
         ),
@@ -203,6 +204,8 @@ def tiny_plan() -> study.StudyPlan:
             "threads": (1,),
             "skin": (3e-6,),
             "front_update": ("every_k_steps:10",),
+            # The reference's relaxation stops at its step limit (force ratio ~2e-2 there).
+            "relax_force_tolerance": (5e-2,),
             "scheme": ("implicit:force_tolerance=1e-2",),
             "force_evaluation": ("table",),
         },
@@ -223,6 +226,7 @@ def test_smoke_rows_and_costs(tiny):
         "threads",
         "skin",
         "front_update",
+        "relax_force_tolerance",
         "scheme",
         "force_evaluation",
         "seed",
@@ -254,6 +258,13 @@ def test_smoke_threads_and_skin_change_cost_only(tiny):
         assert np.array_equal(
             [row[m] for m in measured], [ref[m] for m in measured], equal_nan=True
         )
+
+
+def test_smoke_a_looser_relaxation_stop_stops_the_relaxation_sooner(tiny):
+    table, _ = tiny
+    ref, loose = table.reference, table.select("relax_force_tolerance")[0]
+    assert ref["relax_steps"] == 2000  # the step limit
+    assert 0 < loose["relax_steps"] < ref["relax_steps"]
 
 
 def test_smoke_the_law_s_table_moves_the_curve_far_less_than_a_new_seed(tiny):

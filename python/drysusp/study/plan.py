@@ -8,7 +8,7 @@ import math
 from typing import Any
 
 from .. import observables
-from ..options import Explicit, Front, Implicit, Spec, check_value, spec_of
+from ..options import Explicit, Front, Implicit, Relaxation, Spec, check_value, spec_of
 
 #: Knobs in the order they appear in the table and the plot.
 KNOBS: tuple[str, ...] = (
@@ -20,6 +20,7 @@ KNOBS: tuple[str, ...] = (
     "threads",
     "width",
     "relax_max_steps",
+    "relax_force_tolerance",
     "scheme",
     "force_evaluation",
 )
@@ -49,7 +50,8 @@ class StudyPlan:
     ``reference`` holds the reference value of every knob: ``beta`` (1), ``rate`` (Pa/s),
     ``front_update`` (a policy string, see :func:`front_policy`), ``cutoff`` (m, None = the
     material default), ``skin`` (m, None = engine default), ``threads`` (None = all cores),
-    ``width`` (m), ``relax_max_steps``, ``scheme`` (a scheme string, see
+    ``width`` (m), ``relax_max_steps``, ``relax_force_tolerance`` (the relaxation's stop, a
+    fraction of the largest pair force), ``scheme`` (a scheme string, see
     :func:`scheme_options`) and ``force_evaluation`` (``"exact"`` or ``"table"``, the
     material's). ``knobs`` maps a knob name to the values tried
     instead of the reference, one knob at a time. The knobs run at ``seeds[0]``; every seed runs
@@ -70,12 +72,15 @@ _NUMERICAL_KNOBS: dict[str, tuple[Any, ...]] = {
     "rate": (5e7, 2e8, 4e8),
     "front_update": (
         "every_k_steps:10",
+        "every_k_steps:20",
         "every_k_steps:100",
         "displacement:1e-7",
         "displacement:3e-7",
     ),
     "cutoff": (3e-6, 9e-6),
     "skin": (0.5e-6, 3e-6),
+    # A relaxation that stops at a larger unbalanced force: fewer relaxation steps (issue 39).
+    "relax_force_tolerance": (5e-3, 1e-2),
     # The force law from its piecewise polynomial instead of the closed form.
     "force_evaluation": ("table",),
     # The implicit scheme against the explicit reference, and its tolerance and increment.
@@ -128,6 +133,7 @@ def _paper_reference(width: float, relax_max_steps: int) -> dict[str, Any]:
         threads=None,
         width=width,
         relax_max_steps=relax_max_steps,
+        relax_force_tolerance=Relaxation().force_tolerance,
         scheme="explicit",
         force_evaluation="exact",
     )

@@ -50,7 +50,12 @@ def _run_setting(plan: StudyPlan, setting: dict[str, Any], seed: int) -> Outcome
         solver=_solver(setting),
         drying=Drying(p_max=scene.p_max, rate=float(setting["rate"]), record_at=scene.record_at),
         front=front_policy(setting["front_update"]),
-        relaxation=Relaxation(max_steps=int(setting["relax_max_steps"])),
+        relaxation=Relaxation(
+            max_steps=int(setting["relax_max_steps"]),
+            force_tolerance=float(
+                setting.get("relax_force_tolerance", Relaxation().force_tolerance)
+            ),
+        ),
         output=Output(threads=setting["threads"]),
     )
     run = drying.run(progress=False)
