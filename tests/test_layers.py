@@ -200,3 +200,20 @@ def test_the_rust_core_has_no_module_cycle():
     graph = _rust_graph()
     assert {"material", "forces", "drying", "solver", "front", "scene"} <= graph.keys()
     assert _cycles(graph) == []
+
+
+def test_importing_the_package_leaves_scipy_for_the_statistics_that_need_it():
+    # scipy.stats takes most of a second to import; every run and every ensemble worker imports
+    # drysusp, and only the air-entry statistics use scipy (drysusp.study.entry_stats).
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, drysusp, drysusp.study; "
+        "print(sorted(m for m in ('scipy', 'matplotlib', 'dask') if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+    code = "import sys, drysusp.study as s; s.entry_stats.stats.chi2; print('scipy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "True"

@@ -15,9 +15,8 @@ from collections.abc import Mapping, Sequence
 from typing import NamedTuple
 
 import numpy as np
-from scipy import stats
 
-from .entry_stats import _array, _check_fraction, _check_length, _density_curves
+from .entry_stats import _array, _check_fraction, _check_length, _density_curves, stats
 
 __all__ = [
     "density_fit_distance",

@@ -21,7 +21,6 @@ import warnings
 from collections.abc import Sequence
 
 import numpy as np
-from scipy import stats
 
 __all__ = [
     "compare_first_events",
@@ -40,8 +39,25 @@ __all__ = [
 #: floats) counts as reaching q.
 _TOL = 1e-12
 
-#: ``scipy.stats.bootstrap`` took ``random_state`` before scipy 1.15 and ``rng`` since.
-_BOOTSTRAP_RNG = "rng" if "rng" in inspect.signature(stats.bootstrap).parameters else "random_state"
+
+
+class _LazyStats:
+    """``scipy.stats``, imported on first use: it takes most of a second to import, and
+    ``import drysusp`` (every run, every ensemble worker) needs it only for the air-entry
+    statistics."""
+
+    def __getattr__(self, name: str):
+        from scipy import stats as module
+
+        return getattr(module, name)
+
+
+stats = _LazyStats()
+
+
+def _bootstrap_rng_keyword() -> str:
+    """``scipy.stats.bootstrap`` took ``random_state`` before scipy 1.15 and ``rng`` since."""
+    return "rng" if "rng" in inspect.signature(stats.bootstrap).parameters else "random_state"
 
 
 # --- input checks -------------------------------------------------------------------------------
@@ -188,7 +204,7 @@ def first_event_summary(
             vectorized=False,
             confidence_level=confidence,
             method="percentile",
-            **{_BOOTSTRAP_RNG: np.random.default_rng(seed)},
+            **{_bootstrap_rng_keyword(): np.random.default_rng(seed)},
         )
     out["median_lo"] = float(res.confidence_interval.low)
     out["median_hi"] = float(res.confidence_interval.high)
