@@ -40,7 +40,6 @@ __all__ = [
 _TOL = 1e-12
 
 
-
 class _LazyStats:
     """``scipy.stats``, imported on first use: it takes most of a second to import, and
     ``import drysusp`` (every run, every ensemble worker) needs it only for the air-entry
