@@ -48,7 +48,7 @@ def _literal(value: str) -> str:
 
 def scene_text(items: list[str], seed: int) -> str:
     """The scene file of one run: ``items`` (``table.key=value``) and the seed, one thread."""
-    tables: dict[str, list[str]] = {"specimen": [f"seed = {seed}"], "solver": ["threads = 1"]}
+    tables: dict[str, list[str]] = {"specimen": [f"seed = {seed}"], "output": ["threads = 1"]}
     for item in items:
         key, sep, value = item.partition("=")
         table, dot, name = key.strip().partition(".")
