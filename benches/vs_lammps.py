@@ -101,6 +101,38 @@ def relaxed_disks(cache: Path | None) -> SimpleNamespace:
     return disks
 
 
+def _setup_commands(data: Path, skin: float) -> list[str]:
+    """Both peers' LAMMPS set-up: 2D SI disks read from ``data``, neighbour skin ``skin`` m."""
+    return [
+        "units si",
+        "dimension 2",
+        "atom_style sphere",
+        "boundary f f p",
+        "comm_modify vel yes",
+        f"read_data {data}",
+        f"neighbor {skin} bin",
+        "neigh_modify delay 0 every 1 check yes",
+    ]
+
+
+def _integration_commands(
+    kn: float, gamma_n: float, width: float, viscous: str, dt: float
+) -> list[str]:
+    """Both peers' integration: NVE disks in the plane, Hooke walls at x = 0, width and y = 0,
+    ``fix viscous`` with ``viscous`` (its arguments), time step ``dt`` s, set up by a zero run."""
+    hooke = f"hooke {kn} NULL {gamma_n} NULL 0.5 0"
+    return [
+        "fix integrate all nve/sphere disc",
+        "fix plane all enforce2d",
+        f"fix wx all wall/gran {hooke} xplane 0 {width}",
+        f"fix wy all wall/gran {hooke} yplane 0 NULL",
+        f"fix drag all viscous {viscous}",
+        f"timestep {dt}",
+        "thermo 0",
+        "run 0",
+    ]
+
+
 class Lammps:
     """The disks in LAMMPS: 2D, gran/hooke, mold faces, viscous damping, nve/sphere."""
 
@@ -135,24 +167,10 @@ class Lammps:
             mass = m.density_solid * 4 / 3 * np.pi * float(np.mean(disks.radii**3))
             damping = 1e5 * mass
             for c in [
-                "units si",
-                "dimension 2",
-                "atom_style sphere",
-                "boundary f f p",
-                "comm_modify vel yes",
-                f"read_data {data}",
-                f"neighbor {0.25 * 6e-6} bin",
-                "neigh_modify delay 0 every 1 check yes",
+                *_setup_commands(data, 0.25 * 6e-6),
                 f"pair_style gran/hooke {kn} NULL {gamma_n} NULL 0.5 0",
                 "pair_coeff * *",
-                "fix integrate all nve/sphere disc",
-                "fix plane all enforce2d",
-                f"fix wx all wall/gran hooke {kn} NULL {gamma_n} NULL 0.5 0 xplane 0 {disks.width}",
-                f"fix wy all wall/gran hooke {kn} NULL {gamma_n} NULL 0.5 0 yplane 0 NULL",
-                f"fix drag all viscous {damping}",
-                f"timestep {dt}",
-                "thermo 0",
-                "run 0",
+                *_integration_commands(kn, gamma_n, disks.width, f"{damping}", dt),
             ]:
                 lmp.command(c)
         self.n = n
@@ -261,24 +279,10 @@ class LammpsTable:
             type_mass[kind] = masses
             scale = " ".join(f"scale {t + 1} {alpha * type_mass[t]:.17g}" for t in range(types))
             for c in [
-                "units si",
-                "dimension 2",
-                "atom_style sphere",
-                "boundary f f p",
-                "comm_modify vel yes",
-                f"read_data {data}",
-                f"neighbor {skin} bin",
-                "neigh_modify delay 0 every 1 check yes",
+                *_setup_commands(data, skin),
                 f"pair_style table linear {self.POINTS}",
                 *coeffs,
-                "fix integrate all nve/sphere disc",
-                "fix plane all enforce2d",
-                f"fix wx all wall/gran hooke {kn} NULL 0.0 NULL 0.5 0 xplane 0 {disks.width}",
-                f"fix wy all wall/gran hooke {kn} NULL 0.0 NULL 0.5 0 yplane 0 NULL",
-                f"fix drag all viscous 1.0 {scale}",
-                f"timestep {dt}",
-                "thermo 0",
-                "run 0",
+                *_integration_commands(kn, 0.0, disks.width, f"1.0 {scale}", dt),
             ]:
                 lmp.command(c)
         # drysusp's masses (LAMMPS made its own from the density), in LAMMPS's atom order.

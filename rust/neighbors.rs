@@ -246,9 +246,10 @@ impl NeighborList {
     }
 }
 
-/// The two largest of `top` (sorted, largest first) and `x`.
+/// The two largest of `top` (sorted, largest first) and `x` (the rebuild rule's drifts; the
+/// engine's update pass keeps its own two the same way).
 #[inline]
-fn keep_top_two(top: [f64; 2], x: f64) -> [f64; 2] {
+pub(crate) fn keep_top_two(top: [f64; 2], x: f64) -> [f64; 2] {
     if x > top[0] {
         [x, top[0]]
     } else if x > top[1] {

@@ -401,17 +401,7 @@ pub(super) fn larger(a: f64, b: f64) -> f64 {
     }
 }
 
-/// The two largest of `top` (sorted, largest first) and `x`.
-#[inline]
-pub(super) fn keep_top_two(top: [f64; 2], x: f64) -> [f64; 2] {
-    if x > top[0] {
-        [x, top[0]]
-    } else if x > top[1] {
-        [top[0], x]
-    } else {
-        top
-    }
-}
+pub(super) use crate::neighbors::keep_top_two;
 
 /// Part boundaries [0, .., n] of about equal work (pairs listed from a part, plus its particles).
 pub(super) fn balanced_parts(pair_starts: &[u32], parts: usize) -> Vec<usize> {
