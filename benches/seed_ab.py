@@ -29,10 +29,9 @@ import statistics
 import subprocess
 import sys
 
-import numpy as np
-
 from drysusp.observables import LOSS_PRESSURE, summary
 from drysusp.results import load
+from drysusp.study import max_curve_difference
 
 
 def _literal(value: str) -> str:
@@ -79,12 +78,11 @@ def run_one(directory: pathlib.Path, text: str) -> None:
 
 
 def _curve_difference(a, b) -> float:
-    """Largest |water loss B - water loss A| (kg/m^2) over the pressures both curves reach."""
-    top = min(a.curve.pressure.max(), b.curve.pressure.max())
-    p = a.curve.pressure[a.curve.pressure <= top]
-    wa = np.interp(p, a.curve.pressure, a.curve.water_loss)
-    wb = np.interp(p, b.curve.pressure, b.curve.water_loss)
-    return float(np.max(np.abs(wb - wa))) if len(p) else math.nan
+    """Largest |water loss B - water loss A| (kg/m^2) over the pressures both curves reach, as
+    the accuracy study measures it."""
+    return max_curve_difference(
+        a.curve.pressure, a.curve.water_loss, b.curve.pressure, b.curve.water_loss
+    )
 
 
 def _rms(values: list[float]) -> float:
